@@ -7,13 +7,34 @@ A notebook session::
     params = gf.default_params(robot, steps=10)
     plan = gf.plan_walk(robot, params)
     traj = plan.sample()
+
+``import gaitforge`` is cheap: the names below are imported from their home
+modules on first use (PEP 562 module ``__getattr__``), so the command line's
+``--help`` does not pay for NumPy and SciPy.
 """
 
-__version__ = "0.1.0"
+from __future__ import annotations
 
-from gaitforge.errors import GaitforgeError  # noqa: E402
-from gaitforge.plan import GaitParams, default_params, plan_walk, resolve_params  # noqa: E402
-from gaitforge.robot import load_robot, preset_names  # noqa: E402
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.version import __version__
+
+if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports them
+    from gaitforge.plan import GaitParams, default_params, load_gait, plan_walk, resolve_params
+    from gaitforge.robot import load_robot, preset_names
+
+#: Public name → the module it lives in.
+_HOMES: dict[str, str] = {
+    "GaitParams": "gaitforge.plan",
+    "default_params": "gaitforge.plan",
+    "load_gait": "gaitforge.plan",
+    "plan_walk": "gaitforge.plan",
+    "resolve_params": "gaitforge.plan",
+    "load_robot": "gaitforge.robot",
+    "preset_names": "gaitforge.robot",
+}
 
 __all__ = [
     "GaitParams",
@@ -26,4 +47,17 @@ __all__ = [
     "preset_names",
     "resolve_params",
 ]
-from gaitforge.plan import load_gait  # noqa: E402
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name from its home module on first access, then keep it as a module global."""
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module 'gaitforge' has no attribute {name!r}")
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

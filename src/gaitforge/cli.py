@@ -3,6 +3,11 @@
 Each subcommand lives in ``gaitforge.jobs.<name>`` with two functions,
 ``add_arguments(parser)`` and ``run(args) -> int``. Problems the user can fix
 (a bad option, a malformed file) print one line and exit with status 2.
+
+Start-up is lazy: ``gaitforge --help`` imports no job module, and
+``gaitforge plan ...`` imports only ``gaitforge.jobs.plan`` — the command is
+the first word of the command line that is not an option (the top-level
+parser has no option that takes a value), so it is known before parsing.
 """
 
 from __future__ import annotations
@@ -10,9 +15,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from typing import Sequence
+from collections.abc import Iterable, Sequence
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.version import __version__
 
 #: Subcommand name → (module, one-line help).
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -33,24 +39,40 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every registered subcommand."""
-    from gaitforge import __version__  # noqa: PLC0415
+def command_of(argv: Sequence[str]) -> str | None:
+    """The subcommand named on the command line: its first word that is not an option, if registered."""
+    for word in argv:
+        if word == "--":
+            return None
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
 
+
+def build_parser(commands: Iterable[str] | None = None) -> argparse.ArgumentParser:
+    """The top-level parser; the options of ``commands`` (default: every registered one) are loaded.
+
+    Every subcommand is listed in ``--help``, but only the job modules of
+    ``commands`` are imported (a subcommand not loaded parses as a bare name).
+    """
+    loaded = set(COMMANDS if commands is None else commands)
     parser = OneLineParser(prog="gaitforge", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"gaitforge {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for name, (module_name, help_text) in COMMANDS.items():
-        module = importlib.import_module(module_name)
         command = sub.add_parser(name, help=help_text, description=help_text)
-        module.add_arguments(command)
-        command.set_defaults(_run=module.run)
+        if name in loaded:
+            module = importlib.import_module(module_name)
+            module.add_arguments(command)
+            command.set_defaults(_run=module.run)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``gaitforge`` console script."""
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    name = command_of(argv)
+    parser = build_parser([name] if name else [])
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help()
