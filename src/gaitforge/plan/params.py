@@ -53,6 +53,7 @@ from typing import Any, Mapping
 
 from gaitforge.errors import GaitParamsError
 from gaitforge.robot.schema import Robot
+from gaitforge.version import __version__
 
 GAIT_FORMAT = "gaitforge.gait"
 GAIT_VERSION = 1
@@ -218,8 +219,6 @@ def default_params(robot: Robot, **overrides: Any) -> GaitParams:
 
 def gait_document(robot: Robot, params: GaitParams) -> dict[str, Any]:
     """The versioned gait-file content for ``params`` on ``robot``."""
-    from gaitforge import __version__  # noqa: PLC0415 - avoid an import cycle
-
     return {
         "format": GAIT_FORMAT,
         "version": GAIT_VERSION,
