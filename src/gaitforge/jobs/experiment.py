@@ -50,16 +50,23 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from tqdm import tqdm
+
 from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.optimize import make_optimizer
+from gaitforge.optimize import run as drive
+from gaitforge.optimize.hip_problem import figures, hip_problem
 from gaitforge.jobs.simulate import DEFAULT_PUSH_FORCE, SimOptions, add_physics_options, simulate_walk
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams, params_from_dict, save_gait
 from gaitforge.results import prepare_out_dir, write_summary
+from gaitforge.robot import load_robot
+from gaitforge.sim.balance import DEFAULT_GAINS, with_gains, without_gains
 
 
 @dataclass(frozen=True)
@@ -206,9 +213,6 @@ def optimise_hip(robot, params: GaitParams, seed: int, budget: int, out: Path | 
     """The thesis' PSO on the ZMP objective (thesis-J) for ``robot``; returns its report
     (``params``: the gait with the best hip parameters). Writes ``best_gait.json`` and
     ``summary.json`` into ``out`` when given."""
-    from gaitforge.optimize import make_optimizer, run as drive  # noqa: PLC0415
-    from gaitforge.optimize.hip_problem import figures, hip_problem  # noqa: PLC0415
-
     start = time.perf_counter()
     problem = hip_problem(robot, params, "thesis-J")
     optimizer = make_optimizer("pso", problem.bounds, seed=seed, budget=budget)
@@ -262,8 +266,6 @@ class Job:
 
 
 def _execute(job: Job, progress: Callable[[float], None] | None = None) -> tuple[dict[str, Any], Any]:
-    from gaitforge.robot import load_robot  # noqa: PLC0415
-
     robot = load_robot(job.robot)
     params = params_from_dict(job.params)
     options = SimOptions(
@@ -299,10 +301,6 @@ class _Progress:
         self.bar = None
         isatty = getattr(sys.stderr, "isatty", None)
         if enabled and isatty and isatty() and not os.environ.get("CI"):
-            try:
-                from tqdm import tqdm  # noqa: PLC0415
-            except ImportError:  # pragma: no cover
-                return
             self.bar = tqdm(total=round(total), unit="sim s", desc="experiment", file=sys.stderr, dynamic_ncols=True)
         self.done = 0.0
 
@@ -334,8 +332,6 @@ def _run_jobs(jobs: list[Job], workers: int, bar: _Progress) -> list[dict[str, A
     results: list[dict[str, Any] | None] = [None] * len(jobs)
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = {pool.submit(_execute_summary, job): i for i, job in enumerate(jobs)}
-        from concurrent.futures import as_completed  # noqa: PLC0415
-
         for future in as_completed(futures):
             i = futures[future]
             results[i] = future.result()
@@ -345,8 +341,6 @@ def _run_jobs(jobs: list[Job], workers: int, bar: _Progress) -> list[dict[str, A
 
 def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None) -> GaitParams:
     """The gait of variant ``name``: ``base``, with the PSO's hip parameters and/or the feedback gains."""
-    from gaitforge.sim.balance import DEFAULT_GAINS, with_gains, without_gains  # noqa: PLC0415
-
     v = VARIANTS[name]
     params = pso_params if v.pso and pso_params is not None else base
     if v.closed_loop:
@@ -356,8 +350,6 @@ def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None) -
 
 def run_experiment(robot_name: str, params: GaitParams, out: str | Path, config: ExperimentConfig) -> dict[str, Any]:
     """Run the experiment (see the module docstring); returns the ``summary.json`` content."""
-    from gaitforge.robot import load_robot  # noqa: PLC0415
-
     config.check()
     robot = load_robot(robot_name)
     out = prepare_out_dir(out)
@@ -415,8 +407,6 @@ def run_experiment(robot_name: str, params: GaitParams, out: str | Path, config:
         gif_path = Path(config.gif).resolve()
         if gif_path.parent == out.resolve():
             files.append(gif_path.name)
-    from gaitforge.sim.balance import DEFAULT_GAINS  # noqa: PLC0415
-
     summary = write_summary(
         out,
         "experiment",

@@ -30,19 +30,21 @@ file from the best found so far (``interrupted: true``) and exits with 130.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
 import time
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs.options import PLAN_OPTIONS, add_plan_options, plan_inputs
-from gaitforge.optimize import Bounds, Generation, Optimizer, make_optimizer, optimizer_names, restore_optimizer, run as drive
-from gaitforge.optimize.base import OptimizeResult
+from gaitforge.jobs import optimize_sim
+from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
+from gaitforge.optimize import Bounds, Generation, Optimizer, make_optimizer, optimizer_names, restore_optimizer
+from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
+from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
 from gaitforge.optimize.problem import Problem
 from gaitforge.optimize.hip_problem import (
     OBJECTIVES,
@@ -56,14 +58,13 @@ from gaitforge.optimize.hip_problem import (
 )
 from gaitforge.optimize.sim_objectives import SIM_OBJECTIVES
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams, params_from_dict, save_gait
+from gaitforge.plan.walk import plan_walk
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
+from gaitforge.stability.objective import judge_plan
 
-CHECKPOINT = "checkpoint.json"
-CHECKPOINT_FORMAT = "gaitforge.optimize.checkpoint/1"
 PICTURES = ("convergence.png", "zmp_before.png", "zmp_after.png")
-CONVERGENCE_COLUMNS = ("generation", "evaluations", "best_score", "mean_score")
 DEFAULTS: dict[str, Any] = {"robot": "nao-thesis", "objective": "thesis-J", "optimizer": "pso", "budget": 2000, "seed": 0}
 #: Settings a resumed run must share with its checkpoint, in the order they are compared.
 CONFIG_KEYS = ("robot", "objective", "optimizer", "budget", "seed", "bounds", "params")
@@ -93,9 +94,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="DIR", help="output folder (with --resume: defaults to the resumed folder)")
     parser.add_argument("--resume", metavar="DIR", help="continue the run whose checkpoint.json is in DIR")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG pictures")
-    # -- issue 8: the physics objectives (gaitforge.jobs.optimize_sim) ---------------------
-    from gaitforge.jobs import optimize_sim  # noqa: PLC0415
-
+    # the physics objectives (gaitforge.jobs.optimize_sim)
     optimize_sim.add_sim_arguments(parser)
 
 
@@ -107,12 +106,6 @@ def run(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------------------------
 # Configuration and checkpoints
 # ---------------------------------------------------------------------------------------
-
-
-def _gait_flags_given(args: argparse.Namespace) -> bool:
-    if getattr(args, "params", None) or getattr(args, "gait_smoothness", None) is not None:
-        return True
-    return any(getattr(args, f"gait_{dest}", None) is not None for _, dest, _, _ in PLAN_OPTIONS)
 
 
 def run_config(robot_source: str, robot: Robot, objective: str, optimizer: str, budget: int, seed: int,
@@ -130,85 +123,6 @@ def run_config(robot_source: str, robot: Robot, objective: str, optimizer: str, 
     }
 
 
-def write_json_atomic(path: Path, data: Any) -> Path:
-    """Write JSON to a temporary file beside ``path``, then ``os.replace`` it: never half a file."""
-    tmp = path.parent / f".{path.name}.tmp"
-    try:
-        with tmp.open("w") as handle:
-            json.dump(data, handle)
-            handle.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
-
-
-def drive_with_checkpoints(
-    problem: Problem,
-    optimizer: Optimizer,
-    out: Path,
-    config: Mapping[str, Any],
-    wall_before: float,
-    on_generation: Callable[[Optimizer], None] | None,
-    progress: bool,
-) -> tuple[OptimizeResult, float]:
-    """Run ``optimizer`` on ``problem`` with a checkpoint after every generation; (result, total wall s).
-
-    The final state is checkpointed too, also after a Ctrl-C raised before a
-    generation's checkpoint, so ``--resume`` loses at most one generation.
-    """
-    loop_start = time.perf_counter()
-
-    def callback(opt: Optimizer) -> None:
-        write_checkpoint(out, config, opt, wall_before + time.perf_counter() - loop_start)
-        if on_generation is not None:
-            on_generation(opt)
-
-    result = drive(problem, optimizer, callback=callback, progress=progress)
-    wall_s = wall_before + result.wall_s
-    write_checkpoint(out, config, optimizer, wall_s)
-    return result, wall_s
-
-
-def write_checkpoint(out: Path, config: Mapping[str, Any], optimizer: Optimizer, wall_s: float) -> Path:
-    return write_json_atomic(out / CHECKPOINT, {
-        "format": CHECKPOINT_FORMAT,
-        "config": dict(config),
-        "wall_s": wall_s,
-        "state": optimizer.state_dict(),
-    })
-
-
-def read_checkpoint(folder: str | Path) -> dict[str, Any]:
-    path = Path(folder) / CHECKPOINT
-    if not path.is_file():
-        raise GaitforgeError(f"--resume {str(folder)!r}: no {CHECKPOINT} there, nothing to resume")
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise GaitforgeError(f"--resume {str(folder)!r}: cannot read {CHECKPOINT}: {exc}") from None
-    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT or "state" not in data:
-        raise GaitforgeError(f"--resume {str(folder)!r}: {CHECKPOINT} is not a {CHECKPOINT_FORMAT} checkpoint")
-    config = data.get("config")
-    missing = [k for k in (*CONFIG_KEYS, "robot_source") if not isinstance(config, dict) or k not in config]
-    if missing:
-        raise GaitforgeError(f"--resume {str(folder)!r}: {CHECKPOINT} lacks {', '.join(missing)} in its config")
-    return data
-
-
-def _first_difference(saved: Any, given: Any, where: str) -> str | None:
-    if isinstance(saved, dict) and isinstance(given, dict):
-        for key in [*saved, *(k for k in given if k not in saved)]:
-            diff = _first_difference(saved.get(key), given.get(key), f"{where}.{key}")
-            if diff:
-                return diff
-        return None
-    if saved != given:
-        return f"{where}: checkpoint {saved!r}, command line {given!r}"
-    return None
-
-
 def compare_config(saved: Mapping[str, Any], given: Mapping[str, Any], folder: str) -> None:
     """Raise a one-line GaitforgeError naming the first setting where ``given`` differs from ``saved``."""
     for key in CONFIG_KEYS:
@@ -221,7 +135,7 @@ def compare_config(saved: Mapping[str, Any], given: Mapping[str, Any], folder: s
                               if (lo1, hi1) != (lo2, hi2)), f"bounds: checkpoint {a}, command line {b}")
                 raise GaitforgeError(f"--resume {folder!r}: this run differs from the checkpoint's ({where})")
             continue
-        diff = _first_difference(saved.get(key), given.get(key), key)
+        diff = first_difference(saved.get(key), given.get(key), key)
         if diff:
             raise GaitforgeError(f"--resume {folder!r}: this run differs from the checkpoint's ({diff})")
 
@@ -231,7 +145,7 @@ def _setup(args: argparse.Namespace) -> tuple[Robot, GaitParams, dict[str, Any],
     saved: dict[str, Any] | None = None
     checkpoint: dict[str, Any] | None = None
     if args.resume:
-        checkpoint = read_checkpoint(args.resume)
+        checkpoint = load_checkpoint(args.resume, (*CONFIG_KEYS, "robot_source"))
         saved = checkpoint["config"]
     elif not args.out:
         raise GaitforgeError("--out DIR is required (or --resume DIR)")
@@ -244,7 +158,7 @@ def _setup(args: argparse.Namespace) -> tuple[Robot, GaitParams, dict[str, Any],
 
     robot_source = args.robot if args.robot is not None else (saved["robot_source"] if saved else DEFAULTS["robot"])
     args.robot = robot_source
-    if saved is not None and not _gait_flags_given(args):
+    if saved is not None and not gait_flags_given(args):
         robot = load_robot(robot_source)
         params = params_from_dict(saved["params"], where=f"{CHECKPOINT} params")
     else:
@@ -289,9 +203,7 @@ def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], No
     ``on_generation(optimizer)`` runs after each generation's checkpoint is
     written (tests raise KeyboardInterrupt there to play Ctrl-C).
     """
-    # -- issue 8: sim-* objectives (or resuming one) run in physics, on a backend ----------
-    from gaitforge.jobs import optimize_sim  # noqa: PLC0415
-
+    # sim-* objectives (or resuming one) run in physics, on a backend
     if optimize_sim.wants_sim(args):
         return optimize_sim.execute(args, on_generation=on_generation, progress=progress)
     robot, params, config, optimizer, out, wall_before, resumed = _setup(args)
@@ -399,14 +311,6 @@ OBJECTIVE_DEFINITIONS = {
 }
 
 
-def write_convergence_csv(path: Path, history: Sequence[Generation]) -> Path:
-    lines = [",".join(CONVERGENCE_COLUMNS)]
-    for g, row in enumerate(history, start=1):
-        lines.append(f"{g},{row.evaluations},{row.best_score!r},{row.mean_score!r}")
-    path.write_text("\n".join(lines) + "\n")
-    return path
-
-
 def _fmt(value: Any, scale: float = 1.0, digits: int = 4) -> str:
     if value is None or not isinstance(value, (int, float)) or not math.isfinite(value):
         return "—"
@@ -456,8 +360,6 @@ def table_4_1(before: Mapping[str, Any], after: Mapping[str, Any] | None, thesis
 def write_plots(out: Path, robot: Robot, params: GaitParams, best_x: np.ndarray | None,
                 history: Sequence[Generation], config: Mapping[str, Any], notes: list[str]) -> list[str]:
     """convergence.png, zmp_before.png, zmp_after.png (Fig. 4-4); a walk that cannot be planned is noted."""
-    from gaitforge.plan.walk import plan_walk  # noqa: PLC0415
-    from gaitforge.stability.objective import judge_plan  # noqa: PLC0415
     from gaitforge.viz.zmp_plot import write_zmp_png  # noqa: PLC0415 - matplotlib only when drawing
 
     written = []
@@ -478,35 +380,6 @@ def write_plots(out: Path, robot: Robot, params: GaitParams, best_x: np.ndarray 
                       f"cycle J = {judgement.objective.J:.4f} m²")
         written.append(name)
     return written
-
-
-def write_convergence_png(path: Path, history: Sequence[Generation], config: Mapping[str, Any]) -> Path:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
-
-    evals = np.array([g.evaluations for g in history])
-    best = np.array([g.best_score for g in history], dtype=float)
-    mean = np.array([g.mean_score for g in history], dtype=float)
-    fig = Figure(figsize=(8.0, 4.5), dpi=100, layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.subplots()
-    ax.plot(evals, np.where(np.isfinite(best), best, np.nan), color="tab:blue", linewidth=1.8, label="best so far")
-    ax.plot(evals, np.where(np.isfinite(mean), mean, np.nan), color="tab:orange", linewidth=0.9, marker=".",
-            markersize=3, label="generation mean (finite scores)")
-    finite = best[np.isfinite(best)]
-    if finite.size:
-        lo, hi = float(finite.min()), float(finite.max())
-        pad = 0.15 * (hi - lo) if hi > lo else max(abs(hi), 1e-6) * 0.1
-        tail = mean[np.isfinite(mean)][len(mean) // 2:]
-        low = min(lo, float(tail.min())) if tail.size else lo
-        ax.set_ylim(low - pad, hi + pad)
-    ax.set_xlabel("objective evaluations")
-    ax.set_ylabel(f"{config['objective']} score")
-    ax.set_title(f"{config['optimizer']} on {config['objective']} ({config['robot']}, seed {config['seed']})")
-    ax.grid(True, linewidth=0.3)
-    ax.legend(loc="lower right", fontsize=8)
-    fig.savefig(path, format="png")
-    return path
 
 
 def summary_text(summary: Mapping[str, Any], out: Path) -> str:

@@ -37,26 +37,35 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.jobs.options import plan_inputs
+from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
 from gaitforge.optimize import Bounds, Optimizer, Problem, make_optimizer, restore_optimizer
-from gaitforge.optimize.backends import BACKENDS, BackendObjective, make_backend
+from gaitforge.optimize.backends import BACKENDS, Backend, BackendObjective, make_backend
+from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
+from gaitforge.optimize.cma_es import default_popsize
+from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
 from gaitforge.optimize.sim_objectives import (
     DEFAULT_WEIGHTS,
     SIM_OBJECTIVES,
     RolloutSettings,
     SimObjective,
     load_param_bounds,
+    make_controller,
+    simulator_for,
     vector_of,
 )
 from gaitforge.plan.params import GaitParams, params_from_dict, save_gait
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
+from gaitforge.sim.runner import walk_program
 
 #: Defaults of a physics run (the ZMP command's defaults are ``optimize.DEFAULTS``).
 SIM_DEFAULTS: dict[str, Any] = {
@@ -113,9 +122,7 @@ def wants_sim(args: argparse.Namespace) -> bool:
     """Is this a physics run (by ``--objective``, or by the checkpoint being resumed)?"""
     objective = getattr(args, "objective", None)
     if objective is None and getattr(args, "resume", None):
-        from gaitforge.jobs.optimize import read_checkpoint  # noqa: PLC0415
-
-        objective = read_checkpoint(args.resume)["config"].get("objective")
+        objective = load_checkpoint(args.resume, ())["config"].get("objective")
     sim = objective in SIM_OBJECTIVES
     if not sim:
         for flag in ("backend", "address", "workers", "param_bounds", "horizon", "rollouts", "push", "weights",
@@ -154,12 +161,9 @@ def parse_weights(spec: str | None) -> dict[str, float]:
 
 
 def _setup(args: argparse.Namespace):
-    from gaitforge.jobs.optimize import _first_difference, _gait_flags_given, read_checkpoint  # noqa: PLC0415
-    from gaitforge.jobs.options import plan_inputs  # noqa: PLC0415
-
     saved = checkpoint = None
     if args.resume:
-        checkpoint = read_checkpoint(args.resume)
+        checkpoint = load_checkpoint(args.resume, (*SIM_CONFIG_KEYS, "robot_source"))
         saved = checkpoint["config"]
     elif not args.out:
         raise GaitforgeError("--out DIR is required (or --resume DIR)")
@@ -177,9 +181,9 @@ def _setup(args: argparse.Namespace):
 
     robot_source = args.robot if args.robot is not None else (saved["robot_source"] if saved else SIM_DEFAULTS["robot"])
     args.robot = robot_source
-    if saved is not None and not _gait_flags_given(args):
+    if saved is not None and not gait_flags_given(args):
         robot = load_robot(robot_source)
-        params = params_from_dict(saved["params"], where="checkpoint.json params")
+        params = params_from_dict(saved["params"], where=f"{CHECKPOINT} params")
     else:
         robot, params = plan_inputs(args)
     objective = args.objective or saved["objective"]
@@ -220,7 +224,7 @@ def _setup(args: argparse.Namespace):
     }
     if checkpoint is not None:
         for key in SIM_CONFIG_KEYS:
-            diff = _first_difference(saved.get(key), config.get(key), key)
+            diff = first_difference(saved.get(key), config.get(key), key)
             if diff:
                 raise GaitforgeError(f"--resume {str(args.resume)!r}: this run differs from the checkpoint's ({diff})")
         optimizer = restore_optimizer(checkpoint["state"])
@@ -240,8 +244,6 @@ def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, can
             raise GaitforgeError("cma needs at least 2 searched parameters; use --optimizer pso or random")
         x0 = np.clip(vector_of(params, bounds.names), bounds.low, bounds.high)
         options = {"x0": x0.tolist(), "sigma0": CMA_SIGMA0}
-        from gaitforge.optimize.cma_es import default_popsize  # noqa: PLC0415
-
         popsize = default_popsize(bounds.dim)
     elif name in ("pso", "pyswarms"):
         popsize = POPSIZE
@@ -265,8 +267,6 @@ def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, can
 def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], None] | None = None,
             progress: bool = True) -> dict[str, Any]:
     """Set up, run (or resume) on the chosen backend, evaluate before/after, write every file."""
-    from gaitforge.jobs.optimize import drive_with_checkpoints  # noqa: PLC0415
-
     for flag in ("horizon", "push", "eval_duration"):
         value = getattr(args, flag, None)
         if value is not None and not math.isfinite(value):
@@ -295,9 +295,6 @@ def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], No
 
 def evaluate_walk(score: SimObjective, params: GaitParams, duration: float, seed: int) -> dict[str, Any]:
     """Before/after figures: an unpushed walk of ``duration`` s (robot stood up after a fall), plus the objective."""
-    from gaitforge.sim.runner import walk_program  # noqa: PLC0415
-    from gaitforge.optimize.sim_objectives import _make_controller, _simulator  # noqa: PLC0415
-
     point: dict[str, Any] = {"params": params.to_dict(),
                              "vector": dict(zip(score.names, vector_of(params, score.names).tolist()))}
     judged = score.evaluate_params(params, seed)
@@ -309,9 +306,9 @@ def evaluate_walk(score: SimObjective, params: GaitParams, duration: float, seed
     point["max_joint_speed_ratio"] = judged.max_joint_speed_ratio
     if not judged.plannable:
         return point
-    sim = _simulator(score.key, score.robot, score.sim_options)
+    sim = simulator_for(score.key, score.robot, score.sim_options)
     walk = walk_program(score.robot, params, ik=score.ik)
-    factory = _make_controller(sim, params)
+    factory = make_controller(sim, params)
     controller = factory() if factory else None
     result = sim.run(walk.program, duration, control=controller)
     weight_distance = float(sim.model.body_subtreemass[sim.root]) * 9.81 * result.distance_m
@@ -336,10 +333,8 @@ def evaluate_walk(score: SimObjective, params: GaitParams, duration: float, seed
 
 
 def write_outputs(out: Path, robot: Robot, params: GaitParams, score: SimObjective, optimizer: Optimizer,
-                  config: Mapping[str, Any], backend, *, wall_s: float, interrupted: bool, plots: bool,
+                  config: Mapping[str, Any], backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
                   resumed_at: int | None) -> dict[str, Any]:
-    from gaitforge.jobs.optimize import write_convergence_csv, write_convergence_png  # noqa: PLC0415
-
     files = ["checkpoint.json", "gait.json", "convergence.csv"]
     (out / "convergence.png").unlink(missing_ok=True)
     save_gait(out / "gait.json", robot, params)

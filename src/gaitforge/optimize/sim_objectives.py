@@ -103,6 +103,9 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.problem import Bounds, parse_bound_pair
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
+from gaitforge.sim import balance
+from gaitforge.sim.runner import Simulator, walk_program
+from gaitforge.stability.support import _rings, polygon_margin
 
 __all__ = [
     "DEFAULT_WEIGHTS",
@@ -211,19 +214,9 @@ def apply_vector(base: GaitParams, names: Sequence[str], x: Sequence[float]) -> 
 # ---------------------------------------------------------------------------------------
 
 
-def _balance():
-    """:mod:`gaitforge.sim.balance`, or None where it is not installed."""
-    try:
-        from gaitforge.sim import balance  # noqa: PLC0415
-    except ImportError:  # pragma: no cover - the module ships with gaitforge
-        return None
-    return balance
-
-
 def feedback_gain_names() -> tuple[str, ...]:
     """The ``fb_*`` gains the balance controller reads (:data:`gaitforge.sim.balance.GAIN_NAMES`)."""
-    balance = _balance()
-    return tuple(balance.GAIN_NAMES) if balance else ()
+    return tuple(balance.GAIN_NAMES)
 
 
 def _feedback_bounds() -> dict[str, tuple[float, float]]:
@@ -453,19 +446,16 @@ class _Fell(Exception):
 _SIMULATORS: dict[str, Any] = {}
 
 
-def _simulator(key: str, robot: Robot, options: Mapping[str, Any]):
+def simulator_for(key: str, robot: Robot, options: Mapping[str, Any]) -> Simulator:
+    """The process's :class:`~gaitforge.sim.runner.Simulator` for ``key`` (robot and servo options), built once."""
     sim = _SIMULATORS.get(key)
     if sim is None:
-        from gaitforge.sim.runner import Simulator  # noqa: PLC0415
-
         sim = _SIMULATORS[key] = Simulator(robot, **dict(options))
     return sim
 
 
 def _support_margin(sim, cop: np.ndarray, loaded: np.ndarray, sole_pos: np.ndarray, sole_mat: np.ndarray) -> np.ndarray:
     """Per tick: the CoP's signed distance to the hull of the loaded soles' corners (floor projection)."""
-    from gaitforge.stability.support import _rings, polygon_margin  # noqa: PLC0415
-
     n = cop.shape[0]
     half = np.array([sim.model.geom_size[g] for g in sim.sole])  # (2, 3) half extents
     signs = np.array([[sx, sy, -1.0] for sx in (-1.0, 1.0) for sy in (-1.0, 1.0)])  # 4 bottom corners
@@ -604,9 +594,9 @@ class SimObjective:
         if isinstance(planned, str):
             return self._worst(planned)
         program, speed_ratio = planned
-        sim = _simulator(self.key, self.robot, self.sim_options)
+        sim = simulator_for(self.key, self.robot, self.sim_options)
         try:
-            controller = _make_controller(sim, params)
+            controller = make_controller(sim, params)
         except GaitforgeError as exc:
             return self._worst(f"invalid parameters: {exc}", speed_ratio)
         results = []
@@ -632,8 +622,6 @@ class SimObjective:
 
     def _plan(self, params: GaitParams):
         """(program, peak joint speed / max_speed) or the reason it cannot be planned."""
-        from gaitforge.sim.runner import walk_program  # noqa: PLC0415
-
         try:
             with np.errstate(all="raise"):
                 walk = walk_program(self.robot, params, ik=self.ik)
@@ -656,11 +644,10 @@ class SimObjective:
         return f"SimObjective({self.objective} on {self.robot.name}, {len(self.names)} parameters)"
 
 
-def _make_controller(sim, params: GaitParams):
+def make_controller(sim, params: GaitParams):
     """A factory of fresh :class:`gaitforge.sim.balance.BalanceController` for the gains in
     ``params.extra`` (``fb_*``), or None when every gain is 0 (open loop)."""
-    balance = _balance()
-    if balance is None or not any(str(k).startswith(FEEDBACK_PREFIX) for k in params.extra):
+    if not any(str(k).startswith(FEEDBACK_PREFIX) for k in params.extra):
         return None
     gains = balance.gains_of(params)  # GaitParamsError for an unknown fb_ name
     if not gains.active:
