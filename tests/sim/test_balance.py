@@ -9,7 +9,6 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
-from gaitforge.robot import load_robot
 from gaitforge.sim.balance import (
     DEFAULT_GAINS,
     GAIN_NAMES,
@@ -22,17 +21,7 @@ from gaitforge.sim.balance import (
     with_gains,
     without_gains,
 )
-from gaitforge.sim.runner import Simulator, walk_program
-
-
-@pytest.fixture(scope="module")
-def nao():
-    return load_robot("nao")
-
-
-@pytest.fixture(scope="module")
-def nao_sim(nao):
-    return Simulator(nao)
+from gaitforge.sim.runner import walk_program
 
 
 @pytest.fixture(scope="module")

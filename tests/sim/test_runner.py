@@ -7,7 +7,6 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
-from gaitforge.robot import load_robot
 from gaitforge.sim.runner import (
     JointProgram,
     Simulator,
@@ -17,16 +16,6 @@ from gaitforge.sim.runner import (
     simulate,
     walk_program,
 )
-
-
-@pytest.fixture(scope="module")
-def nao():
-    return load_robot("nao")
-
-
-@pytest.fixture(scope="module")
-def nao_sim(nao):
-    return Simulator(nao)
 
 
 def test_a_standing_robot_with_a_constant_pose_does_not_fall(nao_sim, nao):

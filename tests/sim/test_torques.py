@@ -8,13 +8,7 @@ import pytest
 
 from gaitforge.jobs.simulate import make_walk_program
 from gaitforge.plan import default_params
-from gaitforge.robot import load_robot
 from gaitforge.sim.torques import InverseDynamics, planned_torques
-
-
-@pytest.fixture(scope="module")
-def nao():
-    return load_robot("nao")
 
 
 @pytest.fixture(scope="module")
