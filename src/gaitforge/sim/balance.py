@@ -55,71 +55,16 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from gaitforge.errors import GaitforgeError, GaitParamsError
-from gaitforge.robot.schema import SIDES, Robot
-
-FEEDBACK = ("ankle_pitch", "ankle_roll", "hip_pitch", "hip_roll")
-#: The gain names in ``GaitParams.extra``, in this order.
-GAIN_NAMES = tuple(f"fb_{target}_{term}" for target in FEEDBACK for term in ("kp", "kd"))
-MAX_CORRECTION = 0.3  # rad
-LOAD_FRACTION = 0.05  # of the weight: below this total sole force no leg counts as stance
-
-
-@dataclass(frozen=True)
-class BalanceGains:
-    """PD gains of the attitude feedback (see the module table); all 0 = open loop."""
-
-    ankle_pitch_kp: float = 0.0
-    ankle_pitch_kd: float = 0.0
-    ankle_roll_kp: float = 0.0
-    ankle_roll_kd: float = 0.0
-    hip_pitch_kp: float = 0.0
-    hip_pitch_kd: float = 0.0
-    hip_roll_kp: float = 0.0
-    hip_roll_kd: float = 0.0
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise GaitParamsError(f"feedback gain fb_{f.name} must be a finite number >= 0, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
-
-    @property
-    def active(self) -> bool:
-        """True when any gain is non-zero (closed loop)."""
-        return any(getattr(self, f.name) != 0.0 for f in dataclasses.fields(self))
-
-    def to_extra(self) -> dict[str, float]:
-        """``{"fb_ankle_pitch_kp": …}``: the form ``GaitParams.extra`` holds."""
-        return {f"fb_{f.name}": getattr(self, f.name) for f in dataclasses.fields(self)}
-
-    @classmethod
-    def from_extra(cls, extra: Mapping[str, float], defaults: "BalanceGains | None" = None) -> "BalanceGains":
-        """The gains in ``extra`` (``fb_*`` keys; others are ignored), over ``defaults`` (all 0).
-
-        An ``fb_`` key that is not a gain is a one-line error naming it."""
-        values = dataclasses.asdict(defaults or cls())
-        for key, value in extra.items():
-            if not str(key).startswith("fb_"):
-                continue
-            if key not in GAIN_NAMES:
-                raise GaitParamsError(f"unknown feedback gain {key!r} in the gait's extra (known: {', '.join(GAIN_NAMES)})")
-            values[key[3:]] = value
-        return cls(**values)
-
-
-#: The ``--closed-loop`` gains, chosen by :func:`tune` (docs/experiment.md).
-DEFAULT_GAINS = BalanceGains(
-    ankle_pitch_kp=0.5,
-    ankle_pitch_kd=0.1,
-    ankle_roll_kp=0.0,
-    ankle_roll_kd=0.1,
-    hip_pitch_kp=1.0,
-    hip_pitch_kd=0.05,
-    hip_roll_kp=1.0,
-    hip_roll_kd=0.1,
+from gaitforge.engine.stabiliser import (  # noqa: F401 - the gains and joints live with the stabiliser
+    DEFAULT_GAINS,
+    FEEDBACK,
+    GAIN_NAMES,
+    LOAD_FRACTION,
+    MAX_CORRECTION,
+    BalanceGains,
+    feedback_joints,
 )
-
+from gaitforge.robot.schema import SIDES, Robot
 
 def gains_of(params: Any) -> BalanceGains:
     """The feedback gains a :class:`~gaitforge.plan.params.GaitParams` holds in ``extra``."""
@@ -146,33 +91,6 @@ def without_gains(params: Any) -> Any:
     """``params`` with every ``fb_*`` entry of ``extra`` removed: open loop."""
     extra = {k: v for k, v in params.extra.items() if not str(k).startswith("fb_")}
     return dataclasses.replace(params, extra=extra)
-
-
-def feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
-    """{side: {"ankle_pitch": (joint name, sign), …}}: the leg's pitch and roll joints among its
-    first three (hip) and last two (ankle), found by their axes; sign = the axis' y (pitch) or x
-    (roll) component's sign. A leg without them is a one-line error."""
-    out: dict[str, dict[str, tuple[str, float]]] = {}
-    for side in SIDES:
-        chain = list(robot.legs[side])
-        groups = {"hip": chain[:3], "ankle": chain[-2:]}
-        found: dict[str, tuple[str, float]] = {}
-        for group, names in groups.items():
-            for kind, component in (("pitch", 1), ("roll", 0)):
-                best, score = None, 0.0
-                for name in names:
-                    axis = np.asarray(robot.joint(name).axis, dtype=float)
-                    axis = axis / np.linalg.norm(axis)
-                    if abs(axis[component]) > 0.9 and abs(axis[component]) > score:
-                        best, score = (name, float(np.sign(axis[component]))), abs(axis[component])
-                if best is None:
-                    raise GaitforgeError(
-                        f"robot {robot.name!r}: the {side} leg has no {group} {kind} joint (an axis along "
-                        f"{'y' if component else 'x'}) for the balance feedback"
-                    )
-                found[f"{group}_{kind}"] = best
-        out[side] = found
-    return out
 
 
 # ---------------------------------------------------------------------------------------

@@ -1,0 +1,154 @@
+"""What the walk is asked to do: a velocity command in the robot's frame, and the limits it is held to.
+
+A :class:`WalkCommand` is ``(vx, vy, vyaw)`` in the robot's frame (m/s forward,
+m/s to the left, rad/s counter-clockwise) or a stop. The engine turns it into
+one footstep per half gait cycle (``T/2``), so a step of the hip is
+``(vx, vy, vyaw)·T/2``.
+
+:class:`WalkLimits` bounds what a robot may be asked: speeds per axis, and how
+much a step's length, width and turn may change from one step to the next.
+They come from the robot description (``walk_limits``), else the gait file
+(``params.extra["limit_*"]``), else :meth:`WalkLimits.for_gait`, which scales
+them from the gait's own step. A command beyond them is clamped, never an
+exception mid-walk: :class:`CommandClamp` reports each axis once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any, Mapping
+
+from gaitforge.errors import GaitforgeError
+
+
+@dataclass(frozen=True)
+class WalkCommand:
+    """A walking velocity in the robot's frame, or a stop (``stop=True``: finish the step and stand)."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    vyaw: float = 0.0
+    stop: bool = False
+
+    @classmethod
+    def parse(cls, text: str) -> "WalkCommand":
+        """``"VX,VY,VYAW"`` (m/s, m/s, rad/s) or ``"stop"``; anything else is a one-line error."""
+        if text.strip().lower() == "stop":
+            return cls(stop=True)
+        parts = text.split(",")
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            values = []
+        if len(values) != 3 or not all(math.isfinite(v) for v in values):
+            raise GaitforgeError(f"--command must be VX,VY,VYAW (three finite numbers: m/s, m/s, rad/s), got {text!r}")
+        return cls(*values)
+
+    @property
+    def moving(self) -> bool:
+        """Whether the command asks for any motion."""
+        return not self.stop and (self.vx != 0.0 or self.vy != 0.0 or self.vyaw != 0.0)
+
+    def as_tuple(self) -> tuple[float, float, float]:
+        return (self.vx, self.vy, self.vyaw)
+
+
+STOP = WalkCommand(stop=True)
+
+
+@dataclass(frozen=True)
+class WalkLimits:
+    """Speed limits (m/s, rad/s) and per-step change limits (m, rad per step) of a robot's walk.
+
+    ``max_step_change_x/y/yaw``: how much the hip's advance per step may change
+    from one step to the next (a walk accelerates over a few steps instead of
+    jumping to full speed). ``min_foot_gap``: the least distance kept between
+    the two soles when turning or side-stepping (m).
+    """
+
+    max_vx: float
+    max_vx_back: float
+    max_vy: float
+    max_vyaw: float
+    max_step_change_x: float
+    max_step_change_y: float
+    max_step_change_yaw: float
+    min_foot_gap: float = 0.01
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise GaitforgeError(f"walk limit {f.name} must be a non-negative number, got {value!r}")
+
+    @classmethod
+    def for_gait(cls, step_length: float, period: float, hip_width: float) -> "WalkLimits":
+        """Limits scaled from a gait: forward up to 1.5× its own speed (2·Ds/T), backwards and
+        sideways half of that, turning 0.3 rad per step; the advance may change by the gait's own
+        step Ds per step (the thesis' start: from standing to Ds in one step), sideways and turning
+        by half their top step."""
+        half = period / 2
+        vx = 1.5 * step_length / half
+        return cls(
+            max_vx=vx,
+            max_vx_back=0.5 * vx,
+            max_vy=0.5 * vx,
+            max_vyaw=0.3 / half,
+            max_step_change_x=step_length,
+            max_step_change_y=0.5 * vx * half / 2,
+            max_step_change_yaw=0.3 / 2,
+            min_foot_gap=0.1 * hip_width,
+        )
+
+    def with_overrides(self, values: Mapping[str, Any], where: str) -> "WalkLimits":
+        """A copy with ``values`` (field names, with or without a ``limit_`` prefix) applied."""
+        names = {f.name for f in fields(self)}
+        changes: dict[str, float] = {}
+        for key, value in values.items():
+            name = key.removeprefix("limit_")
+            if name not in names:
+                raise GaitforgeError(f"{where}: unknown walk limit {key!r} (valid: {', '.join(sorted(names))})")
+            changes[name] = value
+        return replace(self, **changes)
+
+    def clamp(self, command: WalkCommand) -> WalkCommand:
+        """The command within the speed limits (a stop is returned as is)."""
+        if command.stop:
+            return command
+        return WalkCommand(
+            _clip(command.vx, -self.max_vx_back, self.max_vx),
+            _clip(command.vy, -self.max_vy, self.max_vy),
+            _clip(command.vyaw, -self.max_vyaw, self.max_vyaw),
+        )
+
+
+def _clip(value: float, low: float, high: float) -> float:
+    if not math.isfinite(value):
+        return 0.0
+    return min(max(value, low), high)
+
+
+class CommandClamp:
+    """Clamps commands to :class:`WalkLimits` and remembers, once per axis, what was clamped.
+
+    ``reports`` lists one line per axis the first time a command exceeded it;
+    ``clamped`` counts the commands that were changed.
+    """
+
+    def __init__(self, limits: WalkLimits) -> None:
+        self.limits = limits
+        self.reports: list[str] = []
+        self.clamped = 0
+        self._seen: set[str] = set()
+
+    def __call__(self, command: WalkCommand) -> WalkCommand:
+        out = self.limits.clamp(command)
+        if out != command:
+            self.clamped += 1
+            for axis, unit in (("vx", "m/s"), ("vy", "m/s"), ("vyaw", "rad/s")):
+                asked, got = getattr(command, axis), getattr(out, axis)
+                if asked != got and axis not in self._seen:
+                    self._seen.add(axis)
+                    self.reports.append(f"command {axis}={asked:.4g} {unit} is beyond the limit; clamped to {got:.4g}")
+        return out

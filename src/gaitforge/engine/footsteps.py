@@ -1,0 +1,148 @@
+"""The online footstep planner: at each step boundary, the next footstep from the current command.
+
+Poses are planar, ``(x, y, yaw)`` of an ankle in the world (the ankle point
+projected on the floor, the foot's heading). A step's *advance* is the hip's
+motion over one step, ``a = (vx, vy, vyaw)·T/2`` in the support foot's frame.
+The swing foot lands, in the support foot's frame, at::
+
+    x = a_x                                 (each foot travels 2·a_x: Ds behind → Ds ahead)
+    y = ∓W + (2·a_y if the swing foot is on the side of the motion else 0)
+    θ =       2·a_θ if the swing foot is on the side of the turn   else 0
+
+so a side step or a turn opens the feet with the leading foot and closes
+them with the other (a closing foot is never yawed inwards, so the toes
+cannot cross), and the feet keep the nominal width ``W`` on average.
+The landing position is rotated about the point between the feet, so a
+turn in place pivots about the hip. Limits (:class:`~gaitforge.engine.command.WalkLimits`):
+the advance changes by at most ``max_step_change_*`` per step, and the
+landing sole keeps ``min_foot_gap`` from the support sole (checked on the
+two sole rectangles, the landing moved outwards until it holds).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitforge.engine.command import WalkCommand, WalkLimits
+from gaitforge.robot.schema import Foot
+
+
+@dataclass(frozen=True)
+class Pose2:
+    """A planar pose: position (m) and heading (rad) in the world."""
+
+    x: float
+    y: float
+    yaw: float
+
+    def compose(self, local: "Pose2") -> "Pose2":
+        """``local`` (in this pose's frame) in the world."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2(self.x + c * local.x - s * local.y, self.y + s * local.x + c * local.y, self.yaw + local.yaw)
+
+    def relative(self, other: "Pose2") -> "Pose2":
+        """``other`` (in the world) in this pose's frame."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        dx, dy = other.x - self.x, other.y - self.y
+        return Pose2(c * dx + s * dy, -s * dx + c * dy, wrap(other.yaw - self.yaw))
+
+
+def wrap(angle: float) -> float:
+    """An angle in (−π, π]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+@dataclass(frozen=True)
+class Footstep:
+    """One planned step: ``foot`` ('L' or 'R') swings from ``start`` to ``end`` while the other supports.
+
+    ``advance`` is the step's hip advance (x, y, yaw) in the support frame, after the limits.
+    """
+
+    foot: str
+    start: Pose2
+    end: Pose2
+    support: Pose2
+    advance: tuple[float, float, float]
+
+
+def sole_corners(foot: Foot, pose: Pose2, side: str) -> np.ndarray:
+    """The sole rectangle's four corners (4, 2) in the world, for the ``side`` ('L'/'R') foot at ``pose``."""
+    out = foot.lateral_offset if side == "L" else -foot.lateral_offset
+    xs = (-foot.heel, foot.toe)
+    ys = (out - foot.width / 2, out + foot.width / 2)
+    local = np.array([(x, y) for x in xs for y in ys])[[0, 1, 3, 2]]
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    return local @ np.array([[c, s], [-s, c]]) + (pose.x, pose.y)
+
+
+def _gap(a: np.ndarray, b: np.ndarray) -> float:
+    """Signed separation of two convex quadrilaterals (separating-axis test): > 0 apart, ≤ 0 overlapping."""
+    best = -math.inf
+    for poly in (a, b):
+        for i in range(4):
+            edge = poly[(i + 1) % 4] - poly[i]
+            axis = np.array([-edge[1], edge[0]]) / math.hypot(*edge)
+            pa, pb = a @ axis, b @ axis
+            best = max(best, pb.min() - pa.max(), pa.min() - pb.max())
+    return float(best)
+
+
+class FootstepPlanner:
+    """Chooses each next footstep from the command, within the limits; remembers the last advance."""
+
+    def __init__(self, foot: Foot, width: float, half_period: float, limits: WalkLimits) -> None:
+        self.foot = foot
+        self.width = float(width)
+        self.half_period = float(half_period)
+        self.limits = limits
+        self.advance = (0.0, 0.0, 0.0)
+
+    def reset(self) -> None:
+        """Forget the last advance (standing)."""
+        self.advance = (0.0, 0.0, 0.0)
+
+    def _limited_advance(self, command: WalkCommand, scale: float) -> tuple[float, float, float]:
+        lim = self.limits
+        target = (command.vx * self.half_period * scale, command.vy * self.half_period * scale,
+                  command.vyaw * self.half_period * scale)  # fmt: skip
+        steps = (lim.max_step_change_x, lim.max_step_change_y, lim.max_step_change_yaw)
+        return tuple(float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))  # type: ignore[return-value]
+
+    def next_step(self, swing: str, support: Pose2, swing_start: Pose2, command: WalkCommand, scale: float = 1.0) -> Footstep:
+        """The footstep of ``swing`` ('L' or 'R') from ``swing_start``, given the support foot's pose.
+
+        ``scale`` < 1 shortens the step (the first step of a walk is half a step,
+        the thesis' start); a stop command brings the swing foot beside the support.
+        """
+        if command.stop:
+            advance = (0.0, 0.0, 0.0)
+        else:
+            advance = self._limited_advance(command, scale)
+        self.advance = advance if not command.stop else (0.0, 0.0, 0.0)
+        side = 1.0 if swing == "L" else -1.0
+        ax, ay, ayaw = advance
+        lateral = 2.0 * ay if ay * side > 0 else 0.0
+        turn = 2.0 * ayaw if ayaw * side > 0 else 0.0
+        # Rotate the landing about the point between the feet, so a turn in place pivots about the hip.
+        half = side * self.width / 2
+        landing = Pose2(ax - math.sin(turn) * half, half + lateral + math.cos(turn) * half, turn)
+        end = self._keep_apart(swing, support, support.compose(landing), side)
+        return Footstep(swing, swing_start, end, support, advance)
+
+    def _keep_apart(self, swing: str, support: Pose2, end: Pose2, side: float) -> Pose2:
+        """Move the landing outwards (in the support frame) until the soles are ``min_foot_gap`` apart."""
+        other = "R" if swing == "L" else "L"
+        support_sole = sole_corners(self.foot, support, other)
+        c, s = math.cos(support.yaw), math.sin(support.yaw)
+        outward = np.array([-s, c]) * side
+        for _ in range(50):
+            gap = _gap(support_sole, sole_corners(self.foot, end, swing))
+            if gap >= self.limits.min_foot_gap - 1e-9:
+                return end
+            push = self.limits.min_foot_gap - gap + 1e-4
+            end = Pose2(end.x + outward[0] * push, end.y + outward[1] * push, end.yaw)
+        return end  # pragma: no cover - 50 pushes always separate two rectangles

@@ -1,0 +1,117 @@
+"""One leg IK behind one protocol: the pattern's hip and feet → the 12 leg joint angles.
+
+:class:`LegIK` is the contract: ``solve(frame) -> (n, 12)`` angles in
+``robot.leg_joint_names`` order, within the joints' ranges. :func:`leg_ik_for`
+picks the solver a robot's legs allow:
+
+* :class:`NaoLegIK` — the Nao family (closed form, :mod:`gaitforge.kinematics.ik`).
+  The two HipYawPitch joints are one motor on the real Nao, so both are held
+  at one angle: the mean of the two legs' exact solutions, clipped to the
+  joint's range (SimSpark's Nao allows only −90°..1°, so it turns with its
+  toes out, never in); the other five joints of each leg then place the
+  ankle point and the sole's normal exactly (:func:`~gaitforge.kinematics.ik.held_leg_ik`),
+  and the foot's yaw about that normal is what the shared joint gives.
+* :class:`NewtonLegIK` — any other six-joint leg (Booster's K1/T1: hip
+  pitch → roll → yaw), by vectorised Newton steps on the FK Jacobian,
+  warm-started from the previous solution.
+
+The trunk is upright and yawed with the hip; the feet are rolled 0,
+pitched and yawed as planned. Both solvers are vectorised over samples.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from gaitforge.engine.pattern import PatternFrame
+from gaitforge.errors import GaitforgeError
+from gaitforge.kinematics.ik import foot_rotation, held_leg_ik, leg_ik, leg_model, root_from_hip, rot_z
+from gaitforge.robot.schema import SIDES, Robot
+
+HIP_YAW_PITCH = ("LHipYawPitch", "RHipYawPitch")
+
+
+class LegIK(Protocol):
+    """Hip and feet (a :class:`PatternFrame`) → leg joint angles (n, 12), within the ranges."""
+
+    robot: Robot
+
+    def solve(self, frame: PatternFrame) -> np.ndarray: ...
+
+
+def _targets(robot: Robot, frame: PatternFrame):
+    root_rot = rot_z(frame.hip_yaw)
+    root = root_from_hip(robot, frame.hip, root_rot)
+    lrot = foot_rotation(frame.lpitch, 0.0, frame.lyaw)
+    rrot = foot_rotation(frame.rpitch, 0.0, frame.ryaw)
+    return root, root_rot, lrot, rrot
+
+
+class _Ranges:
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.low = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
+        self.high = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
+        self.clipped = 0  # samples that needed a joint beyond its range
+
+    def clip(self, angles: np.ndarray) -> np.ndarray:
+        outside = (angles < self.low - 1e-9) | (angles > self.high + 1e-9)
+        self.clipped += int(outside.any(axis=1).sum())
+        return np.clip(angles, self.low, self.high)
+
+
+class NaoLegIK(_Ranges):
+    """Closed-form IK with the HipYawPitch pair held at one shared angle (see the module docstring)."""
+
+    def __init__(self, robot: Robot) -> None:
+        super().__init__(robot)
+        names = robot.leg_joint_names
+        self.hyp = [names.index(n) for n in HIP_YAW_PITCH]
+        self.hyp_range = (max(self.low[self.hyp]), min(self.high[self.hyp]))
+
+    def solve(self, frame: PatternFrame) -> np.ndarray:
+        robot = self.robot
+        root, root_rot, lrot, rrot = _targets(robot, frame)
+        free_l = leg_ik(robot, "left", frame.lankle, lrot, root, root_rot, times=frame.t)[:, 0]
+        free_r = leg_ik(robot, "right", frame.rankle, rrot, root, root_rot, times=frame.t)[:, 0]
+        held = np.clip(0.5 * (free_l + free_r), *self.hyp_range)
+        left = held_leg_ik(robot, "left", frame.lankle, lrot, root, held, root_rot, times=frame.t)
+        right = held_leg_ik(robot, "right", frame.rankle, rrot, root, held, root_rot, times=frame.t)
+        return self.clip(np.hstack([left, right]))
+
+
+class NewtonLegIK(_Ranges):
+    """Newton IK for any six-joint legs, warm-started from the last solution."""
+
+    def __init__(self, robot: Robot) -> None:
+        super().__init__(robot)
+        self._last: dict[str, np.ndarray] = {}
+
+    def solve(self, frame: PatternFrame) -> np.ndarray:
+        from gaitforge.kinematics.ik import newton_leg_ik  # noqa: PLC0415
+
+        robot = self.robot
+        root, root_rot, lrot, rrot = _targets(robot, frame)
+        out = []
+        n = len(frame)
+        for side, ankle, rot in (("left", frame.lankle, lrot), ("right", frame.rankle, rrot)):
+            last = self._last.get(side)
+            initial = None if last is None else np.tile(last, (n, 1))
+            q = newton_leg_ik(robot, side, ankle, rot, root, root_rot, times=frame.t, initial=initial)
+            self._last[side] = q[-1]
+            out.append(q)
+        return self.clip(np.hstack(out))
+
+
+def leg_ik_for(robot: Robot) -> LegIK:
+    """The IK a robot's legs allow: closed form with a shared HipYawPitch for the Nao family, else Newton."""
+    names = set(robot.leg_joint_names)
+    try:
+        closed = all(leg_model(robot, side).closed_form for side in SIDES)
+    except GaitforgeError:
+        closed = False
+    if closed and all(n in names for n in HIP_YAW_PITCH):
+        return NaoLegIK(robot)
+    return NewtonLegIK(robot)

@@ -1,0 +1,338 @@
+"""The pattern generator: the thesis' splines, re-planned at every step from the walk's current state.
+
+A *step* lasts half a gait cycle, ``Ts = T/2``, from the heel-off of one
+foot to the heel-off of the other (the thesis' Fig. 3-1 timing: the swing
+foot leaves its toe at τ1, is highest at τ2, strikes with its heel at
+τ3 = Ts and is flat again at τ4, inside the next step's double support).
+At each step boundary the generator receives a :class:`~gaitforge.engine.footsteps.Footstep`
+and plans, in the support ankle's frame (x along the support foot's heading):
+
+* **the swing foot** (:class:`FootSwing`): the sagittal motion is the
+  thesis' swing (:class:`~gaitforge.plan.swing.SwingProfile`: pitch spline
+  3.5–3.6, rotation about the toe 3.7–3.8 and the heel 3.9–3.10, air splines
+  3.11) along the step's forward travel; the lateral move and the yaw are
+  blended in the air phase τ1…τ3 by a quintic with zero rate and
+  acceleration at both ends, so a side step or a turn adds no jerk at
+  lift-off or landing. The toe-off and heel-strike pitches scale with the
+  forward travel (full from the gait's Ds on, none in place or backwards).
+* **the hip** (:class:`HipSegment`): x, y and yaw splines from the hip's
+  *current* state (position, velocity, acceleration at the boundary) through
+  the thesis' key points of this step, to the periodic state at its end::
+
+      x(τ1) = −d_xe·r,            x(Ts) = d_xs·r                    (3.12, r = a_x / Ds)
+      y(τ1) = −s·d_ym,  y(τ2) = −s·d_ye,  y(Ts) = −s·d_ys           (3.18; s = +1 on the left foot)
+
+  with the end velocity and acceleration those of the thesis' periodic
+  splines for this step's advance (:func:`periodic_end_state`). Each spline
+  is :func:`~gaitforge.plan.splines.clamped_spline` with end velocities *and*
+  accelerations, so every join is C² whatever the command does; under a
+  constant command the steps meet the periodic state exactly, and the
+  re-planned spline *is* the thesis' periodic spline (a cubic spline is fixed
+  by its knots, end slopes and, with the two inserted knots, end curvatures).
+* **start** (from standing): the first step waits ``start_time·T`` before
+  its heel-off while the hip moves over the support foot (the thesis' start
+  transition: sagittally straight from rest, laterally through the swing's
+  toe-off and apex keys). **Stop**: the last step brings the swing foot
+  beside the support and the hip to rest over the centre of the two soles,
+  ``start_time·T`` after the heel strike (the thesis' mirrored stop).
+
+The hip height is constant (3.4.3) and the trunk upright, yawed with the hip.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from gaitforge.engine.footsteps import Footstep, Pose2
+from gaitforge.plan.params import GaitParams
+from gaitforge.plan.splines import clamped_spline, periodic_spline, smoothstep5
+from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
+from gaitforge.robot.schema import Foot
+
+#: A track's state at one instant: (position, velocity, acceleration).
+State = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class PatternFrame:
+    """The Cartesian pattern at n instants, in the world (the engine's odometry frame)."""
+
+    t: np.ndarray
+    hip: np.ndarray  # (n, 3) hip centre
+    hip_yaw: np.ndarray  # (n,)
+    lankle: np.ndarray  # (n, 3)
+    rankle: np.ndarray
+    lyaw: np.ndarray  # (n,) foot headings
+    ryaw: np.ndarray
+    lpitch: np.ndarray  # (n,) foot pitch, + toe down
+    rpitch: np.ndarray
+    lcontact: np.ndarray  # (n,) F, T, S or H
+    rcontact: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+    def row(self, i: int) -> "PatternFrame":
+        """Sample ``i`` as a one-sample frame."""
+        return PatternFrame(*(getattr(self, f)[i : i + 1] for f in self.__dataclass_fields__))
+
+    @staticmethod
+    def concat(frames: list["PatternFrame"]) -> "PatternFrame":
+        """Frames one after the other."""
+        names = PatternFrame.__dataclass_fields__
+        return PatternFrame(*(np.concatenate([getattr(f, n) for f in frames]) for n in names))
+
+
+def periodic_end_state(params: GaitParams, advance_x: float, width: float, support_sign: float) -> tuple[State, State]:
+    """The thesis' periodic hip state (x, y) at the end of a step with forward advance ``advance_x``.
+
+    x: the de-trended periodic spline of 3.12 through ``d_xs·r − a``, ``−d_xe·r − 2·k1·a``
+    (r = a / Ds), plus the mean rate 2a/T; y: the periodic spline of 3.18 for the
+    ankle distance ``width``, at T/2, signed by the support foot (+1 left).
+    Both are returned in the support ankle's frame at the step's end.
+    """
+    period = params.period
+    k1, k2 = params.key_times[0], params.key_times[1]
+    ds = params.step_length
+    r = advance_x / ds if ds > 0 else 0.0
+    xs, xe = params.d_xs * r, params.d_xe * r
+    hx = periodic_spline([0.0, k1 * period, period / 2], [xs - advance_x, -xe - 2 * k1 * advance_x, xs - advance_x])
+    half = period / 2
+    x_state = (xs, float(hx(half, 1)) + 2 * advance_x / period, float(hx(half, 2)))
+    hy = _lateral_spline(params, width)
+    y_state = (-support_sign * params.d_ys, support_sign * float(hy(half, 1)), support_sign * float(hy(half, 2)))
+    return x_state, y_state
+
+
+def _lateral_spline(params: GaitParams, width: float) -> CubicSpline:
+    """The thesis' periodic lateral hip spline (3.18), left support first, about the midline."""
+    k1, k2 = params.key_times[0], params.key_times[1]
+    half = width / 2
+    values = [-half + params.d_ys, half - params.d_ym, half - params.d_ye, half - params.d_ys,
+              -half + params.d_ym, -half + params.d_ye, -half + params.d_ys]  # fmt: skip
+    return periodic_spline(params.period * np.array([0.0, k1, k2, 0.5, 0.5 + k1, 0.5 + k2, 1.0]), values)
+
+
+class HipSegment:
+    """The hip over one step: x, y, yaw splines in the support ankle's frame (``frame``), local time from ``t0``."""
+
+    def __init__(self, t0: float, duration: float, frame: Pose2, x: CubicSpline, y: CubicSpline, yaw: CubicSpline) -> None:
+        self.t0, self.duration, self.frame = float(t0), float(duration), frame
+        self.x, self.y, self.yaw = x, y, yaw
+        self._c, self._s = math.cos(frame.yaw), math.sin(frame.yaw)
+
+    @property
+    def t1(self) -> float:
+        return self.t0 + self.duration
+
+    def evaluate(self, t: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World (x, y, yaw) of the hip at times ``t`` (clamped to the segment), or their ``nu``-th derivative."""
+        tau = np.clip(np.asarray(t, dtype=float) - self.t0, 0.0, self.duration)
+        lx, ly, lyaw = self.x(tau, nu), self.y(tau, nu), self.yaw(tau, nu)
+        c, s = self._c, self._s
+        wx, wy = c * lx - s * ly, s * lx + c * ly
+        if nu == 0:
+            return wx + self.frame.x, wy + self.frame.y, lyaw + self.frame.yaw
+        return wx, wy, lyaw
+
+    def end_state(self) -> tuple[State, State, State]:
+        """World (x, y, yaw) states (position, velocity, acceleration) at the segment's end."""
+        t = np.array([self.t1])
+        values = [self.evaluate(t, nu) for nu in range(3)]
+        return tuple(tuple(float(values[nu][axis][0]) for nu in range(3)) for axis in range(3))  # type: ignore[return-value]
+
+
+def _to_frame(states: tuple[State, State, State], frame: Pose2) -> tuple[State, State, State]:
+    """World (x, y, yaw) states in ``frame`` (positions shifted and rotated, rates rotated)."""
+    (x, y, yaw) = states
+    c, s = math.cos(frame.yaw), math.sin(frame.yaw)
+    local = []
+    for nu in range(3):
+        dx, dy = (x[nu] - frame.x, y[nu] - frame.y) if nu == 0 else (x[nu], y[nu])
+        local.append((c * dx + s * dy, -s * dx + c * dy))
+    yaw_local = (yaw[0] - frame.yaw, yaw[1], yaw[2])
+    return (tuple(v[0] for v in local), tuple(v[1] for v in local), yaw_local)  # type: ignore[return-value]
+
+
+class FootSwing:
+    """One foot's swing of a :class:`Footstep`, from heel-off at ``t0`` until flat at ``t0 + τ4``."""
+
+    def __init__(self, step: Footstep, t0: float, profile: SwingProfile) -> None:
+        self.step, self.t0, self.profile = step, float(t0), profile
+        self.frame = Pose2(step.start.x, step.start.y, step.support.yaw)
+        rel = self.frame.relative(step.end)
+        self.lateral = rel.y
+        self.yaw0 = step.start.yaw - step.support.yaw
+        self.yaw1 = self.yaw0 + _angle_diff(step.end.yaw, step.start.yaw)
+        timing = profile.timing
+        self._air = (timing.toe_off, timing.heel_strike)
+
+    def _blend(self, tau: np.ndarray) -> np.ndarray:
+        a, b = self._air
+        return smoothstep5((tau - a) / (b - a))
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Ankle (n, 3), yaw (n,), pitch (n,) and contact codes (n,) at times ``t``."""
+        tau = np.asarray(t, dtype=float) - self.t0
+        x, z, pitch = self.profile.evaluate(tau)
+        blend = self._blend(tau)
+        ly = self.lateral * blend
+        c, s = math.cos(self.frame.yaw), math.sin(self.frame.yaw)
+        ankle = np.column_stack([self.frame.x + c * x - s * ly, self.frame.y + s * x + c * ly, z])
+        yaw = self.frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
+        return ankle, yaw, pitch, self.profile.contact(tau)
+
+    @property
+    def t_flat(self) -> float:
+        return self.t0 + self.profile.timing.flat
+
+
+def _angle_diff(a: float, b: float) -> float:
+    return math.atan2(math.sin(a - b), math.cos(a - b))
+
+
+class FootTrack:
+    """One foot: at rest at ``pose`` or in a swing; evaluable over the current step."""
+
+    def __init__(self, pose: Pose2, ankle_height: float) -> None:
+        self.pose = pose
+        self.ankle_height = float(ankle_height)
+        self.swing: FootSwing | None = None
+
+    def start_swing(self, swing: FootSwing) -> None:
+        self.swing = swing
+        self.pose = swing.step.end
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        if self.swing is not None and t.size and t.min() < self.swing.t_flat:
+            return self.swing.evaluate(t)
+        n = t.size
+        ankle = np.tile([self.pose.x, self.pose.y, self.ankle_height], (n, 1))
+        return ankle, np.full(n, self.pose.yaw), np.zeros(n), np.full(n, FLAT, dtype="<U1")
+
+
+class PatternGenerator:
+    """Plans each step's hip segment and swing from the current state; evaluates the pattern at any time.
+
+    ``start_pose``: the point between the ankles (x, y, heading) when standing.
+    """
+
+    def __init__(self, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = Pose2(0.0, 0.0, 0.0)) -> None:
+        self.params = params
+        self.foot = foot
+        self.width = float(width)
+        self.half_period = params.period / 2
+        self.timing = SwingTiming.from_fractions(params.period, params.key_times)
+        self.rest_time = params.start_time * params.period
+        self.centre = (foot.toe - foot.heel) / 2  # the sole's centre ahead of the ankle
+        self._profiles: dict[tuple[float, float], SwingProfile] = {}
+        self.reset(start_pose)
+
+    # -- state ---------------------------------------------------------------------------
+    def reset(self, pose: Pose2) -> None:
+        """Stand with the ankles ±W/2 beside ``pose`` and the hip above it, at rest."""
+        h = self.foot.ankle_height
+        self.feet = {
+            "L": FootTrack(pose.compose(Pose2(0.0, self.width / 2, 0.0)), h),
+            "R": FootTrack(pose.compose(Pose2(0.0, -self.width / 2, 0.0)), h),
+        }
+        self.segment = self._rest_segment(0.0, pose)
+        self.standing = True
+
+    def _rest_segment(self, t0: float, pose: Pose2) -> HipSegment:
+        still = clamped_spline([0.0, 1.0], [0.0, 0.0], (0.0, 0.0), (0.0, 0.0))
+        return HipSegment(t0, math.inf, pose, still, still, still)
+
+    def stand_pose(self) -> Pose2:
+        """Where the hip rests when the two feet are where they are now: over the soles' centre."""
+        left, right = self.feet["L"].pose, self.feet["R"].pose
+        yaw = left.yaw + _angle_diff(right.yaw, left.yaw) / 2
+        mid = Pose2((left.x + right.x) / 2, (left.y + right.y) / 2, yaw)
+        return mid.compose(Pose2(self.centre if self._rests_on_centre else 0.0, 0.0, 0.0))
+
+    _rests_on_centre = False  # the thesis stands with the hip over the ankles
+
+    def hip_state(self, t: float) -> tuple[State, State, State]:
+        """World (x, y, yaw) states of the hip at time ``t``."""
+        values = [self.segment.evaluate(np.array([t]), nu) for nu in range(3)]
+        return tuple(tuple(float(values[nu][axis][0]) for nu in range(3)) for axis in range(3))  # type: ignore[return-value]
+
+    # -- planning ------------------------------------------------------------------------
+    def profile(self, travel: float) -> SwingProfile:
+        """The swing profile of a step with forward ``travel``; pitches scaled by travel / Ds (up to 1)."""
+        p = self.params
+        gain = float(np.clip(travel / p.step_length, 0.0, 1.0)) if p.step_length > 0 else 0.0
+        key = (round(travel, 9), round(gain, 9))
+        if key not in self._profiles:
+            if len(self._profiles) > 256:
+                self._profiles.clear()
+            self._profiles[key] = SwingProfile(
+                self.foot, self.timing, travel, p.lift, gain * p.toe_off_pitch, gain * p.heel_strike_pitch,
+                c2=p.smoothness == "C2",
+            )  # fmt: skip
+        return self._profiles[key]
+
+    def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False) -> HipSegment:
+        """Plan the step that starts at ``t0``: its swing and its hip segment (which it returns).
+
+        ``first``: the walk's first step, whose heel-off waits ``start_time·T``;
+        ``last``: the stop step, whose hip comes to rest after it.
+        """
+        p = self.params
+        delay = self.rest_time if first else 0.0
+        rest = self.rest_time if last else 0.0
+        frame = step.support
+        start_world = self.hip_state(t0)
+        sx, sy, syaw = _to_frame(start_world, frame)
+        swing_rel = frame.relative(step.end)
+        profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
+        self.feet[step.foot].start_swing(FootSwing(step, t0 + delay, profile))
+        s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
+        t = self.timing
+        k_toe, k_apex, end = delay + t.toe_off, delay + t.apex, delay + self.half_period + rest
+        if last:
+            x_end, y_end, yaw_end = self._rest_state(swing_rel)
+            x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
+        else:
+            x_end, y_end = periodic_end_state(p, step.advance[0], self.width, s)
+            y_end = (y_end[0], y_end[1] + step.advance[1] / self.half_period, y_end[2])
+            yaw_end = (swing_rel.yaw / 2, step.advance[2] / self.half_period, 0.0)
+            if first:
+                x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
+            else:
+                r = step.advance[0] / p.step_length if p.step_length > 0 else 0.0
+                x_knots, x_values = [0.0, k_toe, end], [sx[0], -p.d_xe * r, x_end[0]]
+        acc = p.smoothness == "C2"
+        x = clamped_spline(x_knots, x_values, (sx[1], x_end[1]), (sx[2], x_end[2]) if acc else None)
+        y = clamped_spline([0.0, k_toe, k_apex, end], [sy[0], -s * p.d_ym, -s * p.d_ye, y_end[0]],
+                           (sy[1], y_end[1]), (sy[2], y_end[2]) if acc else None)  # fmt: skip
+        yaw = clamped_spline([0.0, end], [syaw[0], yaw_end[0]], (syaw[1], yaw_end[1]), (syaw[2], yaw_end[2]) if acc else None)
+        self.segment = HipSegment(t0, end, frame, x, y, yaw)
+        self.standing = False
+        return self.segment
+
+    def _rest_state(self, landing: Pose2) -> tuple[State, State, State]:
+        """Rest over the middle of the two ankles (support at 0, swing at ``landing``), support frame."""
+        return (landing.x / 2, 0.0, 0.0), (landing.y / 2, 0.0, 0.0), (landing.yaw / 2, 0.0, 0.0)
+
+    def finish_stop(self) -> None:
+        """After the stop step: stand still where the hip came to rest."""
+        end = self.segment.t1
+        (x, _, _), (y, _, _), (yaw, _, _) = self.hip_state(end)
+        self.segment = self._rest_segment(end, Pose2(x, y, yaw))
+        self.standing = True
+
+    # -- evaluation ----------------------------------------------------------------------
+    def evaluate(self, t: np.ndarray) -> PatternFrame:
+        """The pattern at times ``t`` inside the current step."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        hx, hy, hyaw = self.segment.evaluate(t)
+        hip = np.column_stack([hx, hy, np.full(t.size, self.params.hip_height)])
+        la, lyaw, lp, lc = self.feet["L"].evaluate(t)
+        ra, ryaw, rp, rc = self.feet["R"].evaluate(t)
+        return PatternFrame(t, hip, hyaw, la, ra, lyaw, ryaw, lp, rp, lc, rc)

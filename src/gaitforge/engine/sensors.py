@@ -1,0 +1,85 @@
+"""What the body tells the walk: a plain :class:`Sensors` record, no simulator types.
+
+Every field is optional, because bodies differ: MuJoCo gives everything,
+rcssserver3d a gyro, an accelerometer, foot force resistance and joint
+angles (no orientation), rcssservermj a gyro, an accelerometer and the
+torso's ground-truth orientation. Units: rad/s (gyro, body frame), m/s²
+(accelerometer, body frame), quaternion (w, x, y, z) of the torso in the
+world, N (per-foot normal force), rad (joint angles, by joint name).
+
+:class:`SensorGuard` keeps the walk going through bad readings: a NaN or a
+missing value the body did provide before is replaced by the last good one,
+and counted (``held``, by field), so ``summary.json`` can say how often.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Mapping
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+_VECTOR_FIELDS = ("gyro", "accel", "orientation", "foot_force")
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """One control cycle's readings; None = the body has no such sensor (or it sent nothing)."""
+
+    gyro: Vec3 | None = None
+    accel: Vec3 | None = None
+    orientation: Quat | None = None
+    foot_force: tuple[float, float] | None = None
+    joints: Mapping[str, float] = field(default_factory=dict)
+
+
+NO_SENSORS = Sensors()
+
+
+def _finite(values) -> bool:
+    return values is not None and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
+
+
+class SensorGuard:
+    """Replaces NaN or missing readings by the last good ones, and counts each replacement."""
+
+    def __init__(self) -> None:
+        self._last: dict[str, object] = {}
+        self._joints: dict[str, float] = {}
+        self.held: dict[str, int] = {}
+
+    def _hold(self, name: str) -> None:
+        self.held[name] = self.held.get(name, 0) + 1
+
+    def __call__(self, sensors: Sensors) -> Sensors:
+        changes: dict[str, object] = {}
+        for name in _VECTOR_FIELDS:
+            value = getattr(sensors, name)
+            if _finite(value):
+                self._last[name] = value
+            elif name in self._last:
+                changes[name] = self._last[name]
+                self._hold(name)
+            elif value is not None:
+                changes[name] = None  # a bad first reading: as if the body had no such sensor
+                self._hold(name)
+        joints = dict(sensors.joints)
+        for name, value in joints.items():
+            if isinstance(value, (int, float)) and math.isfinite(value):
+                self._joints[name] = float(value)
+            elif name in self._joints:
+                joints[name] = self._joints[name]
+                self._hold("joints")
+        for name in self._joints.keys() - joints.keys():
+            joints[name] = self._joints[name]
+            self._hold("joints")
+        if joints != dict(sensors.joints):
+            changes["joints"] = joints
+        return replace(sensors, **changes) if changes else sensors
+
+    @property
+    def total_held(self) -> int:
+        """Readings replaced so far, all fields together."""
+        return sum(self.held.values())

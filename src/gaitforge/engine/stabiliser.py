@@ -1,0 +1,269 @@
+"""The stabiliser: attitude and heading feedback on a plain :class:`~gaitforge.engine.sensors.Sensors` record.
+
+Two loops, both on sensor values only (no simulator types), so the same
+code stabilises the walk in MuJoCo and in both RoboCup servers:
+
+* **Attitude** (PD on the torso's pitch θ and roll φ against upright, since
+  the pattern keeps the trunk upright) onto four servo targets of each leg:
+
+  ======================  ================================  ==================
+  target                  correction (rad)                  gains (params.extra)
+  ======================  ================================  ==================
+  ankle pitch             s·w·(kp·θ + kd·ω_y)               fb_ankle_pitch_kp/kd
+  ankle roll              s·w·(kp·φ + kd·ω_x)               fb_ankle_roll_kp/kd
+  hip pitch               s·w·(kp·θ + kd·ω_y)               fb_hip_pitch_kp/kd
+  hip roll                s·w·(kp·φ + kd·ω_x)               fb_hip_roll_kp/kd
+  ======================  ================================  ==================
+
+  θ = atan2(−u_x, u_z), φ = atan2(u_y, u_z) with u the world's up vector in
+  the torso frame: the third row of the torso's rotation where the body
+  gives its orientation, else the accelerometer (which reads +g·u at rest),
+  low-pass filtered with time constant ``accel_tau``. ω: the gyro (body
+  rates). s = ±1: the sign of the joint axis' y (pitch) or x (roll)
+  component (with the foot on the ground, turning a leg joint by Δ turns
+  the torso by −Δ·a). w: the leg's share of the load, from the foot forces
+  where the body has them, else from the pattern's planned contacts; only
+  stance legs are corrected (a swing leg has nothing to push against).
+  Each correction is clipped to ±``MAX_CORRECTION``.
+* **Heading**: the torso's yaw ψ (from the orientation, else the
+  integrated gyro z) against the yaw the commands asked for, ψ_ref = ∫ vyaw
+  dt; the engine adds ``k_heading·(ψ_ref − ψ)`` to the commanded turn rate,
+  so a straight command walks straight.
+
+Gains default to 0 (open loop, exactly as planned). :data:`DEFAULT_GAINS`
+(``--closed-loop``) were tuned on ``nao`` (docs/experiment.md).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from gaitforge.engine.sensors import Sensors
+from gaitforge.errors import GaitforgeError, GaitParamsError
+from gaitforge.robot.schema import SIDES, Robot
+
+FEEDBACK = ("ankle_pitch", "ankle_roll", "hip_pitch", "hip_roll")
+#: The gain names in ``GaitParams.extra``, in this order.
+GAIN_NAMES = tuple(f"fb_{target}_{term}" for target in FEEDBACK for term in ("kp", "kd"))
+MAX_CORRECTION = 0.3  # rad
+LOAD_FRACTION = 0.05  # of the weight: below this total sole force no leg counts as stance
+
+
+@dataclass(frozen=True)
+class BalanceGains:
+    """PD gains of the attitude feedback (see the module table); all 0 = open loop."""
+
+    ankle_pitch_kp: float = 0.0
+    ankle_pitch_kd: float = 0.0
+    ankle_roll_kp: float = 0.0
+    ankle_roll_kd: float = 0.0
+    hip_pitch_kp: float = 0.0
+    hip_pitch_kd: float = 0.0
+    hip_roll_kp: float = 0.0
+    hip_roll_kd: float = 0.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise GaitParamsError(f"feedback gain fb_{f.name} must be a finite number >= 0, got {value!r}")
+            object.__setattr__(self, f.name, float(value))
+
+    @property
+    def active(self) -> bool:
+        """True when any gain is non-zero (closed loop)."""
+        return any(getattr(self, f.name) != 0.0 for f in dataclasses.fields(self))
+
+    def to_extra(self) -> dict[str, float]:
+        """``{"fb_ankle_pitch_kp": …}``: the form ``GaitParams.extra`` holds."""
+        return {f"fb_{f.name}": getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_extra(cls, extra: Mapping[str, float], defaults: "BalanceGains | None" = None) -> "BalanceGains":
+        """The gains in ``extra`` (``fb_*`` keys; others are ignored), over ``defaults`` (all 0).
+
+        An ``fb_`` key that is not a gain is a one-line error naming it."""
+        values = dataclasses.asdict(defaults or cls())
+        for key, value in extra.items():
+            if not str(key).startswith("fb_"):
+                continue
+            if key not in GAIN_NAMES:
+                raise GaitParamsError(f"unknown feedback gain {key!r} in the gait's extra (known: {', '.join(GAIN_NAMES)})")
+            values[key[3:]] = value
+        return cls(**values)
+
+
+#: The ``--closed-loop`` gains, chosen by :func:`tune` (docs/experiment.md).
+DEFAULT_GAINS = BalanceGains(
+    ankle_pitch_kp=0.5,
+    ankle_pitch_kd=0.1,
+    ankle_roll_kp=0.0,
+    ankle_roll_kd=0.1,
+    hip_pitch_kp=1.0,
+    hip_pitch_kd=0.05,
+    hip_roll_kp=1.0,
+    hip_roll_kd=0.1,
+)
+
+
+
+def feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
+    """{side: {"ankle_pitch": (joint name, sign), …}}: the leg's pitch and roll joints among its
+    first three (hip) and last two (ankle), found by their axes; sign = the axis' y (pitch) or x
+    (roll) component's sign. A leg without them is a one-line error."""
+    out: dict[str, dict[str, tuple[str, float]]] = {}
+    for side in SIDES:
+        chain = list(robot.legs[side])
+        groups = {"hip": chain[:3], "ankle": chain[-2:]}
+        found: dict[str, tuple[str, float]] = {}
+        for group, names in groups.items():
+            for kind, component in (("pitch", 1), ("roll", 0)):
+                best, score = None, 0.0
+                for name in names:
+                    axis = np.asarray(robot.joint(name).axis, dtype=float)
+                    axis = axis / np.linalg.norm(axis)
+                    if abs(axis[component]) > 0.9 and abs(axis[component]) > score:
+                        best, score = (name, float(np.sign(axis[component]))), abs(axis[component])
+                if best is None:
+                    raise GaitforgeError(
+                        f"robot {robot.name!r}: the {side} leg has no {group} {kind} joint (an axis along "
+                        f"{'y' if component else 'x'}) for the balance feedback"
+                    )
+                found[f"{group}_{kind}"] = best
+        out[side] = found
+    return out
+
+
+
+HEADING_GAIN = 1.0  # (rad/s) per rad of heading error
+ACCEL_TAU = 0.1  # s, the accelerometer's low-pass time constant
+
+
+def attitude_from_up(up: tuple[float, float, float]) -> tuple[float, float]:
+    """(pitch, roll) in rad from the world's up vector in the torso frame (see the module docstring)."""
+    ux, uy, uz = up
+    return math.atan2(-ux, uz), math.atan2(uy, uz)
+
+
+def up_from_quaternion(quat: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """The world's up vector in the body frame: the third row of the rotation of (w, x, y, z)."""
+    w, x, y, z = quat
+    return (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+def yaw_from_quaternion(quat: tuple[float, float, float, float]) -> float:
+    """The heading (rad) of a body orientation (w, x, y, z): the angle of its x axis in the floor plane."""
+    w, x, y, z = quat
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+class Stabiliser:
+    """Attitude and heading estimates from :class:`Sensors`, and the feedback they give."""
+
+    def __init__(self, robot: Robot, gains: BalanceGains, *, heading_gain: float = HEADING_GAIN,
+                 max_correction: float = MAX_CORRECTION) -> None:  # fmt: skip
+        self.gains = gains
+        self.heading_gain = float(heading_gain)
+        self.max_correction = float(max_correction)
+        names = robot.leg_joint_names
+        joints = feedback_joints(robot)
+        self.index = {t: np.array([names.index(joints[s][t][0]) for s in SIDES]) for t in FEEDBACK}
+        self.sign = {t: np.array([joints[s][t][1] for s in SIDES]) for t in FEEDBACK}
+        self.kp = {t: getattr(gains, f"{t}_kp") for t in FEEDBACK}
+        self.kd = {t: getattr(gains, f"{t}_kd") for t in FEEDBACK}
+        self.n = len(names)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the estimates (after a fall or a re-beam)."""
+        self.pitch = 0.0
+        self.roll = 0.0
+        self.yaw: float | None = None
+        self._yaw0: float | None = None
+        self._up: np.ndarray | None = None
+        self.pitch_log: list[float] = []
+        self.roll_log: list[float] = []
+
+    def observe(self, sensors: Sensors, dt: float) -> None:
+        """Update the attitude and heading estimates from this cycle's readings."""
+        if sensors.orientation is not None:
+            up = up_from_quaternion(sensors.orientation)
+            self.pitch, self.roll = attitude_from_up(up)
+            yaw = yaw_from_quaternion(sensors.orientation)
+        else:
+            if sensors.accel is not None:
+                a = np.asarray(sensors.accel, dtype=float)
+                norm = float(np.linalg.norm(a))
+                if norm > 1e-6:
+                    alpha = min(1.0, dt / ACCEL_TAU)
+                    self._up = a / norm if self._up is None else (1 - alpha) * self._up + alpha * a / norm
+                    self.pitch, self.roll = attitude_from_up(tuple(self._up))
+            rate = sensors.gyro[2] if sensors.gyro is not None else 0.0
+            yaw = (self.yaw if self.yaw is not None else 0.0) + rate * dt
+        if self._yaw0 is None:
+            self._yaw0 = yaw
+        self.yaw = yaw
+        self.pitch_log.append(self.pitch)
+        self.roll_log.append(self.roll)
+
+    @property
+    def heading(self) -> float:
+        """The heading since the walk began (rad, unwrapped only through small steps)."""
+        if self.yaw is None or self._yaw0 is None:
+            return 0.0
+        return math.atan2(math.sin(self.yaw - self._yaw0), math.cos(self.yaw - self._yaw0))
+
+    def turn_correction(self, reference: float) -> float:
+        """The turn rate (rad/s) to add to the command: ``k_heading`` × (reference − heading)."""
+        if self.heading_gain == 0.0 or self.yaw is None:
+            return 0.0
+        error = reference - self.heading
+        return self.heading_gain * math.atan2(math.sin(error), math.cos(error))
+
+    def corrections(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
+        """Offsets (n_leg_joints,) to add to the leg targets: the attitude PD on the stance legs."""
+        out = np.zeros(self.n)
+        if not self.gains.active:
+            return out
+        weights = _load_shares(sensors, planned_load)
+        if weights is None:
+            return out
+        wx, wy = (sensors.gyro[0], sensors.gyro[1]) if sensors.gyro is not None else (0.0, 0.0)
+        limit = self.max_correction
+        for target in FEEDBACK:
+            kp, kd = self.kp[target], self.kd[target]
+            if kp == 0.0 and kd == 0.0:
+                continue
+            u = kp * self.pitch + kd * wy if target.endswith("pitch") else kp * self.roll + kd * wx
+            out[self.index[target]] += np.clip(self.sign[target] * weights * u, -limit, limit)
+        return out
+
+    def summary(self) -> dict[str, float]:
+        """RMS and largest |pitch|, |roll| of the torso over the cycles observed (rad)."""
+        p, r = np.asarray(self.pitch_log), np.asarray(self.roll_log)
+        if p.size == 0:
+            return {}
+        return {
+            "torso_pitch_rms_rad": float(np.sqrt(np.mean(p**2))),
+            "torso_roll_rms_rad": float(np.sqrt(np.mean(r**2))),
+            "torso_pitch_max_rad": float(np.abs(p).max()),
+            "torso_roll_max_rad": float(np.abs(r).max()),
+        }
+
+
+def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> np.ndarray | None:
+    """Each leg's share of the load: measured where the feet report forces, else as planned; None when
+    neither foot carries load (a flight, a fall)."""
+    if sensors.foot_force is not None:
+        fl, fr = (max(0.0, float(f)) for f in sensors.foot_force)
+        total = fl + fr
+        if total <= 1e-6:
+            return None
+        return np.array([fl / total, fr / total])
+    total = planned[0] + planned[1]
+    return None if total <= 0 else np.array([planned[0] / total, planned[1] / total])

@@ -1,0 +1,243 @@
+"""The walk engine: command → footsteps → pattern → stabiliser → leg IK → joint targets.
+
+One object drives every body (MuJoCo, both RoboCup agents, the optimisers'
+roll-outs, offline ``plan``), so what is measured in one is what runs in
+the others::
+
+    engine = WalkEngine(robot, params)
+    targets = engine.step(0.02, WalkCommand(0.1, 0.0, 0.0), sensors)   # every control cycle
+    targets.angles, targets.velocities                                   # by targets.names
+
+Each call returns the joint targets for the engine's current time and then
+advances it by ``dt``. At each step boundary (every ``T/2``) the
+:class:`~gaitforge.engine.footsteps.FootstepPlanner` chooses the next
+footstep from the latest command (clamped to the limits, with the heading
+feedback's turn added), the :class:`~gaitforge.engine.pattern.PatternGenerator`
+re-plans the hip and the swing from the current state, and the whole step is
+sampled at ``dt`` and solved by the leg IK in one vectorised batch, so a
+cycle inside a step costs a table look-up and the stabiliser.
+
+States: *standing* (the rest pose, hip over the ankles) until a moving
+command comes; *walking*; on a stop command the walk slows within the
+per-step limits, brings the feet together and comes to rest, then stands.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
+from gaitforge.engine.footsteps import Footstep, FootstepPlanner, Pose2
+from gaitforge.engine.leg_ik import LegIK, leg_ik_for
+from gaitforge.engine.pattern import PatternFrame, PatternGenerator
+from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
+from gaitforge.engine.stabiliser import BalanceGains, Stabiliser
+from gaitforge.plan.params import GaitParams, validate
+from gaitforge.robot.schema import Robot
+
+EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class JointTargets:
+    """Servo targets for one cycle: angles (rad) and velocities (rad/s) by ``names``; optional gains."""
+
+    names: tuple[str, ...]
+    angles: np.ndarray
+    velocities: np.ndarray
+    kp: np.ndarray | None = None
+    kd: np.ndarray | None = None
+
+    def as_dict(self) -> dict[str, float]:
+        return {n: float(a) for n, a in zip(self.names, self.angles)}
+
+
+@dataclass
+class EngineReport:
+    """What the engine did: steps planned, commands clamped, sensor readings held."""
+
+    steps: int = 0
+    clamped_commands: int = 0
+    clamp_reports: list[str] = field(default_factory=list)
+    sensors_held: dict[str, int] = field(default_factory=dict)
+    ik_clipped_samples: int = 0
+
+    def to_dict(self) -> dict:
+        return {
+            "steps_planned": self.steps,
+            "clamped_commands": self.clamped_commands,
+            "clamp_reports": list(self.clamp_reports),
+            "sensors_held": dict(self.sensors_held),
+            "sensors_held_total": int(sum(self.sensors_held.values())),
+            "ik_clipped_samples": self.ik_clipped_samples,
+        }
+
+
+def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
+    """The robot's walk limits: scaled from the gait, then the robot description's, then the gait file's."""
+    width = params.step_width or robot.leg_geometry().hip_width
+    limits = WalkLimits.for_gait(params.step_length, params.period, width)
+    own = getattr(robot, "walk_limits", None) or {}
+    if own:
+        limits = limits.with_overrides(own, f"robot {robot.name!r} walk_limits")
+    from_gait = {k: v for k, v in params.extra.items() if str(k).startswith("limit_")}
+    if from_gait:
+        limits = limits.with_overrides(from_gait, "gait file extra")
+    return limits
+
+
+class WalkEngine:
+    """The walk engine for one robot and gait (see the module docstring)."""
+
+    def __init__(self, robot: Robot, params: GaitParams, *, gains: BalanceGains | None = None,
+                 limits: WalkLimits | None = None, ik: LegIK | None = None, heading_gain: float | None = None) -> None:  # fmt: skip
+        self.robot = robot
+        self.params = validate(params)
+        geometry = robot.leg_geometry()
+        self.width = params.step_width or geometry.hip_width
+        self.half_period = params.period / 2
+        self.limits = limits or walk_limits(robot, params)
+        self.clamp = CommandClamp(self.limits)
+        self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits)
+        self.pattern = PatternGenerator(self.params, geometry.foot, self.width)
+        self.ik = ik or leg_ik_for(robot)
+        gains = gains if gains is not None else BalanceGains.from_extra(params.extra)
+        extra_heading = params.extra.get("heading_kp")
+        heading = heading_gain if heading_gain is not None else (1.0 if extra_heading is None else float(extra_heading))
+        self.stabiliser = Stabiliser(robot, gains, heading_gain=heading)
+        self.guard = SensorGuard()
+        self.names = tuple(robot.leg_joint_names)
+        self.report = EngineReport()
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------
+    def reset(self, pose: Pose2 = Pose2(0.0, 0.0, 0.0)) -> None:
+        """Stand at ``pose`` (the point between the ankles), time 0."""
+        self.time = 0.0
+        self.pattern.reset(pose)
+        self.planner.reset()
+        self.stabiliser.reset()
+        self.next_foot = "R"
+        self.stopping = False
+        self.walking = False
+        self.command = WalkCommand()
+        self.reference_yaw = 0.0
+        self.step_log: list[tuple[float, Footstep]] = []
+        self._table: tuple[float, float, PatternFrame, np.ndarray, np.ndarray] | None = None
+        self._last_angles: np.ndarray | None = None
+
+    @property
+    def standing(self) -> bool:
+        return not self.walking
+
+    def stand_angles(self) -> np.ndarray:
+        """The leg angles of the standing pose (the pose a walk starts from)."""
+        return self.ik.solve(self.pattern.evaluate(np.array([self.time])))[0]
+
+    # -- the cycle -----------------------------------------------------------------------
+    def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
+        """The joint targets now, then advance the engine's time by ``dt`` (s)."""
+        sensors = self.guard(sensors)
+        self.report.sensors_held = dict(self.guard.held)
+        self.stabiliser.observe(sensors, dt)
+        if command is not None:
+            self.command = self.clamp(command)
+            self.report.clamped_commands = self.clamp.clamped
+            self.report.clamp_reports = list(self.clamp.reports)
+        self._boundary()
+        frame, angles, velocities = self._sample(dt)
+        load = (float(frame.lcontact[0] != "S"), float(frame.rcontact[0] != "S"))
+        angles = angles + self.stabiliser.corrections(sensors, load)
+        if self.walking:
+            self.reference_yaw += self.command.vyaw * dt if not self.command.stop else 0.0
+        self.time += dt
+        self.frame = frame
+        return JointTargets(self.names, angles, velocities)
+
+    def _effective(self) -> WalkCommand:
+        """The command for the next footstep: the latest one, plus the heading feedback's turn."""
+        c = self.command
+        if c.stop:
+            return c
+        turn = self.stabiliser.turn_correction(self.reference_yaw)
+        return self.limits.clamp(WalkCommand(c.vx, c.vy, c.vyaw + turn))
+
+    def _boundary(self) -> None:
+        """Start, re-plan or finish a step when the engine is at a step boundary."""
+        seg = self.pattern.segment
+        if not self.walking:
+            if self.command.moving:
+                self._start_walk()
+            return
+        if self.time < seg.t1 - EPS:
+            return
+        if self.stopping:
+            self.pattern.finish_stop()
+            self.walking = self.stopping = False
+            self._table = None
+            if self.command.moving:
+                self._start_walk()
+            return
+        self._plan_next(seg.t1)
+
+    def _start_walk(self) -> None:
+        c = self.command
+        self.next_foot = "L" if (c.vy > 0 or (c.vy == 0 and c.vyaw > 0)) else "R"
+        self.walking = True
+        self.reference_yaw = self.stabiliser.heading
+        self._plan_next(self.time, first=True)
+
+    def _plan_next(self, t0: float, first: bool = False) -> None:
+        command = self._effective()
+        stop = command.stop
+        if stop and any(abs(a) > d + EPS for a, d in zip(self.planner.advance, (
+                self.limits.max_step_change_x, self.limits.max_step_change_y, self.limits.max_step_change_yaw))):
+            stop, command = False, WalkCommand()  # slow down within the limits first  # fmt: skip
+        if stop and first:
+            self.walking = False
+            return
+        swing = self.next_foot
+        support = "L" if swing == "R" else "R"
+        feet = self.pattern.feet
+        step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command)
+        self.pattern.plan_step(t0, step, first=first, last=stop)
+        self.stopping = stop
+        self.next_foot = support
+        self.step_log.append((t0, step))
+        self.report.steps += 1
+        self._table = None
+
+    # -- sampling ------------------------------------------------------------------------
+    def _sample(self, dt: float) -> tuple[PatternFrame, np.ndarray, np.ndarray]:
+        """The pattern, angles and velocities now: from the step's table when on its grid."""
+        table = self._table
+        if table is None or abs(table[1] - dt) > EPS:
+            table = self._tabulate(dt)
+        t0, _, frame, angles, velocities = table
+        i = int(round((self.time - t0) / dt))
+        if i < 0 or i >= len(frame) or abs(t0 + i * dt - self.time) > 1e-6:
+            table = self._tabulate(dt)
+            t0, _, frame, angles, velocities = table
+            i = 0
+        return frame.row(i), angles[i], velocities[i]
+
+    def _tabulate(self, dt: float) -> tuple[float, float, PatternFrame, np.ndarray, np.ndarray]:
+        """Sample the current step from now to its end (one sample past) and solve its IK in one batch."""
+        end = self.pattern.segment.t1
+        n = 1 if not math.isfinite(end) else max(1, int(math.ceil((end - self.time) / dt - EPS)) + 1)
+        n = min(n, 1000)
+        times = self.time + dt * np.arange(-1, n + 1)
+        frame = self.pattern.evaluate(times)
+        angles = self.ik.solve(frame)
+        self.report.ik_clipped_samples = getattr(self.ik, "clipped", 0)
+        velocities = np.gradient(angles, dt, axis=0) if len(times) > 2 else np.zeros_like(angles)
+        table = (self.time, dt, _slice(frame, 1), angles[1:], velocities[1:])
+        self._table = table
+        return table
+
+
+def _slice(frame: PatternFrame, start: int) -> PatternFrame:
+    return PatternFrame(*(getattr(frame, f)[start:] for f in PatternFrame.__dataclass_fields__))
