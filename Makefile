@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 EXTRAS ?= dev,rcss,dist
 
-.PHONY: demo test bench install clean gl-libs
+.PHONY: demo test bench install clean gl-libs rcssserver3d
 
 $(STAMP): pyproject.toml
 	@$(MAKE) --no-print-directory gl-libs
@@ -30,10 +30,18 @@ gl-libs:
 	  echo "note: could not install libosmesa6; simulate --render needs OSMesa or EGL"; \
 	else echo "note: Debian's libosmesa6 is not installed; simulate --render needs OSMesa or EGL"; fi
 
+# rcssserver3d (SimSpark 0.3.2 + rcssserver3d 0.7.3) from source, headless, loopback only, into
+# ${GAITFORGE_CACHE:-~/.cache/gaitforge}/rcssserver3d/<source hash>/; a finished build is reused.
+# Source: ../shared/vendor/simspark-spl-*.tar.gz, or `make rcssserver3d RCSS_SOURCE=tarball-or-checkout`.
+# As root, installs the Debian packages it needs with apt-get. About 10 min on 2 cores.
+RCSS_SOURCE ?=
+rcssserver3d:
+	@RCSS_SOURCE='$(RCSS_SOURCE)' bash src/gaitforge/servers/build_rcssserver3d.sh
+
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/gaitforge demo --out out/demo
 
-test: $(STAMP)
+test: $(STAMP) rcssserver3d
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -12,6 +12,8 @@ perceptor          on the wire                     in :class:`Perception`
 ``GYR`` rt         degrees/s (both servers)        rad/s
 ``ACC`` a          m/s²                            m/s²
 ``See`` pol        m, degrees, degrees             m, rad, rad
+``See`` mypos      m, field frame                  m (``Vision.my_pos``)
+``See`` myorien    degrees                         rad (``Vision.my_orien_rad``)
 ``quat`` q         w x y z                         (w, x, y, z)
 ``pos`` p          m, field frame                  m
 ``FRP`` c / f      m / N                           m / N
@@ -90,14 +92,25 @@ class Vision:
     ``landmarks`` maps each object with one ``pol`` point (flags ``F1L``,
     goal posts ``G1R``, the ball ``B``, the K1 field points ``l_llf``...) to its
     position; ``lines`` holds the two end points of each seen field line ``L``.
-    Anything else (``mypos``, ``myorien``, ``ballpos`` on servers that send
-    ground truth) stays in ``raw``.
+
+    Ground truth, when rcssserver3d's vision perceptor is told to send it
+    (``setSenseMyPos`` / ``setSenseMyOrien`` / ``setSenseBallPos`` true, as in
+    the training mode of :func:`gaitforge.servers.launch`), is read too:
+    ``my_pos`` from ``(mypos x y z)``, the perceptor's (the head's) position in
+    the field frame, m; ``my_orien_rad`` from ``(myorien θ)``, θ =
+    atan2(up_y, up_x) of the head's local y axis (the Nao's forward) in the
+    field frame, degrees on the wire, rad here (0 = facing +x, the opponent
+    goal; counter-clockwise positive); ``ball_pos`` from ``(ballpos x y z)``.
+    The server flips all three for the right team. None when not sent.
     """
 
     raw: list[SExpr]
     landmarks: dict[str, PolarPoint]
     lines: tuple[tuple[PolarPoint, PolarPoint], ...]
     players: tuple[SeenPlayer, ...]
+    my_pos: Vec3 | None = None
+    my_orien_rad: float | None = None
+    ball_pos: Vec3 | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -411,6 +424,9 @@ def _see(node: list[SExpr], b: _Builder) -> None:
     landmarks: dict[str, PolarPoint] = {}
     lines: list[tuple[PolarPoint, PolarPoint]] = []
     players: list[SeenPlayer] = []
+    my_pos: Vec3 | None = None
+    my_orien: float | None = None
+    ball_pos: Vec3 | None = None
     for sub in node[1:]:
         key = _key(sub)
         try:
@@ -420,13 +436,21 @@ def _see(node: list[SExpr], b: _Builder) -> None:
                 lines.append(_line(sub))
             elif key == "P":
                 players.append(_player(sub))
+            elif key == "mypos":
+                my_pos = _vec3(sub)
+            elif key == "myorien":
+                if len(sub) != 2:
+                    raise _Malformed(f"expected (myorien θ), got {len(sub) - 1} values")
+                my_orien = _num(sub[1]) * _DEG
+            elif key == "ballpos":
+                ball_pos = _vec3(sub)
             else:
                 point = _pol_of(sub)
                 if point is not None:
                     landmarks[key] = point
         except _Malformed as exc:
             b.skip(f"See object {key}", exc)
-    b.see = Vision(node, landmarks, tuple(lines), tuple(players))
+    b.see = Vision(node, landmarks, tuple(lines), tuple(players), my_pos, my_orien, ball_pos)
 
 
 def _polar(sub: SExpr) -> PolarPoint:

@@ -1,0 +1,243 @@
+"""gaitforge.servers against the real servers: launch, connect, ground truth, referee, trainer, cleanup.
+
+The rcssserver3d tests need ``make rcssserver3d`` (``make test`` runs it
+first); without the build they fail saying so, they never skip.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from gaitforge.rcss.framing import Connection
+from gaitforge.rcss.perception import Perception, parse_perception
+from gaitforge.servers import (
+    Rcssserver3dInstall,
+    ServerLaunchError,
+    ServerNotBuilt,
+    launch,
+    move_agent_command,
+)
+from gaitforge.servers.launch import prepare_rcssserver3d_home
+from gaitforge.servers.process import pid_alive
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _listen_addresses(port: int) -> set[str]:
+    """The local addresses (hex, as /proc/net/tcp writes them) of the sockets listening on ``port``."""
+    found = set()
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
+        fields = line.split()
+        address, _, hex_port = fields[1].partition(":")
+        if fields[3] == "0A" and int(hex_port, 16) == port:
+            found.add(address)
+    return found
+
+
+def _wait_gone(pid: int, seconds: float = 10.0) -> bool:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if not pid_alive(pid):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _last_see(perceptions: list[Perception]) -> Perception:
+    seen = [p for p in perceptions if p.see is not None]
+    assert seen, f"no See in {len(perceptions)} perceptions"
+    return seen[-1]
+
+
+# --- fast: no server started ---------------------------------------------------------------------
+
+
+def test_missing_build_fails_naming_make(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("GAITFORGE_CACHE", str(tmp_path / "empty-cache"))
+    monkeypatch.delenv("GAITFORGE_RCSSSERVER3D", raising=False)
+    with pytest.raises(ServerNotBuilt, match=r"make rcssserver3d"):
+        launch("rcssserver3d")
+    monkeypatch.setenv("GAITFORGE_RCSSSERVER3D", str(tmp_path / "nowhere"))
+    with pytest.raises(ServerNotBuilt, match=r"GAITFORGE_RCSSSERVER3D=.*nowhere"):
+        launch("rcssserver3d")
+
+
+def test_bad_launch_arguments_are_one_line_errors() -> None:
+    with pytest.raises(ServerLaunchError, match=r"unknown server 'rcssserver2d'"):
+        launch("rcssserver2d")
+    with pytest.raises(ServerLaunchError, match=r"timeout must be positive, got 0"):
+        launch("rcssservermj", timeout=0)
+
+
+def test_trainer_commands_are_checked() -> None:
+    assert move_agent_command(1, "Left", -3, 0.5, 0.4, 90) == "(agent (unum 1) (team Left) (move -3 0.5 0.4 90))"
+    with pytest.raises(ValueError, match=r"unum must be an integer 1..99, got 0"):
+        move_agent_command(0, "Left", 0, 0, 0, 0)
+    with pytest.raises(ValueError, match=r"x must be a finite number, got nan"):
+        move_agent_command(1, "Left", math.nan, 0, 0, 0)
+    with pytest.raises(ValueError, match=r"team must be one word"):
+        move_agent_command(1, "Left) (x", 0, 0, 0, 0)
+
+
+def test_private_home_holds_the_edited_scripts(rcssserver3d_install: Rcssserver3dInstall, tmp_path: Path) -> None:
+    home = prepare_rcssserver3d_home(tmp_path, 4100, 4200, ground_truth=True, referee=False)
+    spark = (home / ".simspark" / "spark.rb").read_text()
+    for line in ("$agentPort = 4100", "$serverPort = 4200", "$agentSyncMode = true",
+                 "$threadedAgentControl = false", "$serverMultiThreadedMode = false"):  # fmt: skip
+        assert f"\n{line}\n" in spark, line
+    assert "\n$enableRealTimeMode = false\n" in (home / ".simspark" / "rcssserver3d.rb").read_text()
+    soccer = (home / ".simspark" / "naosoccersim.rb").read_text()
+    assert "# (gaitforge: referee off) gameControlServer.initControlAspect('SoccerRuleAspect')" in soccer
+    rsg = (home / ".simspark" / "rsg" / "agent" / "nao" / "naoneckhead.rsg").read_text()
+    assert "(setSenseMyPos true)" in rsg and "(setSenseMyOrien true)" in rsg and "false)" in rsg
+    # With the referee on and no ground truth, those stay as installed.
+    home2 = prepare_rcssserver3d_home(tmp_path / "b", 4101, 4201, ground_truth=False, referee=True)
+    assert (home2 / ".simspark" / "naosoccersim.rb").read_text() == (rcssserver3d_install.rcss_share / "naosoccersim.rb").read_text()
+    assert not (home2 / ".simspark" / "rsg").exists()
+
+
+def test_build_script_reuses_a_finished_build(tmp_path: Path) -> None:
+    """A stamped build for the same source hash is reused at once; a bad source is a one-line failure."""
+    source = tmp_path / "src.tar"
+    source.write_bytes(b"not really a tarball")
+    import hashlib
+
+    digest = hashlib.sha256(source.read_bytes()).hexdigest()[:16]
+    build = tmp_path / "cache" / "rcssserver3d" / digest
+    (build / "install" / "bin").mkdir(parents=True)
+    binary = build / "install" / "bin" / "rcssserver3d"
+    binary.write_text("#!/bin/sh\n")
+    binary.chmod(0o755)
+    (build / ".built-stamp").write_text("recipe=1\n")
+    env = {**os.environ, "GAITFORGE_CACHE": str(tmp_path / "cache")}
+    script = REPO / "src" / "gaitforge" / "servers" / "build_rcssserver3d.sh"
+    done = subprocess.run(["bash", str(script), str(source)], env=env, capture_output=True, text=True, timeout=60, check=False)
+    assert done.returncode == 0 and "already built" in done.stdout and digest in done.stdout, done.stderr
+    bad = subprocess.run(["bash", str(script), str(tmp_path / "missing.tar.gz")], env=env, capture_output=True,
+                         text=True, timeout=60, check=False)  # fmt: skip
+    assert bad.returncode == 1 and "missing.tar.gz' does not exist" in bad.stderr
+
+
+# --- slow: real servers --------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_rcssserver3d_launches_on_loopback_and_an_agent_joins(
+    rcssserver3d_install: Rcssserver3dInstall, spark_client: type
+) -> None:
+    with launch("rcssserver3d") as server:
+        pid, folder = server.pid, server.folder
+        assert server.alive() and pid_alive(pid)
+        assert server.agent_port != server.monitor_port
+        # The bind patch: both ports listen on 127.0.0.1 only, never on all interfaces (00000000).
+        assert _listen_addresses(server.agent_port) == {"0100007F"}
+        assert _listen_addresses(server.monitor_port) == {"0100007F"}
+        client = spark_client.join(server.agent_port)
+        try:
+            perceptions = list(client.run(30))
+        finally:
+            client.close()
+        times = [p.time for p in perceptions if p.time is not None]
+        # Sync mode: one 20 ms step per (syn).
+        assert len(times) == 30 and times[-1] - times[0] == pytest.approx(29 * 0.02, abs=0.01)
+        assert {"hj1", "hj2", "llj1", "rlj6"} <= set(perceptions[-1].joints)
+        assert perceptions[-1].play_mode == "BeforeKickOff"
+        assert _last_see(perceptions).see.my_pos is None  # no ground truth unless asked
+    assert _wait_gone(pid, 5.0), "rcssserver3d survived stop()"
+    assert not folder.exists()
+
+
+@pytest.mark.slow
+def test_rcssservermj_launches_and_an_agent_joins() -> None:
+    with launch("rcssservermj") as server:
+        pid = server.pid
+        assert server.alive()
+        with Connection.connect(port=server.agent_port) as agent:
+            agent.send("(init K1 T 1)")
+            perceptions = []
+            for _ in range(10):
+                perceptions.append(parse_perception(agent.recv(20.0)))
+                agent.send("(syn)")
+        last = perceptions[-1]
+        assert last.torso_pos is not None and last.torso_quat is not None
+        assert last.play_mode == "BeforeKickOff" and last.joints
+    assert _wait_gone(pid, 5.0), "rcssservermj survived stop()"
+
+
+@pytest.mark.slow
+def test_ground_truth_in_see(rcssserver3d_install: Rcssserver3dInstall, spark_client: type) -> None:
+    """(mypos x y z) and (myorien θ) arrive in See and match where the robot was beamed."""
+    with launch("rcssserver3d", ground_truth=True) as server:
+        client = spark_client.join(server.agent_port)
+        try:
+            client.cycle("(beam -5 2 90)")
+            perceptions = list(client.run(45))
+        finally:
+            client.close()
+    see = _last_see(perceptions).see
+    assert see.my_pos is not None and see.my_orien_rad is not None, see.raw
+    x, y, z = see.my_pos
+    # The head of a Nao standing at the beam point: x, y as beamed, z about 0.4 + 0.155 m.
+    assert x == pytest.approx(-5.0, abs=0.15) and y == pytest.approx(2.0, abs=0.15)
+    assert 0.35 < z < 0.65
+    assert math.degrees(see.my_orien_rad) == pytest.approx(90.0, abs=10.0)
+    assert any(item[0] == "mypos" for item in see.raw if isinstance(item, list))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("referee", [False, True])
+def test_trainer_moves_the_robot_and_the_referee_clears_it(
+    rcssserver3d_install: Rcssserver3dInstall, spark_client: type, referee: bool
+) -> None:
+    """A trainer move into the opponent half: it stays there without a referee; SoccerRuleAspect clears it."""
+    with launch("rcssserver3d", ground_truth=True, referee=referee) as server:
+        client = spark_client.join(server.agent_port)
+        try:
+            client.cycle("(beam -5 0 0)")
+            list(client.run(10))
+            with server.trainer() as trainer:
+                trainer.move_agent(1, "Left", 3.0, 0.0, 0.4, 0.0)
+                perceptions = list(client.run(60))
+        finally:
+            client.close()
+    x = _last_see(perceptions).see.my_pos[0]
+    if referee:
+        assert x < 0.5, f"the referee left the robot at x = {x:.2f} m in the opponent half"
+    else:
+        assert x == pytest.approx(3.0, abs=0.2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["rcssserver3d", "rcssservermj"])
+def test_no_orphan_when_the_parent_is_killed(kind: str, tmp_path: Path, request: pytest.FixtureRequest) -> None:
+    """A process launches a server and is SIGKILLed: the kernel (PR_SET_PDEATHSIG) ends the server too."""
+    if kind == "rcssserver3d":
+        request.getfixturevalue("rcssserver3d_install")
+    child_code = textwrap.dedent(f"""
+        import time
+        from gaitforge.servers import launch
+        server = launch({kind!r}, folder={str(tmp_path / 'server')!r})
+        print(server.pid, flush=True)
+        time.sleep(600)
+    """)
+    parent = subprocess.Popen([sys.executable, "-c", child_code], stdout=subprocess.PIPE, text=True)
+    try:
+        line = parent.stdout.readline() if parent.stdout else ""
+        assert line.strip().isdigit(), f"the child printed no server pid (exit status {parent.poll()})"
+        server_pid = int(line)
+        assert pid_alive(server_pid)
+        parent.kill()  # SIGKILL: no atexit, no finally, no __del__ runs in the child
+        parent.wait(10)
+        assert _wait_gone(server_pid, 10.0), f"{kind} (pid {server_pid}) outlived its killed parent"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait(10)
