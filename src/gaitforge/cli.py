@@ -29,7 +29,13 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "simulate": ("gaitforge.jobs.simulate", "play a planned walk in MuJoCo physics: steps, falls, speed, CoP, energy"),
     "experiment": ("gaitforge.jobs.experiment", "the thesis' 300 s walking experiment (Table 5-2) in MuJoCo, and robustness runs"),
     "demo": ("gaitforge.jobs.demo", "run the main job on the default setup and write out/demo"),
+    "push-test": ("gaitforge.jobs.push_test", "push a walking robot from each direction: the largest impulse it survives (MuJoCo)"),
+    "export": ("gaitforge.jobs.export", "export a gait: a NAOqi script for a real Nao, joint CSV for any server, splines for C++"),
+    "report": ("gaitforge.jobs.report", "one self-contained HTML page for an output folder (or several runs side by side)"),
 }
+
+#: Commands without the generic ``--report`` flag (report writes the page itself; demo always does).
+NO_REPORT_FLAG = {"report", "demo"}
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -64,6 +70,9 @@ def build_parser(commands: Iterable[str] | None = None) -> argparse.ArgumentPars
         if name in loaded:
             module = importlib.import_module(module_name)
             module.add_arguments(command)
+            if name not in NO_REPORT_FLAG:
+                command.add_argument("--report", action="store_true",
+                                     help="also write --out/report.html, one self-contained page of the results")
             command.set_defaults(_run=module.run)
     return parser
 
@@ -78,13 +87,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args._run(args) or 0)
+        status = int(args._run(args) or 0)
+        if status == 0 and getattr(args, "report", False) and getattr(args, "out", None):
+            write_run_report(args.out, argv)
+        return status
     except GaitforgeError as exc:
         print(f"gaitforge {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"gaitforge {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def write_run_report(out: str, argv: Sequence[str]) -> None:
+    """``--report``: the HTML page of the command's ``--out`` folder, written into it."""
+    import shlex  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from gaitforge.report import REPORT_NAME, write_report  # noqa: PLC0415
+
+    path = write_report(out, Path(out) / REPORT_NAME, "gaitforge " + shlex.join(argv))
+    print(f"report → {path}")
 
 
 if __name__ == "__main__":
