@@ -1,0 +1,119 @@
+"""``gaitforge push-test``: the largest push a walk survives, per direction (MuJoCo).
+
+::
+
+    gaitforge push-test --robot nao --pattern spline|preview --stabiliser none|feedback \\
+        --directions 8 --impulses 1,2,3,4,5,6 --trials 10 --seed 0 --out DIR [plan options] [--jobs J]
+
+Writes ``DIR/summary.json`` (``survived_impulse_ns`` per direction in degrees — 0 = pushed
+forwards, 90 = to the left — the largest impulse survived in ≥ 90 % of the trials; ``trials``,
+``pattern``, ``stabiliser``, the unpushed walk's ``speed_mps`` and ``energy_j``, the planned
+walk's minimum ZMP margin, the survival counts, every trial, and the early stop),
+``DIR/push.png`` (a polar plot of ``survived_impulse_ns``) and ``DIR/gait.json``. The method is
+in :mod:`gaitforge.stability.push_test`. A tqdm bar at a terminal, quiet otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.results import prepare_out_dir, write_summary
+
+
+def _impulses(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated impulses in N·s, got {text!r}") from None
+
+
+def _window(text: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START,END in s, got {text!r}") from None
+    return lo, hi
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from gaitforge.stability.push_test import PATTERNS, STABILISERS  # noqa: PLC0415
+
+    add_plan_options(parser)
+    parser.set_defaults(robot="nao")
+    parser.add_argument("--pattern", choices=PATTERNS, default="spline",
+                        help="hip pattern: spline (the thesis' splines, default) or preview (ZMP preview control)")
+    parser.add_argument("--stabiliser", choices=STABILISERS, default="none",
+                        help="none (open loop, default) or feedback (IMU feedback on ankles and hips)")
+    parser.add_argument("--directions", type=int, default=8, metavar="N", help="push directions, evenly spaced (8)")
+    parser.add_argument("--impulses", type=_impulses, default=[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], metavar="LIST",
+                        help="impulses in N·s, comma-separated (default 1,2,3,4,5,6), each over --push-duration")
+    parser.add_argument("--trials", type=int, default=10, metavar="N", help="trials per direction and impulse (10)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the push times (default 0)")
+    parser.add_argument("--push-window", type=_window, default=(2.0, 4.0), metavar="START,END",
+                        help="the push comes at a uniform random time in this window, s (default 2,4)")
+    parser.add_argument("--survive", type=float, default=3.0, metavar="S",
+                        help="survival: no fall until S s after the push (default 3)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="J", help="processes (default 1; same results)")
+    parser.add_argument("--no-plots", action="store_true", help="skip push.png")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+
+
+class _Bar:
+    """A tqdm bar over trials, only at a terminal (and not under $CI)."""
+
+    def __init__(self) -> None:
+        self.bar = None
+        isatty = getattr(sys.stderr, "isatty", None)
+        self.enabled = bool(isatty and isatty() and not os.environ.get("CI"))
+
+    def __call__(self, done: int, total: int, label: str) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm  # noqa: PLC0415
+
+            self.bar = tqdm(total=total, unit="trial", desc="push-test", file=sys.stderr, dynamic_ncols=True)
+        self.bar.n = done
+        self.bar.set_postfix_str(label, refresh=False)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run(args: argparse.Namespace) -> int:
+    from gaitforge.plan import save_gait  # noqa: PLC0415
+    from gaitforge.stability.push_test import plot_push, run_push_test  # noqa: PLC0415
+
+    robot, params = plan_inputs(args)
+    out = prepare_out_dir(args.out)
+    bar = _Bar()
+    try:
+        result = run_push_test(
+            robot, params, pattern=args.pattern, stabiliser=args.stabiliser, directions=args.directions,
+            impulses=args.impulses, trials=args.trials, seed=args.seed, window=tuple(args.push_window),
+            survive=args.survive, jobs=args.jobs, progress=bar,
+        )
+    finally:
+        bar.close()
+    files = ["gait.json"]
+    save_gait(Path(out, "gait.json"), robot, params)
+    if not args.no_plots:
+        plot_push(result, Path(out, "push.png"))
+        files.append("push.png")
+    summary = write_summary(out, "push-test", robot.name, files, **result.summary())
+    print(f"push-test {robot.name}: pattern {args.pattern}, stabiliser {args.stabiliser}, {args.trials} trials")
+    print("  largest impulse survived (N·s) by direction (deg): "
+          + ", ".join(f"{d}: {j:g}" for d, j in summary["survived_impulse_ns"].items()))
+    speed = summary["speed_mps"]
+    print(f"  unpushed walk {speed:.3f} m/s, energy {summary['energy_j']:.1f} J; planned min ZMP margin "
+          f"{1e3 * summary['planned_min_margin_m']:.1f} mm; {summary['wall_s']:.0f} s")
+    if not summary["survived_impulse_ns"]:
+        raise GaitforgeError("push-test: no direction was tested")
+    return 0

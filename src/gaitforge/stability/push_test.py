@@ -1,0 +1,446 @@
+"""The push test: the largest impulse a walking robot survives, per direction, in MuJoCo.
+
+For each direction d (degrees in the horizontal plane, world frame, 0 = pushed
+forwards along the walk's +x, 90 = pushed to the left, +y) and each impulse J
+(N·s, ascending), ``trials`` walks are simulated; in each, one push of force
+J / ``push_duration`` (0.1 s) acts on the torso (the root body, at its centre
+of mass, as :class:`gaitforge.sim.balance.PushSchedule` pushes) at a random
+time in ``window`` (2–4 s after the start: after the start transition, at a
+random phase of the gait cycle). A trial **survives** when the robot does not
+fall (the runner's rule: torso up-vector z < 0.6 or torso below half its
+standing height) from the start until ``survive`` (3 s) after the push.
+
+* The push times are drawn from ``seed``, the direction's index and the trial
+  number only, so every impulse, pattern and stabiliser meets the same push
+  phases (common random numbers: differences are the gait's, not the draw's).
+* A direction survives an impulse when at least 90 % of its trials do.
+  ``survived_impulse_ns[d]`` is the largest impulse survived before the first
+  that is not (0 when the smallest is not survived). **Early stop**: once a
+  direction fails an impulse, its larger impulses are not run (survival is
+  close to monotone in the impulse), and the summary says so.
+* A trial ends as soon as the robot falls (the runner restarts its clock on a
+  fall, which the hook notices), so failed trials cost little.
+
+The walk is a planned straight walk long enough for the longest trial, played
+once (not looped), from the spline planner or the preview-control pattern
+generator (:mod:`gaitforge.plan.preview`); ``stabiliser`` "feedback" adds the
+IMU feedback of :mod:`gaitforge.sim.balance` with its default gains (those of
+the gait's ``extra`` win). The capture-point step stabiliser needs the walk
+engine and is not available here.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from gaitforge.errors import GaitforgeError
+
+PATTERNS = ("spline", "preview")
+STABILISERS = ("none", "feedback")
+SURVIVAL_FRACTION = 0.9
+PUSH_DURATION = 0.1  # s
+SURVIVE = 3.0  # s after the push
+WINDOW = (2.0, 4.0)  # s: when the push comes
+
+
+# ---------------------------------------------------------------------------------------
+# The walk
+# ---------------------------------------------------------------------------------------
+
+
+def steps_for(params: Any, duration: float) -> int:
+    """Steps of a straight walk whose last heel-off comes after ``duration`` + 1 s (at least 10)."""
+    half = params.period / 2
+    return max(10, int(math.ceil((duration + 1.0 - params.start_time * params.period) / half)) + 1)
+
+
+def program_from_plan(robot: Any, plan: Any, *, ik: str = "auto") -> Any:
+    """A :class:`~gaitforge.sim.runner.WalkProgram` playing ``plan`` once (every dt), as
+    :func:`gaitforge.sim.runner.walk_program` does without ``loop``: the legs by
+    :func:`gaitforge.sim.numeric_ik.walk_angles`."""
+    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
+    from gaitforge.sim.runner import JointProgram, WalkProgram  # noqa: PLC0415
+
+    times = plan.times()
+    solved = walk_angles(robot, plan.sample(times), ik)
+    program = JointProgram(times, robot.leg_joint_names, solved.angles, None)
+    return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
+
+
+def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str = "auto") -> Any:
+    """The :class:`WalkProgram` of a ``pattern`` walk ("spline" or "preview") lasting past ``duration`` s."""
+    import dataclasses  # noqa: PLC0415
+
+    from gaitforge.plan.preview import plan_pattern  # noqa: PLC0415
+
+    if pattern not in PATTERNS:
+        raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
+    params = dataclasses.replace(params, steps=max(params.steps, steps_for(params, duration)))
+    return program_from_plan(robot, plan_pattern(robot, params, pattern), ik=ik)
+
+
+# ---------------------------------------------------------------------------------------
+# One trial
+# ---------------------------------------------------------------------------------------
+
+
+class _Fell(Exception):
+    """Raised from the simulator's tick hook when the robot fell (ends the trial)."""
+
+
+class OnePush:
+    """A ``control(tick, data)`` hook: one horizontal force (N, world) on ``body`` over ``ticks``."""
+
+    def __init__(self, body: int, fx: float, fy: float, first_tick: int, ticks: int) -> None:
+        self.body, self.fx, self.fy = int(body), float(fx), float(fy)
+        self.first, self.last = int(first_tick), int(first_tick) + max(1, int(ticks))
+
+    def __call__(self, tick: int, data: Any) -> None:
+        if self.first <= tick < self.last:
+            data.xfrc_applied[self.body, 0] = self.fx
+            data.xfrc_applied[self.body, 1] = self.fy
+        elif tick == self.last:
+            data.xfrc_applied[self.body, :3] = 0.0
+
+
+class FallWatch:
+    """An ``on_tick`` hook that raises :class:`_Fell` at the first fall.
+
+    The runner stands a fallen robot up again with ``mj_resetData``, which sets the simulation
+    time back to 0: a tick whose time is below the previous one's follows a fall."""
+
+    def __init__(self) -> None:
+        self.last = -1.0
+        self.tick: int | None = None
+
+    def __call__(self, tick: int, data: Any) -> None:
+        now = float(data.time)
+        if now < self.last:
+            self.tick = tick
+            raise _Fell()
+        self.last = now
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One pushed walk: ``direction_deg``, ``impulse_ns``, ``trial``, ``push_t`` (s), ``survived``,
+    ``fall_t`` (s after the start, None if it did not fall)."""
+
+    direction_deg: float
+    impulse_ns: float
+    trial: int
+    push_t: float
+    survived: bool
+    fall_t: float | None
+
+
+def push_time(seed: int, direction_index: int, trial: int, window: tuple[float, float] = WINDOW) -> float:
+    """The push time (s) of a trial: uniform in ``window``, from (seed, direction, trial) only."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(direction_index), int(trial), 0x9057]))
+    return float(rng.uniform(*window))
+
+
+class TrialRunner:
+    """A simulator, the walk and the stabiliser, ready to run trials (one per process)."""
+
+    def __init__(self, robot: Any, params: Any, pattern: str, stabiliser: str, *, window: tuple[float, float] = WINDOW,
+                 survive: float = SURVIVE, push_duration: float = PUSH_DURATION, ik: str = "auto") -> None:
+        from gaitforge.sim.balance import DEFAULT_GAINS, gains_of, with_gains  # noqa: PLC0415
+        from gaitforge.sim.runner import Simulator  # noqa: PLC0415
+
+        if stabiliser not in STABILISERS:
+            hint = " (the capture-point step stabiliser needs the walk engine)" if stabiliser == "step" else ""
+            raise GaitforgeError(f"unknown --stabiliser {stabiliser!r} (choose from {', '.join(STABILISERS)}){hint}")
+        self.robot, self.pattern, self.stabiliser = robot, pattern, stabiliser
+        self.window, self.survive, self.push_duration = window, float(survive), float(push_duration)
+        self.duration = window[1] + self.survive
+        self.walk = walk_for(robot, params, pattern, self.duration, ik=ik)
+        self.sim = Simulator(robot)
+        self.gains = gains_of(with_gains(params, DEFAULT_GAINS, keep=True)) if stabiliser == "feedback" else None
+
+    def _controller(self) -> Callable[[int, Any], None] | None:
+        from gaitforge.sim.balance import BalanceController  # noqa: PLC0415
+
+        return BalanceController(self.sim, self.gains) if self.gains is not None else None
+
+    def run(self, direction_deg: float, impulse_ns: float, trial: int, push_t: float) -> Trial:
+        """Simulate one trial (deterministic)."""
+        from gaitforge.sim.balance import chain  # noqa: PLC0415
+
+        sim = self.sim
+        cdt = sim.control_dt
+        force = impulse_ns / self.push_duration
+        angle = math.radians(direction_deg)
+        push = OnePush(sim.root, force * math.cos(angle), force * math.sin(angle), int(round(push_t / cdt)),
+                       int(round(self.push_duration / cdt)))
+        watch = FallWatch()
+        duration = push_t + self.push_duration + self.survive
+        try:
+            sim.run(self.walk.program, duration, control=chain(self._controller(), push), on_tick=watch)
+        except _Fell:
+            t = (watch.tick + 1) * cdt if watch.tick is not None else None
+            return Trial(direction_deg, impulse_ns, trial, push_t, False, t)
+        return Trial(direction_deg, impulse_ns, trial, push_t, True, None)
+
+    def baseline(self) -> dict[str, Any]:
+        """The unpushed walk over a trial's longest duration: speed, energy, falls.
+
+        ``speed_mps`` is the torso's x speed from the push window's start to the end (the steady
+        walk, the start transition left out); ``energy_j`` the servos' Σ|τ·q̇|·dt over the whole run."""
+        result = self.sim.run(self.walk.program, self.duration, control=self._controller())
+        i0 = int(np.searchsorted(result.t, self.window[0]))
+        span = float(result.t[-1] - result.t[i0])
+        steady = float(result.torso[-1, 0] - result.torso[i0, 0]) / span if span > 0 else 0.0
+        return {
+            "duration_s": result.time_s,
+            "speed_mps": steady,
+            "speed_window_s": [float(result.t[i0]), float(result.t[-1])],
+            "mean_speed_mps": result.speed_mps,
+            "distance_m": result.distance_m,
+            "energy_j": result.energy_j,
+            "energy_j_per_m": result.energy_j / result.distance_m if result.distance_m > 0 else None,
+            "falls": result.falls,
+            "steps": result.steps,
+        }
+
+
+_WORKER: TrialRunner | None = None
+
+
+def _init_worker(args: tuple) -> None:
+    global _WORKER  # noqa: PLW0603 - one runner per worker process
+    robot_name, params, pattern, stabiliser, options = args
+    from gaitforge.robot import load_robot  # noqa: PLC0415
+
+    _WORKER = TrialRunner(load_robot(robot_name), params, pattern, stabiliser, **options)
+
+
+def _run_task(task: tuple[float, float, int, float]) -> Trial:
+    assert _WORKER is not None
+    return _WORKER.run(*task)
+
+
+# ---------------------------------------------------------------------------------------
+# The test
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass
+class PushTestResult:
+    """Everything the push test measured; :meth:`summary` gives the ``summary.json`` figures."""
+
+    robot: str
+    pattern: str
+    stabiliser: str
+    directions_deg: list[float]
+    impulses_ns: list[float]
+    trials: int
+    seed: int
+    window: tuple[float, float]
+    survive: float
+    push_duration: float
+    results: list[Trial] = field(default_factory=list)
+    baseline: dict[str, Any] = field(default_factory=dict)
+    plan: dict[str, Any] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    def survival(self) -> dict[float, dict[float, tuple[int, int]]]:
+        """{direction: {impulse: (survived, trials)}} over the impulses that were run."""
+        out: dict[float, dict[float, list[int]]] = {d: {} for d in self.directions_deg}
+        for r in self.results:
+            cell = out[r.direction_deg].setdefault(r.impulse_ns, [0, 0])
+            cell[0] += int(r.survived)
+            cell[1] += 1
+        return {d: {j: (c[0], c[1]) for j, c in sorted(cells.items())} for d, cells in out.items()}
+
+    def survived_impulse(self) -> dict[float, float]:
+        """{direction: the largest impulse survived in ≥ 90 % of trials before the first that is not}."""
+        out = {}
+        for d, cells in self.survival().items():
+            best = 0.0
+            for j in self.impulses_ns:
+                if j not in cells or cells[j][0] < SURVIVAL_FRACTION * cells[j][1]:
+                    break
+                best = j
+            out[d] = best
+        return out
+
+    def summary(self) -> dict[str, Any]:
+        survival = self.survival()
+        stopped = {
+            f"{d:g}": [j for j in self.impulses_ns if j not in survival[d]] for d in self.directions_deg
+        }
+        return {
+            "pattern": self.pattern,
+            "stabiliser": self.stabiliser,
+            "trials": self.trials,
+            "seed": self.seed,
+            "directions_deg": self.directions_deg,
+            "impulses_ns": self.impulses_ns,
+            "survived_impulse_ns": {f"{d:g}": j for d, j in self.survived_impulse().items()},
+            "min_survived_impulse_ns": min(self.survived_impulse().values()),
+            "speed_mps": self.baseline.get("speed_mps"),
+            "energy_j": self.baseline.get("energy_j"),
+            "baseline": self.baseline,
+            "planned_min_margin_m": self.plan.get("min_margin_m"),
+            "plan": self.plan,
+            "survival": {
+                f"{d:g}": {f"{j:g}": {"survived": s, "trials": n} for j, (s, n) in cells.items()}
+                for d, cells in survival.items()
+            },
+            "early_stop": True,
+            "early_stop_note": (
+                "per direction, impulses above the first one survived in fewer than 90 % of the trials were not "
+                "run (survival is close to monotone in the impulse); not_run lists them"
+            ),
+            "not_run": stopped,
+            "survival_rule": f"no fall from the start until {self.survive:g} s after the push; an impulse is "
+                             f"survived when >= {SURVIVAL_FRACTION:.0%} of its trials are",
+            "push": {"duration_s": self.push_duration, "window_s": list(self.window), "body": "torso (root)",
+                     "direction": "world frame: 0 deg = +x (forwards), 90 deg = +y (to the left)"},
+            "trial_log": [
+                {"direction_deg": r.direction_deg, "impulse_ns": r.impulse_ns, "trial": r.trial, "push_t": r.push_t,
+                 "survived": r.survived, "fall_t": r.fall_t}
+                for r in self.results
+            ],
+            "wall_s": self.wall_s,
+        }
+
+
+def check_inputs(directions: int, impulses: Sequence[float], trials: int, window: tuple[float, float],
+                 survive: float) -> list[float]:
+    """Validate the test's inputs; the impulses sorted ascending."""
+    if not (isinstance(directions, int) and directions >= 1):
+        raise GaitforgeError(f"--directions must be a whole number >= 1, got {directions}")
+    if not (isinstance(trials, int) and trials >= 1):
+        raise GaitforgeError(f"--trials must be a whole number >= 1, got {trials}")
+    if len(impulses) == 0:
+        raise GaitforgeError("--impulses needs at least one impulse (N·s)")
+    for j in impulses:
+        if not (math.isfinite(j) and j > 0):
+            raise GaitforgeError(f"--impulses: each impulse must be a positive number of N·s, got {j}")
+    if len(set(impulses)) != len(impulses):
+        raise GaitforgeError(f"--impulses: repeated impulse in {list(impulses)}")
+    if not (math.isfinite(window[0]) and 0 <= window[0] <= window[1] and math.isfinite(window[1])):
+        raise GaitforgeError(f"--push-window must be 0 <= start <= end (s), got {list(window)}")
+    if not (math.isfinite(survive) and survive > 0):
+        raise GaitforgeError(f"--survive must be a positive number of seconds, got {survive}")
+    return sorted(float(j) for j in impulses)
+
+
+def run_push_test(
+    robot: Any,
+    params: Any,
+    *,
+    pattern: str = "spline",
+    stabiliser: str = "none",
+    directions: int = 8,
+    impulses: Sequence[float] = (1, 2, 3, 4, 5, 6),
+    trials: int = 10,
+    seed: int = 0,
+    window: tuple[float, float] = WINDOW,
+    survive: float = SURVIVE,
+    push_duration: float = PUSH_DURATION,
+    jobs: int = 1,
+    progress: Callable[[int, int, str], None] | None = None,
+) -> PushTestResult:
+    """Run the push test (module docstring). ``progress(done, total, label)`` after every trial;
+    ``jobs`` > 1 runs the trials of one impulse level in that many processes (same results)."""
+    from gaitforge.stability import judge_plan  # noqa: PLC0415
+
+    levels = check_inputs(directions, impulses, trials, window, survive)
+    if pattern not in PATTERNS:
+        raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise GaitforgeError(f"--jobs must be a whole number >= 1, got {jobs}")
+    wall0 = time.perf_counter()
+    options = dict(window=tuple(window), survive=survive, push_duration=push_duration)
+    runner = TrialRunner(robot, params, pattern, stabiliser, **options)
+    angles = [360.0 * k / directions for k in range(directions)]
+    res = PushTestResult(robot.name, pattern, stabiliser, angles, levels, trials, int(seed), tuple(window),
+                         float(survive), float(push_duration))
+    plan = runner.walk.plan
+    judged = judge_plan(plan)
+    res.plan = {
+        "pattern": pattern,
+        "steps": plan.params.steps,
+        "duration_s": plan.duration,
+        "min_margin_m": float(judged.walk.min_margin),
+        "outside_samples": int(judged.walk.outside_samples),
+        "planned_speed_mps": 2 * plan.params.step_length / plan.params.period,
+        "ik": runner.walk.ik_method,
+        **({"preview": plan.summary()} if hasattr(plan, "summary") else {}),
+    }
+    res.baseline = runner.baseline()
+    total = directions * len(levels) * trials
+    done = 0
+    alive = list(range(directions))
+    pool = None
+    if jobs > 1:
+        pool = ProcessPoolExecutor(jobs, initializer=_init_worker,
+                                   initargs=((robot.name, params, pattern, stabiliser, options),))
+    try:
+        for level in levels:
+            tasks = [(angles[d], level, k, push_time(seed, d, k, window)) for d in alive for k in range(trials)]
+            if pool is None:
+                trials_out = []
+                for task in tasks:
+                    trials_out.append(runner.run(*task))
+                    done += 1
+                    if progress:
+                        progress(done, total, f"{task[0]:g} deg, {level:g} N·s")
+            else:
+                trials_out = list(pool.map(_run_task, tasks))
+                done += len(tasks)
+                if progress:
+                    progress(done, total, f"{level:g} N·s")
+            res.results.extend(trials_out)
+            keep = []
+            for d in alive:
+                ok = sum(t.survived for t in trials_out if t.direction_deg == angles[d])
+                if ok >= SURVIVAL_FRACTION * trials:
+                    keep.append(d)
+                else:
+                    # the early stop: the larger impulses of this direction are skipped
+                    done += (len(levels) - levels.index(level) - 1) * trials
+            alive = keep
+            if not alive:
+                break
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    if progress:
+        progress(total, total, "done")
+    res.wall_s = time.perf_counter() - wall0
+    return res
+
+
+def plot_push(result: PushTestResult, path: Any) -> None:
+    """The polar plot ``push.png``: the largest impulse survived per direction."""
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    survived = result.survived_impulse()
+    angles = np.radians(list(survived))
+    values = np.array(list(survived.values()))
+    fig = plt.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="polar")
+    closed = np.append(angles, angles[:1]), np.append(values, values[:1])
+    ax.plot(*closed, "o-", color="tab:blue")
+    ax.fill(*closed, color="tab:blue", alpha=0.2)
+    ax.set_rmax(max(result.impulses_ns))
+    ax.set_rticks(result.impulses_ns)
+    ax.set_theta_zero_location("E")  # 0 deg = pushed forwards (+x) to the right of the plot, 90 deg = left (+y) up
+    ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser}\n"
+                 f"largest impulse survived (N·s, >= 90 % of {result.trials} trials)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

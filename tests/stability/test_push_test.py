@@ -1,0 +1,129 @@
+"""The push test (gaitforge.stability.push_test and ``gaitforge push-test``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import gaitforge as gf
+from gaitforge.cli import main
+from gaitforge.errors import GaitforgeError
+from gaitforge.stability.push_test import (
+    FallWatch,
+    OnePush,
+    PushTestResult,
+    Trial,
+    _Fell,
+    check_inputs,
+    push_time,
+    run_push_test,
+    steps_for,
+)
+
+
+def test_push_times_are_seeded_in_the_window_and_shared_by_impulses():
+    times = [push_time(3, d, k) for d in range(8) for k in range(10)]
+    assert all(2.0 <= t <= 4.0 for t in times)
+    assert len(set(times)) == len(times)
+    assert push_time(3, 1, 2) == push_time(3, 1, 2)
+    assert push_time(3, 1, 2) != push_time(4, 1, 2)
+    assert 1.0 <= push_time(0, 0, 0, (1.0, 1.5)) <= 1.5
+
+
+def test_one_push_applies_its_force_for_its_ticks_then_clears():
+    class Data:
+        xfrc_applied = np.zeros((3, 6))
+
+    data = Data()
+    push = OnePush(body=1, fx=30.0, fy=-10.0, first_tick=5, ticks=5)
+    seen = []
+    for tick in range(12):
+        push(tick, data)
+        seen.append(data.xfrc_applied[1, :2].copy())
+    assert np.all(seen[4] == 0) and np.all(seen[5] == [30.0, -10.0]) and np.all(seen[9] == [30.0, -10.0])
+    assert np.all(seen[10] == 0) and np.all(seen[11] == 0)
+    assert np.all(data.xfrc_applied[[0, 2]] == 0)
+
+
+def test_fall_watch_raises_when_the_clock_restarts():
+    class Data:
+        time = 0.0
+
+    watch, data = FallWatch(), Data()
+    for k, t in enumerate([1.0, 1.02, 1.04]):
+        data.time = t
+        watch(k, data)
+    data.time = 0.0  # mj_resetData after a fall
+    with pytest.raises(_Fell):
+        watch(3, data)
+    assert watch.tick == 3
+
+
+def test_inputs_are_checked():
+    assert check_inputs(8, [3, 1, 2], 10, (2, 4), 3) == [1.0, 2.0, 3.0]
+    for bad, match in (
+        (dict(directions=0), "--directions"),
+        (dict(trials=0), "--trials"),
+        (dict(impulses=[]), "at least one"),
+        (dict(impulses=[1, -1]), "positive"),
+        (dict(impulses=[1, 1]), "repeated"),
+        (dict(window=(4, 2)), "--push-window"),
+        (dict(survive=0), "--survive"),
+    ):
+        args = dict(directions=8, impulses=[1, 2], trials=10, window=(2, 4), survive=3) | bad
+        with pytest.raises(GaitforgeError, match=match):
+            check_inputs(**args)
+
+
+def test_walk_is_long_enough():
+    params = gf.default_params(gf.load_robot("nao"))
+    n = steps_for(params, 7.1)
+    last_heel_off = params.start_time * params.period + (n - 1) * params.period / 2
+    assert last_heel_off >= 8.1 and n >= 10
+
+
+def _result(cells: dict[float, dict[float, list[bool]]], impulses, trials) -> PushTestResult:
+    res = PushTestResult("nao", "spline", "none", list(cells), impulses, trials, 0, (2.0, 4.0), 3.0, 0.1)
+    for d, levels in cells.items():
+        for j, outcomes in levels.items():
+            res.results += [Trial(d, j, k, 2.5, ok, None if ok else 3.0) for k, ok in enumerate(outcomes)]
+    return res
+
+
+def test_largest_impulse_survived_uses_90_percent_and_stops_early():
+    ten = [True] * 10
+    nine = [True] * 9 + [False]
+    eight = [True] * 8 + [False] * 2
+    res = _result({0.0: {1.0: ten, 2.0: nine, 3.0: eight}, 90.0: {1.0: eight}, 180.0: {1.0: ten, 2.0: ten, 3.0: ten}},
+                  [1.0, 2.0, 3.0], 10)
+    assert res.survived_impulse() == {0.0: 2.0, 90.0: 0.0, 180.0: 3.0}
+    summary = res.summary()
+    assert summary["survived_impulse_ns"] == {"0": 2.0, "90": 0.0, "180": 3.0}
+    assert summary["not_run"] == {"0": [], "90": [2.0, 3.0], "180": []}
+    assert summary["early_stop"] is True
+    assert summary["survival"]["0"]["2"] == {"survived": 9, "trials": 10}
+
+
+@pytest.mark.slow
+def test_push_test_command_end_to_end(tmp_path):
+    """nao, 2 directions, a small and a huge impulse, 1 trial: the small one is survived, the huge one not."""
+    out = tmp_path / "push"
+    status = main(["push-test", "--robot", "nao", "--pattern", "spline", "--directions", "2", "--impulses", "0.5,12",
+                   "--trials", "1", "--seed", "1", "--push-window", "2,2.5", "--survive", "1.5", "--out", str(out)])
+    assert status == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["survived_impulse_ns"] == {"0": 0.5, "180": 0.5}
+    assert summary["trials"] == 1 and summary["pattern"] == "spline" and summary["stabiliser"] == "none"
+    assert 0.05 < summary["speed_mps"] < 0.3
+    assert summary["energy_j"] > 0
+    assert summary["planned_min_margin_m"] < 0  # the splines leave the support region
+    falls = [t for t in summary["trial_log"] if not t["survived"]]
+    assert len(falls) == 2 and all(t["impulse_ns"] == 12.0 and t["fall_t"] > t["push_t"] for t in falls)
+    assert {"push.png", "gait.json", "summary.json"} <= set(summary["files"])
+    assert (out / "push.png").stat().st_size > 1000
+    # deterministic: the library gives the same trials
+    again = run_push_test(gf.load_robot("nao"), gf.default_params(gf.load_robot("nao")), directions=2,
+                          impulses=[0.5, 12], trials=1, seed=1, window=(2.0, 2.5), survive=1.5)
+    assert [t.fall_t for t in again.results] == [t["fall_t"] for t in summary["trial_log"]]
