@@ -59,7 +59,8 @@ def wrap(angle: float) -> float:
 class Footstep:
     """One planned step: ``foot`` ('L' or 'R') swings from ``start`` to ``end`` while the other supports.
 
-    ``advance`` is the step's hip advance (x, y, yaw) in the support frame, after the limits.
+    ``advance`` is the step's hip advance (x, y, yaw) in the support frame, after the limits and
+    with the heading feedback's turn; ``planned`` the same without that turn (what was commanded).
     """
 
     foot: str
@@ -67,6 +68,7 @@ class Footstep:
     end: Pose2
     support: Pose2
     advance: tuple[float, float, float]
+    planned: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 def sole_corners(foot: Foot, pose: Pose2, side: str) -> np.ndarray:
@@ -112,26 +114,31 @@ class FootstepPlanner:
         steps = (lim.max_step_change_x, lim.max_step_change_y, lim.max_step_change_yaw)
         return tuple(float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))  # type: ignore[return-value]
 
-    def next_step(self, swing: str, support: Pose2, swing_start: Pose2, command: WalkCommand, scale: float = 1.0) -> Footstep:
+    def next_step(self, swing: str, support: Pose2, swing_start: Pose2, command: WalkCommand, scale: float = 1.0,
+                  extra_turn: float = 0.0) -> Footstep:  # fmt: skip
         """The footstep of ``swing`` ('L' or 'R') from ``swing_start``, given the support foot's pose.
 
-        ``scale`` < 1 shortens the step (the first step of a walk is half a step,
-        the thesis' start); a stop command brings the swing foot beside the support.
+        ``scale`` < 1 shortens the step; a stop command brings the swing foot beside the
+        support. ``extra_turn`` (rad) is added to the step's turn (the heading feedback's) after
+        the change limit, within the turn limit; :attr:`advance` keeps the step without it.
         """
         if command.stop:
             advance = (0.0, 0.0, 0.0)
         else:
             advance = self._limited_advance(command, scale)
-        self.advance = advance if not command.stop else (0.0, 0.0, 0.0)
+        self.advance = advance
+        top = self.limits.max_vyaw * self.half_period
+        ax, ay = advance[0], advance[1]
+        ayaw = float(np.clip(advance[2] + extra_turn, -top, top)) if not command.stop else 0.0
+        advance = (ax, ay, ayaw)
         side = 1.0 if swing == "L" else -1.0
-        ax, ay, ayaw = advance
         lateral = 2.0 * ay if ay * side > 0 else 0.0
         turn = 2.0 * ayaw if ayaw * side > 0 else 0.0
         # Rotate the landing about the point between the feet, so a turn in place pivots about the hip.
         half = side * self.width / 2
         landing = Pose2(ax - math.sin(turn) * half, half + lateral + math.cos(turn) * half, turn)
         end = self._keep_apart(swing, support, support.compose(landing), side)
-        return Footstep(swing, swing_start, end, support, advance)
+        return Footstep(swing, swing_start, end, support, advance, self.advance)
 
     def _keep_apart(self, swing: str, support: Pose2, end: Pose2, side: float) -> Pose2:
         """Move the landing outwards (in the support frame) until the soles are ``min_foot_gap`` apart."""

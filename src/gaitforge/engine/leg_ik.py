@@ -16,7 +16,10 @@ picks the solver a robot's legs allow:
   warm-started from the previous solution.
 
 The trunk is upright and yawed with the hip; the feet are rolled 0,
-pitched and yawed as planned. Both solvers are vectorised over samples.
+pitched and yawed as planned. Both solvers are vectorised over samples. A
+foot target beyond the leg's reach is pulled toward the hip (to 99.8 % of the
+longest reach) and counted, never an exception mid-walk; the engine also
+keeps its last angles if a solve still fails.
 """
 
 from __future__ import annotations
@@ -41,12 +44,35 @@ class LegIK(Protocol):
     def solve(self, frame: PatternFrame) -> np.ndarray: ...
 
 
-def _targets(robot: Robot, frame: PatternFrame):
+REACH = 0.998  # of the leg's longest hip-to-ankle distance: a target beyond it is pulled in
+
+
+def _within_reach(robot: Robot, side: str, ankle: np.ndarray, rot: np.ndarray, root: np.ndarray,
+                  root_rot: np.ndarray) -> tuple[np.ndarray, int]:  # fmt: skip
+    """The ankle targets pulled toward the hip where the leg cannot reach them; and how many were."""
+    model = leg_model(robot, side)
+    hip = root + np.einsum("nij,j->ni", root_rot, model.hip)
+    origin = ankle - np.einsum("nij,j->ni", rot, model.ankle_point)
+    v = origin - hip
+    length = np.linalg.norm(v, axis=1)
+    longest = REACH * model.reach[1] if model.closed_form else REACH * (np.linalg.norm(model.knee) + np.linalg.norm(model.ankle))
+    far = length > longest
+    if not far.any():
+        return ankle, 0
+    ankle = ankle.copy()
+    ankle[far] = hip[far] + v[far] * (longest / length[far])[:, None] + np.einsum("nij,j->ni", rot[far], model.ankle_point)
+    return ankle, int(far.sum())
+
+
+def _targets(robot: Robot, frame: PatternFrame, counter: "_Ranges"):
     root_rot = rot_z(frame.hip_yaw)
     root = root_from_hip(robot, frame.hip, root_rot)
     lrot = foot_rotation(frame.lpitch, 0.0, frame.lyaw)
     rrot = foot_rotation(frame.rpitch, 0.0, frame.ryaw)
-    return root, root_rot, lrot, rrot
+    lankle, nl = _within_reach(robot, "left", frame.lankle, lrot, root, root_rot)
+    rankle, nr = _within_reach(robot, "right", frame.rankle, rrot, root, root_rot)
+    counter.pulled_in += nl + nr
+    return root, root_rot, lankle, lrot, rankle, rrot
 
 
 class _Ranges:
@@ -55,6 +81,7 @@ class _Ranges:
         self.low = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
         self.high = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
         self.clipped = 0  # samples that needed a joint beyond its range
+        self.pulled_in = 0  # foot targets beyond the leg's reach, pulled toward the hip
 
     def clip(self, angles: np.ndarray) -> np.ndarray:
         outside = (angles < self.low - 1e-9) | (angles > self.high + 1e-9)
@@ -73,12 +100,12 @@ class NaoLegIK(_Ranges):
 
     def solve(self, frame: PatternFrame) -> np.ndarray:
         robot = self.robot
-        root, root_rot, lrot, rrot = _targets(robot, frame)
-        free_l = leg_ik(robot, "left", frame.lankle, lrot, root, root_rot, times=frame.t)[:, 0]
-        free_r = leg_ik(robot, "right", frame.rankle, rrot, root, root_rot, times=frame.t)[:, 0]
+        root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)
+        free_l = leg_ik(robot, "left", lankle, lrot, root, root_rot, times=frame.t)[:, 0]
+        free_r = leg_ik(robot, "right", rankle, rrot, root, root_rot, times=frame.t)[:, 0]
         held = np.clip(0.5 * (free_l + free_r), *self.hyp_range)
-        left = held_leg_ik(robot, "left", frame.lankle, lrot, root, held, root_rot, times=frame.t)
-        right = held_leg_ik(robot, "right", frame.rankle, rrot, root, held, root_rot, times=frame.t)
+        left = held_leg_ik(robot, "left", lankle, lrot, root, held, root_rot, times=frame.t)
+        right = held_leg_ik(robot, "right", rankle, rrot, root, held, root_rot, times=frame.t)
         return self.clip(np.hstack([left, right]))
 
 
@@ -93,10 +120,10 @@ class NewtonLegIK(_Ranges):
         from gaitforge.kinematics.ik import newton_leg_ik  # noqa: PLC0415
 
         robot = self.robot
-        root, root_rot, lrot, rrot = _targets(robot, frame)
+        root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)
         out = []
         n = len(frame)
-        for side, ankle, rot in (("left", frame.lankle, lrot), ("right", frame.rankle, rrot)):
+        for side, ankle, rot in (("left", lankle, lrot), ("right", rankle, rrot)):
             last = self._last.get(side)
             initial = None if last is None else np.tile(last, (n, 1))
             q = newton_leg_ik(robot, side, ankle, rot, root, root_rot, times=frame.t, initial=initial)

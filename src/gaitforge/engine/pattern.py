@@ -36,7 +36,9 @@ and plans, in the support ankle's frame (x along the support foot's heading):
   beside the support and the hip to rest over the centre of the two soles,
   ``start_time·T`` after the heel strike (the thesis' mirrored stop).
 
-The hip height is constant (3.4.3) and the trunk upright, yawed with the hip.
+The hip height is constant (3.4.3); the trunk is upright, its heading the bisector of the two
+feet's headings at every instant (so both legs turn their feet by the same angle, toes out:
+what the Nao's one HipYawPitch motor can do; the feet's yaw blends are C², so is the trunk's).
 """
 
 from __future__ import annotations
@@ -331,8 +333,11 @@ class PatternGenerator:
     def evaluate(self, t: np.ndarray) -> PatternFrame:
         """The pattern at times ``t`` inside the current step."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        hx, hy, hyaw = self.segment.evaluate(t)
+        hx, hy, _ = self.segment.evaluate(t)
         hip = np.column_stack([hx, hy, np.full(t.size, self.params.hip_height)])
         la, lyaw, lp, lc = self.feet["L"].evaluate(t)
         ra, ryaw, rp, rc = self.feet["R"].evaluate(t)
+        # The trunk's heading bisects the feet's at every instant: each leg then turns its foot by
+        # the same angle, toes out, which the Nao's shared HipYawPitch motor can give exactly.
+        hyaw = lyaw + 0.5 * np.arctan2(np.sin(ryaw - lyaw), np.cos(ryaw - lyaw))
         return PatternFrame(t, hip, hyaw, la, ra, lyaw, ryaw, lp, rp, lc, rc)

@@ -24,6 +24,7 @@ per-step limits, brings the feet together and comes to rest, then stands.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -35,6 +36,7 @@ from gaitforge.engine.leg_ik import LegIK, leg_ik_for
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import BalanceGains, Stabiliser
+from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import GaitParams, validate
 from gaitforge.robot.schema import Robot
 
@@ -64,6 +66,8 @@ class EngineReport:
     clamp_reports: list[str] = field(default_factory=list)
     sensors_held: dict[str, int] = field(default_factory=dict)
     ik_clipped_samples: int = 0
+    ik_pulled_in: int = 0
+    ik_failures: int = 0
 
     def to_dict(self) -> dict:
         return {
@@ -73,13 +77,20 @@ class EngineReport:
             "sensors_held": dict(self.sensors_held),
             "sensors_held_total": int(sum(self.sensors_held.values())),
             "ik_clipped_samples": self.ik_clipped_samples,
+            "ik_pulled_in": self.ik_pulled_in,
+            "ik_failures": self.ik_failures,
         }
 
 
 def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
     """The robot's walk limits: scaled from the gait, then the robot description's, then the gait file's."""
-    width = params.step_width or robot.leg_geometry().hip_width
+    geometry = robot.leg_geometry()
+    width = params.step_width or geometry.hip_width
     limits = WalkLimits.for_gait(params.step_length, params.period, width)
+    half = params.period / 2
+    side_step = _lateral_reach(robot, params, width)
+    limits = dataclasses.replace(limits, max_vy=min(limits.max_vy, side_step / half),
+                                 max_step_change_y=min(limits.max_step_change_y, side_step / 2))  # fmt: skip
     own = getattr(robot, "walk_limits", None) or {}
     if own:
         limits = limits.with_overrides(own, f"robot {robot.name!r} walk_limits")
@@ -87,6 +98,23 @@ def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
     if from_gait:
         limits = limits.with_overrides(from_gait, "gait file extra")
     return limits
+
+
+def _lateral_reach(robot: Robot, params: GaitParams, width: float) -> float:
+    """The largest sideways advance per step (m) the legs reach: a step opens the feet to
+    W + 2·a, and the swing leg then spans D = W + 2·a − d_ye − W_hip/2 sideways from its hip point
+    at height h = hip height − ankle height, which must stay within 97 % of the leg's length
+    (√((0.97·L)² − h²)) and 80 % of its hip roll range (h·tan(0.8·roll))."""
+    geometry = robot.leg_geometry()
+    h = params.hip_height - geometry.ankle_height
+    leg = 0.97 * (geometry.thigh + geometry.shank)
+    span = math.sqrt(max(leg * leg - h * h, 0.0))
+    from gaitforge.engine.stabiliser import feedback_joints  # noqa: PLC0415
+
+    roll = feedback_joints(robot)["left"]["hip_roll"][0]
+    low, high = robot.joint(roll).range
+    span = min(span, h * math.tan(0.8 * max(abs(low), abs(high))))
+    return max(0.0, (span - width + params.d_ye + geometry.hip_width / 2) / 2)
 
 
 class WalkEngine:
@@ -124,7 +152,7 @@ class WalkEngine:
         self.stopping = False
         self.walking = False
         self.command = WalkCommand()
-        self.reference_yaw = 0.0
+        self._reference = (0.0, 0.0, 0.0)  # (step start, heading reference then, the step's planned turn)
         self.step_log: list[tuple[float, Footstep]] = []
         self._table: tuple[float, float, PatternFrame, np.ndarray, np.ndarray] | None = None
         self._last_angles: np.ndarray | None = None
@@ -151,19 +179,26 @@ class WalkEngine:
         frame, angles, velocities = self._sample(dt)
         load = (float(frame.lcontact[0] != "S"), float(frame.rcontact[0] != "S"))
         angles = angles + self.stabiliser.corrections(sensors, load)
-        if self.walking:
-            self.reference_yaw += self.command.vyaw * dt if not self.command.stop else 0.0
         self.time += dt
         self.frame = frame
         return JointTargets(self.names, angles, velocities)
 
-    def _effective(self) -> WalkCommand:
-        """The command for the next footstep: the latest one, plus the heading feedback's turn."""
-        c = self.command
-        if c.stop:
-            return c
-        turn = self.stabiliser.turn_correction(self.reference_yaw)
-        return self.limits.clamp(WalkCommand(c.vx, c.vy, c.vyaw + turn))
+    def _heading_reference(self) -> float:
+        """The heading the planned steps (without feedback) have turned by now, since the walk began."""
+        t0, start, turn = self._reference
+        seg = self.pattern.segment
+        if not math.isfinite(seg.duration) or seg.duration <= 0:
+            return start + turn
+        return start + turn * min(1.0, max(0.0, (self.time - t0) / seg.duration))
+
+    def _extra_turn(self) -> float:
+        """The heading feedback's turn (rad) for the next step: k·(reference − heading)·T/2, at most a
+        third of the turn limit, so the feedback corrects drift but cannot drive the turn by itself."""
+        if self.command.stop:
+            return 0.0
+        rate = self.stabiliser.turn_correction(self._heading_reference())
+        top = self.limits.max_vyaw / 3
+        return float(np.clip(rate, -top, top)) * self.half_period
 
     def _boundary(self) -> None:
         """Start, re-plan or finish a step when the engine is at a step boundary."""
@@ -187,11 +222,11 @@ class WalkEngine:
         c = self.command
         self.next_foot = "L" if (c.vy > 0 or (c.vy == 0 and c.vyaw > 0)) else "R"
         self.walking = True
-        self.reference_yaw = self.stabiliser.heading
+        self._reference = (self.time, self.stabiliser.heading, 0.0)
         self._plan_next(self.time, first=True)
 
     def _plan_next(self, t0: float, first: bool = False) -> None:
-        command = self._effective()
+        command = self.command
         stop = command.stop
         if stop and any(abs(a) > d + EPS for a, d in zip(self.planner.advance, (
                 self.limits.max_step_change_x, self.limits.max_step_change_y, self.limits.max_step_change_yaw))):
@@ -202,8 +237,12 @@ class WalkEngine:
         swing = self.next_foot
         support = "L" if swing == "R" else "R"
         feet = self.pattern.feet
-        step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command)
+        reference = self._heading_reference()
+        extra = 0.0 if first else self._extra_turn()
+        step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command,
+                                      extra_turn=extra)  # fmt: skip
         self.pattern.plan_step(t0, step, first=first, last=stop)
+        self._reference = (t0, reference, step.planned[2] if not stop else 0.0)
         self.stopping = stop
         self.next_foot = support
         self.step_log.append((t0, step))
@@ -231,8 +270,15 @@ class WalkEngine:
         n = min(n, 1000)
         times = self.time + dt * np.arange(-1, n + 1)
         frame = self.pattern.evaluate(times)
-        angles = self.ik.solve(frame)
+        try:
+            angles = self.ik.solve(frame)
+            self._last_angles = angles[-1]
+        except GaitforgeError:  # never an exception mid-walk: hold the last pose, and count it
+            self.report.ik_failures += 1
+            held = self._last_angles if self._last_angles is not None else np.zeros(len(self.names))
+            angles = np.tile(held, (len(times), 1))
         self.report.ik_clipped_samples = getattr(self.ik, "clipped", 0)
+        self.report.ik_pulled_in = getattr(self.ik, "pulled_in", 0)
         velocities = np.gradient(angles, dt, axis=0) if len(times) > 2 else np.zeros_like(angles)
         table = (self.time, dt, _slice(frame, 1), angles[1:], velocities[1:])
         self._table = table

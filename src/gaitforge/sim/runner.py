@@ -403,6 +403,7 @@ class Simulator:
         self.limits = np.array([float(m.actuator_forcerange[i, 1]) for i in range(m.nu)])
         coupled = coupled_joints(robot)
         self.coupled = (self.act_index[coupled[0]], self.act_index[coupled[1]]) if coupled else None
+        self.program_tick = -1
         self.rest = np.zeros(m.nu)
         for name, value in (rest_pose(robot) if rest is None else rest).items():
             if name not in self.act_index:
@@ -487,6 +488,9 @@ class Simulator:
         called after the program's targets are written to ``data.ctrl`` and
         before the tick's physics steps, and may change them (closed-loop
         stabilisation from ``data.sensordata``: ``imu_gyro``, ``imu_quat``…);
+        ``self.program_tick`` holds the program's tick during the call (0 at each (re)start,
+        −1 while the robot settles), so a controller that plays its own targets (the walk
+        engine's :class:`~gaitforge.sim.engine_driver.EngineDriver`) knows when to begin;
         ``on_tick(tick, data)`` after each tick (pushes, probes);
         ``progress(fraction)`` about every simulated second.
         """
@@ -553,6 +557,7 @@ class Simulator:
         next_progress = 1.0
         for k in range(ticks):
             ctrl[:] = first if k < settling_until else table[k - restart]
+            self.program_tick = k - restart if k >= settling_until else -1
             if control is not None:
                 control(k, d)
             for f_row, v_row in rows:

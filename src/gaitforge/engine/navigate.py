@@ -1,0 +1,210 @@
+"""Where the commands come from: constant, random every few seconds, or walking to waypoints.
+
+A *command source* is called once per control cycle with the walk's time
+and, where the body knows it, its pose (x, y, heading) in the start frame;
+it returns the :class:`~gaitforge.engine.command.WalkCommand` for that cycle.
+All are plain Python on numbers, shared by MuJoCo and the RoboCup agents.
+
+:class:`WaypointNavigator` walks to each target pose in turn: a
+proportional controller on the position error in the robot's frame (vx, vy)
+and on the heading error (vyaw), slowed near the target, then a stop; once
+standing it records the pose error and goes on to the next target.
+:func:`tracking_summary` scores how well the measured torso followed the
+commands (RMS of the velocity error per axis, measured over one gait period,
+after ``settle`` s of each new command).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from gaitforge.engine.command import STOP, WalkCommand, WalkLimits
+from gaitforge.engine.footsteps import Pose2, wrap
+from gaitforge.errors import GaitforgeError
+
+
+class CommandSource(Protocol):
+    """``source(t, pose) -> WalkCommand``; ``pose`` None where the body does not know its pose."""
+
+    def __call__(self, t: float, pose: Pose2 | None) -> WalkCommand: ...
+
+
+@dataclass
+class ConstantCommand:
+    """The same command throughout."""
+
+    command: WalkCommand
+
+    def __call__(self, t: float, pose: Pose2 | None) -> WalkCommand:
+        return self.command
+
+
+class RandomCommands:
+    """A new uniformly random command within ``limits`` every ``every`` s, from ``seed``."""
+
+    def __init__(self, limits: WalkLimits, seed: int = 0, every: float = 2.0) -> None:
+        if not every > 0:
+            raise GaitforgeError(f"random commands need a positive interval, got {every}")
+        self.limits, self.every = limits, float(every)
+        self.rng = np.random.default_rng(seed)
+        self._commands: list[WalkCommand] = []
+
+    def _draw(self) -> WalkCommand:
+        lim = self.limits
+        return WalkCommand(
+            float(self.rng.uniform(-lim.max_vx_back, lim.max_vx)),
+            float(self.rng.uniform(-lim.max_vy, lim.max_vy)),
+            float(self.rng.uniform(-lim.max_vyaw, lim.max_vyaw)),
+        )
+
+    def __call__(self, t: float, pose: Pose2 | None) -> WalkCommand:
+        k = int(t // self.every)
+        while len(self._commands) <= k:
+            self._commands.append(self._draw())
+        return self._commands[k]
+
+
+def parse_waypoints(text: str) -> list[Pose2]:
+    """``"x,y,θ;x,y,θ;…"`` (m, m, degrees, start frame) → poses (θ in rad); a one-line error otherwise."""
+    poses = []
+    for i, part in enumerate(p for p in text.split(";") if p.strip()):
+        try:
+            values = [float(v) for v in part.split(",")]
+        except ValueError:
+            values = []
+        if len(values) != 3 or not all(math.isfinite(v) for v in values):
+            raise GaitforgeError(f"--waypoints: waypoint {i + 1} must be x,y,θ (m, m, degrees), got {part.strip()!r}")
+        poses.append(Pose2(values[0], values[1], math.radians(values[2])))
+    if not poses:
+        raise GaitforgeError(f"--waypoints needs at least one x,y,θ, got {text!r}")
+    return poses
+
+
+@dataclass
+class WaypointResult:
+    """One waypoint: the target, whether and when it was reached, and the pose error then (or at the end)."""
+
+    target: Pose2
+    reached: bool = False
+    error_m: float = math.nan
+    error_deg: float = math.nan
+    time_s: float = math.nan
+
+    def to_dict(self) -> dict:
+        return {"target": [self.target.x, self.target.y, math.degrees(self.target.yaw)], "reached": self.reached,
+                "error_m": self.error_m, "error_deg": self.error_deg, "time_s": self.time_s}  # fmt: skip
+
+
+@dataclass
+class WaypointNavigator:
+    """Walks to each waypoint in turn (see the module docstring)."""
+
+    targets: list[Pose2]
+    limits: WalkLimits
+    tolerance_m: float = 0.03
+    tolerance_rad: float = math.radians(3.0)
+    gain: float = 1.5  # 1/s: speed per metre of error
+    turn_gain: float = 1.5  # 1/s
+    settle_s: float = 1.2  # standing this long after the stop before the error is read
+    results: list[WaypointResult] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.results = [WaypointResult(t) for t in self.targets]
+        self._i = 0
+        self._stopped_at: float | None = None
+
+    @property
+    def done(self) -> bool:
+        return self._i >= len(self.targets)
+
+    def _error(self, pose: Pose2) -> tuple[float, float, float]:
+        target = self.targets[self._i]
+        rel = pose.relative(Pose2(target.x, target.y, target.yaw))
+        return rel.x, rel.y, rel.yaw
+
+    def __call__(self, t: float, pose: Pose2 | None) -> WalkCommand:
+        if self.done:
+            return STOP
+        if pose is None:
+            raise GaitforgeError("--waypoints needs the body's pose (ground truth or odometry), which it does not give")
+        ex, ey, eyaw = self._error(pose)
+        distance = math.hypot(ex, ey)
+        if self._stopped_at is not None:
+            if t - self._stopped_at < self.settle_s:
+                return STOP
+            result = self.results[self._i]
+            result.error_m, result.error_deg = distance, abs(math.degrees(eyaw))
+            result.reached, result.time_s = True, t
+            self._i += 1
+            self._stopped_at = None
+            return STOP if self.done else self(t, pose)
+        if distance < self.tolerance_m and abs(eyaw) < self.tolerance_rad:
+            self._stopped_at = t
+            return STOP
+        return self._drive(ex, ey, eyaw)
+
+    def _drive(self, ex: float, ey: float, eyaw: float) -> WalkCommand:
+        lim = self.limits
+        vx, vy = self.gain * ex, self.gain * ey
+        scale = max(1.0, vx / lim.max_vx if vx > 0 else -vx / max(lim.max_vx_back, 1e-9), abs(vy) / max(lim.max_vy, 1e-9))
+        vyaw = float(np.clip(self.turn_gain * eyaw, -lim.max_vyaw, lim.max_vyaw))
+        return WalkCommand(vx / scale, vy / scale, vyaw)
+
+    def finish(self, t: float, pose: Pose2 | None) -> None:
+        """At the end of the run: the error to the waypoint still being walked to."""
+        if not self.done and pose is not None:
+            ex, ey, eyaw = self._error(pose)
+            r = self.results[self._i]
+            r.error_m, r.error_deg, r.time_s = math.hypot(ex, ey), abs(math.degrees(eyaw)), t
+
+
+def tracking_summary(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, period: float,
+                     settle: float = 1.0) -> dict[str, float | int]:  # fmt: skip
+    """RMS error (per axis) of the measured velocity in the robot's frame against the commands.
+
+    ``commands`` (n, 3): vx, vy, vyaw per cycle (NaN: a stop); ``poses`` (n, 3): x, y, yaw.
+    The measured velocity is the change over one gait period, centred (the sway averages out),
+    rotated into the robot's heading at the centre; cycles within ``settle`` s after a command
+    change (or half a period of a change) are left out, and so are stops.
+    """
+    n = t.size
+    if n < 3:
+        return {"samples": 0}
+    dt = float(np.median(np.diff(t)))
+    half = max(1, int(round(period / 2 / dt)))
+    yaw = np.unwrap(poses[:, 2])
+    idx = np.arange(half, n - half)
+    if idx.size == 0:
+        return {"samples": 0}
+    d = poses[idx + half, :2] - poses[idx - half, :2]
+    span = t[idx + half] - t[idx - half]
+    c, s = np.cos(yaw[idx]), np.sin(yaw[idx])
+    measured = np.column_stack([(c * d[:, 0] + s * d[:, 1]) / span, (-s * d[:, 0] + c * d[:, 1]) / span,
+                                (yaw[idx + half] - yaw[idx - half]) / span])  # fmt: skip
+    changed = np.zeros(n, dtype=bool)
+    changed[1:] = np.any(commands[1:] != commands[:-1], axis=1) & ~np.all(np.isnan(commands[1:]), axis=1)
+    last_change = np.maximum.accumulate(np.where(changed | (np.arange(n) == 0), t, -np.inf))
+    ok = (t[idx] - last_change[idx] >= settle + period / 2) & np.isfinite(commands[idx]).all(axis=1)
+    if not ok.any():
+        return {"samples": 0}
+    err = measured[ok] - commands[idx][ok]
+    rms = np.sqrt(np.mean(err**2, axis=0))
+    return {"vx_rms_mps": float(rms[0]), "vy_rms_mps": float(rms[1]), "vyaw_rms_radps": float(rms[2]),
+            "samples": int(ok.sum())}  # fmt: skip
+
+
+def heading_and_drift(poses: np.ndarray, commands: np.ndarray, dt: float) -> dict[str, float]:
+    """Heading drift (final heading against the commanded turn's integral, degrees) and the lateral
+    drift (m) of the torso across its start heading, with the distance along it."""
+    if poses.shape[0] == 0:
+        return {"heading_drift_deg": 0.0, "lateral_drift_m": 0.0}
+    yaw_cmd = np.nansum(np.nan_to_num(commands[:, 2])) * dt
+    drift = wrap(float(poses[-1, 2] - poses[0, 2]) - yaw_cmd)
+    c, s = math.cos(poses[0, 2]), math.sin(poses[0, 2])
+    dx, dy = poses[-1, 0] - poses[0, 0], poses[-1, 1] - poses[0, 1]
+    return {"heading_drift_deg": math.degrees(drift), "lateral_drift_m": float(-s * dx + c * dy),
+            "along_m": float(c * dx + s * dy)}  # fmt: skip

@@ -1,0 +1,123 @@
+"""The walk engine in MuJoCo: the simulated body's sensors in, the engine's joint targets out.
+
+:class:`EngineDriver` is a ``control(tick, data)`` hook for
+:meth:`~gaitforge.sim.runner.Simulator.run`. Each control tick it turns the
+model's sensors (``imu_gyro``, ``imu_acc``, ``imu_quat``, the sole touch
+sensors) into a plain :class:`~gaitforge.engine.sensors.Sensors` record,
+asks its command source for this tick's command (with the torso's
+ground-truth pose in the start frame, for waypoints), and writes the
+engine's targets into ``data.ctrl``. The simulator plays a constant program
+(the engine's standing pose), which is what the robot settles in after a
+fall; at each (re)start the engine is reset. It records, per tick, the
+command and the torso's pose for :func:`~gaitforge.engine.navigate.tracking_summary`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
+from gaitforge.engine.navigate import CommandSource, WaypointNavigator, heading_and_drift, tracking_summary
+from gaitforge.engine.stabiliser import yaw_from_quaternion
+from gaitforge.sim.runner import JointProgram, Simulator, constant_program
+
+
+class EngineDriver:
+    """Drives a :class:`WalkEngine` from a :class:`Simulator` (see the module docstring)."""
+
+    def __init__(self, sim: Simulator, engine: WalkEngine, commands: CommandSource) -> None:
+        m = sim.model
+        self.sim, self.engine, self.commands = sim, engine, commands
+        self.cols = np.array([sim.act_index[n] for n in engine.names])
+        self.follower = None
+        if sim.coupled:
+            follower, leader = sim.coupled
+            self.follower = (follower, int(np.where(self.cols == leader)[0][0]))
+        adr = lambda name: int(m.sensor_adr[m.sensor(name).id])  # noqa: E731
+        self._gyro, self._acc, self._quat = adr("imu_gyro"), adr("imu_acc"), adr("imu_quat")
+        self._touch = [adr(f"{side}_touch") for side in ("left", "right")]
+        self.dt = sim.control_dt
+        self.origin: Pose2 | None = None
+        self.t: list[float] = []
+        self.command_log: list[tuple[float, float, float]] = []
+        self.pose_log: list[tuple[float, float, float]] = []
+        self.restarts = 0
+
+    def program(self) -> JointProgram:
+        """The constant program the simulator plays under the engine: the engine's standing pose."""
+        self.engine.reset()
+        return constant_program(self.engine.names, self.engine.stand_angles())
+
+    def pose(self, data: Any) -> Pose2:
+        """The torso's ground-truth pose in the frame of the latest (re)start."""
+        p, r = data.xpos[self.sim.root], data.xmat[self.sim.root]
+        world = Pose2(float(p[0]), float(p[1]), math.atan2(r[3], r[0]))
+        return world if self.origin is None else self.origin.relative(world)
+
+    def __call__(self, tick: int, data: Any) -> None:
+        ptick = self.sim.program_tick
+        if ptick < 0:
+            return
+        if ptick == 0:
+            self.engine.reset()
+            self.origin = None
+            self.origin = self.pose(data)
+            self.restarts += 1
+        s = data.sensordata
+        sensors = Sensors(
+            gyro=(float(s[self._gyro]), float(s[self._gyro + 1]), float(s[self._gyro + 2])),
+            accel=(float(s[self._acc]), float(s[self._acc + 1]), float(s[self._acc + 2])),
+            orientation=tuple(float(v) for v in s[self._quat : self._quat + 4]),  # type: ignore[arg-type]
+            foot_force=(float(s[self._touch[0]]), float(s[self._touch[1]])),
+        )
+        pose = self.pose(data)
+        command = self.commands(ptick * self.dt, pose)
+        targets = self.engine.step(self.dt, command, sensors)
+        data.ctrl[self.cols] = targets.angles
+        if self.follower:
+            data.ctrl[self.follower[0]] = targets.angles[self.follower[1]]
+        clamped = self.engine.command
+        self.t.append(tick * self.dt)
+        self.command_log.append((math.nan,) * 3 if clamped.stop else clamped.as_tuple())
+        self.pose_log.append((pose.x, pose.y, pose.yaw))
+
+    def summary(self) -> dict[str, Any]:
+        """``command_tracking``, ``heading_drift_deg``, ``lateral_drift_m``, the engine's report, waypoints."""
+        t = np.asarray(self.t)
+        commands = np.asarray(self.command_log, dtype=float).reshape(-1, 3)
+        poses = np.asarray(self.pose_log, dtype=float).reshape(-1, 3)
+        out: dict[str, Any] = {
+            "engine": self.engine.report.to_dict(),
+            "command_tracking": tracking_summary(t, commands, poses, self.engine.params.period),
+            **heading_and_drift(poses, commands, self.dt),
+            "engine_restarts": self.restarts,
+        }
+        out.update(self.engine.stabiliser.summary())
+        if isinstance(self.commands, WaypointNavigator):
+            if poses.shape[0]:
+                self.commands.finish(float(t[-1]), Pose2(*poses[-1]))
+            out["waypoints"] = [r.to_dict() for r in self.commands.results]
+        return out
+
+
+def yaw_of(quat) -> float:
+    """Heading of a (w, x, y, z) orientation (re-exported for the jobs)."""
+    return yaw_from_quaternion(tuple(quat))
+
+
+def drive(sim: Simulator, engine: WalkEngine, commands: CommandSource | WalkCommand, duration: float,
+          **run_options: Any):  # fmt: skip
+    """Walk ``engine`` in ``sim`` for ``duration`` s under ``commands``; returns (SimResult, driver)."""
+    from gaitforge.engine.navigate import ConstantCommand  # noqa: PLC0415
+    from gaitforge.sim.balance import chain  # noqa: PLC0415
+
+    if isinstance(commands, WalkCommand):
+        commands = ConstantCommand(commands)
+    driver = EngineDriver(sim, engine, commands)
+    program = driver.program()
+    hooks = run_options.pop("control", None)
+    result = sim.run(program, duration, control=chain(driver, hooks), **run_options)
+    return result, driver
