@@ -6,6 +6,7 @@ first); without the build they fail saying so, they never skip.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import subprocess
@@ -100,7 +101,11 @@ def test_private_home_holds_the_edited_scripts(rcssserver3d_install: Rcssserver3
     assert "(setSenseMyPos true)" in rsg and "(setSenseMyOrien true)" in rsg and "false)" in rsg
     # With the referee on and no ground truth, those stay as installed.
     home2 = prepare_rcssserver3d_home(tmp_path / "b", 4101, 4201, ground_truth=False, referee=True)
-    assert (home2 / ".simspark" / "naosoccersim.rb").read_text() == (rcssserver3d_install.rcss_share / "naosoccersim.rb").read_text()
+    installed = (rcssserver3d_install.rcss_share / "naosoccersim.rb").read_text()
+    assert (home2 / ".simspark" / "naosoccersim.rb").read_text() == installed
+    home3 = prepare_rcssserver3d_home(tmp_path / "c", 4102, 4202, ground_truth=False, referee=True, beam_noise=False)
+    soccer3 = (home3 / ".simspark" / "naosoccersim.rb").read_text()
+    assert "addSoccerVar('BeamNoiseXY', 0.0)" in soccer3 and "addSoccerVar('BeamNoiseAngle', 0.0)" in soccer3
     assert not (home2 / ".simspark" / "rsg").exists()
 
 
@@ -108,8 +113,6 @@ def test_build_script_reuses_a_finished_build(tmp_path: Path) -> None:
     """A stamped build for the same source hash is reused at once; a bad source is a one-line failure."""
     source = tmp_path / "src.tar"
     source.write_bytes(b"not really a tarball")
-    import hashlib
-
     digest = hashlib.sha256(source.read_bytes()).hexdigest()[:16]
     build = tmp_path / "cache" / "rcssserver3d" / digest
     (build / "install" / "bin").mkdir(parents=True)
@@ -119,10 +122,10 @@ def test_build_script_reuses_a_finished_build(tmp_path: Path) -> None:
     (build / ".built-stamp").write_text("recipe=1\n")
     env = {**os.environ, "GAITFORGE_CACHE": str(tmp_path / "cache")}
     script = REPO / "src" / "gaitforge" / "servers" / "build_rcssserver3d.sh"
-    done = subprocess.run(["bash", str(script), str(source)], env=env, capture_output=True, text=True, timeout=60, check=False)
+    done = subprocess.run(["bash", str(script), str(source)], env=env, capture_output=True, text=True, timeout=60)
     assert done.returncode == 0 and "already built" in done.stdout and digest in done.stdout, done.stderr
     bad = subprocess.run(["bash", str(script), str(tmp_path / "missing.tar.gz")], env=env, capture_output=True,
-                         text=True, timeout=60, check=False)  # fmt: skip
+                         text=True, timeout=60)  # fmt: skip
     assert bad.returncode == 1 and "missing.tar.gz' does not exist" in bad.stderr
 
 
@@ -175,7 +178,7 @@ def test_rcssservermj_launches_and_an_agent_joins() -> None:
 @pytest.mark.slow
 def test_ground_truth_in_see(rcssserver3d_install: Rcssserver3dInstall, spark_client: type) -> None:
     """(mypos x y z) and (myorien θ) arrive in See and match where the robot was beamed."""
-    with launch("rcssserver3d", ground_truth=True) as server:
+    with launch("rcssserver3d", ground_truth=True, beam_noise=False) as server:
         client = spark_client.join(server.agent_port)
         try:
             client.cycle("(beam -5 2 90)")
@@ -186,10 +189,31 @@ def test_ground_truth_in_see(rcssserver3d_install: Rcssserver3dInstall, spark_cl
     assert see.my_pos is not None and see.my_orien_rad is not None, see.raw
     x, y, z = see.my_pos
     # The head of a Nao standing at the beam point: x, y as beamed, z about 0.4 + 0.155 m.
-    assert x == pytest.approx(-5.0, abs=0.15) and y == pytest.approx(2.0, abs=0.15)
-    assert 0.35 < z < 0.65
-    assert math.degrees(see.my_orien_rad) == pytest.approx(90.0, abs=10.0)
+    assert x == pytest.approx(-5.0, abs=0.05) and y == pytest.approx(2.0, abs=0.05)
+    assert 0.45 < z < 0.65
+    assert math.degrees(see.my_orien_rad) == pytest.approx(90.0, abs=2.0)
     assert any(item[0] == "mypos" for item in see.raw if isinstance(item, list))
+
+
+@pytest.mark.slow
+def test_beams_are_exact_without_beam_noise_and_the_trainer_places_by_heading(
+    rcssserver3d_install: Rcssserver3dInstall, spark_client: type
+) -> None:
+    """beam_noise=False: (beam x y θ) lands where asked; Trainer.place_nao takes beam's heading convention."""
+    with launch("rcssserver3d", ground_truth=True, beam_noise=False) as server:
+        client = spark_client.join(server.agent_port)
+        try:
+            client.cycle("(beam -4 1.5 30)")
+            beamed = _last_see(list(client.run(30))).see
+            with server.trainer() as trainer:
+                trainer.place_nao("Left", 1, -2.0, -1.0, heading_deg=-60.0)
+                placed = _last_see(list(client.run(30))).see
+        finally:
+            client.close()
+    assert beamed.my_pos[:2] == pytest.approx((-4.0, 1.5), abs=0.02)
+    assert math.degrees(beamed.my_orien_rad) == pytest.approx(30.0, abs=1.0)
+    assert placed.my_pos[:2] == pytest.approx((-2.0, -1.0), abs=0.02)
+    assert math.degrees(placed.my_orien_rad) == pytest.approx(-60.0, abs=1.0)
 
 
 @pytest.mark.slow

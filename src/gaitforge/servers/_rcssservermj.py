@@ -17,9 +17,10 @@ NO_REFEREE_FLAG = "--gaitforge-no-referee"
 def main() -> None:
     argv = sys.argv[1:]
     referee = NO_REFEREE_FLAG not in argv
-    import rcsssmj.__main__ as mj_main  # configures logging to ./console.log, as the script does
-    from rcsssmj.games.soccer.play_mode import PlayMode
-    from rcsssmj.games.soccer.sim.soccer_referee import SoccerReferee
+    # Imported here, not at the top: importing rcsssmj.__main__ opens ./console.log (as its script does).
+    import rcsssmj.__main__ as mj_main  # noqa: PLC0415 - side effect on import, see above
+    from rcsssmj.games.soccer.play_mode import PlayMode  # noqa: PLC0415 - same package, same reason
+    from rcsssmj.games.soccer.sim.soccer_referee import SoccerReferee  # noqa: PLC0415 - same reason
 
     if not referee:
 

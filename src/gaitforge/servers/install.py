@@ -81,7 +81,8 @@ def find_rcssserver3d() -> Rcssserver3dInstall:
     if env:
         path = Path(env).expanduser()
         prefix = path.parent.parent if path.is_file() else path
-        install = Rcssserver3dInstall(prefix, _read_stamp(prefix.parent / STAMP) if (prefix.parent / STAMP).is_file() else {})
+        stamp = prefix.parent / STAMP
+        install = Rcssserver3dInstall(prefix, _read_stamp(stamp) if stamp.is_file() else {})
         if not install.binary.is_file():
             raise ServerNotBuilt(f"GAITFORGE_RCSSSERVER3D={env!r} holds no bin/rcssserver3d")
         return install

@@ -19,6 +19,9 @@ rcssserver3d (the build of ``make rcssserver3d``, see :mod:`gaitforge.servers.in
     false``; the threaded one crashes with Ruby 3.1), and the chosen ports.
     ``referee=False`` leaves ``SoccerRuleAspect`` (and its monitor item) out:
     the play mode stays BeforeKickOff, no one is repositioned, beams work.
+    ``beam_noise=False`` sets ``BeamNoiseXY`` and ``BeamNoiseAngle`` to 0
+    (the server adds up to ±0.05 m and ±10° to every ``(beam x y θ)``
+    otherwise), so a roll-out starts exactly where its seed says.
     ``ground_truth=True`` adds ``.simspark/rsg/agent/nao/naoneckhead.rsg``, a
     copy with ``(setSenseMyPos true)``, ``(setSenseMyOrien true)`` and
     ``(setSenseBallPos true)``: every ``See`` (every third cycle) then carries
@@ -88,6 +91,7 @@ class Server:
     ground_truth: bool
     referee: bool
     start_seconds: float
+    beam_noise: bool = True
     host: str = HOST
     keep_folder: bool = False
     _stopped: bool = field(default=False, repr=False)
@@ -148,12 +152,16 @@ def launch(
     *,
     ground_truth: bool = False,
     referee: bool = False,
+    beam_noise: bool = True,
     timeout: float = 60.0,
     folder: Path | str | None = None,
     attempts: int = 3,
 ) -> Server:
     """Start a private ``kind`` server ("rcssserver3d" or "rcssservermj") and return it once it listens.
 
+    ``ground_truth``, ``referee``, ``beam_noise``: see the module docstring
+    (``beam_noise`` and ``ground_truth`` matter to rcssserver3d only:
+    rcssservermj always sends ``torso_pos``/``torso_quat`` and beams exactly).
     ``folder``: where its HOME, scripts and log go (default: a new temporary
     folder, removed on stop; a given folder is kept). ``timeout``: seconds to
     wait for the ports per attempt. Raises :class:`ServerNotBuilt` when the
@@ -177,11 +185,11 @@ def launch(
             agent_port, monitor_port = free_ports(2)
             started = time.monotonic()
             if kind == "rcssserver3d":
-                process = _start_rcssserver3d(here, agent_port, monitor_port, ground_truth, referee)
+                process = _start_rcssserver3d(here, agent_port, monitor_port, ground_truth, referee, beam_noise)
             else:
                 process = _start_rcssservermj(here, agent_port, monitor_port, referee)
             server = Server(kind, agent_port, monitor_port, base, process, ground_truth, referee, 0.0,
-                            keep_folder=keep)  # fmt: skip
+                            beam_noise=beam_noise, keep_folder=keep)  # fmt: skip
             with _LIVE_LOCK:
                 _LIVE.add(server)
             failure = _wait_ready(server, here, timeout)
@@ -231,7 +239,7 @@ def _edit(text: str, pattern: str, replacement: str, what: str) -> str:
 
 
 def prepare_rcssserver3d_home(
-    home: Path, agent_port: int, monitor_port: int, *, ground_truth: bool, referee: bool
+    home: Path, agent_port: int, monitor_port: int, *, ground_truth: bool, referee: bool, beam_noise: bool = True
 ) -> Path:
     """Write the private ``home/.simspark/`` (edited init scripts, ground-truth rsg); return ``home``."""
     install = find_rcssserver3d()
@@ -245,7 +253,9 @@ def prepare_rcssserver3d_home(
     texts: dict[str, str] = {}
     for name, path in sources.items():
         if not path.is_file():
-            raise ServerNotBuilt(f"the rcssserver3d build at {install.prefix} lacks {path.name}: rerun `make rcssserver3d`")
+            raise ServerNotBuilt(
+                f"the rcssserver3d build at {install.prefix} lacks {path.name}: rerun `make rcssserver3d`"
+            )
         texts[name] = path.read_text()
     for name, pattern, replacement in _spark_edits(agent_port, monitor_port):
         texts[name] = _edit(texts[name], pattern, replacement, f"{name}: {pattern}")
@@ -253,6 +263,10 @@ def prepare_rcssserver3d_home(
         for pattern in _REFEREE_LINES:
             texts["naosoccersim.rb"] = _edit(texts["naosoccersim.rb"], pattern, r"\1# (gaitforge: referee off) \2",
                                              f"naosoccersim.rb: {pattern}")  # fmt: skip
+    if not beam_noise:
+        for var in ("BeamNoiseXY", "BeamNoiseAngle"):
+            texts["naosoccersim.rb"] = _edit(texts["naosoccersim.rb"], rf"^addSoccerVar\('{var}',\s*[-0-9.eE+]+\)",
+                                             f"addSoccerVar('{var}', 0.0)", f"naosoccersim.rb: {var}")  # fmt: skip
     for name, text in texts.items():
         (dot / name).write_text(text)
     if ground_truth:
@@ -261,16 +275,20 @@ def prepare_rcssserver3d_home(
             raise ServerNotBuilt(f"the rcssserver3d build at {install.prefix} lacks {rsg}: rerun `make rcssserver3d`")
         text = rsg.read_text()
         for pattern in _SENSE_LINES:
-            text = _edit(text, pattern, pattern.replace("false", "true").replace("\\", ""), f"naoneckhead.rsg: {pattern}")
+            on = pattern.replace("false", "true").replace("\\", "")
+            text = _edit(text, pattern, on, f"naoneckhead.rsg: {pattern}")
         target = dot / "rsg" / "agent" / "nao"
         target.mkdir(parents=True, exist_ok=True)
         (target / "naoneckhead.rsg").write_text(text)
     return home
 
 
-def _start_rcssserver3d(here: Path, agent_port: int, monitor_port: int, ground_truth: bool, referee: bool) -> ChildProcess:
+def _start_rcssserver3d(
+    here: Path, agent_port: int, monitor_port: int, ground_truth: bool, referee: bool, beam_noise: bool
+) -> ChildProcess:
     install = find_rcssserver3d()
-    home = prepare_rcssserver3d_home(here / "home", agent_port, monitor_port, ground_truth=ground_truth, referee=referee)
+    home = prepare_rcssserver3d_home(here / "home", agent_port, monitor_port, ground_truth=ground_truth,
+                                     referee=referee, beam_noise=beam_noise)  # fmt: skip
     env = {
         "HOME": str(home),
         "PATH": os.environ.get("PATH", "/usr/bin:/bin"),
@@ -310,7 +328,8 @@ def _wait_ready(server: Server, here: Path, timeout: float) -> str:
                     f"{HOST}:{server.agent_port}; its output ends:\n{_tail(server, console)}")  # fmt: skip
         log = server.log_tail(200)
         if "failed to bind" in log:
-            return f"{server.kind} could not bind its ports {ports} (taken meanwhile); its output ends:\n{_tail(server, console)}"
+            return (f"{server.kind} could not bind its ports {ports} (taken meanwhile); its output ends:\n"
+                    f"{_tail(server, console)}")  # fmt: skip
         if all(_listening(port) for port in ports):
             if server.kind != "rcssservermj":
                 return ""
@@ -318,7 +337,8 @@ def _wait_ready(server: Server, here: Path, timeout: float) -> str:
                 time.sleep(0.5)  # rcsssmj 0.2.1 crashes on an init before its first step
                 return ""
         time.sleep(0.05)
-    return f"{server.kind} did not listen on {HOST}:{server.agent_port} within {timeout:.0f} s; its output ends:\n{_tail(server, console)}"
+    return (f"{server.kind} did not listen on {HOST}:{server.agent_port} within {timeout:.0f} s; its output ends:\n"
+            f"{_tail(server, console)}")  # fmt: skip
 
 
 def _tail(server: Server, console: Path) -> str:

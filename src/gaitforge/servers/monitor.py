@@ -4,8 +4,13 @@ Both servers take trainer commands on the monitor port, framed like agent
 messages (4-byte big-endian length, then the text; :mod:`gaitforge.rcss.framing`):
 
 - ``(agent (unum 1) (team Left) (move x y z θ))``: put player 1 of the left
-  team at (x, y, z) m, facing θ degrees (rcssserver3d names the team by side,
-  ``Left``/``Right``; rcssservermj by the team's name);
+  team at (x, y, z) m, turned θ degrees about z (rcssserver3d names the team
+  by side, ``Left``/``Right``; rcssservermj by the team's name). On
+  rcssserver3d the trainer's θ is the model's rotation, not the heading that
+  ``(beam x y θ)`` and ``myorien`` use: a Nao moved with θ faces θ + 90°
+  (measured: move 0 → myorien 90, move 90 → 180), exactly, without the
+  beam's noise. :meth:`Trainer.move_agent` keeps the wire's θ;
+  :meth:`Trainer.place_nao` takes the heading;
 - ``(ball (pos x y z))``, ``(playMode PlayOn)``, ``(kickOff Left)``, ``(dropBall)``.
 
 The servers also stream to every monitor (rcssserver3d: the scene graph and
@@ -89,6 +94,11 @@ class Trainer:
     def move_agent(self, unum: int, team: str, x: float, y: float, z: float, theta_deg: float = 0.0) -> None:
         """Put player ``unum`` of ``team`` at (x, y, z) m, facing ``theta_deg`` degrees."""
         self.send(move_agent_command(unum, team, x, y, z, theta_deg))
+
+    def place_nao(self, team: str, unum: int, x: float, y: float, heading_deg: float, z: float = 0.4) -> None:
+        """rcssserver3d: put a Nao at (x, y, z), facing ``heading_deg`` as beam/``myorien`` count it (0 = +x)."""
+        _number(heading_deg, "heading")  # checked before the arithmetic
+        self.move_agent(unum, team, x, y, z, float(heading_deg) - 90.0)
 
     def play_mode(self, mode: str) -> None:
         """``(playMode <mode>)``, e.g. ``PlayOn``, ``BeforeKickOff``."""
