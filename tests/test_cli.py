@@ -11,6 +11,7 @@ from gaitforge.cli import main
 from gaitforge.plan import CSV_COLUMNS
 
 
+@pytest.mark.slow
 def test_plan_writes_cartesian_csv_gait_and_summary(tmp_path, capsys):
     assert main(["plan", "--robot", "nao-thesis", "--steps", "4", "--out", str(tmp_path)]) == 0
     with (tmp_path / "cartesian.csv").open() as handle:
@@ -26,6 +27,7 @@ def test_plan_writes_cartesian_csv_gait_and_summary(tmp_path, capsys):
     assert "planned 4 steps" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_params_file_reproduces_a_run(tmp_path):
     first, second = tmp_path / "a", tmp_path / "b"
     assert main(["plan", "--steps", "5", "--period", "1.0", "--out", str(first)]) == 0
@@ -89,6 +91,7 @@ def test_no_plots_writes_no_pictures(tmp_path):
     assert not list(tmp_path.glob("*.png")) and not list(tmp_path.glob("*.gif"))
 
 
+@pytest.mark.slow
 def test_plan_with_plots_lists_the_pictures(tmp_path):
     from gaitforge.viz import PLOT_FILES
 
@@ -98,6 +101,7 @@ def test_plan_with_plots_lists_the_pictures(tmp_path):
         assert (tmp_path / name).stat().st_size > 0 and name in summary["files"]
 
 
+@pytest.mark.slow
 def test_joint_limit_violation_is_one_line_or_clamped_with_a_report(tmp_path):
     from importlib import resources
 

@@ -15,8 +15,6 @@ import pytest
 from gaitforge.cli import main
 from gaitforge.optimize.sim_objectives import DEFAULT_SEARCH
 
-pytest.importorskip("mujoco")
-
 SRC = Path(__file__).resolve().parents[1] / "src"
 # 3 parameters: CMA-ES draws 7 candidates a generation; 1 roll-out of 2 s each; 3 generations
 SEARCH = {"step_length": [0.06, 0.10], "period": [0.8, 1.1], "d_ys": [0.02, 0.045]}
@@ -54,6 +52,7 @@ def _same_result(a, b):
     assert (Path(a) / "best_gait.json").read_text() == (Path(b) / "best_gait.json").read_text()
 
 
+@pytest.mark.slow
 def test_a_run_writes_before_after_and_a_gait_simulate_reads(straight, tmp_path):
     summary = _summary(straight)
     expected = {"checkpoint.json", "gait.json", "best_gait.json", "convergence.csv", "summary.json"}
@@ -75,6 +74,7 @@ def test_a_run_writes_before_after_and_a_gait_simulate_reads(straight, tmp_path)
     assert simulated["falls"] == summary["after"]["falls"] and simulated["steps"] == summary["after"]["steps"]
 
 
+@pytest.mark.slow
 def test_process_and_ray_backends_give_the_serial_result(straight, bounds_file, tmp_path):
     assert main(_argv(bounds_file, tmp_path / "process", "--backend", "process", "--workers", "2")) == 0
     _same_result(straight, tmp_path / "process")
@@ -84,6 +84,7 @@ def test_process_and_ray_backends_give_the_serial_result(straight, bounds_file, 
     _same_result(straight, tmp_path / "ray")
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_to_the_uninterrupted_result(straight, bounds_file, tmp_path):
     out = tmp_path / "killed"
     env = {**os.environ, "PYTHONPATH": f"{SRC}{os.pathsep}{os.environ.get('PYTHONPATH', '')}", "MPLBACKEND": "Agg"}
@@ -140,6 +141,7 @@ def test_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):
     assert message in err and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_resume_refuses_other_settings(straight, capsys):
     assert main(["optimize", "--resume", str(straight), "--horizon", "3", "--backend", "serial"]) == 2
     err = capsys.readouterr().err

@@ -88,6 +88,7 @@ def experiment(tmp_path_factory):
     return out, argv
 
 
+@pytest.mark.slow
 def test_experiment_writes_table_5_2_for_the_five_variants(experiment, capsys):
     out, _ = experiment
     rows = _rows(out / "results.csv")
@@ -113,6 +114,7 @@ def test_experiment_writes_table_5_2_for_the_five_variants(experiment, capsys):
     assert (out / "pso" / "best_gait.json").exists()
 
 
+@pytest.mark.slow
 def test_experiment_is_deterministic_for_a_seed(experiment, tmp_path):
     out, argv = experiment
     again = tmp_path / "b"
@@ -121,6 +123,7 @@ def test_experiment_is_deterministic_for_a_seed(experiment, tmp_path):
     assert (again / "splines+pso" / "steps.csv").read_text() == (out / "splines+pso" / "steps.csv").read_text()
 
 
+@pytest.mark.slow
 def test_robustness_runs_every_variant_with_pushes_mass_and_friction_over_seeds(tmp_path):
     out = tmp_path / "r"
     argv = ["experiment", "--robot", "nao", "--duration", "2", "--variants", "splines,splines+closed-loop",

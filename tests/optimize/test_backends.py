@@ -61,6 +61,7 @@ def test_unreachable_ray_address_fails_fast():
     assert time.monotonic() - start < 10
 
 
+@pytest.mark.slow
 def test_ray_matches_serial():
     pytest.importorskip("ray")
     np.testing.assert_array_equal(scores("ray", workers=2), scores("serial"))

@@ -24,8 +24,6 @@ from gaitforge.optimize.sim_objectives import (
 from gaitforge.plan.params import default_params
 from gaitforge.robot import load_robot
 
-pytest.importorskip("mujoco")
-
 NAMES = ("step_length", "period", "d_ys")
 SHORT = RolloutSettings(horizon=2.0, rollouts=2)
 
@@ -57,6 +55,7 @@ def test_the_same_seed_gives_the_same_score_and_another_seed_another_push(nao, s
     assert pickle.loads(pickle.dumps(speed))(x, 11) == a.score  # what the process pool and Ray do
 
 
+@pytest.mark.slow
 def test_a_fall_ends_the_roll_out_and_scores_below_a_walk_that_stays_up(nao, speed):
     robot, base = nao
     walker = speed.evaluate(vector_of(base, NAMES), 3)
@@ -138,6 +137,7 @@ def test_bad_bounds_are_one_line_errors(nao, data, message):
     assert message in str(info.value) and "\n" not in str(info.value)
 
 
+@pytest.mark.slow
 def test_serial_and_process_backends_agree(nao, speed):
     robot, base = nao
     X = np.array([vector_of(base, NAMES), [0.07, 0.9, 0.03], [0.10, 0.4, 0.05]])

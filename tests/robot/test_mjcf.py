@@ -112,6 +112,7 @@ def test_a_missing_file_is_a_one_line_error(tmp_path):
 
 
 @needs_rcsssmj
+@pytest.mark.slow
 def test_booster_k1_reads_as_a_biped():
     robot = load_robot("K1")
     assert robot.name == "K1" and robot.root == "torso"
@@ -159,6 +160,7 @@ def test_booster_t1_keeps_its_waist_out_of_the_legs():
 
 
 @needs_rcsssmj
+@pytest.mark.slow
 def test_k1_plans_with_default_parameters(tmp_path):
     from gaitforge.cli import main
 

@@ -27,6 +27,7 @@ def short_walk():
     return plan, joint_trajectory(plan)
 
 
+@pytest.mark.slow
 def test_write_plots_writes_every_file(tmp_path, short_walk):
     plan, joints = short_walk
     written = write_plots(plan, joints, tmp_path)
@@ -46,6 +47,7 @@ def test_write_plots_writes_every_file(tmp_path, short_walk):
         assert gif.n_frames == len(frame_indices(len(joints), plan.params.dt, 10.0))
 
 
+@pytest.mark.slow
 def test_write_plots_without_the_gif(tmp_path, short_walk):
     plan, joints = short_walk
     written = write_plots(plan, joints, tmp_path, gif=False)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.robot import load_robot
@@ -63,8 +64,6 @@ def test_the_hip_figure_draws_the_hip_x_track(plan):
 
 
 def test_save_png_writes_the_figure_at_its_pixel_size(plan, tmp_path):
-    from PIL import Image
-
     path = save_png(foot_pitch_figure(plan), tmp_path / "pitch.png")
     with Image.open(path) as image:
         assert image.format == "PNG"

@@ -37,6 +37,7 @@ def test_a_foot_standing_still_across_runs_is_drawn_once(robot):
     assert len(rects) == 1
 
 
+@pytest.mark.slow
 def test_the_zmp_png_is_written(robot, tmp_path):
     plan = plan_walk(robot, default_params(robot, steps=3))
     judgement = judge_plan(plan)

@@ -50,23 +50,29 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
+import mujoco
+import numpy as np
+from PIL import Image
 from tqdm import tqdm
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.jobs.simulate import DEFAULT_PUSH_FORCE, SimOptions, add_physics_options, simulate_walk
 from gaitforge.optimize import make_optimizer
 from gaitforge.optimize import run as drive
 from gaitforge.optimize.hip_problem import figures, hip_problem
-from gaitforge.jobs.simulate import DEFAULT_PUSH_FORCE, SimOptions, add_physics_options, simulate_walk
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams, params_from_dict, save_gait
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
+from gaitforge.sim import render
 from gaitforge.sim.balance import DEFAULT_GAINS, with_gains, without_gains
+from gaitforge.sim.model import build_mjcf
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,8 @@ VARIANTS: dict[str, Variant] = {
                 "reconstruction of TAIJI3D_1.0: key points joined by straight lines, default hip parameters",
                 ("no splines, no PSO", 163, 25)),
         Variant("splines", "spline", False, False, "spline planner, default hip parameters", ("splines", 234, 17)),
-        Variant("splines+pso", "spline", True, False, "spline planner, hip parameters by the thesis' PSO for this robot",
+        Variant("splines+pso", "spline", True, False,
+                "spline planner, hip parameters by the thesis' PSO for this robot",
                 ("splines + PSO", 276, 12)),
         Variant("splines+closed-loop", "spline", False, True, "splines with IMU feedback to the stance ankles and hips",
                 None),
@@ -535,7 +542,8 @@ def results_markdown(robot: str, config: ExperimentConfig, rows: list[dict[str, 
         thesis = VARIANTS[r["variant"]].thesis
         t_row, t_steps, t_falls = (thesis[0], str(thesis[1]), str(thesis[2])) if thesis else ("—", "—", "—")
         lines.append(
-            f"| {r['variant']} | {r['steps']} | {r['falls']} | {_fmt(r['distance_m'], 2)} | {_fmt(r['speed_mps'], 3)} | "
+            f"| {r['variant']} | {r['steps']} | {r['falls']} | {_fmt(r['distance_m'], 2)} | "
+            f"{_fmt(r['speed_mps'], 3)} | "
             f"{_fmt(r['path_m'], 1)} | {_fmt(r['heading_drift_rad'], 2)} | "
             f"{_fmt(r['torso_pitch_rms_rad'], 3)} / {_fmt(r['torso_roll_rms_rad'], 3)} | "
             f"{_fmt(r['planned_torque_ratio_max'], 2)} | {t_row} | {t_steps} | {t_falls} |"
@@ -558,7 +566,8 @@ def results_markdown(robot: str, config: ExperimentConfig, rows: list[dict[str, 
     if pso:
         hip = ", ".join(f"{k} {v:.4f}" for k, v in pso["after"]["hip"].items())
         lines.append(
-            f"PSO (thesis, {pso['evaluations']} evaluations, seed {pso['seed']}): {hip} m; J {pso['after']['J']:.4f} m², "
+            f"PSO (thesis, {pso['evaluations']} evaluations, seed {pso['seed']}): {hip} m; "
+            f"J {pso['after']['J']:.4f} m², "
             f"min ZMP margin {1000 * pso['after']['min_margin']:.1f} mm (default gait: J {pso['before']['J']:.4f} m², "
             f"{1000 * pso['before']['min_margin']:.1f} mm)."
         )
@@ -604,13 +613,10 @@ def robustness_markdown(robot: str, config: ExperimentConfig, rows: list[dict[st
 def write_gif(robot, result, path: str | Path, job: Job) -> dict[str, Any]:
     """A GIF of ``result``'s frames: MuJoCo's offscreen renderer (EGL or OSMesa), or, if neither
     works, a matplotlib stick figure of the same frames (said in the returned info)."""
-    from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
-    from gaitforge.sim.render import render_video  # noqa: PLC0415
-
     path = Path(path)
     xml = build_mjcf(robot, friction=job.friction_scale, mass_scale=job.mass_scale)
     try:
-        gl = render_video(xml, result.frames, result.frame_dt, path, width=320, height=240)
+        gl = render.render_video(xml, result.frames, result.frame_dt, path, width=320, height=240)
         return {"file": str(path), "variant": job.variant, "renderer": f"mujoco ({gl})", "frames": len(result.frames)}
     except GaitforgeError as exc:
         stick_figure_gif(xml, result.frames, result.frame_dt, path)
@@ -620,13 +626,11 @@ def write_gif(robot, result, path: str | Path, job: Job) -> dict[str, Any]:
 
 def stick_figure_gif(xml: str, frames, frame_dt: float, path: Path) -> None:
     """A side-view stick figure (bodies joined to their parents) of qpos ``frames``, as a GIF."""
+    # pyplot only here, on the Agg backend, for the rare machine without offscreen OpenGL
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-    import mujoco  # noqa: PLC0415
-    import numpy as np  # noqa: PLC0415
-    from PIL import Image  # noqa: PLC0415
 
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)

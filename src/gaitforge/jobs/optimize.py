@@ -45,7 +45,6 @@ from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
 from gaitforge.optimize import Bounds, Generation, Optimizer, make_optimizer, optimizer_names, restore_optimizer
 from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
 from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
-from gaitforge.optimize.problem import Problem
 from gaitforge.optimize.hip_problem import (
     OBJECTIVES,
     THESIS_AFTER,
@@ -65,7 +64,9 @@ from gaitforge.robot.schema import Robot
 from gaitforge.stability.objective import judge_plan
 
 PICTURES = ("convergence.png", "zmp_before.png", "zmp_after.png")
-DEFAULTS: dict[str, Any] = {"robot": "nao-thesis", "objective": "thesis-J", "optimizer": "pso", "budget": 2000, "seed": 0}
+DEFAULTS: dict[str, Any] = {
+    "robot": "nao-thesis", "objective": "thesis-J", "optimizer": "pso", "budget": 2000, "seed": 0,
+}
 #: Settings a resumed run must share with its checkpoint, in the order they are compared.
 CONFIG_KEYS = ("robot", "objective", "optimizer", "budget", "seed", "bounds", "params")
 
@@ -320,7 +321,8 @@ def _fmt(value: Any, scale: float = 1.0, digits: int = 4) -> str:
 def table_4_1(before: Mapping[str, Any], after: Mapping[str, Any] | None, thesis: Mapping[str, Any],
               config: Mapping[str, Any]) -> str:
     """Table 4-1 as Markdown: this run's before/after beside the thesis' values."""
-    head = ("| | d_xs | d_xe | d_ys | d_ym | d_ye | J (m²) | min margin (mm) | mean margin (mm) | ZMP outside | score |\n"
+    head = ("| | d_xs | d_xe | d_ys | d_ym | d_ye | J (m²) | min margin (mm) | mean margin (mm) "
+            "| ZMP outside | score |\n"
             "|---|---|---|---|---|---|---|---|---|---|---|")
 
     def row(label: str, point: Mapping[str, Any] | None, j: str | None = None, judged: bool = True) -> str:
@@ -368,7 +370,8 @@ def write_plots(out: Path, robot: Robot, params: GaitParams, best_x: np.ndarray 
         written.append("convergence.png")
     walks = [("zmp_before.png", "before", params)]
     if best_x is not None:
-        walks.append(("zmp_after.png", f"after ({config['optimizer']}, {config['objective']})", params.with_hip(tuple(best_x))))
+        label = f"after ({config['optimizer']}, {config['objective']})"
+        walks.append(("zmp_after.png", label, params.with_hip(tuple(best_x))))
     for name, label, gait in walks:
         try:
             judgement = judge_plan(plan_walk(robot, gait))

@@ -6,7 +6,7 @@ drives one against a :class:`Problem`. ``cma`` and ``pyswarms`` are optional
 dependencies, imported only when those optimisers are built.
 """
 
-from gaitforge.optimize.base import Generation, OptimizeResult, Optimizer, run
+from gaitforge.optimize.base import Generation, Optimizer, OptimizeResult, run
 from gaitforge.optimize.cma_es import CMAES
 from gaitforge.optimize.problem import BatchObjective, Bounds, Problem, sanitize_scores
 from gaitforge.optimize.pyswarms_pso import PySwarmsPSO

@@ -17,9 +17,11 @@ seed gives the same result on every backend.
 from __future__ import annotations
 
 import concurrent.futures as futures
+import multiprocessing
 import os
 import socket
-from typing import Any, Callable, Protocol, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -73,8 +75,6 @@ class ProcessBackend:
         if self.workers < 1:
             raise GaitforgeError(f"--workers must be at least 1, got {workers}")
         # spawn, not fork: MuJoCo and BLAS threads do not survive a fork safely
-        import multiprocessing  # noqa: PLC0415
-
         self._pool = futures.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
 
     def map(self, score: ScoreFn, X: np.ndarray, seeds: Sequence[int]) -> np.ndarray:

@@ -28,10 +28,12 @@ import os
 import sys
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar, Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
+from tqdm import tqdm
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.problem import Bounds, Problem, sanitize_scores
@@ -210,7 +212,8 @@ class Optimizer(ABC):
                 )
             X = np.array(self._ask(), dtype=float)
             if X.shape != (self.popsize, self.dim) or not np.all(np.isfinite(X)):
-                raise AssertionError(f"{self.name}._ask returned {X.shape} or non-finite values, expected finite {(self.popsize, self.dim)}")
+                raise AssertionError(f"{self.name}._ask returned {X.shape} or non-finite values, "
+                                     f"expected finite {(self.popsize, self.dim)}")
             X = self.bounds.clip(X)  # the box is closed; guard against an algorithm's rounding
             self._pending = X
         return self._pending.copy()
@@ -349,7 +352,8 @@ def run(
         raise GaitforgeError(f"budget {total} is smaller than one population of {optimizer.popsize}")
     if total > optimizer.budget:
         raise GaitforgeError(
-            f"budget {total} exceeds the {optimizer.name} optimizer's budget of {optimizer.budget}; build it with the larger budget"
+            f"budget {total} exceeds the {optimizer.name} optimizer's budget of {optimizer.budget}; "
+            "build it with the larger budget"
         )
     if problem.bounds != optimizer.bounds:
         raise GaitforgeError(f"problem {problem.name} has bounds {problem.bounds}, the optimizer {optimizer.bounds}")
@@ -357,8 +361,6 @@ def run(
     start = time.perf_counter()
     bar = None
     if _show_progress(progress):
-        from tqdm import tqdm
-
         bar = tqdm(total=total // optimizer.popsize, initial=optimizer.generation, unit="gen",
                    desc=f"{optimizer.name} on {problem.name}", file=sys.stderr, dynamic_ncols=True)
     interrupted = False

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.optimize.base import OptimizeResult, Optimizer, run
+from gaitforge.optimize.base import Optimizer, OptimizeResult, run
 from gaitforge.optimize.problem import Problem
 
 #: The file name inside a run's folder.

@@ -39,7 +39,8 @@ from __future__ import annotations
 import base64
 import math
 import pickle
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -57,7 +58,7 @@ def default_popsize(d: int) -> int:
 
 def _import_cma() -> Any:
     try:
-        import cma
+        import cma  # noqa: PLC0415 - an optional dependency, imported when a cma optimiser is built
     except ImportError as exc:  # an optional dependency (extra "opt")
         raise GaitforgeError("optimizer 'cma' needs the cma package: pip install 'gaitforge[opt]'") from exc
     return cma

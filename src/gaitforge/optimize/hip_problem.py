@@ -44,8 +44,9 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +54,7 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.problem import Bounds, Problem, parse_bound_pair
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams
 from gaitforge.robot.schema import Robot
+from gaitforge.stability.objective import CycleEvaluator
 
 __all__ = [
     "OBJECTIVES",
@@ -92,7 +94,8 @@ def thesis_bounds(robot: Robot, params: GaitParams) -> Bounds:
         "d_ym": (0.0, w_foot / 2),
         "d_ye": (0.0, w_hip / 2),
     }
-    return Bounds.from_pairs({k: (round(lo, BOUND_DECIMALS), round(hi, BOUND_DECIMALS)) for k, (lo, hi) in pairs.items()})
+    return Bounds.from_pairs({k: (round(lo, BOUND_DECIMALS), round(hi, BOUND_DECIMALS))
+                              for k, (lo, hi) in pairs.items()})
 
 
 def _pair(value: Any, name: str, where: str) -> tuple[float, float]:
@@ -102,7 +105,8 @@ def _pair(value: Any, name: str, where: str) -> tuple[float, float]:
 def bounds_from_mapping(data: Mapping[str, Any], default: Bounds, where: str = "bounds") -> Bounds:
     """``default`` with the bounds named in ``data`` (``{"d_xs": [lo, hi], ...}``) replaced, validated."""
     if not isinstance(data, Mapping):
-        raise GaitforgeError(f"{where}: expected a JSON object like {{\"d_xs\": [0.01, 0.06]}}, got {type(data).__name__}")
+        raise GaitforgeError(f"{where}: expected a JSON object like {{\"d_xs\": [0.01, 0.06]}}, "
+                             f"got {type(data).__name__}")
     pairs = {n: (float(lo), float(hi)) for n, lo, hi in zip(default.names, default.low, default.high)}
     for name, value in data.items():
         if name not in pairs:
@@ -111,7 +115,8 @@ def bounds_from_mapping(data: Mapping[str, Any], default: Bounds, where: str = "
         if not lo < hi:
             raise GaitforgeError(f"{where}: bounds for {name}: low {lo!r} must be below high {hi!r}")
         if lo < 0:
-            raise GaitforgeError(f"{where}: bounds for {name}: low {lo!r} must not be negative (gait parameters are >= 0)")
+            raise GaitforgeError(f"{where}: bounds for {name}: low {lo!r} must not be negative "
+                                 "(gait parameters are >= 0)")
         pairs[name] = (lo, hi)
     try:
         return Bounds.from_pairs(pairs)
@@ -157,12 +162,11 @@ def hip_problem(
     the evaluator itself: ``problem.objective.evaluate(X)`` gives J, the
     margins and the penalties of each row.
     """
-    from gaitforge.stability.objective import CycleEvaluator  # noqa: PLC0415 - keep optimize light to import
-
     inner = evaluator_objective(objective)
     box = thesis_bounds(robot, params) if bounds is None else bounds
     if box.names != HIP_PARAMETERS:
-        raise GaitforgeError(f"hip problem bounds must name {', '.join(HIP_PARAMETERS)} in order, got {', '.join(box.names)}")
+        raise GaitforgeError(f"hip problem bounds must name {', '.join(HIP_PARAMETERS)} in order, "
+                             f"got {', '.join(box.names)}")
     evaluator = CycleEvaluator(robot, params, objective=inner, **evaluator_options)
     return Problem(evaluator, box, f"{objective} on {robot.name}")
 

@@ -55,8 +55,9 @@ Choices:
 from __future__ import annotations
 
 import logging.config
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -98,9 +99,10 @@ def _backend() -> Any:
     """Import pyswarms' backend quietly (see the module docstring)."""
     try:
         with _no_logging_takeover():
-            import pyswarms.backend as backend
-            import pyswarms.backend.handlers  # noqa: F401
-            import pyswarms.backend.topology  # noqa: F401
+            # an optional dependency, imported when a pyswarms optimiser is built
+            import pyswarms.backend as backend  # noqa: PLC0415
+            import pyswarms.backend.handlers  # noqa: F401, PLC0415
+            import pyswarms.backend.topology  # noqa: F401, PLC0415
     except ImportError as exc:  # an optional dependency (extra "opt")
         raise GaitforgeError("optimizer 'pyswarms' needs the pyswarms package: pip install 'gaitforge[opt]'") from exc
     return backend
@@ -135,9 +137,11 @@ class PySwarmsPSO(Optimizer):
     ) -> None:
         super().__init__(bounds, budget=budget, popsize=n_particles, seed=seed)
         if bh_strategy not in BOUNDARY_STRATEGIES:
-            raise GaitforgeError(f"pyswarms: unknown bh_strategy {bh_strategy!r} (choose from {', '.join(BOUNDARY_STRATEGIES)})")
+            raise GaitforgeError(f"pyswarms: unknown bh_strategy {bh_strategy!r} "
+                                 f"(choose from {', '.join(BOUNDARY_STRATEGIES)})")
         if vh_strategy not in VELOCITY_STRATEGIES:
-            raise GaitforgeError(f"pyswarms: unknown vh_strategy {vh_strategy!r} (choose from {', '.join(VELOCITY_STRATEGIES)})")
+            raise GaitforgeError(f"pyswarms: unknown vh_strategy {vh_strategy!r} "
+                                 f"(choose from {', '.join(VELOCITY_STRATEGIES)})")
         self.options = {"c1": float(c1), "c2": float(c2), "w": float(w)}
         self.bh_strategy, self.vh_strategy = bh_strategy, vh_strategy
         backend = _backend()

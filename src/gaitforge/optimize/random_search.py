@@ -8,7 +8,8 @@ same budget it is the fair "no optimisation" reference for the thesis PSO.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 

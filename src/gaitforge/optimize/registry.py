@@ -9,7 +9,8 @@ GaitforgeError naming it and listing the choices.
 from __future__ import annotations
 
 import inspect
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.base import Optimizer
@@ -64,6 +65,7 @@ def restore_optimizer(state: Mapping[str, Any]) -> Optimizer:
     options = dict(state["config"])
     popsize_option = {"pso": "n_particles", "pyswarms": "n_particles", "cma": "popsize", "random": "popsize"}[cls.name]
     options[popsize_option] = state["popsize"]
-    opt = make_optimizer(cls.name, Bounds.from_dict(state["bounds"]), seed=state["seed"], budget=state["budget"], **options)
+    bounds = Bounds.from_dict(state["bounds"])
+    opt = make_optimizer(cls.name, bounds, seed=state["seed"], budget=state["budget"], **options)
     opt.load_state_dict(state)
     return opt

@@ -78,7 +78,8 @@ Gaps the thesis leaves, and how this module fills them
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
