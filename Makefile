@@ -44,6 +44,11 @@ demo: $(STAMP)
 test: $(STAMP) rcssserver3d
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
+# Everything not marked slow (tests over ~3 s are @pytest.mark.slow): under a minute here.
+.PHONY: test-fast
+test-fast: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
+
 bench: $(STAMP)
 	@for b in bench/[!_]*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
