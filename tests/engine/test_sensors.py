@@ -1,0 +1,105 @@
+"""The sensor guard (engine/sensors.py): NaN and missing readings held at the last good value, and counted."""
+
+from __future__ import annotations
+
+import math
+
+from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
+
+NAN = math.nan
+GOOD = Sensors(
+    gyro=(0.1, 0.2, 0.3),
+    accel=(0.0, 0.0, 9.81),
+    orientation=(1.0, 0.0, 0.0, 0.0),
+    foot_force=(10.0, 12.0),
+    joints={"LKneePitch": 0.5, "RKneePitch": 0.6},
+)
+
+
+def test_good_readings_pass_unchanged():
+    guard = SensorGuard()
+    assert guard(GOOD) is GOOD
+    assert guard.held == {} and guard.total_held == 0
+    fresh = SensorGuard()
+    assert fresh(NO_SENSORS) is NO_SENSORS  # a body without sensors is not a fault
+    assert fresh.total_held == 0
+
+
+def test_nan_holds_the_last_good_value_and_counts_it():
+    guard = SensorGuard()
+    guard(GOOD)
+    bad = Sensors(gyro=(NAN, 0.0, 0.0), accel=(0.0, 1.0, 9.0), orientation=GOOD.orientation,
+                  foot_force=(math.inf, 3.0), joints=dict(GOOD.joints))  # fmt: skip
+    out = guard(bad)
+    assert out.gyro == GOOD.gyro
+    assert out.accel == (0.0, 1.0, 9.0)  # a good reading passes
+    assert out.foot_force == GOOD.foot_force
+    assert guard.held == {"gyro": 1, "foot_force": 1}
+    out = guard(bad)
+    assert out.gyro == GOOD.gyro
+    assert guard.held == {"gyro": 2, "foot_force": 2} and guard.total_held == 4
+
+
+def test_held_value_is_the_latest_good_one():
+    guard = SensorGuard()
+    guard(GOOD)
+    newer = Sensors(gyro=(1.0, 1.0, 1.0))
+    guard(newer)
+    assert guard(Sensors(gyro=(NAN, NAN, NAN))).gyro == (1.0, 1.0, 1.0)
+
+
+def test_missing_field_after_it_was_present_is_held():
+    guard = SensorGuard()
+    guard(GOOD)
+    out = guard(Sensors(gyro=(0.0, 0.0, 0.0)))  # accel, orientation, feet, joints went missing
+    assert out.accel == GOOD.accel
+    assert out.orientation == GOOD.orientation
+    assert out.foot_force == GOOD.foot_force
+    assert dict(out.joints) == GOOD.joints
+    assert guard.held["accel"] == 1 and guard.held["orientation"] == 1 and guard.held["foot_force"] == 1
+    assert guard.held["joints"] == 2  # two joints missing
+    assert "gyro" not in guard.held
+
+
+def test_a_sensor_never_present_is_not_counted():
+    guard = SensorGuard()
+    for _ in range(3):
+        out = guard(Sensors(gyro=(0.0, 0.0, 0.0)))
+        assert out.accel is None and out.orientation is None
+    assert guard.total_held == 0
+
+
+def test_first_reading_bad_gives_none():
+    guard = SensorGuard()
+    out = guard(Sensors(gyro=(NAN, 0.0, 0.0), orientation=(NAN, 0.0, 0.0, 0.0)))
+    assert out.gyro is None and out.orientation is None
+    assert guard.held == {"gyro": 1, "orientation": 1}
+    # then a good one is used, and a bad one after it is held
+    guard(Sensors(gyro=(0.5, 0.0, 0.0)))
+    assert guard(Sensors(gyro=(0.0, NAN, 0.0))).gyro == (0.5, 0.0, 0.0)
+
+
+def test_bad_joint_angle_held_per_joint():
+    guard = SensorGuard()
+    guard(GOOD)
+    out = guard(Sensors(joints={"LKneePitch": NAN, "RKneePitch": 0.7}))
+    assert out.joints == {"LKneePitch": 0.5, "RKneePitch": 0.7}
+    assert guard.held["joints"] == 1
+    assert "gyro" in guard.held  # (the other fields went missing: held too)
+
+
+def test_first_joint_reading_bad_is_dropped_and_counted():
+    # As for the vector fields (a bad first reading = no such sensor, counted): a NaN joint angle with
+    # nothing to hold must not reach the stabiliser as NaN, and summary.json must count it.
+    guard = SensorGuard()
+    out = guard(Sensors(joints={"LKneePitch": NAN, "RKneePitch": 0.2}))
+    assert out.joints.get("RKneePitch") == 0.2
+    assert "LKneePitch" not in out.joints or math.isfinite(out.joints["LKneePitch"])
+    assert guard.held.get("joints", 0) == 1
+
+
+def test_non_numbers_are_bad_readings():
+    guard = SensorGuard()
+    guard(GOOD)
+    out = guard(Sensors(gyro=(None, 0.0, 0.0)))  # type: ignore[arg-type]
+    assert out.gyro == GOOD.gyro
