@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 EXTRAS ?= dev,rcss,dist
 
-.PHONY: demo test bench install clean gl-libs rcssserver3d
+.PHONY: demo test bench install clean gl-libs rcssserver3d chromium
 
 $(STAMP): pyproject.toml
 	@$(MAKE) --no-print-directory gl-libs
@@ -38,10 +38,22 @@ RCSS_SOURCE ?=
 rcssserver3d:
 	@RCSS_SOURCE='$(RCSS_SOURCE)' bash src/gaitforge/servers/build_rcssserver3d.sh
 
+# Headless Chromium for the report's browser test (tests/report/test_browser.py): Debian's
+# chromium, installed when running as root with apt-get; otherwise a note, and that test fails
+# saying why.
+chromium:
+	@if command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  apt-get install -y -q chromium >/dev/null 2>&1 || \
+	  { apt-get update -q >/dev/null 2>&1 && apt-get install -y -q chromium >/dev/null 2>&1; } || \
+	  echo "note: could not install chromium; the report's browser test will fail"; \
+	else echo "note: Debian's chromium is not installed (needs root and apt-get); the report's browser test will fail"; fi
+
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/gaitforge demo --out out/demo
 
-test: $(STAMP) rcssserver3d
+test: $(STAMP) rcssserver3d chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 # Everything not marked slow (tests over ~3 s are @pytest.mark.slow): under a minute here.
