@@ -1,0 +1,238 @@
+"""The online footstep planner (engine/footsteps.py): landings, change limits, no colliding soles."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Polygon
+
+from gaitforge.engine import WalkCommand, WalkEngine, walk_limits
+from gaitforge.engine.footsteps import Footstep, FootstepPlanner, Pose2, sole_corners, wrap
+from gaitforge.engine.offline import run_open_loop
+from gaitforge.plan import default_params
+from gaitforge.robot import load_robot
+
+ROBOTS = ("nao", "nao-simspark", "K1")
+
+
+def _setup(name: str):
+    robot = load_robot(name)
+    params = default_params(robot)
+    geometry = robot.leg_geometry()
+    width = params.step_width or geometry.hip_width
+    limits = walk_limits(robot, params)
+    return robot, params, geometry.foot, width, limits
+
+
+@pytest.fixture(scope="module", params=ROBOTS)
+def setup(request):
+    return _setup(request.param)
+
+
+def _planner(setup) -> FootstepPlanner:
+    _, params, foot, width, limits = setup
+    return FootstepPlanner(foot, width, params.period / 2, limits)
+
+
+def _walk(planner: FootstepPlanner, commands: list[WalkCommand], first: str = "R") -> tuple[list[Footstep], dict]:
+    """Plan one step per command, alternating feet from ``first``; returns the steps and the final feet."""
+    w = planner.width
+    feet = {"L": Pose2(0.0, w / 2, 0.0), "R": Pose2(0.0, -w / 2, 0.0)}
+    swing, steps = first, []
+    for command in commands:
+        support = "L" if swing == "R" else "R"
+        step = planner.next_step(swing, feet[support], feet[swing], command)
+        steps.append(step)
+        feet[swing] = step.end
+        swing = support
+    return steps, feet
+
+
+def _sole(foot, pose: Pose2, side: str) -> Polygon:
+    return Polygon(sole_corners(foot, pose, side))
+
+
+def test_pose_compose_and_relative_are_inverse():
+    a = Pose2(0.3, -0.2, 0.7)
+    b = Pose2(-0.1, 0.5, -2.9)
+    back = a.compose(a.relative(b))
+    assert (back.x, back.y, wrap(back.yaw)) == pytest.approx((b.x, b.y, b.yaw))
+    assert wrap(3 * math.pi) == pytest.approx(math.pi)
+
+
+def test_sole_corners_is_the_foot_rectangle(setup):
+    _, _, foot, _, _ = setup
+    sole = _sole(foot, Pose2(0.1, 0.2, 0.4), "L")
+    assert sole.is_valid
+    assert sole.area == pytest.approx(foot.width * (foot.heel + foot.toe))
+    # The ankle is heel behind the back edge and toe before the front edge, the sole offset outwards.
+    corners = sole_corners(foot, Pose2(0.0, 0.0, 0.0), "R")
+    assert corners[:, 0].min() == pytest.approx(-foot.heel) and corners[:, 0].max() == pytest.approx(foot.toe)
+    assert corners[:, 1].mean() == pytest.approx(-foot.lateral_offset)
+
+
+def test_straight_walk_lands_advance_ahead_and_width_beside(setup):
+    _, params, _, width, limits = setup
+    planner = _planner(setup)
+    half = params.period / 2
+    v = 2 * params.step_length / params.period
+    steps, _ = _walk(planner, [WalkCommand(v, 0.0, 0.0)] * 6)
+    assert [s.foot for s in steps] == ["R", "L", "R", "L", "R", "L"]
+    for step in steps:
+        rel = step.support.relative(step.end)
+        assert rel.x == pytest.approx(v * half, abs=1e-12)  # = Ds: the gait's own step
+        assert rel.y == pytest.approx(-width if step.foot == "R" else width, abs=1e-12)
+        assert rel.yaw == pytest.approx(0.0, abs=1e-12)
+        assert step.advance == pytest.approx((v * half, 0.0, 0.0))
+    assert v * half == pytest.approx(params.step_length)
+
+
+def test_change_limits_per_step_are_respected(setup):
+    _, params, _, _, limits = setup
+    planner = _planner(setup)
+    big = WalkCommand(limits.max_vx, limits.max_vy, limits.max_vyaw)
+    back = WalkCommand(-limits.max_vx_back, -limits.max_vy, -limits.max_vyaw)
+    commands = [big] * 6 + [back] * 8 + [WalkCommand()] * 4
+    steps, _ = _walk(planner, commands)
+    change = (limits.max_step_change_x, limits.max_step_change_y, limits.max_step_change_yaw)
+    previous = (0.0, 0.0, 0.0)
+    reached_top = False
+    half = params.period / 2
+    for step in steps:
+        for axis in range(3):
+            assert abs(step.planned[axis] - previous[axis]) <= change[axis] + 1e-12, (axis, step.planned, previous)
+        reached_top |= step.planned[0] == pytest.approx(limits.max_vx * half)
+        previous = step.planned
+    assert reached_top  # the limit slows the change; it does not cap the speed
+    assert steps[-1].planned == pytest.approx((0.0, 0.0, 0.0))  # and zero is reached again
+
+
+def test_turning_opens_with_the_leading_foot_only(setup):
+    _, params, _, width, limits = setup
+    planner = _planner(setup)
+    turn = limits.max_vyaw * 0.8
+    steps, _ = _walk(planner, [WalkCommand(0.0, 0.0, turn)] * 8, first="L")
+    a = turn * params.period / 2
+    for i, step in enumerate(steps):
+        rel = step.support.relative(step.end)
+        target = min(a, (i + 1) * limits.max_step_change_yaw)
+        if step.foot == "L":  # the leading foot (a left turn): opens by twice the step's turn
+            assert rel.yaw == pytest.approx(2 * step.advance[2], abs=1e-12)
+            assert rel.yaw > 0
+        else:  # the other closes parallel to it, never yawed inwards
+            assert rel.yaw == pytest.approx(0.0, abs=1e-12)
+        assert step.advance[2] == pytest.approx(target, abs=1e-12)
+    # The mirror turn opens with the right foot.
+    planner.reset()
+    steps, _ = _walk(planner, [WalkCommand(0.0, 0.0, -turn)] * 4, first="R")
+    yaws = [s.support.relative(s.end).yaw for s in steps]
+    assert yaws[0] < 0 and yaws[1] == pytest.approx(0.0, abs=1e-12) and yaws[2] < 0
+
+
+def test_side_step_opens_with_the_leading_foot(setup):
+    _, params, _, width, limits = setup
+    planner = _planner(setup)
+    vy = limits.max_vy
+    steps, _ = _walk(planner, [WalkCommand(0.0, vy, 0.0)] * 6, first="L")
+    for step in steps:
+        rel = step.support.relative(step.end)
+        if step.foot == "L":
+            assert rel.y == pytest.approx(width + 2 * step.advance[1], abs=1e-9)
+        else:
+            assert rel.y == pytest.approx(-width, abs=1e-9)
+    # The feet keep the nominal width on average: the hip moves 2·a_y per pair of steps.
+    assert steps[-1].advance[1] > 0
+
+
+def test_stop_lands_the_swing_foot_beside_the_support(setup):
+    _, _, _, width, limits = setup
+    planner = _planner(setup)
+    from gaitforge.engine.command import STOP
+
+    steps, feet = _walk(planner, [WalkCommand(0.0, 0.0, limits.max_vyaw)] * 3 + [STOP])
+    last = steps[-1]
+    rel = last.support.relative(last.end)
+    assert rel.x == pytest.approx(0.0, abs=1e-12)
+    assert abs(rel.y) == pytest.approx(width, abs=1e-12)
+    assert rel.yaw == pytest.approx(0.0, abs=1e-12)
+    assert planner.advance == (0.0, 0.0, 0.0)
+
+
+def test_landing_pushed_out_to_keep_the_gap():
+    # A planner with a huge min_foot_gap: the landing is moved outwards until the soles are that far apart.
+    robot, params, foot, width, limits = _setup("nao")
+    import dataclasses
+
+    wide = dataclasses.replace(limits, min_foot_gap=0.05)
+    planner = FootstepPlanner(foot, width, params.period / 2, wide)
+    steps, _ = _walk(planner, [WalkCommand(0.0, 0.0, 0.0)] * 2)
+    for step in steps:
+        gap = _sole(foot, step.support, "L" if step.foot == "R" else "R").distance(_sole(foot, step.end, step.foot))
+        assert gap >= 0.05 - 1e-6
+        assert abs(step.support.relative(step.end).y) > width  # pushed outwards, not inwards
+
+
+def _command(limits, fx: float, fy: float, fyaw: float) -> WalkCommand:
+    vx = fx * (limits.max_vx if fx > 0 else limits.max_vx_back)
+    return WalkCommand(vx, fy * limits.max_vy, fyaw * limits.max_vyaw)
+
+
+fractions = st.tuples(*(st.floats(-1.0, 1.0, allow_nan=False) for _ in range(3)))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(sequence=st.lists(fractions, min_size=4, max_size=14), first=st.sampled_from("LR"))
+def test_landings_never_overlap_the_support_sole(name, sequence, first):
+    """Over random command sequences (within the limits), each landing sole keeps min_foot_gap from the support."""
+    setup = _SETUPS[name]
+    _, _, foot, _, limits = setup
+    planner = _planner(setup)
+    steps, _ = _walk(planner, [_command(limits, *f) for f in sequence], first=first)
+    for step in steps:
+        support = _sole(foot, step.support, "L" if step.foot == "R" else "R")
+        landing = _sole(foot, step.end, step.foot)
+        assert not support.intersects(landing), (step.foot, step.support, step.end)
+        assert support.distance(landing) >= limits.min_foot_gap - 1e-6
+
+
+_SETUPS = {name: _setup(name) for name in ROBOTS}
+
+
+@pytest.mark.parametrize("name", ("nao", "nao-simspark"))
+@pytest.mark.parametrize("turn_dir", (1.0, -1.0))
+def test_soles_never_overlap_during_the_swing_when_walking_and_turning(name, turn_dir):
+    """Forward at full speed while turning at full rate: at no instant may the two soles' footprints
+    overlap (the swing sole is then only a lift above the floor, below the support foot's ankle, so an
+    overlap of the footprints is the two feet colliding)."""
+    robot, params, foot, _, limits = _SETUPS[name]
+    engine = WalkEngine(robot, params)
+    command = WalkCommand(limits.max_vx, 0.0, turn_dir * limits.max_vyaw)
+    walk = run_open_loop(engine, lambda t: command, 6.0, 0.01)
+    f = walk.frame
+    worst = 0.0
+    for i in range(len(f)):
+        left = _sole(foot, Pose2(f.lankle[i, 0], f.lankle[i, 1], f.lyaw[i]), "L")
+        right = _sole(foot, Pose2(f.rankle[i, 0], f.rankle[i, 1], f.ryaw[i]), "R")
+        worst = max(worst, left.intersection(right).area)
+    assert worst == 0.0, f"the soles' footprints overlap by up to {worst * 1e4:.2f} cm² mid-swing"
+
+
+@pytest.mark.parametrize("name", ("nao", "K1"))
+@pytest.mark.parametrize("command", [(0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (0.0, -1.0, 0.0),
+                                     (-1.0, 0.0, 1.0), (0.3, -1.0, 1.0)])  # fmt: skip
+def test_soles_never_overlap_turning_or_side_stepping_in_place(name, command):
+    robot, params, foot, _, limits = _SETUPS[name]
+    engine = WalkEngine(robot, params)
+    c = _command(limits, *command)
+    walk = run_open_loop(engine, lambda t: c, 5.0, 0.02)
+    f = walk.frame
+    for i in range(len(f)):
+        left = _sole(foot, Pose2(f.lankle[i, 0], f.lankle[i, 1], f.lyaw[i]), "L")
+        right = _sole(foot, Pose2(f.rankle[i, 0], f.rankle[i, 1], f.ryaw[i]), "R")
+        assert not left.intersects(right), f.t[i]
+    assert np.isfinite(walk.angles).all()
