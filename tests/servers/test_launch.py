@@ -129,6 +129,29 @@ def test_build_script_reuses_a_finished_build(tmp_path: Path) -> None:
     assert bad.returncode == 1 and "missing.tar.gz' does not exist" in bad.stderr
 
 
+def test_a_failed_build_prints_the_reason_and_the_log_tail(tmp_path: Path) -> None:
+    """A source whose CMake configure fails: exit 1, the step named, the log's tail shown, no stamp."""
+    source = tmp_path / "checkout"
+    for rel in ("spark/plugin", "rcssserver3d", "spark/lib/oxygen/simulationserver"):
+        (source / rel).mkdir(parents=True)
+    broken = "cmake_minimum_required(VERSION 3.5)\nproject(x C)\nthis_is_not_cmake(\n"  # no closing parenthesis
+    (source / "spark" / "CMakeLists.txt").write_text(broken)
+    (source / "spark" / "plugin" / "CMakeLists.txt").write_text("")
+    (source / "rcssserver3d" / "CMakeLists.txt").write_text("")
+    (source / "spark/lib/oxygen/simulationserver/netcontrol.cpp").write_text(
+        "#include <cerrno>\n    mLocalAddr  = Addr(INADDR_ANY, INADDR_ANY);\n"
+    )
+    env = {**os.environ, "GAITFORGE_CACHE": str(tmp_path / "cache")}
+    script = REPO / "src" / "gaitforge" / "servers" / "build_rcssserver3d.sh"
+    done = subprocess.run(["bash", str(script), str(source)], env=env, capture_output=True, text=True, timeout=120)
+    if "missing Debian packages" in done.stderr:
+        pytest.fail(f"the build's Debian packages are not installed: {done.stderr.strip()}", pytrace=False)
+    assert done.returncode == 1
+    assert "build failed: spark cmake failed" in done.stderr
+    assert "---- last 40 lines of" in done.stderr and "Parse error" in done.stderr  # CMake's own words
+    assert not list((tmp_path / "cache" / "rcssserver3d").glob("*/.built-stamp"))
+
+
 # --- slow: real servers --------------------------------------------------------------------------
 
 

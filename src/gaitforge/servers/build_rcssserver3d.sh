@@ -99,13 +99,18 @@ top="$(dirname "$top")"
 [ -f "$top/spark/CMakeLists.txt" ] && [ -f "$top/rcssserver3d/CMakeLists.txt" ] \
   || die "$source_path holds no spark/ and rcssserver3d/ folders with CMakeLists.txt"
 
-fail() {  # the reason, then the log's tail
+fail() {  # the reason, the log's tail, the reason again (the last line is the one people read)
+  echo "rcssserver3d: build failed: $1" >&2
   echo "---- last 40 lines of $log" >&2
   tail -n 40 "$log" >&2
   die "$1 (full log: $log)"
 }
 
 # --- patches (in the copy)
+for f in spark/plugin/CMakeLists.txt rcssserver3d/CMakeLists.txt spark/CMakeLists.txt \
+         spark/lib/oxygen/simulationserver/netcontrol.cpp; do
+  [ -f "$top/$f" ] || fail "the source has no $f to patch (not SimSpark 0.3.x?)"
+done
 sed -i -E '/add_subdirectory\((inputqt|openglsysqt)\)/d' "$top/spark/plugin/CMakeLists.txt"
 sed -i -E '/add_subdirectory\((guiplugin|sparkgui)\)/d' "$top/rcssserver3d/CMakeLists.txt"
 sed -i -E 's/^find_package\(Qt4 .*$/# Qt left out by gaitforge (headless build)/' \
