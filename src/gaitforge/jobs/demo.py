@@ -9,6 +9,8 @@ Each stage writes its own folder, as its command would:
   ``experiment/walk.gif`` shows the closed-loop walk's first 10 s (MuJoCo's offscreen
   renderer, or a matplotlib stick figure where no offscreen OpenGL exists; the summary
   says which).
+
+Then ``report.html``: every stage on one self-contained page (``gaitforge report``).
 """
 
 from __future__ import annotations
@@ -82,4 +84,7 @@ def run(args: argparse.Namespace) -> int:
     for stage, summary in results.items():
         print(f"{stage} ({Path(args.out) / stage}):")
         print(format_summary(summary, STAGE_KEYS[stage]))
+    from gaitforge.report import write_report  # noqa: PLC0415 - the HTML page, after every stage
+
+    print(f"report → {write_report(args.out)} (every stage on one page)")
     return 0

@@ -13,12 +13,12 @@ Layout:
   summaries), then each picture that more than one run drew, side by side;
 * one section per run: what was run (command, robot, version, gait file and
   parameters), its summary as tables (scalars; per-joint and per-variant
-  blocks as one table each; lists of records as tables), its Markdown notes
-  (pipe tables as tables), its CSV tables (in full up to
-  :data:`~gaitforge.report.collect.MAX_TABLE_ROWS` rows, else per-column
-  min / mean / max and the first and last rows), its pictures and videos,
-  and the list of its files; runs inside it (an experiment's variants) follow
-  it, compared the same way.
+  blocks as one table each; lists of records as tables), its pictures and
+  videos, its Markdown notes (pipe tables as tables), its CSV tables (in
+  full up to :data:`~gaitforge.report.collect.MAX_TABLE_ROWS` rows, else
+  per-column min / mean / max and the first and last rows), and the list of
+  its files; runs inside it (an experiment's variants) follow it, compared
+  the same way.
 """
 
 from __future__ import annotations
@@ -244,13 +244,13 @@ def run_html(run: Run, level: int = 2, command_line: str | None = None) -> str:
     if run.summary is not None:
         parts.append("<h4>what was run</h4>" + what_was_run(run, command_line))
         parts.append("<h4>summary</h4>" + summary_html(run.summary))
+    media = run.images + run.videos
+    if media:
+        parts.append("<h4>pictures</h4><div class='figs'>" + "".join(media_html(m) for m in media) + "</div>")
     for name, text in run.notes:
         parts.append(markdown_html(name, text))
     for table in run.tables:
         parts.append(table_html(table))
-    media = run.images + run.videos
-    if media:
-        parts.append("<h4>pictures</h4><div class='figs'>" + "".join(media_html(m) for m in media) + "</div>")
     if run.files:
         listing = ", ".join(f"{esc(n)} <span class='muted'>({_size(s)})</span>" for n, s in run.files)
         parts.append(f"<p class='muted'>files: {listing}</p>")
