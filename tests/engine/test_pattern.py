@@ -1,0 +1,208 @@
+"""The pattern generator (engine/pattern.py): C² joins under changing commands, start and stop to standing."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gaitforge.engine import STOP, WalkCommand, WalkEngine
+from gaitforge.engine.footsteps import FootstepPlanner, Pose2
+from gaitforge.engine.pattern import HipSegment, PatternGenerator, periodic_end_state
+from gaitforge.plan import default_params
+from gaitforge.plan.splines import periodic_spline
+from gaitforge.robot import load_robot
+
+DT = 0.02
+
+
+def _schedule(limits):
+    """A command sequence that changes every 1.3 s (not on a step boundary): forward, turn, side, back, mixed."""
+    plan = [
+        WalkCommand(0.5 * limits.max_vx, 0.0, 0.0),
+        WalkCommand(limits.max_vx, 0.0, 0.5 * limits.max_vyaw),
+        WalkCommand(0.0, limits.max_vy, 0.0),
+        WalkCommand(-limits.max_vx_back, 0.0, -limits.max_vyaw),
+        WalkCommand(0.3 * limits.max_vx, -limits.max_vy, limits.max_vyaw),
+        STOP,
+        WalkCommand(0.0, 0.0, limits.max_vyaw),
+        STOP,
+    ]
+    return lambda t: plan[min(int(t // 1.3), len(plan) - 1)]
+
+
+def _run_recording_segments(name: str, duration: float = 14.0):
+    """Step an engine under the changing schedule; keep each hip segment it plans (and the rest ones)."""
+    robot = load_robot(name)
+    engine = WalkEngine(robot, default_params(robot))
+    schedule = _schedule(engine.limits)
+    segments: list[HipSegment] = [engine.pattern.segment]
+    frames = []
+    for k in range(int(round(duration / DT))):
+        engine.step(DT, schedule(k * DT))
+        frames.append(engine.frame)
+        if engine.pattern.segment is not segments[-1]:
+            segments.append(engine.pattern.segment)
+    return engine, segments, frames
+
+
+@pytest.fixture(scope="module", params=["nao", "K1"])
+def recorded(request):
+    return _run_recording_segments(request.param)
+
+
+def test_hip_is_c2_at_every_step_join(recorded):
+    engine, segments, _ = recorded
+    assert engine.report.steps >= 10  # the schedule walked: many joins to check
+    joins = 0
+    for before, after in zip(segments, segments[1:]):
+        t = after.t0
+        if math.isfinite(before.t1):
+            # The next step starts where the last one ends; only after a stop may the walk restart later
+            # (from rest: the stop segment, evaluated past its end, is its end state).
+            assert before.t1 <= t + 1e-9
+            if before.t1 < t - 1e-9:
+                end = np.array([before.t1])
+                assert [float(v[0]) for v in before.evaluate(end, 1)] == pytest.approx([0.0] * 3, abs=1e-12)
+            else:
+                assert before.t1 == pytest.approx(t, abs=1e-9)
+        at = np.array([t])
+        for nu, tol in ((0, 1e-9), (1, 1e-8), (2, 1e-6)):
+            left = [float(v[0]) for v in before.evaluate(at, nu)]
+            right = [float(v[0]) for v in after.evaluate(at, nu)]
+            assert left == pytest.approx(right, abs=tol), (t, nu, left, right)
+        joins += 1
+    assert joins == len(segments) - 1 >= 10
+
+
+def test_sampled_pattern_has_no_jumps(recorded):
+    """Between samples the hip and the feet move by at most what their speed allows: no step changes abruptly."""
+    engine, _, frames = recorded
+    from gaitforge.engine.pattern import PatternFrame
+
+    f = PatternFrame.concat(frames)
+    assert np.all(np.diff(f.t) == pytest.approx(DT))
+    top = 3 * max(engine.limits.max_vx, engine.limits.max_vy) * DT  # the hip's sway and the swing's peak included
+    for track in (f.hip, f.lankle, f.rankle):
+        assert np.abs(np.diff(track[:, :2], axis=0)).max() < 10 * top
+    for yaw in (f.hip_yaw, f.lyaw, f.ryaw):
+        assert np.abs(np.diff(yaw)).max() < 2 * engine.limits.max_vyaw * DT * 5
+
+
+def test_a_command_mid_step_changes_nothing_until_the_boundary():
+    robot = load_robot("nao")
+    engine = WalkEngine(robot, default_params(robot))
+    go = WalkCommand(0.1, 0.0, 0.0)
+    for _ in range(60):
+        engine.step(DT, go)
+    segment = engine.pattern.segment
+    assert engine.time < segment.t1 - DT  # mid-step
+    t_now = engine.time
+    engine.step(DT, WalkCommand(-0.1, 0.04, -0.3))
+    assert engine.pattern.segment is segment
+    assert engine.frame.t[0] == pytest.approx(t_now)
+
+
+def test_periodic_end_state_is_the_thesis_periodic_spline():
+    """The end state of a step at the gait's own advance is the thesis' periodic lateral spline at T/2."""
+    robot = load_robot("nao-thesis")
+    params = default_params(robot)
+    width = robot.leg_geometry().hip_width
+    (x, vx, ax), (y, vy, ay) = periodic_end_state(params, params.step_length, width, 1.0)
+    assert x == pytest.approx(params.d_xs)
+    assert y == pytest.approx(-params.d_ys)
+    assert vx > 0  # moving forward through the end of the step
+    # Advancing zero: the hip x rests (0 velocity) and only the lateral sway remains.
+    (x0, vx0, ax0), _ = periodic_end_state(params, 0.0, width, 1.0)
+    assert (x0, vx0, ax0) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
+    # Mirrored support: y mirrored.
+    _, (ym, vym, aym) = periodic_end_state(params, params.step_length, width, -1.0)
+    assert (ym, vym, aym) == pytest.approx((-y, -vy, -ay))
+    # Cross-check the lateral velocity with a periodic spline built here from 3.18's key points.
+    k1, k2 = params.key_times[0], params.key_times[1]
+    h = width / 2
+    T = params.period
+    values = [-h + params.d_ys, h - params.d_ym, h - params.d_ye, h - params.d_ys, -h + params.d_ym,
+              -h + params.d_ye, -h + params.d_ys]  # fmt: skip
+    spline = periodic_spline(T * np.array([0.0, k1, k2, 0.5, 0.5 + k1, 0.5 + k2, 1.0]), values)
+    assert vy == pytest.approx(float(spline(T / 2, 1)))
+
+
+@pytest.mark.parametrize("name", ["nao", "nao-simspark", "K1"])
+@pytest.mark.parametrize("command", [(1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, -1.0, 0.0), (-1.0, 0.5, -0.5)])
+def test_stop_brings_the_feet_together_and_the_hip_to_rest_between_them(name, command):
+    robot = load_robot(name)
+    engine = WalkEngine(robot, default_params(robot))
+    lim = engine.limits
+    c = WalkCommand(command[0] * (lim.max_vx if command[0] > 0 else lim.max_vx_back), command[1] * lim.max_vy,
+                    command[2] * lim.max_vyaw)  # fmt: skip
+    k = 0
+    while engine.time < 4.0:
+        engine.step(DT, c)
+        k += 1
+    assert engine.walking
+    while engine.walking and engine.time < 20.0:
+        engine.step(DT, STOP)
+    assert not engine.walking, "the engine did not come to standing within 16 s of the stop"
+    for _ in range(5):
+        engine.step(DT, STOP)
+    f = engine.frame
+    left, right = engine.pattern.feet["L"].pose, engine.pattern.feet["R"].pose
+    # Feet together: parallel, side by side (neither ahead) at the nominal width.
+    assert left.yaw == pytest.approx(right.yaw, abs=1e-9)
+    rel = left.relative(right)
+    assert rel.x == pytest.approx(0.0, abs=1e-9)
+    assert rel.y == pytest.approx(-engine.width, abs=1e-9)
+    # The hip at rest over the middle of the ankles, heading with the feet.
+    assert f.hip[0, 0] == pytest.approx((left.x + right.x) / 2, abs=1e-9)
+    assert f.hip[0, 1] == pytest.approx((left.y + right.y) / 2, abs=1e-9)
+    assert f.hip_yaw[0] == pytest.approx(left.yaw, abs=1e-9)
+    (_, vx, ax), (_, vy, ay), (_, vyaw, ayaw) = engine.pattern.hip_state(engine.time)
+    assert (vx, vy, vyaw, ax, ay, ayaw) == pytest.approx((0.0,) * 6, abs=1e-12)
+    assert np.allclose(f.lankle[0], [left.x, left.y, robot.leg_geometry().foot.ankle_height])
+    assert f.lcontact[0] == "F" and f.rcontact[0] == "F"
+
+
+def test_stop_state_is_approached_with_zero_velocity():
+    """Just before the stop's hip segment ends, the hip is already slow (the rest is reached smoothly)."""
+    robot = load_robot("nao")
+    engine = WalkEngine(robot, default_params(robot))
+    for _ in range(150):
+        engine.step(DT, WalkCommand(engine.limits.max_vx, 0.0, 0.0))
+    while not engine.stopping and engine.time < 10.0:
+        engine.step(DT, STOP)
+    assert engine.stopping  # the stop step is planned (after slowing within the limits)
+    segment = engine.pattern.segment
+    end = np.array([segment.t1])
+    for nu in (1, 2):
+        assert [float(v[0]) for v in segment.evaluate(end, nu)] == pytest.approx([0.0, 0.0, 0.0], abs=1e-9)
+
+
+def test_generator_alone_from_standing():
+    """The generator driven by hand: stand, plan one step from the planner, evaluate inside it."""
+    robot = load_robot("nao-thesis")
+    params = default_params(robot)
+    foot = robot.leg_geometry().foot
+    width = robot.leg_geometry().hip_width
+    gen = PatternGenerator(params, foot, width, Pose2(1.0, 2.0, 0.5))
+    stand = gen.evaluate(np.array([0.0]))
+    assert stand.hip[0, :2] == pytest.approx([1.0, 2.0])
+    assert np.linalg.norm(stand.lankle[0, :2] - stand.rankle[0, :2]) == pytest.approx(width)
+    planner = FootstepPlanner(foot, width, params.period / 2, _limits(robot, params))
+    step = planner.next_step("R", gen.feet["L"].pose, gen.feet["R"].pose, WalkCommand(0.1, 0.0, 0.0))
+    seg = gen.plan_step(0.0, step, first=True)
+    # The first step waits start_time·T before its heel-off: the swing foot is still flat then.
+    wait = params.start_time * params.period
+    f = gen.evaluate(np.array([0.0, 0.5 * wait, 0.99 * wait]))
+    assert np.allclose(f.rankle, f.rankle[0]) and set(f.rcontact) == {"F"}
+    assert seg.duration == pytest.approx(wait + params.period / 2)
+    # At the end of the step the right foot has landed where the planner said.
+    end = gen.evaluate(np.array([seg.t1 + params.period * 0.2]))
+    assert end.rankle[0, :2] == pytest.approx([step.end.x, step.end.y], abs=1e-9)
+
+
+def _limits(robot, params):
+    from gaitforge.engine import walk_limits
+
+    return walk_limits(robot, params)
