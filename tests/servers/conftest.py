@@ -10,6 +10,7 @@ import pytest
 from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.perception import Perception, parse_perception
 from gaitforge.servers import Rcssserver3dInstall, ServerNotBuilt, find_rcssserver3d
+from gaitforge.servers.launch import _LIVE  # the launcher's registry of servers not yet stopped
 
 
 @pytest.fixture(scope="session")
@@ -56,3 +57,11 @@ class SparkClient:
 def spark_client() -> type[SparkClient]:
     """The :class:`SparkClient` class (test modules cannot import conftest under importlib mode)."""
     return SparkClient
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _no_server_outlives_the_session() -> Iterator[None]:
+    """Every server this test process launched is stopped by the end of the session."""
+    yield
+    left = [f"{s.kind} pid {s.pid}" for s in list(_LIVE) if s.alive()]
+    assert not left, f"servers still running after the tests: {', '.join(left)}"
