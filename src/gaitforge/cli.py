@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import shlex
 import sys
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.version import __version__
@@ -24,14 +26,19 @@ from gaitforge.version import __version__
 COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("gaitforge.jobs.plan", "plan a walk and write its Cartesian tracks"),
     "zmp": ("gaitforge.jobs.zmp", "judge a gait: ZMP, CoM, support region, stability margin and the thesis' J"),
-    "optimize": ("gaitforge.jobs.optimize", "optimise the hip parameters of a gait (the thesis' PSO, CMA-ES, PSO, random)"),
+    "optimize": ("gaitforge.jobs.optimize",
+                 "optimise the hip parameters of a gait (the thesis' PSO, CMA-ES, PSO, random)"),
     "agent": ("gaitforge.jobs.agent", "walk the planned gait in a RoboCup 3D server (rcssservermj, rcssserver3d)"),
     "simulate": ("gaitforge.jobs.simulate", "play a planned walk in MuJoCo physics: steps, falls, speed, CoP, energy"),
-    "experiment": ("gaitforge.jobs.experiment", "the thesis' 300 s walking experiment (Table 5-2) in MuJoCo, and robustness runs"),
+    "experiment": ("gaitforge.jobs.experiment",
+                   "the thesis' 300 s walking experiment (Table 5-2) in MuJoCo, and robustness runs"),
     "demo": ("gaitforge.jobs.demo", "run the main job on the default setup and write out/demo"),
-    "push-test": ("gaitforge.jobs.push_test", "push a walking robot from each direction: the largest impulse it survives (MuJoCo)"),
-    "export": ("gaitforge.jobs.export", "export a gait: a NAOqi script for a real Nao, joint CSV for any server, splines for C++"),
-    "report": ("gaitforge.jobs.report", "one self-contained HTML page for an output folder (or several runs side by side)"),
+    "push-test": ("gaitforge.jobs.push_test",
+                  "push a walking robot from each direction: the largest impulse it survives (MuJoCo)"),
+    "export": ("gaitforge.jobs.export",
+               "export a gait: a NAOqi script for a real Nao, joint CSV for any server, splines for C++"),
+    "report": ("gaitforge.jobs.report",
+               "one self-contained HTML page for an output folder (or several runs side by side)"),
 }
 
 #: Commands without the generic ``--report`` flag (report writes the page itself; demo always does).
@@ -101,9 +108,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def write_run_report(out: str, argv: Sequence[str]) -> None:
     """``--report``: the HTML page of the command's ``--out`` folder, written into it."""
-    import shlex  # noqa: PLC0415
-    from pathlib import Path  # noqa: PLC0415
-
+    # the report's HTML machinery only for a run that asks for it
     from gaitforge.report import REPORT_NAME, write_report  # noqa: PLC0415
 
     path = write_report(out, Path(out) / REPORT_NAME, "gaitforge " + shlex.join(argv))
