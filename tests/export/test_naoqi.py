@@ -30,7 +30,8 @@ def run_script(folder, tmp_path, *extra, start=None):
     (tmp_path / "limits.json").write_text(json.dumps(limits))
     log = tmp_path / "calls.json"
     log.unlink(missing_ok=True)
-    env = dict(os.environ, PYTHONPATH=str(FAKE), FAKE_NAOQI_LOG=str(log), FAKE_NAOQI_LIMITS=str(tmp_path / "limits.json"),
+    env = dict(os.environ, PYTHONPATH=str(FAKE), FAKE_NAOQI_LOG=str(log),
+               FAKE_NAOQI_LIMITS=str(tmp_path / "limits.json"),
                FAKE_NAOQI_START=json.dumps(start or {}))
     done = subprocess.run([sys.executable, str(folder / "walk_naoqi.py"), "--ip", "192.0.2.1", *extra],
                           env=env, capture_output=True, text=True, timeout=60)

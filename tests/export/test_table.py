@@ -59,7 +59,7 @@ def test_rcssservermj_names_for_k1(tmp_path):
     assert main(["export", "--format", "csv", "--robot", "K1", "--steps", "4", "--names", "rcssservermj",
                  "--out", str(tmp_path)]) == 0
     header, data = read(tmp_path / "joints_rcssservermj.csv")
-    from gaitforge.rcss.servermap import rcssservermj_map
+    from gaitforge.rcss.servermap import rcssservermj_map  # noqa: PLC0415 - after the rcss extra is found
 
     robot = gf.load_robot("K1")
     mapping = rcssservermj_map(robot).joints

@@ -149,7 +149,7 @@ def render(page: Path, width: int = 1280, height: int = 900, timeout: float = 60
             "about:blank"]
     try:
         proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                preexec_fn=child_fds, pass_fds=(3, 4))
+                                preexec_fn=child_fds, pass_fds=(3, 4))  # noqa: PLW1509 - dup/dup2 only
     except OSError as exc:
         raise BrowserUnavailable(f"cannot start {browser}: {exc}") from None
     os.close(to_browser_r)

@@ -40,7 +40,8 @@ def test_a_folder_of_runs_renders_in_chromium(runs, tmp_path):
     assert shown.errors == []
     assert shown.title == f"gaitforge report: {runs.name}"
     # every picture decoded, at the size of its file
-    expected = sorted(p for folder in ("plan", "zmp") for p in (runs / folder).iterdir() if p.suffix in (".png", ".gif"))
+    expected = sorted(p for folder in ("plan", "zmp") for p in (runs / folder).iterdir()
+                      if p.suffix in (".png", ".gif"))
     assert len(shown.images) >= len(expected) >= 9
     assert all(i["complete"] and i["naturalWidth"] > 0 and i["naturalHeight"] > 0 for i in shown.images)
     sizes = {i["alt"]: (i["naturalWidth"], i["naturalHeight"]) for i in shown.images}
@@ -57,7 +58,8 @@ def test_a_folder_of_runs_renders_in_chromium(runs, tmp_path):
 def test_the_check_sees_broken_pictures_and_console_errors(tmp_path):
     # the same check on a page that is broken on purpose: it must notice
     bad = tmp_path / "bad.html"
-    bad.write_text('<html><head><title>bad</title></head><body><p>text</p><img alt="x" src="data:image/png;base64,AAAA">'
+    bad.write_text('<html><head><title>bad</title></head><body><p>text</p>'
+                   '<img alt="x" src="data:image/png;base64,AAAA">'
                    '<img alt="y" src="missing.png"><script>console.error("boom")</script></body></html>')
     shown = open_in_chromium(bad)
     assert [i["naturalWidth"] for i in shown.images] == [0, 0]

@@ -8,7 +8,7 @@ from html.parser import HTMLParser
 
 import pytest
 
-from gaitforge.cli import main
+from gaitforge.cli import COMMANDS, NO_REPORT_FLAG, build_parser, main
 from gaitforge.report import collect, write_report
 
 
@@ -63,7 +63,8 @@ def test_a_run_page_is_self_contained_with_every_picture_embedded(runs, tmp_path
 
 
 def test_a_run_page_says_what_was_run_and_shows_its_figures_and_tables(runs, tmp_path):
-    page = Page(write_report(runs / "plan", tmp_path / "plan.html", command_line="gaitforge plan --steps 4").read_text())
+    path = write_report(runs / "plan", tmp_path / "plan.html", command_line="gaitforge plan --steps 4")
+    page = Page(path.read_text())
     summary = json.loads((runs / "plan" / "summary.json").read_text())
     cells = page.cells
     for label, value in [("command", "plan"), ("robot", "nao-thesis"), ("gaitforge", summary["gaitforge"]),
@@ -151,8 +152,6 @@ def test_every_command_writes_its_report_with_the_flag(tmp_path, capsys):
     # without the flag, no page; and the flag is there for every command but report and demo
     assert main(["plan", "--steps", "4", "--no-plots", "--out", str(tmp_path / "p")]) == 0
     assert not (tmp_path / "p" / "report.html").exists()
-    from gaitforge.cli import COMMANDS, NO_REPORT_FLAG, build_parser
-
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
     for name in COMMANDS:

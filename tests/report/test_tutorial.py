@@ -3,21 +3,22 @@
 import os
 from pathlib import Path
 
+import nbformat  # the dev extra: nbclient, nbformat, ipykernel
 import pytest
+from nbclient import NotebookClient
 
 NOTEBOOK = Path(__file__).resolve().parents[2] / "docs" / "tutorial.ipynb"
 
 
 @pytest.mark.slow
 def test_tutorial_notebook_runs_without_error(tmp_path):
-    import nbformat  # the dev extra: nbclient, nbformat, ipykernel
-    from nbclient import NotebookClient
-
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     os.environ["GAITFORGE_TUTORIAL_OUT"] = str(tmp_path / "tutorial")
     try:
         # a cell that raises makes execute() raise CellExecutionError: the test fails with its traceback
-        NotebookClient(notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+        client = NotebookClient(notebook, timeout=300, kernel_name="python3",
+                                resources={"metadata": {"path": str(tmp_path)}})
+        client.execute()
     finally:
         os.environ.pop("GAITFORGE_TUTORIAL_OUT", None)
     outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.get("outputs", [])]

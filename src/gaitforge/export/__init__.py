@@ -10,6 +10,6 @@
 All start from :func:`gaitforge.export.common.export_walk` (the public planner and IK).
 """
 
-from gaitforge.export.common import ExportError, Exported, export_walk
+from gaitforge.export.common import Exported, ExportError, export_walk
 
 __all__ = ["ExportError", "Exported", "export_walk"]

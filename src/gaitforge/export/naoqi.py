@@ -87,7 +87,10 @@ def stand_init_angles(names: tuple[str, ...]) -> np.ndarray:
 
 
 def ramp_time(robot: Robot, names: tuple[str, ...], start: np.ndarray, end: np.ndarray) -> float:
-    """How long a move from ``start`` to ``end`` takes at :data:`RAMP_SPEED_FRACTION` of the limits (≥ :data:`MIN_RAMP_S`)."""
+    """How long a move from ``start`` to ``end`` takes at :data:`RAMP_SPEED_FRACTION` of the limits.
+
+    At least :data:`MIN_RAMP_S`.
+    """
     limits = np.array([robot.joint(n).max_speed for n in names])
     return float(max(MIN_RAMP_S, np.max(np.abs(end - start) / (RAMP_SPEED_FRACTION * limits))))
 
@@ -259,7 +262,8 @@ def main(argv=None):
     gait = load(args.gait)
     names, angles, times = gait["names"], gait["angleLists"], gait["timeLists"]
     print("%s gait for %s: %d joints, %d keys, %.1f s (stand-up %.1f s, walk, stop-to-stand %.1f s)" % (
-        gait["gaitforge"], gait["robot"], len(names), len(times[0]), times[0][-1], gait["ramp_in_s"], gait["ramp_out_s"]))
+        gait["gaitforge"], gait["robot"], len(names), len(times[0]), times[0][-1], gait["ramp_in_s"],
+        gait["ramp_out_s"]))
     if args.dry_run:
         print("ALMotion.angleInterpolation(%r, <%d lists>, <%d lists>, True)" % (names, len(angles), len(times)))
         return 0

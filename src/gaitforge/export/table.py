@@ -56,5 +56,6 @@ def write_joint_csv(path: str | Path, walk: Exported, names: str = "robot", degr
     path = Path(path)
     with path.open("w", newline="") as handle:
         handle.write(",".join(header) + "\n")
-        handle.write("\n".join(",".join(repr(float(v)) if math.isfinite(v) else "nan" for v in row) for row in data) + "\n")
+        lines = (",".join(repr(float(v)) if math.isfinite(v) else "nan" for v in row) for row in data)
+        handle.write("\n".join(lines) + "\n")
     return path

@@ -33,7 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_plan_options(parser)
     # no --robot: nao for naoqi (the real robot), nao-thesis otherwise (every command's default)
     parser.set_defaults(robot=None)
-    parser.add_argument("--format", required=True, choices=FORMATS, help="naoqi (real Nao), csv (joints), json (splines + C++)")
+    parser.add_argument("--format", required=True, choices=FORMATS,
+                        help="naoqi (a real Nao; --robot defaults to nao), csv (joints), json (splines + C++)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--rate", type=float, metavar="HZ",
                         help="samples per second (default: 50 for naoqi, the gait's 1/dt otherwise)")

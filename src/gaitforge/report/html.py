@@ -27,7 +27,8 @@ import base64
 import html
 import json
 import math
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 from gaitforge.report.collect import MAX_TABLE_ROWS, Media, Run, Table
 
@@ -87,8 +88,10 @@ def _scalar(value: Any) -> bool:
     )
 
 
-def html_table(header: Iterable[Any] | None, rows: Iterable[Iterable[Any]], row_classes: Iterable[str] | None = None) -> str:
-    """A table of ``rows`` (cells formatted by :func:`fmt`; numbers right-aligned); no head row if ``header`` is None."""
+def html_table(
+    header: Iterable[Any] | None, rows: Iterable[Iterable[Any]], row_classes: Iterable[str] | None = None
+) -> str:
+    """A table of ``rows`` (cells by :func:`fmt`, numbers right-aligned); no head row if ``header`` is None."""
     head = "" if header is None else "<thead><tr>" + "".join(f"<th>{esc(h)}</th>" for h in header) + "</tr></thead>"
     classes = list(row_classes) if row_classes is not None else None
     body = []
@@ -164,7 +167,8 @@ def table_html(table: Table) -> str:
             stats.append([name, min(values), sum(values) / len(values), max(values)])
         else:
             distinct = sorted({r[j] for r in table.rows if j < len(r)})
-            stats.append([name, f"{len(distinct)} distinct: " + ", ".join(distinct[:8]) + (" …" if len(distinct) > 8 else ""), "", ""])
+            listed = ", ".join(distinct[:8]) + (" …" if len(distinct) > 8 else "")
+            stats.append([name, f"{len(distinct)} distinct: {listed}", "", ""])
     ends = table.rows[:5] + table.rows[-5:]
     return (
         title
@@ -277,7 +281,10 @@ def compare_html(runs: list[Run]) -> str:
         if key in ("command", "robot", "gaitforge", "files"):
             continue
         rows.append([key, *((r.summary or {}).get(key) for r in runs)])
-    classes = ["differs" if len({json.dumps(v, sort_keys=True, default=str) for v in row[1:]}) > 1 else "" for row in rows]
+    def differs(row: list[Any]) -> bool:
+        return len({json.dumps(v, sort_keys=True, default=str) for v in row[1:]}) > 1
+
+    classes = ["differs" if differs(row) else "" for row in rows]
     out = html_table(header, rows, classes) + "<p class='muted'>highlighted rows differ between the runs</p>"
     shared = _union({m.name: None for m in r.images} for r in runs)
     for name in shared:
@@ -288,7 +295,8 @@ def compare_html(runs: list[Run]) -> str:
             f"<figure>{media_html(m) if m else '<p class=muted>—</p>'}<figcaption>{esc(r.label)}</figcaption></figure>"
             for r, m in having
         )
-        out += f"<h4>{esc(name)}</h4><div class='side' style='grid-template-columns:repeat({len(runs)},1fr)'>{cells}</div>"
+        grid = f"grid-template-columns:repeat({len(runs)},1fr)"
+        out += f"<h4>{esc(name)}</h4><div class='side' style='{grid}'>{cells}</div>"
     return out
 
 
@@ -325,7 +333,8 @@ def page_html(root: Run, version: str, command_line: str | None = None) -> str:
     ]
     if len(runs) > 1:
         parts.append("<h2>contents</h2><ul>" + "".join(
-            f"<li><a href='#{_anchor(r)}'>{esc(r.label)}</a> <span class='muted'>{esc(r.command)} · {esc(r.robot)}</span></li>"
+            f"<li><a href='#{_anchor(r)}'>{esc(r.label)}</a> "
+            f"<span class='muted'>{esc(r.command)} · {esc(r.robot)}</span></li>"
             for r in runs) + "</ul>")
     if root.summary is None and len(root.children) > 1:
         parts.append("<h2>the runs side by side</h2>" + compare_html(root.children))

@@ -10,6 +10,7 @@ RuntimeError, as NAOqi does; every call is appended to the JSON log ``FAKE_NAOQI
 ``FAKE_NAOQI_START`` (JSON {name: angle}) sets the leg angles the robot stands at after StandInit.
 """
 
+# ruff: noqa: UP031 - %-formatting, as the Python 2 NAOqi SDK the script also runs with
 import json
 import os
 
@@ -30,7 +31,7 @@ def _limits():
         return json.load(handle)
 
 
-class FakeMotion(object):
+class FakeMotion:
     def __init__(self):
         self.limits = _limits()
         start = json.loads(os.environ.get("FAKE_NAOQI_START", "{}"))
@@ -82,7 +83,7 @@ class FakeMotion(object):
               "timeLists": time_lists, "isAbsolute": is_absolute})
 
 
-class FakePosture(object):
+class FakePosture:
     def goToPosture(self, name, speed):
         _log({"call": "ALRobotPosture.goToPosture", "posture": name, "speed": speed})
         return True
