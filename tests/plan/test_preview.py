@@ -193,3 +193,27 @@ def test_plan_is_deterministic(plans):
     again = plan_walk_preview(robot, params)
     np.testing.assert_array_equal(again.sample().hip, plan.sample().hip)
     assert again.zmp_error == plan.zmp_error
+
+
+def test_monotone_pair_moves_forward_and_toward_the_new_foot():
+    from gaitforge.plan.preview import monotone_pair
+
+    rear = np.array([[0.0, -0.1], [0.1, -0.1], [0.1, 0.0], [0.0, 0.0]])
+    both = np.array([[0.0, -0.1], [0.1, -0.1], [0.1, 0.1], [0.0, 0.1]])
+    front = np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]])
+    p1, p2, depth = monotone_pair((rear, both), (both, front), toward=1.0)
+    assert p2[0] >= p1[0] - 1e-12 and p2[1] >= p1[1] - 1e-12
+    assert depth == pytest.approx(0.05)
+    with pytest.raises(GaitforgeError, match="monotone"):
+        monotone_pair((rear, both), (both, front + [1.0, 0.0]), toward=1.0)
+
+
+def test_monotone_handover_keeps_the_thesis_rule_at_a_smaller_margin(plans):
+    robot, params, deepest = plans["nao"]
+    mono = plan_walk_preview(robot, params, handover="monotone")
+    a, b = judge_plan(deepest).walk, judge_plan(mono).walk
+    assert b.outside_samples == 0 and 0.005 < b.min_margin < a.min_margin  # observed 9.6 against 17.9 mm
+    assert b.handover_m < 0.25 * a.handover_m  # observed 0.035 against 0.285 m
+    assert mono.summary()["handover"] == "monotone"
+    with pytest.raises(GaitParamsError, match="handover"):
+        PreviewGaitPlan(robot, params, handover="sideways")

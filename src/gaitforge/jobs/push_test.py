@@ -114,6 +114,9 @@ def run(args: argparse.Namespace) -> int:
     speed = summary["speed_mps"]
     print(f"  unpushed walk {speed:.3f} m/s, energy {summary['energy_j']:.1f} J; planned min ZMP margin "
           f"{1e3 * summary['planned_min_margin_m']:.1f} mm; {summary['wall_s']:.0f} s")
+    if summary["baseline"]["falls"]:
+        print(f"  note: the unpushed walk itself falls (at {summary['baseline']['fall_times_s']} s): "
+              "trials that reach that time fail whatever the push")
     if not summary["survived_impulse_ns"]:
         raise GaitforgeError("push-test: no direction was tested")
     return 0

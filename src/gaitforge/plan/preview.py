@@ -343,6 +343,30 @@ def deepest_point(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
     return np.asarray(point, dtype=float), float(np.min(nrm @ point - off))
 
 
+def monotone_pair(first: tuple[np.ndarray, np.ndarray], second: tuple[np.ndarray, np.ndarray],
+                  toward: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Two points, p1 deepest in both polygons of ``first`` and p2 in both of ``second``, with the move
+    p1 → p2 obeying the thesis' hand-over rule (4.5): x₂ ≥ x₁ and toward·(y₂ − y₁) ≥ 0
+    (``toward`` = +1: the new support foot is the left). Maximises their common depth r (one LP);
+    returns (p1, p2, r)."""
+    rows, rhs = [], []
+    for polys, col in ((first, 0), (second, 2)):
+        for poly in polys:
+            nrm, off = _inward_constraints(poly)
+            block = np.zeros((nrm.shape[0], 5))
+            block[:, col : col + 2] = -nrm
+            block[:, 4] = 1.0
+            rows.append(block)
+            rhs.append(-off)
+    rows.append(np.array([[1.0, 0.0, -1.0, 0.0, 0.0], [0.0, toward, 0.0, -toward, 0.0]]))
+    rhs.append(np.zeros(2))
+    res = linprog([0.0, 0.0, 0.0, 0.0, -1.0], A_ub=np.vstack(rows), b_ub=np.concatenate(rhs),
+                  bounds=[(None, None)] * 5, method="highs")
+    if not res.success or res.x[4] <= 0:
+        raise GaitforgeError("preview control: no monotone hand-over fits inside this double support")
+    return np.asarray(res.x[:2]), np.asarray(res.x[2:4]), float(res.x[4])
+
+
 def min_jerk(tau: np.ndarray) -> np.ndarray:
     """s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on [0, 1] (clipped): 0 → 1 with zero velocity and acceleration at both ends."""
     tau = np.clip(tau, 0.0, 1.0)
@@ -406,10 +430,25 @@ class ZmpReference:
         return out
 
 
+HANDOVERS = ("deepest", "monotone")
+
+
 def zmp_reference(
-    plan: GaitPlan, start: np.ndarray, *, ss_shift: float = 0.3, edge_contact: bool = True, settle: float = SETTLE
+    plan: GaitPlan,
+    start: np.ndarray,
+    *,
+    ss_shift: float = 0.3,
+    edge_contact: bool = True,
+    settle: float = SETTLE,
+    handover: str = "deepest",
 ) -> ZmpReference:
     """The ZMP reference of a plan's footsteps (module docstring), starting at ``start`` (2,).
+
+    ``handover`` "deepest" (default): each key time's waypoint is the deepest point of the regions
+    before and after it, the largest margin; in the thesis' thin double support the ZMP then moves
+    back by the overlap of the rear toe and the front heel edge. "monotone": in each double-support
+    hand-over the two waypoints are chosen together so that the ZMP moves forward and toward the
+    new foot (the thesis' 4.5; :func:`monotone_pair`), at about half the depth.
 
     Uses only the plan's feet (``GaitPlan._foot``), not its hip: the regions come from
     :func:`gaitforge.stability.support.support_regions`, the same code that judges the plan.
@@ -418,6 +457,8 @@ def zmp_reference(
 
     if not 0.0 < ss_shift <= 0.5:
         raise GaitParamsError(f"preview control: ss_shift must be in (0, 0.5], got {ss_shift}")
+    if handover not in HANDOVERS:
+        raise GaitParamsError(f"preview control: handover must be one of {', '.join(HANDOVERS)}, got {handover!r}")
     fractions = (0.0, *plan.params.key_times)
     keys = sorted({round(s.heel_off + f * plan.params.period, 9) for s in plan.footsteps for f in fractions})
     keys = [k for k in keys if k > 0.0]
@@ -433,6 +474,15 @@ def zmp_reference(
         bad = float(mids[int(np.flatnonzero(regions.degenerate | regions.empty)[0])])
         raise GaitforgeError(f"preview control: the support region at t = {bad:.3f} s has no area")
     polys = [regions.polygon(i) for i in range(len(mids))]
+    fixed: dict[int, tuple[np.ndarray, float]] = {}  # boundary index → (waypoint, depth)
+    if handover == "monotone":
+        sup = regions.support
+        for j in range(1, len(polys) - 1):
+            # a hand-over: single support on one foot, both feet, single support on the other
+            if sup[j] == "D" and sup[j - 1] in ("L", "R") and sup[j + 1] in ("L", "R") and sup[j - 1] != sup[j + 1]:
+                toward = 1.0 if sup[j + 1] == "L" else -1.0
+                p1, p2, depth = monotone_pair((polys[j - 1], polys[j]), (polys[j], polys[j + 1]), toward)
+                fixed[j], fixed[j + 1] = (p1, depth), (p2, depth)
     times = [0.0]
     points = [np.asarray(start, dtype=float)]
     depths = [float("nan")]
@@ -448,7 +498,7 @@ def zmp_reference(
             times += [bounds[i - 1] + ss_shift * span, bounds[i] - ss_shift * span]
             points += [centre, centre]
             depths += [depth, depth]
-        point, depth = deepest_point(before, after)
+        point, depth = fixed[i] if i in fixed else deepest_point(before, after)
         times.append(bounds[i])
         points.append(point)
         depths.append(depth)
@@ -516,6 +566,7 @@ class PreviewGaitPlan(GaitPlan):
         ss_shift: float = 0.3,
         settle: float = SETTLE,
         edge_contact: bool = True,
+        handover: str = "deepest",
     ) -> None:
         from gaitforge.stability.zmp import link_model, plan_zmp  # noqa: PLC0415
 
@@ -529,7 +580,8 @@ class PreviewGaitPlan(GaitPlan):
         com0 = standing.com[0]
         self.com_offset = com0 - hip0
         self.reference = zmp_reference(self, standing.zmp[0], ss_shift=ss_shift, edge_contact=edge_contact,
-                                       settle=settle)
+                                       settle=settle, handover=handover)
+        self.handover = handover
         self.gains = preview_gains(float(com0[2]), params.dt, horizon, q_error, r_jerk)
         dt = params.dt
         n = int(math.ceil(self.reference.times[-1] / dt + settle / (2 * dt) - 1e-9))
@@ -575,6 +627,7 @@ class PreviewGaitPlan(GaitPlan):
         g = self.gains
         return {
             "pattern": "preview",
+            "handover": self.handover,
             "z_c_m": g.z_c,
             "dt_s": g.dt,
             "horizon_s": g.horizon,

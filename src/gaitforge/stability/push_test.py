@@ -206,6 +206,7 @@ class TrialRunner:
             "energy_j": result.energy_j,
             "energy_j_per_m": result.energy_j / result.distance_m if result.distance_m > 0 else None,
             "falls": result.falls,
+            "fall_times_s": [f.t for f in result.fall_log],
             "steps": result.steps,
         }
 
@@ -439,7 +440,7 @@ def plot_push(result: PushTestResult, path: Any) -> None:
     ax.set_rmax(max(result.impulses_ns))
     ax.set_rticks(result.impulses_ns)
     ax.set_theta_zero_location("E")  # 0 deg = pushed forwards (+x) to the right of the plot, 90 deg = left (+y) up
-    ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser}\n"
+    ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser} (0° pushed forwards, 90° to the left)\n"
                  f"largest impulse survived (N·s, >= 90 % of {result.trials} trials)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
