@@ -144,11 +144,12 @@ class CommandClamp:
 
     def __call__(self, command: WalkCommand) -> WalkCommand:
         out = self.limits.clamp(command)
-        if out != command:
+        changed = [a for a in ("vx", "vy", "vyaw") if not abs(getattr(command, a) - getattr(out, a)) <= 1e-9]
+        if changed:
             self.clamped += 1
             for axis, unit in (("vx", "m/s"), ("vy", "m/s"), ("vyaw", "rad/s")):
                 asked, got = getattr(command, axis), getattr(out, axis)
-                if asked != got and axis not in self._seen:
+                if axis in changed and axis not in self._seen:
                     self._seen.add(axis)
                     self.reports.append(f"command {axis}={asked:.4g} {unit} is beyond the limit; clamped to {got:.4g}")
         return out

@@ -110,6 +110,7 @@ class WaypointNavigator:
     gain: float = 1.5  # 1/s: speed per metre of error
     turn_gain: float = 1.5  # 1/s
     settle_s: float = 1.2  # standing this long after the stop before the error is read
+    max_speed: float | None = None  # m/s, at most the limits' (default: the limits')
     results: list[WaypointResult] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -149,8 +150,9 @@ class WaypointNavigator:
 
     def _drive(self, ex: float, ey: float, eyaw: float) -> WalkCommand:
         lim = self.limits
+        top = lim.max_vx if self.max_speed is None else min(lim.max_vx, self.max_speed)
         vx, vy = self.gain * ex, self.gain * ey
-        scale = max(1.0, vx / lim.max_vx if vx > 0 else -vx / max(lim.max_vx_back, 1e-9), abs(vy) / max(lim.max_vy, 1e-9))
+        scale = max(1.0, vx / top if vx > 0 else -vx / max(lim.max_vx_back, 1e-9), abs(vy) / max(lim.max_vy, 1e-9))
         vyaw = float(np.clip(self.turn_gain * eyaw, -lim.max_vyaw, lim.max_vyaw))
         return WalkCommand(vx / scale, vy / scale, vyaw)
 

@@ -17,8 +17,8 @@ code stabilises the walk in MuJoCo and in both RoboCup servers:
 
   θ = atan2(−u_x, u_z), φ = atan2(u_y, u_z) with u the world's up vector in
   the torso frame: the third row of the torso's rotation where the body
-  gives its orientation, else the accelerometer (which reads +g·u at rest),
-  low-pass filtered with time constant ``accel_tau``. ω: the gyro (body
+  gives its orientation, else a complementary filter of the gyro's rates and
+  the accelerometer's tilt (it reads +g·u at rest; :meth:`Stabiliser._fuse`). ω: the gyro (body
   rates). s = ±1: the sign of the joint axis' y (pitch) or x (roll)
   component (with the foot on the ground, turning a leg joint by Δ turns
   the torso by −Δ·a). w: the leg's share of the load, from the foot forces
@@ -141,7 +141,7 @@ def feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
 
 
 HEADING_GAIN = 1.0  # (rad/s) per rad of heading error
-ACCEL_TAU = 0.1  # s, the accelerometer's low-pass time constant
+ACCEL_TAU = 1.0  # s, how slowly the gyro's attitude is pulled to the accelerometer's
 
 
 def attitude_from_up(up: tuple[float, float, float]) -> tuple[float, float]:
@@ -196,13 +196,7 @@ class Stabiliser:
             self.pitch, self.roll = attitude_from_up(up)
             yaw = yaw_from_quaternion(sensors.orientation)
         else:
-            if sensors.accel is not None:
-                a = np.asarray(sensors.accel, dtype=float)
-                norm = float(np.linalg.norm(a))
-                if norm > 1e-6:
-                    alpha = min(1.0, dt / ACCEL_TAU)
-                    self._up = a / norm if self._up is None else (1 - alpha) * self._up + alpha * a / norm
-                    self.pitch, self.roll = attitude_from_up(tuple(self._up))
+            self._fuse(sensors, dt)
             rate = sensors.gyro[2] if sensors.gyro is not None else 0.0
             yaw = (self.yaw if self.yaw is not None else 0.0) + rate * dt
         if self._yaw0 is None:
@@ -210,6 +204,32 @@ class Stabiliser:
         self.yaw = yaw
         self.pitch_log.append(self.pitch)
         self.roll_log.append(self.roll)
+
+    def _fuse(self, sensors: Sensors, dt: float) -> None:
+        """Attitude without an orientation sensor: a complementary filter.
+
+        The gyro's rates are integrated (θ += ω_y·dt, φ += ω_x·dt: fast, but they drift) and
+        pulled toward the accelerometer's tilt (atan2(−a_x, a_z), atan2(a_y, a_z): right on
+        average, but a walking body's own accelerations of ±2 m/s² read as ±0.2 rad of tilt)
+        with time constant ``ACCEL_TAU``: x ← x + (x_acc − x)·dt/(τ + dt).
+        """
+        accel = None
+        if sensors.accel is not None:
+            a = np.asarray(sensors.accel, dtype=float)
+            if float(np.linalg.norm(a)) > 1e-6:
+                accel = attitude_from_up(tuple(a))
+        if self._up is None:  # the first reading: start from the accelerometer's tilt
+            if accel is not None:
+                self.pitch, self.roll = accel
+                self._up = np.ones(1)
+            return
+        if sensors.gyro is not None:
+            self.pitch += sensors.gyro[1] * dt
+            self.roll += sensors.gyro[0] * dt
+        if accel is not None:
+            k = dt / (ACCEL_TAU + dt)
+            self.pitch += (accel[0] - self.pitch) * k
+            self.roll += (accel[1] - self.roll) * k
 
     @property
     def heading(self) -> float:

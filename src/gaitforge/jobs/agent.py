@@ -1,11 +1,16 @@
-"""``gaitforge agent``: walk the planned gait in a RoboCup 3D server and write the Table 5-2 row.
+"""``gaitforge agent``: walk the walk engine in a RoboCup 3D server and write the Table 5-2 row.
 
-    gaitforge agent --server rcssservermj --port 60000 --robot K1 --duration 300 --out out/k1
-    gaitforge agent --server rcssserver3d --port 3100 --duration 300 --out out/nao
+    gaitforge agent --server rcssservermj --launch --robot K1 --duration 300 --out out/k1
+    gaitforge agent --server rcssserver3d --launch --duration 300 --out out/nao
+    gaitforge agent --server rcssserver3d --port 3100 --command 0,0,0.3 --out out/turn   # a running server
 
-Connects, beams to the start, stands, walks the gait the planner makes for
-the robot (joint angles by the analytic Nao-leg IK where it applies, e.g.
-``nao-simspark``, else the numerical IK, e.g. K1), and writes
+Connects (``--launch``: to a private server it starts and always ends,
+:func:`gaitforge.servers.launch`, with ground truth), beams to the start,
+stands, and walks the walk engine (:class:`gaitforge.engine.WalkEngine`, the
+same engine that walks in ``gaitforge simulate``) under ``--command`` or
+``--waypoints``, closed loop on the server's gyro and accelerometer with
+``--closed-loop`` (``--player program`` plays the planned straight walk as a
+fixed program instead, the project's former agent), and writes
 ``summary.json`` with ``time_s, steps, falls, distance_m, speed_mps`` plus
 ``complete``, ``server``, ``cycles`` and the details (see
 :mod:`gaitforge.rcss.agent`), and the ``gait.json`` that reproduces it.
@@ -18,6 +23,7 @@ server at the address, a bad option).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import math
 import sys
@@ -27,7 +33,7 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import SERVER_GAITS, gait_path
-from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
 from gaitforge.plan import GaitParams, load_gait, plan_walk, save_gait
 from gaitforge.rcss.agent import CYCLE_S, AgentConfig, AgentResult, WalkProgram, resample, run_agent
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
@@ -121,7 +127,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--team", default="gaitforge", help="team name (default gaitforge)")
     parser.add_argument("--unum", type=int, default=1, help="player number (default 1)")
     parser.add_argument("--timeout", type=float, default=5.0, help="seconds to wait for each server message")
-    parser.add_argument("--ik", choices=("auto", "analytic", "numeric"), default="auto", help="leg IK (default auto)")
+    parser.add_argument("--ik", choices=("auto", "analytic", "numeric"), default="auto",
+                        help="leg IK of --player program (default auto)")
+    parser.add_argument("--player", choices=("engine", "program"), default="engine",
+                        help="engine (default): the walk engine, online, on the server's sensors; "
+                        "program: the planned straight walk as a fixed joint program")
+    parser.add_argument("--closed-loop", action="store_true",
+                        help="the stabiliser's attitude feedback with the default gains (fb_* gains in the gait win)")
+    parser.add_argument("--launch", action="store_true",
+                        help="start a private server on free loopback ports (ground truth on), walk, and end it")
+    parser.add_argument("--seed", type=int, default=0, help="seed of --command random (default 0)")
+    add_command_options(parser)
     add_plan_options(parser)
     parser.set_defaults(robot=None)
     for action in parser._actions:  # the shared option's help names nao-thesis as the default
@@ -162,16 +178,56 @@ def agent_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams, AgentConf
     return robot, params, config
 
 
+def engine_motion(robot: Robot, params: GaitParams, args: argparse.Namespace):
+    """The walk engine under the options' command source, as the agent's motion."""
+    from gaitforge.engine import WalkEngine  # noqa: PLC0415
+    from gaitforge.rcss.motion import EngineMotion  # noqa: PLC0415
+
+    commands = command_source(args, robot, params)
+    engine = WalkEngine(robot, params)
+    gains = "closed loop" if engine.stabiliser.gains.active else "open loop"
+    label = f"walk engine ({gains}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
+    return EngineMotion(engine, commands, hold=rest_pose(robot), label=label)
+
+
+def rest_pose(robot: Robot) -> dict[str, float]:
+    """The angles of the joints the walk does not drive (the arms hang down)."""
+    return dict(REST_POSES.get(robot.name, {}))
+
+
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.WARNING, format="gaitforge agent: %(message)s")
+    if args.launch and args.port is not None:
+        raise GaitforgeError("--launch starts its own server on a free port: leave out --port")
+    if args.launch and args.host != "127.0.0.1":
+        raise GaitforgeError(f"--launch starts the server on 127.0.0.1, not on --host {args.host}")
     robot, params, config = agent_inputs(args)
-    program = walk_program(robot, params, args.ik)
+    if args.closed_loop:
+        from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
+        from gaitforge.sim.balance import with_gains  # noqa: PLC0415
+
+        params = with_gains(params, DEFAULT_GAINS, keep=True)
+    if args.player == "engine":
+        program = engine_motion(robot, params, args)
+    else:
+        if args.walk_command or args.waypoints:
+            raise GaitforgeError("--command and --waypoints drive the walk engine: leave out --player program")
+        program = walk_program(robot, params, args.ik)
     joint_map = JointMap.from_server_map(server_map(robot, config.server), program.names)
     out = prepare_out_dir(args.out)
     save_gait(out / "gait.json", robot, params)
-    print(f"{config.server} at {config.host}:{config.port}: {robot.name} walks {program.label}")
-    result = run_agent(config, program, joint_map)  # ServerUnavailable: one line, exit 2
-    summary = write_result(out, robot, result)
+    if args.launch:
+        from gaitforge.servers import launch  # noqa: PLC0415
+
+        with launch(config.server, ground_truth=True, referee=False) as server:
+            config = dataclasses.replace(config, port=server.agent_port)
+            print(f"{config.server} launched (pid {server.pid}, port {server.agent_port}): {robot.name} walks {program.label}")
+            result = run_agent(config, program, joint_map)
+    else:
+        print(f"{config.server} at {config.host}:{config.port}: {robot.name} walks {program.label}")
+        result = run_agent(config, program, joint_map)  # ServerUnavailable: one line, exit 2
+    extra = _engine_summary(program)
+    summary = write_result(out, robot, result, **extra)
     print(format_summary(summary, SUMMARY_KEYS))
     if not result.complete:
         print(f"gaitforge agent: error: {result.reason}; partial results in {out / 'summary.json'}", file=sys.stderr)
@@ -179,8 +235,21 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def write_result(out: Any, robot: Robot, result: AgentResult) -> dict[str, Any]:
+def _engine_summary(program: Any) -> dict[str, Any]:
+    """The engine's report and the waypoints, for a run of the walk engine."""
+    engine = getattr(program, "engine", None)
+    if engine is None:
+        return {"player": "program"}
+    out: dict[str, Any] = {"player": "engine", "engine": engine.report.to_dict(),
+                           "closed_loop": engine.stabiliser.gains.active}  # fmt: skip
+    results = getattr(program.commands, "results", None)
+    if results is not None:
+        out["waypoints"] = [r.to_dict() for r in results]
+    return out
+
+
+def write_result(out: Any, robot: Robot, result: AgentResult, **extra: Any) -> dict[str, Any]:
     """Write ``summary.json`` for a run (complete or not)."""
     fields = result.summary()
     fields.pop("robot", None)
-    return write_summary(out, "agent", robot.name, ["gait.json"], **fields)
+    return write_summary(out, "agent", robot.name, ["gait.json"], **{**fields, **extra})

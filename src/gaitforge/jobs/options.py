@@ -60,3 +60,39 @@ def plan_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams]:
 
             raise GaitParamsError(f"--{name.replace('_', '-')} must be finite, got {value}")
     return robot, resolve_params(robot, args.params, **overrides)
+
+
+def add_command_options(parser: argparse.ArgumentParser) -> None:
+    """``--command`` and ``--waypoints``: what the walk engine is asked (``simulate`` and ``agent`` alike)."""
+    group = parser.add_argument_group("walk commands (the walk engine)")
+    group.add_argument("--command", dest="walk_command", metavar="VX,VY,VYAW|random",
+                       help="constant command in the robot's frame (m/s, m/s, rad/s), or 'random': a new random "
+                       "command within the limits every --command-every s, seeded by --seed "
+                       "(default: the gait's own speed 2·Ds/T straight ahead)")  # fmt: skip
+    group.add_argument("--command-every", type=float, default=2.0, metavar="S",
+                       help="with --command random: seconds between commands (default 2)")
+    group.add_argument("--waypoints", metavar="X,Y,THETA;...",
+                       help="walk to each pose in turn (m, m, degrees, in the start frame)")
+
+
+def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
+    """The command source the options describe (a one-line error for a bad one)."""
+    from gaitforge.engine import WalkCommand, walk_limits  # noqa: PLC0415
+    from gaitforge.engine.navigate import ConstantCommand, RandomCommands, WaypointNavigator, parse_waypoints  # noqa: PLC0415
+    from gaitforge.errors import GaitforgeError  # noqa: PLC0415
+
+    text = getattr(args, "walk_command", None)
+    waypoints = getattr(args, "waypoints", None)
+    if text and waypoints:
+        raise GaitforgeError("--command and --waypoints exclude each other: give one")
+    limits = walk_limits(robot, params)
+    if waypoints:
+        return WaypointNavigator(parse_waypoints(waypoints), limits, max_speed=2 * params.step_length / params.period)
+    if text and text.strip().lower() == "random":
+        every = getattr(args, "command_every", 2.0)
+        if not (math.isfinite(every) and every > 0):
+            raise GaitforgeError(f"--command-every must be positive, got {every}")
+        return RandomCommands(limits, seed=getattr(args, "seed", 0), every=every)
+    if text:
+        return ConstantCommand(WalkCommand.parse(text))
+    return ConstantCommand(WalkCommand(2 * params.step_length / params.period, 0.0, 0.0))

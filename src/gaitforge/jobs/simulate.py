@@ -48,11 +48,12 @@ from typing import Any, Callable
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 
 SUMMARY_KEYS = ["robot", "time_s", "steps", "falls", "distance_m", "speed_mps", "energy_j", "realtime_factor"]
 PLANNERS = ("spline", "linear")
+PLAYERS = ("engine", "program")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,6 +73,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, default=25.0, metavar="HZ", help="video frame rate (default 25)")
     parser.add_argument("--render-seconds", type=float, default=20.0, metavar="S",
                         help="the video shows the first S seconds (default 20; software rendering is slow)")
+    parser.add_argument("--player", choices=PLAYERS, default="engine",
+                        help="engine (default): the walk engine, online, omnidirectional, on the simulated sensors; "
+                        "program: the planned straight walk as a fixed joint program (also --joints, --planner linear)")
+    add_command_options(parser)
     add_physics_options(parser)
 
 
@@ -122,6 +127,8 @@ class SimOptions:
     torques: bool = True
     progress: Callable[[float], None] | None = None
     progress_bar: bool = True
+    player: str = "program"  # "engine": the walk engine drives the robot (the simulate command's default)
+    commands: Any = None  # the engine's command source (None: the gait's own speed straight ahead)
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -166,8 +173,79 @@ def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
         fps=args.fps,
         render_seconds=args.render_seconds,
     )
+    engine = args.player == "engine" and not args.joints and options.planner == "spline" and options.loop
+    if args.player == "engine" and not engine:
+        raise GaitforgeError("--joints, --planner linear and --no-loop play a fixed program: add --player program")
+    if not engine and (args.walk_command or args.waypoints):
+        raise GaitforgeError("--command and --waypoints drive the walk engine: leave out --player program")
+    if engine:
+        options.player = "engine"
+        options.commands = command_source(args, robot, params)
+        return simulate_engine(robot, params, args.out, options)[:2]
     summary, result, _ = simulate_walk(robot, params, args.out, options)
     return summary, result
+
+
+def simulate_engine(robot, params, out_dir, options: SimOptions) -> tuple[dict[str, Any], Any, dict[str, Any]]:
+    """Walk the walk engine in MuJoCo under ``options.commands`` and write ``out_dir``.
+
+    The same files as :func:`simulate_walk`, plus ``path.png`` (the torso's path, the footsteps
+    and the waypoints) and, in ``summary.json``, the engine's figures: ``command_tracking``,
+    ``heading_drift_deg``, ``lateral_drift_m`` (with ``along_m``), ``waypoints``, ``engine``.
+    """
+    from gaitforge.engine import WalkCommand, WalkEngine  # noqa: PLC0415
+    from gaitforge.plan import save_gait  # noqa: PLC0415
+    from gaitforge.sim.balance import PushSchedule  # noqa: PLC0415
+    from gaitforge.sim.engine_driver import drive  # noqa: PLC0415
+    from gaitforge.sim.runner import Simulator  # noqa: PLC0415
+    from gaitforge.viz.path_plot import plot_path  # noqa: PLC0415
+
+    out = prepare_out_dir(out_dir)
+    engine = WalkEngine(robot, params)
+    commands = options.commands or WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    sim = Simulator(robot, kp=options.kp, kv=options.kv, friction=options.friction, mass_scale=options.mass_scale,
+                    control_dt=options.control_dt)
+    pushes = None
+    if options.push_force > 0:
+        pushes = PushSchedule(robot, sim.root, sim.control_dt, options.duration, force=options.push_force,
+                              seed=options.seed)
+    frame_rate = options.fps if options.render else options.frame_rate
+    frame_until = options.render_seconds if options.render else options.frame_until
+    bar = _progress_bar(options.duration) if options.progress_bar and options.progress is None else None
+    progress = options.progress or (bar.update if bar else None)
+    try:
+        result, driver = drive(sim, engine, commands, options.duration, frame_rate=frame_rate,
+                               frame_until=frame_until, control=pushes, progress=progress)
+    finally:
+        if bar:
+            bar.close()
+    save_gait(out / "gait.json", robot, params)
+    files = ["steps.csv", "timeseries.csv", "gait.json"]
+    result.write_step_log(out / "steps.csv")
+    _write_timeseries(result, out / "timeseries.csv")
+    extra: dict[str, Any] = {"player": "engine", **driver.summary()}
+    if options.plots:
+        _cop_figure(robot, result, None, out / "cop.png")
+        waypoints = [w["target"] for w in extra.get("waypoints", [])]
+        plot_path(result, out / "path.png", waypoints=waypoints, origin=driver.first_origin,
+                  title=f"{robot.name}: {driver.describe_commands()}")
+        files += ["cop.png", "path.png"]
+    gains = engine.stabiliser.gains
+    extra.update(closed_loop=gains.active, feedback_gains=gains.to_extra(), mass_scale=options.mass_scale,
+                 friction=options.friction, pushes=pushes.describe() if pushes else [])
+    if options.render:
+        from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
+        from gaitforge.sim.render import render_video  # noqa: PLC0415
+
+        xml = build_mjcf(robot, kp=options.kp, kv=options.kv, friction=options.friction,
+                         mass_scale=options.mass_scale)
+        extra["render"] = {"file": str(options.render),
+                           "gl": render_video(xml, result.frames, result.frame_dt, options.render)}
+        if Path(options.render).resolve().parent == out.resolve():
+            files.append(Path(options.render).name)
+    figures = {**result.summary(), "realtime_factor": result.realtime_factor, "wall_s": result.wall_s, **extra}
+    summary = write_summary(out, "simulate", robot.name, files, **figures)
+    return summary, result, {"driver": driver, "pushes": pushes}
 
 
 def make_walk_program(robot, params, *, planner: str = "spline", ik: str = "auto", loop: bool = True):

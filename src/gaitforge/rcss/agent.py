@@ -81,10 +81,11 @@ import time
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
+from gaitforge.engine import Pose2, Sensors
 from gaitforge.errors import GaitforgeError
 from gaitforge.rcss.commands import (
     NAO_SCENE,
@@ -98,6 +99,7 @@ from gaitforge.rcss.commands import (
 )
 from gaitforge.rcss.errors import ProtocolError, ServerClosed, ServerError, ServerTimeout
 from gaitforge.rcss.framing import Connection
+from gaitforge.rcss.motion import sensors_from
 from gaitforge.rcss.perception import Perception, parse_perception
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap
 from gaitforge.rcss.sexpr import number
@@ -160,6 +162,44 @@ def resample(t: np.ndarray, values: np.ndarray, dt: float = CYCLE_S) -> np.ndarr
     t = np.asarray(t, dtype=float)
     grid = t[0] + np.arange(int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1) * dt
     return np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
+
+
+class Motion(Protocol):
+    """What the agent plays: joint names, the pose to stand in, and one row of targets per cycle.
+
+    :class:`~gaitforge.rcss.motion.EngineMotion` (the walk engine, the agent's default) and
+    :class:`ProgramMotion` (a fixed :class:`WalkProgram`, looped) implement it.
+    """
+
+    names: tuple[str, ...]
+    hold: Mapping[str, float]
+    first_pose: np.ndarray
+    step_length: float
+    label: str
+
+    def reset(self) -> None: ...
+
+    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]: ...
+
+
+class ProgramMotion:
+    """A :class:`WalkProgram` played row by row, looping, open loop (the sensors are not read)."""
+
+    def __init__(self, program: WalkProgram) -> None:
+        self.program = program
+        self.names, self.hold, self.label = program.names, program.hold, program.label
+        self.first_pose = program.angles[0]
+        self.step_length = program.step_length
+        self._ends = set(program.swing_ends)
+        self._i = 0
+
+    def reset(self) -> None:
+        self._i = 0
+
+    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
+        i = self._i
+        self._i = (i + 1) % len(self.program)
+        return self.program.angles[i], self.program.velocities[i], i in self._ends
 
 
 # --- configuration and result ------------------------------------------------------------------
@@ -286,14 +326,15 @@ class Agent:
     >>> reply = agent.on_message(text)                 # every cycle; None once the run is over
     """
 
-    def __init__(self, config: AgentConfig, program: WalkProgram, joint_map: JointMap) -> None:
+    def __init__(self, config: AgentConfig, program: WalkProgram | Motion, joint_map: JointMap) -> None:
         self.config = config
-        self.program = program
+        self.program = program if not isinstance(program, WalkProgram) else ProgramMotion(program)
         self.map = joint_map
         self.mj = config.server == RCSSSERVERMJ
         self.result = AgentResult(server=config.server, robot=config.robot_type, program=program.label)
         self.result.steps_source = "planned swings completed"
         self.result.distance_source = "measured (torso_pos)" if self.mj else "estimated (steps x planned step length)"
+        program = self.program
         n = len(joint_map)
         index = {name: i for i, name in enumerate(joint_map.names)}
         missing = [name for name in program.names if name not in index]
@@ -304,12 +345,10 @@ class Agent:
         for name, value in program.hold.items():
             if name in index:
                 self._hold[index[name]] = float(value)
-        self._pose0 = self._full(program.angles[0])
+        self._pose0 = self._full(program.first_pose)
         self._zeros = np.zeros(n)
-        self._swing_end = np.zeros(len(program) + 1, dtype=bool)
-        for k in program.swing_ends:
-            if 0 <= k < len(program):
-                self._swing_end[k] = True
+        self._velocity = np.zeros(len(program.names))
+        self._truth: tuple[float, float, float] | None = None  # rcssserver3d's mypos/myorien: x, y, heading
         self._duration_cycles = int(round(config.duration_s / CYCLE_S))
         self._stand_cycles = max(1, int(round(config.stand_s / CYCLE_S)))
         self._settle_cycles = max(0, int(round(config.settle_s / CYCLE_S)))
@@ -324,11 +363,9 @@ class Agent:
         self.state = _INIT
         self.done = False
         self._k = 0  # cycles in the current state
-        self._i = 0  # program row
         self._from = self._zeros
         self._angles = np.full(n, np.nan)
         self._target = self._pose0
-        self._velocity_row = 0
         self._walk_cycle0 = 0
         self._last: Perception | None = None
         self._recent: deque[tuple[float, float, float]] = deque(maxlen=max(1, config.fall_lookback))
@@ -381,6 +418,7 @@ class Agent:
             r.server_time_last = p.time
         if p.play_mode is not None:
             r.play_mode = p.play_mode
+        self._read_truth(p)
         self._angles, _ = self.map.read(p.joints, self._angles)
         if not self.mj and not self._spark_inited:
             # rcssserver3d: the first perception answers the scene; now init (and keep in step).
@@ -450,13 +488,11 @@ class Agent:
         self.result.walking_cycles += 1
         if p.torso_pos is not None:
             self._recent.append(p.torso_pos)
-        prog = self.program
-        self._target = self._full(prog.angles[self._i])
-        self._velocity_row = self._i
-        planned_step = bool(self._swing_end[self._i])
-        self._i += 1
-        if self._i >= len(prog):
-            self._i = 0
+        elif self._truth is not None:
+            self._recent.append((self._truth[0], self._truth[1], 0.0))
+        sensors = sensors_from(p, self.config.server)
+        angles, self._velocity, planned_step = self.program.next(sensors, self._pose_in_walk(p), CYCLE_S)
+        self._target = self._full(angles)
         self._count_steps(p, planned_step)
         if self._fallen(p):
             self._on_fall(p, parts)
@@ -471,14 +507,36 @@ class Agent:
         self.state = _WALK
         self._walk_cycle0 = self.result.cycles
         self._recent.clear()
-        self._i = 0
+        self.program.reset()
         self._walk_steps = 0
         self._walk_distance = 0.0
         if p.torso_pos is not None:
             self._stand_z = p.torso_pos[2]
             self._walk_start = (p.torso_pos[0], p.torso_pos[1], _heading(p.torso_quat))
+        elif self._truth is not None:
+            self._walk_start = self._truth
         else:
             self._walk_start = None
+
+    def _pose_in_walk(self, p: Perception) -> Pose2 | None:
+        """The torso's ground-truth pose in the frame of the walk's start, where the server tells it."""
+        if self._walk_start is None:
+            return None
+        if p.torso_pos is not None:
+            now = (p.torso_pos[0], p.torso_pos[1], _heading(p.torso_quat))
+        elif self._truth is not None:
+            now = self._truth
+        else:
+            return None
+        return Pose2(*self._walk_start).relative(Pose2(*now))
+
+    def _read_truth(self, p: Perception) -> None:
+        """Keep rcssserver3d's ground truth (``mypos``/``myorien`` in ``See``, every third cycle)."""
+        see = p.see
+        if see is not None and see.my_pos is not None and see.my_orien_rad is not None:
+            self._truth = (see.my_pos[0], see.my_pos[1], see.my_orien_rad)
+            if not self.mj and self.result.distance_source.startswith("estimated"):
+                self.result.distance_source = "ground truth (mypos, myorien)"
 
     def _end_walk(self, p: Perception | None, ended: str = "end of run") -> None:
         """Close the current walk: add its distance (measured, or estimated from its steps)."""
@@ -505,9 +563,9 @@ class Agent:
 
     def _walk_distance_now(self, p: Perception | None, position: tuple[float, float, float] | None = None) -> float:
         """The walk's progress: along its start heading (measured), or steps × step length (estimated)."""
-        if self.mj:
+        if self.mj or self._truth is not None:
             if position is None and p is not None:
-                position = p.torso_pos
+                position = p.torso_pos if self.mj else self._truth
             if position is not None and self._walk_start is not None:
                 x0, y0, heading = self._walk_start
                 self._walk_distance = (position[0] - x0) * math.cos(heading) + (position[1] - y0) * math.sin(heading)
@@ -569,9 +627,10 @@ class Agent:
 
     def _past_field_end(self, p: Perception) -> bool:
         """Past ``rebeam_x`` along the walk's start heading (rcssservermj), or by the estimate (SimSpark)."""
-        if p.torso_pos is not None and self._walk_start is not None:
+        position = p.torso_pos if p.torso_pos is not None else self._truth
+        if position is not None and self._walk_start is not None:
             heading = self._walk_start[2]
-            ahead = p.torso_pos[0] * math.cos(heading) + p.torso_pos[1] * math.sin(heading)
+            ahead = position[0] * math.cos(heading) + position[1] * math.sin(heading)
             return ahead > self.config.rebeam_x
         if self.mj:
             return False
@@ -589,7 +648,7 @@ class Agent:
         target = self.map.to_server(self._target)
         if self.state == _WALK:
             velocity = np.zeros(len(self.map))
-            velocity[self._cols] = self.program.velocities[self._velocity_row]
+            velocity[self._cols] = self._velocity
             velocity = velocity * self.map.sign
         else:
             velocity = np.zeros(len(self.map))

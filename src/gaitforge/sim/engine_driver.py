@@ -40,7 +40,7 @@ class EngineDriver:
         self._gyro, self._acc, self._quat = adr("imu_gyro"), adr("imu_acc"), adr("imu_quat")
         self._touch = [adr(f"{side}_touch") for side in ("left", "right")]
         self.dt = sim.control_dt
-        self.origin: Pose2 | None = None
+        self.first_origin: Pose2 | None = None
         self.t: list[float] = []
         self.command_log: list[tuple[float, float, float]] = []
         self.pose_log: list[tuple[float, float, float]] = []
@@ -52,10 +52,10 @@ class EngineDriver:
         return constant_program(self.engine.names, self.engine.stand_angles())
 
     def pose(self, data: Any) -> Pose2:
-        """The torso's ground-truth pose in the frame of the latest (re)start."""
+        """The torso's ground-truth pose in the frame of the first start (waypoints are given in it)."""
         p, r = data.xpos[self.sim.root], data.xmat[self.sim.root]
         world = Pose2(float(p[0]), float(p[1]), math.atan2(r[3], r[0]))
-        return world if self.origin is None else self.origin.relative(world)
+        return world if self.first_origin is None else self.first_origin.relative(world)
 
     def __call__(self, tick: int, data: Any) -> None:
         ptick = self.sim.program_tick
@@ -63,8 +63,8 @@ class EngineDriver:
             return
         if ptick == 0:
             self.engine.reset()
-            self.origin = None
-            self.origin = self.pose(data)
+            if self.first_origin is None:
+                self.first_origin = self.pose(data)
             self.restarts += 1
         s = data.sensordata
         sensors = Sensors(
@@ -83,6 +83,20 @@ class EngineDriver:
         self.t.append(tick * self.dt)
         self.command_log.append((math.nan,) * 3 if clamped.stop else clamped.as_tuple())
         self.pose_log.append((pose.x, pose.y, pose.yaw))
+
+    def describe_commands(self) -> str:
+        """The command source in words, for titles."""
+        from gaitforge.engine.navigate import ConstantCommand, RandomCommands  # noqa: PLC0415
+
+        c = self.commands
+        if isinstance(c, ConstantCommand):
+            k = c.command
+            return "stop" if k.stop else f"command vx {k.vx:.3g} m/s, vy {k.vy:.3g} m/s, vyaw {k.vyaw:.3g} rad/s"
+        if isinstance(c, RandomCommands):
+            return f"random commands every {c.every:g} s"
+        if isinstance(c, WaypointNavigator):
+            return f"{len(c.targets)} waypoints"
+        return type(c).__name__
 
     def summary(self) -> dict[str, Any]:
         """``command_tracking``, ``heading_drift_deg``, ``lateral_drift_m``, the engine's report, waypoints."""

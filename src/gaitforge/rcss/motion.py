@@ -1,0 +1,91 @@
+"""What the agent plays each cycle: the walk engine, fed by the server's sensors.
+
+:class:`EngineMotion` turns each :class:`~gaitforge.rcss.perception.Perception`
+into the engine's plain :class:`~gaitforge.engine.sensors.Sensors` (gyro and
+accelerometer in the robot frame — x forward, y left, z up — the torso's
+orientation where the server gives it, the feet's forces where it has foot
+sensors, the joint angles) and asks the walk engine for this cycle's targets:
+exactly the engine that walks in MuJoCo (:mod:`gaitforge.sim.engine_driver`).
+
+Server frames: rcssserver3d's Nao reports ``GYR`` and ``ACC`` in its torso
+frame of x to the right, y forward, z up (``rsg/agent/nao/nao.rsg``), so
+(x, y, z)_robot = (y, −x, z)_server; rcssservermj's sensors are MuJoCo's, in
+the robot frame already (:data:`IMU_AXES`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gaitforge.engine import Pose2, Sensors, WalkEngine
+from gaitforge.engine.navigate import CommandSource
+from gaitforge.rcss.perception import Perception
+from gaitforge.rcss.servermap import RCSSSERVER3D
+
+#: Per server: for each robot axis, (the server axis it reads, its sign).
+IMU_AXES: dict[str, tuple[tuple[int, float], ...]] = {
+    RCSSSERVER3D: ((1, 1.0), (0, -1.0), (2, 1.0)),
+}
+_IDENTITY = ((0, 1.0), (1, 1.0), (2, 1.0))
+
+
+def to_robot_frame(vector, server: str):
+    """A server's body-frame vector in the robot frame (x forward, y left, z up); None stays None."""
+    if vector is None:
+        return None
+    axes = IMU_AXES.get(server, _IDENTITY)
+    return tuple(sign * float(vector[i]) for i, sign in axes)
+
+
+def sensors_from(p: Perception, server: str, joints: Mapping[str, float] | None = None) -> Sensors:
+    """The engine's sensor record of one perception (SimSpark's feet: their FRP forces, 0 when absent)."""
+    foot_force = None
+    if server == RCSSSERVER3D:
+        frp = p.force_resistance
+        foot_force = tuple(float(frp[f].force_n[2]) if f in frp else 0.0 for f in ("lf", "rf"))
+    return Sensors(
+        gyro=to_robot_frame(p.gyro, server),
+        accel=to_robot_frame(p.accel, server),
+        orientation=p.torso_quat,
+        foot_force=foot_force,  # type: ignore[arg-type]
+        joints=dict(joints or {}),
+    )
+
+
+@dataclass
+class EngineMotion:
+    """The walk engine as the agent's motion: one engine step per 20 ms server cycle."""
+
+    engine: WalkEngine
+    commands: CommandSource
+    hold: Mapping[str, float] = field(default_factory=dict)
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        self.names = self.engine.names
+        self.step_length = self.engine.params.step_length
+        self.engine.reset()
+        self.first_pose = self.engine.stand_angles()
+        self._swinging = {"L": False, "R": False}
+        self.t = 0.0
+
+    def reset(self) -> None:
+        """Stand again (a new walk after a beam)."""
+        self.engine.reset()
+        self._swinging = {"L": False, "R": False}
+        self.t = 0.0
+
+    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
+        """This cycle's (angles, velocities, a planned swing ended)."""
+        targets = self.engine.step(dt, self.commands(self.t, pose), sensors)
+        self.t += dt
+        frame = self.engine.frame
+        landed = False
+        for foot, codes in (("L", frame.lcontact), ("R", frame.rcontact)):
+            swinging = codes[0] == "S"
+            landed |= self._swinging[foot] and not swinging
+            self._swinging[foot] = swinging
+        return targets.angles, targets.velocities, landed
