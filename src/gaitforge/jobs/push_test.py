@@ -47,6 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.set_defaults(robot="nao")
     parser.add_argument("--pattern", choices=PATTERNS, default="spline",
                         help="hip pattern: spline (the thesis' splines, default) or preview (ZMP preview control)")
+    parser.add_argument("--handover", choices=("deepest", "monotone"), default="deepest",
+                        help="preview pattern: the ZMP's double-support path, deepest (largest margin, default) or "
+                             "monotone (forward and toward the new foot, the thesis' 4.5)")
     parser.add_argument("--stabiliser", choices=STABILISERS, default="none",
                         help="none (open loop, default) or feedback (IMU feedback on ankles and hips)")
     parser.add_argument("--directions", type=int, default=8, metavar="N", help="push directions, evenly spaced (8)")
@@ -98,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         result = run_push_test(
             robot, params, pattern=args.pattern, stabiliser=args.stabiliser, directions=args.directions,
             impulses=args.impulses, trials=args.trials, seed=args.seed, window=tuple(args.push_window),
-            survive=args.survive, jobs=args.jobs, progress=bar,
+            survive=args.survive, jobs=args.jobs, handover=args.handover, progress=bar,
         )
     finally:
         bar.close()

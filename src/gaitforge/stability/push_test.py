@@ -73,8 +73,10 @@ def program_from_plan(robot: Any, plan: Any, *, ik: str = "auto") -> Any:
     return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
 
 
-def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str = "auto") -> Any:
-    """The :class:`WalkProgram` of a ``pattern`` walk ("spline" or "preview") lasting past ``duration`` s."""
+def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str = "auto",
+             handover: str = "deepest") -> Any:
+    """The :class:`WalkProgram` of a ``pattern`` walk ("spline" or "preview") lasting past ``duration`` s
+    (``handover``: the preview reference's double-support rule, :func:`gaitforge.plan.preview.zmp_reference`)."""
     import dataclasses  # noqa: PLC0415
 
     from gaitforge.plan.preview import plan_pattern  # noqa: PLC0415
@@ -82,7 +84,8 @@ def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str 
     if pattern not in PATTERNS:
         raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
     params = dataclasses.replace(params, steps=max(params.steps, steps_for(params, duration)))
-    return program_from_plan(robot, plan_pattern(robot, params, pattern), ik=ik)
+    options = {"handover": handover} if pattern == "preview" else {}
+    return program_from_plan(robot, plan_pattern(robot, params, pattern, **options), ik=ik)
 
 
 # ---------------------------------------------------------------------------------------
@@ -150,7 +153,8 @@ class TrialRunner:
     """A simulator, the walk and the stabiliser, ready to run trials (one per process)."""
 
     def __init__(self, robot: Any, params: Any, pattern: str, stabiliser: str, *, window: tuple[float, float] = WINDOW,
-                 survive: float = SURVIVE, push_duration: float = PUSH_DURATION, ik: str = "auto") -> None:
+                 survive: float = SURVIVE, push_duration: float = PUSH_DURATION, ik: str = "auto",
+                 handover: str = "deepest") -> None:
         from gaitforge.sim.balance import DEFAULT_GAINS, gains_of, with_gains  # noqa: PLC0415
         from gaitforge.sim.runner import Simulator  # noqa: PLC0415
 
@@ -160,7 +164,7 @@ class TrialRunner:
         self.robot, self.pattern, self.stabiliser = robot, pattern, stabiliser
         self.window, self.survive, self.push_duration = window, float(survive), float(push_duration)
         self.duration = window[1] + self.survive
-        self.walk = walk_for(robot, params, pattern, self.duration, ik=ik)
+        self.walk = walk_for(robot, params, pattern, self.duration, ik=ik, handover=handover)
         self.sim = Simulator(robot)
         self.gains = gains_of(with_gains(params, DEFAULT_GAINS, keep=True)) if stabiliser == "feedback" else None
 
@@ -349,6 +353,7 @@ def run_push_test(
     survive: float = SURVIVE,
     push_duration: float = PUSH_DURATION,
     jobs: int = 1,
+    handover: str = "deepest",
     progress: Callable[[int, int, str], None] | None = None,
 ) -> PushTestResult:
     """Run the push test (module docstring). ``progress(done, total, label)`` after every trial;
@@ -361,7 +366,7 @@ def run_push_test(
     if not (isinstance(jobs, int) and jobs >= 1):
         raise GaitforgeError(f"--jobs must be a whole number >= 1, got {jobs}")
     wall0 = time.perf_counter()
-    options = dict(window=tuple(window), survive=survive, push_duration=push_duration)
+    options = dict(window=tuple(window), survive=survive, push_duration=push_duration, handover=handover)
     runner = TrialRunner(robot, params, pattern, stabiliser, **options)
     angles = [360.0 * k / directions for k in range(directions)]
     res = PushTestResult(robot.name, pattern, stabiliser, angles, levels, trials, int(seed), tuple(window),
