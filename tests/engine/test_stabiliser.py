@@ -11,6 +11,7 @@ import pytest
 from gaitforge.engine import WalkEngine
 from gaitforge.engine.sensors import Sensors
 from gaitforge.engine.stabiliser import (
+    ACCEL_TAU,
     DEFAULT_GAINS,
     GAIN_NAMES,
     MAX_CORRECTION,
@@ -83,15 +84,38 @@ def test_quaternion_and_accelerometer_agree_for_a_tilted_body(nao, pitch, roll, 
     assert math.copysign(1, by_quat.pitch) == math.copysign(1, pitch)
 
 
-def test_accelerometer_is_low_pass_filtered(nao):
+def test_accelerometer_tilt_is_low_pass_filtered(nao):
     stab = Stabiliser(nao, DEFAULT_GAINS)
-    stab.observe(Sensors(accel=(0.0, 0.0, G)), 0.02)
+    stab.observe(Sensors(accel=(0.0, 0.0, G)), 0.02)  # the first reading sets the tilt
+    assert stab.pitch == 0.0
     tilted = tuple(G * v for v in up_from_quaternion(quat_axis_angle((0, 1, 0), 0.3)))
     stab.observe(Sensors(accel=tilted), 0.02)
-    assert 0.0 < stab.pitch < 0.3  # one cycle moves it part of the way (dt/τ of it)
-    for _ in range(100):
+    assert 0.0 < stab.pitch < 0.3 * 0.5  # one cycle moves it only part of the way
+    for _ in range(int(round(20 * ACCEL_TAU / 0.02))):
         stab.observe(Sensors(accel=tilted), 0.02)
-    assert stab.pitch == pytest.approx(0.3, abs=1e-6)
+    assert stab.pitch == pytest.approx(0.3, abs=1e-4)
+
+
+def test_gyro_and_accelerometer_track_a_rocking_body(nao):
+    """Without an orientation sensor the attitude follows a body rocking in pitch and roll (gyro rates
+    integrated with the right signs, pulled to the accelerometer's tilt)."""
+    stab = Stabiliser(nao, DEFAULT_GAINS)
+    dt, worst = 0.01, 0.0
+    for k in range(400):
+        t = k * dt
+        pitch, roll = 0.15 * math.sin(2 * math.pi * t), 0.1 * math.sin(3 * math.pi * t)
+        rates = (0.1 * 3 * math.pi * math.cos(3 * math.pi * t), 0.15 * 2 * math.pi * math.cos(2 * math.pi * t), 0.0)
+        q = quat_mul(quat_axis_angle((0, 1, 0), pitch), quat_axis_angle((1, 0, 0), roll))
+        accel = tuple(float(v) for v in G * rotation(q)[2])
+        stab.observe(Sensors(gyro=rates, accel=accel), dt)
+        worst = max(worst, abs(stab.pitch - pitch), abs(stab.roll - roll))
+    assert worst < 0.02
+    # The gyro alone, with the wrong sign, would drift the other way: check the rate sign directly.
+    only_gyro = Stabiliser(nao, DEFAULT_GAINS)
+    only_gyro.observe(Sensors(accel=(0.0, 0.0, G)), dt)
+    for _ in range(10):
+        only_gyro.observe(Sensors(gyro=(0.0, 0.5, 0.0)), dt)
+    assert only_gyro.pitch == pytest.approx(0.05, rel=1e-6)
 
 
 def test_zero_gains_give_zero_corrections(nao):
