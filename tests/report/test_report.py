@@ -1,5 +1,6 @@
 """``gaitforge report``: one self-contained page per folder; runs side by side; ``--report`` on commands."""
 
+import argparse
 import base64
 import csv
 import json
@@ -9,6 +10,7 @@ from html.parser import HTMLParser
 import pytest
 
 from gaitforge.cli import COMMANDS, NO_REPORT_FLAG, build_parser, main
+from gaitforge.jobs import demo
 from gaitforge.report import collect, write_report
 
 
@@ -157,3 +159,27 @@ def test_every_command_writes_its_report_with_the_flag(tmp_path, capsys):
     for name in COMMANDS:
         flags = {o for a in sub.choices[name]._actions for o in a.option_strings}
         assert ("--report" in flags) == (name not in NO_REPORT_FLAG), name
+
+
+def test_videos_are_embedded_as_video_elements(tmp_path):
+    run = tmp_path / "sim"
+    run.mkdir()
+    (run / "summary.json").write_text(json.dumps({"command": "simulate", "robot": "nao", "gaitforge": "0.1.0"}))
+    video = bytes(range(256)) * 4  # the page embeds the bytes; the browser test decodes real pictures
+    (run / "walk.mp4").write_bytes(video)
+    page = Page(write_report(run).read_text())
+    assert len(page.videos) == 1
+    mime, data = re.fullmatch(r"data:(video/\w+);base64,(.+)", page.videos[0]["src"]).groups()
+    assert mime == "video/mp4" and base64.b64decode(data) == video
+
+
+@pytest.mark.slow
+def test_the_demo_command_writes_its_report(tmp_path, monkeypatch, capsys):
+    # the demo without its 20 s MuJoCo experiment: plan and zmp, then the page of both
+    quick = demo.run_demo
+    monkeypatch.setattr(demo, "run_demo", lambda out, robot: quick(out, robot, steps=4, experiment=False))
+    assert demo.run(argparse.Namespace(out=str(tmp_path), robot="nao-thesis")) == 0
+    assert f"report → {tmp_path / 'report.html'}" in capsys.readouterr().out
+    page = Page((tmp_path / "report.html").read_text())
+    assert "the runs side by side" in page.headings
+    assert {"fig3-17_key_times.png", "zmp.png"} <= {i["alt"] for i in page.images}
