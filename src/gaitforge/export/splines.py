@@ -112,21 +112,31 @@ def _ppoly_breaks(obj: Any, shift: float = 0.0) -> list[float]:
 
 
 def break_times(plan) -> np.ndarray:
-    """Where the planner's tracks change piece: its splines' knots, phase boundaries, each swing's key times."""
+    """Where the planner's tracks change piece: its splines' knots, phase boundaries, each swing's key times.
+
+    Read from ``plan.hip_track``, ``plan.footsteps`` and ``plan.profile(travel)``
+    where they hold scipy splines; what a future planner does not expose is
+    simply not added (the cubics then fit the grid alone, and
+    ``fit_max_error`` says how well).
+    """
     found: list[float] = []
-    hip = plan.hip_track
-    found += _ppoly_breaks(hip)
-    phases = getattr(hip, "phases", None)
-    if phases is not None:
-        found += [float(v) for v in vars(phases).values() if isinstance(v, (int, float))]
-    timing = plan.timing
-    keys = [0.0, timing.toe_off, timing.apex, timing.heel_strike, timing.flat]
-    for step in plan.footsteps:
-        profile = plan.profile(step.travel)
+    hip = getattr(plan, "hip_track", None)
+    if hip is not None:
+        found += _ppoly_breaks(hip)
+        phases = getattr(hip, "phases", None)
+        if phases is not None and hasattr(phases, "__dict__"):
+            found += [float(v) for v in vars(phases).values() if isinstance(v, (int, float))]
+    timing = getattr(plan, "timing", None)
+    keys = [0.0] + [float(getattr(timing, k)) for k in ("toe_off", "apex", "heel_strike", "flat")
+                    if hasattr(timing, k)]
+    steps = tuple(getattr(plan, "footsteps", ()))
+    for step in steps:
         found += [step.heel_off + k for k in keys]
-        found += _ppoly_breaks(profile, step.heel_off)
+        profile = plan.profile(step.travel) if hasattr(plan, "profile") else None
+        if profile is not None:
+            found += _ppoly_breaks(profile, step.heel_off)
     # the periodic hip splines repeat every (half) period from the first heel-off
-    first = plan.footsteps[0].heel_off
+    first = steps[0].heel_off if steps else 0.0
     for name in ("x_periodic", "y_periodic"):
         spline = getattr(hip, name, None)
         if isinstance(spline, PPoly):
