@@ -10,7 +10,7 @@ import pytest
 from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.perception import Perception, parse_perception
 from gaitforge.servers import Rcssserver3dInstall, ServerNotBuilt, find_rcssserver3d
-from gaitforge.servers.launch import _LIVE  # the launcher's registry of servers not yet stopped
+from gaitforge.servers.launcher import _LIVE  # the launcher's registry of servers not yet stopped
 
 
 @pytest.fixture(scope="session")

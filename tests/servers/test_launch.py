@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import socket
 import subprocess
 import sys
 import textwrap
@@ -26,8 +27,8 @@ from gaitforge.servers import (
     launch,
     move_agent_command,
 )
-from gaitforge.servers.launch import prepare_rcssserver3d_home
-from gaitforge.servers.process import pid_alive
+from gaitforge.servers.launcher import _listening, prepare_rcssserver3d_home
+from gaitforge.servers.process import free_ports, pid_alive
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -179,6 +180,46 @@ def test_rcssserver3d_launches_on_loopback_and_an_agent_joins(
         assert _last_see(perceptions).see.my_pos is None  # no ground truth unless asked
     assert _wait_gone(pid, 5.0), "rcssserver3d survived stop()"
     assert not folder.exists()
+
+
+def test_readiness_counts_only_the_servers_own_listening_socket() -> None:
+    with socket.socket() as mine:
+        mine.bind(("127.0.0.1", 0))
+        mine.listen()
+        port = mine.getsockname()[1]
+        assert _listening(port, os.getpid())
+        other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+        try:
+            assert not _listening(port, other.pid)  # someone else's socket on the port is not readiness
+        finally:
+            other.kill()
+            other.wait()
+
+
+@pytest.mark.slow
+def test_a_port_taken_meanwhile_is_retried_on_new_ports(
+    rcssserver3d_install: Rcssserver3dInstall, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The first ports the launcher picks are held by another listener: the server cannot bind; a retry can."""
+    holders = [socket.socket(), socket.socket()]
+    for holder in holders:
+        holder.bind(("127.0.0.1", 0))
+        holder.listen()
+    taken = [h.getsockname()[1] for h in holders]
+    calls: list[list[int]] = []
+
+    def ports(count: int) -> list[int]:
+        calls.append(taken if not calls else free_ports(count))
+        return calls[-1]
+
+    monkeypatch.setattr("gaitforge.servers.launcher.free_ports", ports)
+    try:
+        with launch("rcssserver3d") as server:
+            assert len(calls) == 2 and [server.agent_port, server.monitor_port] == calls[1]
+            assert _listening(server.agent_port, server.pid)
+    finally:
+        for holder in holders:
+            holder.close()
 
 
 @pytest.mark.slow

@@ -6,7 +6,7 @@
 - :func:`launch`: a private rcssserver3d or rcssservermj on free loopback
   ports (sync mode, no real time, referee off or on, ground truth), ended by
   SIGKILL of its own pid, and by the kernel if this process dies
-  (:mod:`gaitforge.servers.launch`, :mod:`gaitforge.servers.process`).
+  (:mod:`gaitforge.servers.launcher`, :mod:`gaitforge.servers.process`).
 - :class:`Trainer`: trainer commands on the monitor port (:mod:`gaitforge.servers.monitor`).
 
 >>> from gaitforge.servers import launch  # doctest: +SKIP
@@ -22,7 +22,7 @@ from gaitforge.servers.install import (
     find_rcssserver3d,
     find_rcssservermj,
 )
-from gaitforge.servers.launch import KINDS, Server, launch
+from gaitforge.servers.launcher import KINDS, Server, launch
 from gaitforge.servers.monitor import Trainer, move_agent_command
 
 __all__ = [

@@ -16,9 +16,8 @@ writes it last, so a killed build is never used.
 
 from __future__ import annotations
 
+import importlib.util
 import os
-import shutil
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -105,13 +104,8 @@ def find_rcssserver3d() -> Rcssserver3dInstall:
 
 
 def find_rcssservermj() -> Path:
-    """The ``rcssservermj`` script of PyPI's rcsssmj (beside this Python, or on PATH)."""
-    beside = Path(sys.executable).parent / "rcssservermj"
-    if beside.is_file():
-        return beside
-    found = shutil.which("rcssservermj")
-    if found:
-        return Path(found)
-    raise ServerNotBuilt(
-        "rcssservermj is not installed: pip install 'gaitforge[rcss]' (PyPI rcsssmj==0.2.1)"
-    )
+    """Where PyPI's rcsssmj is installed for this Python (the launcher runs it with ``sys.executable``)."""
+    spec = importlib.util.find_spec("rcsssmj")
+    if spec is None or spec.origin is None:
+        raise ServerNotBuilt("rcssservermj is not installed: pip install 'gaitforge[rcss]' (PyPI rcsssmj==0.2.1)")
+    return Path(spec.origin).parent

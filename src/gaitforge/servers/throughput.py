@@ -28,7 +28,7 @@ from pathlib import Path
 
 from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.perception import parse_perception
-from gaitforge.servers.launch import KINDS, launch
+from gaitforge.servers.launcher import KINDS, launch
 
 CYCLE_S = 0.02
 

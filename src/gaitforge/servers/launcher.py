@@ -198,7 +198,7 @@ def launch(
                 return server
             server.keep_folder = True  # the caller's folder, or the base removed below
             server.stop()
-            if "bind" not in failure and "in use" not in failure:
+            if _PORT_RACE not in failure and "in use" not in failure:
                 break  # not a port race: another try would fail the same way
     except BaseException:
         if not keep:
@@ -326,11 +326,14 @@ def _wait_ready(server: Server, here: Path, timeout: float) -> str:
         if not server.alive():
             return (f"{server.kind} exited with status {server.process.returncode} before listening on "
                     f"{HOST}:{server.agent_port}; its output ends:\n{_tail(server, console)}")  # fmt: skip
-        log = server.log_tail(200)
-        if "failed to bind" in log:
-            return (f"{server.kind} could not bind its ports {ports} (taken meanwhile); its output ends:\n"
+        states = [_port_state(port, server.pid) for port in ports]
+        # Another process listens on a chosen port: the server cannot have it (rcssserver3d does not
+        # even say so; it runs on without that socket).
+        if "other" in states or "failed to bind" in server.log_tail(200):
+            taken = [port for port, state in zip(ports, states) if state == "other"] or list(ports)
+            return (f"{server.kind} {_PORT_RACE} {taken}: another process took them meanwhile; its output ends:\n"
                     f"{_tail(server, console)}")  # fmt: skip
-        if all(_listening(port) for port in ports):
+        if all(state == "ours" for state in states):
             if server.kind != "rcssservermj":
                 return ""
             if console.exists() and "update loop" in console.read_text(errors="replace"):
@@ -348,20 +351,41 @@ def _tail(server: Server, console: Path) -> str:
     return text.strip() or "(nothing)"
 
 
-def _listening(port: int) -> bool:
-    """Whether something listens on 127.0.0.1:port (``/proc/net/tcp`` if readable, else a connect)."""
+_PORT_RACE = "could not bind its ports"
+
+
+def _listening(port: int, pid: int) -> bool:
+    """Whether process ``pid`` listens on 127.0.0.1:``port``."""
+    return _port_state(port, pid) == "ours"
+
+
+def _port_state(port: int, pid: int) -> str:
+    """Who listens on 127.0.0.1:``port``: ``"ours"`` (process ``pid``), ``"other"``, or ``"none"``.
+
+    On Linux: the LISTEN rows for the port in ``/proc/net/tcp``, matched by
+    socket inode against ``pid``'s open files, so another process that won the
+    race for the port is told apart (and no probe connection reaches the
+    server). Elsewhere: ``"ours"`` if a connection succeeds, else ``"none"``.
+    """
     table = Path("/proc/net/tcp")
     if table.exists():
         want = f":{port:04X}"
         try:
+            inodes = set()
             for line in table.read_text().splitlines()[1:]:
                 fields = line.split()
                 # local address (hex ip:port), state 0A = LISTEN; 0100007F = 127.0.0.1, 00000000 = any
                 if fields[3] == "0A" and fields[1].endswith(want) and fields[1][:8] in ("0100007F", "00000000"):
-                    return True
-            return False
+                    inodes.add(f"socket:[{fields[9]}]")
+            if not inodes:
+                return "none"
+            for fd in Path(f"/proc/{pid}/fd").iterdir():
+                with contextlib.suppress(OSError):
+                    if os.readlink(fd) in inodes:
+                        return "ours"
+            return "other"
         except (OSError, IndexError):
             pass
     with contextlib.suppress(OSError), socket.create_connection((HOST, port), timeout=0.5):
-        return True
-    return False
+        return "ours"
+    return "none"
