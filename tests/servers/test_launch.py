@@ -294,6 +294,11 @@ def test_trainer_moves_the_robot_and_the_referee_clears_it(
             with server.trainer() as trainer:
                 trainer.move_agent(1, "Left", 3.0, 0.0, 0.4, 0.0)
                 perceptions = list(client.run(60))
+                if not referee:  # would kill a referee-less rcssserver3d: refused before it is sent
+                    with pytest.raises(ValueError, match=r"dropBall needs the referee"):
+                        trainer.send("( dropBall )")
+                list(client.run(5))
+                assert server.alive()
         finally:
             client.close()
     x = _last_see(perceptions).see.my_pos[0]

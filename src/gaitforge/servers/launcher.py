@@ -110,8 +110,13 @@ class Server:
         return self.process.log_tail(lines)
 
     def trainer(self, timeout: float = 5.0) -> Trainer:
-        """A connection to the monitor port that sends trainer commands (close it, or ``with`` it)."""
-        return Trainer(self.host, self.monitor_port, timeout=timeout)
+        """A connection to the monitor port that sends trainer commands (close it, or ``with`` it).
+
+        Without the referee it refuses the commands that would crash rcssserver3d
+        (:mod:`gaitforge.servers.monitor`); rcssservermj takes them either way.
+        """
+        referee = self.referee or self.kind != "rcssserver3d"
+        return Trainer(self.host, self.monitor_port, timeout=timeout, referee=referee)
 
     def stop(self) -> None:
         """SIGKILL the server (its own pid, then its own process group), reap it, remove its folder."""

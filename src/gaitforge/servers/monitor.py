@@ -13,6 +13,13 @@ messages (4-byte big-endian length, then the text; :mod:`gaitforge.rcss.framing`
   :meth:`Trainer.place_nao` takes the heading;
 - ``(ball (pos x y z))``, ``(playMode PlayOn)``, ``(kickOff Left)``, ``(dropBall)``.
 
+Without the referee (``launch(referee=False)``) rcssserver3d's trainer parser
+has no ``SoccerRuleAspect``, and ``(dropBall)``, ``(repos ...)`` and a
+``(select)`` without a player dereference it: the server dies (seen: exit 1
+on ``(dropBall)``). A trainer made with ``referee=False`` (as
+:meth:`Server.trainer <gaitforge.servers.launcher.Server.trainer>` does for
+such a server) refuses those commands instead.
+
 The servers also stream to every monitor (rcssserver3d: the scene graph and
 game state; rcssservermj: its state) and a monitor that never reads would
 fill the socket and eventually stall the server, so a daemon thread reads the
@@ -59,11 +66,19 @@ def move_agent_command(unum: int, team: str, x: float, y: float, z: float, theta
     return f"(agent (unum {unum}) (team {_name(team, 'team')}) (move {coords}))"
 
 
-class Trainer:
-    """A monitor connection that sends trainer commands; ``with`` it, or :meth:`close` it."""
+_NEEDS_REFEREE = ("(dropBall", "(repos", "(select")
 
-    def __init__(self, host: str, port: int, *, timeout: float = 5.0) -> None:
+
+class Trainer:
+    """A monitor connection that sends trainer commands; ``with`` it, or :meth:`close` it.
+
+    ``referee``: whether the server runs SoccerRuleAspect; without it the
+    commands that need it are refused (see the module docstring).
+    """
+
+    def __init__(self, host: str, port: int, *, timeout: float = 5.0, referee: bool = True) -> None:
         self.address = f"{host}:{port}"
+        self.referee = referee
         try:
             self._sock = socket.create_connection((host, port), timeout=timeout)
         except OSError as exc:
@@ -82,6 +97,14 @@ class Trainer:
 
     def send(self, command: str) -> None:
         """Send one raw trainer command (or several in one message), framed."""
+        if not self.referee:
+            squeezed = "".join(command.split())
+            for head in _NEEDS_REFEREE:
+                if head in squeezed:
+                    raise ProtocolError(
+                        f"trainer command {head[1:]} needs the referee (SoccerRuleAspect); this server runs without it"
+                        " and would crash: launch(..., referee=True)"
+                    )
         frame = encode(command)
         if self._closed.is_set():
             raise ServerClosed(f"trainer connection to {self.address} is closed{self._why()}")
