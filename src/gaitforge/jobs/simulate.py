@@ -73,9 +73,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, default=25.0, metavar="HZ", help="video frame rate (default 25)")
     parser.add_argument("--render-seconds", type=float, default=20.0, metavar="S",
                         help="the video shows the first S seconds (default 20; software rendering is slow)")
-    parser.add_argument("--player", choices=PLAYERS, default="engine",
+    parser.add_argument("--player", choices=PLAYERS, default=None,
                         help="engine (default): the walk engine, online, omnidirectional, on the simulated sensors; "
-                        "program: the planned straight walk as a fixed joint program (also --joints, --planner linear)")
+                        "program: the planned straight walk as a fixed joint program (the default with --joints, "
+                        "--planner linear or --no-loop)")
     add_command_options(parser)
     add_physics_options(parser)
 
@@ -173,9 +174,10 @@ def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
         fps=args.fps,
         render_seconds=args.render_seconds,
     )
-    engine = args.player == "engine" and not args.joints and options.planner == "spline" and options.loop
-    if args.player == "engine" and not engine:
-        raise GaitforgeError("--joints, --planner linear and --no-loop play a fixed program: add --player program")
+    fixed = bool(args.joints) or options.planner != "spline" or not options.loop
+    if args.player == "engine" and fixed:
+        raise GaitforgeError("--joints, --planner linear and --no-loop play a fixed program: leave out --player engine")
+    engine = args.player == "engine" or (args.player is None and not fixed)
     if not engine and (args.walk_command or args.waypoints):
         raise GaitforgeError("--command and --waypoints drive the walk engine: leave out --player program")
     if engine:
@@ -225,7 +227,12 @@ def simulate_engine(robot, params, out_dir, options: SimOptions) -> tuple[dict[s
     _write_timeseries(result, out / "timeseries.csv")
     extra: dict[str, Any] = {"player": "engine", **driver.summary()}
     if options.plots:
-        _cop_figure(robot, result, None, out / "cop.png")
+        from gaitforge.sim.engine_driver import planned_zmp_in_heading  # noqa: PLC0415
+
+        planned = planned_zmp_in_heading(robot, driver, len(result.t))
+        error = _cop_figure(robot, result, None, out / "cop.png", planned=planned, heading_frame=True)
+        if error is not None:
+            extra["cop_zmp_error_m"] = error
         waypoints = [w["target"] for w in extra.get("waypoints", [])]
         plot_path(result, out / "path.png", waypoints=waypoints, origin=driver.first_origin,
                   title=f"{robot.name}: {driver.describe_commands()}")
@@ -436,14 +443,20 @@ def _planned_zmp(robot, walk, result):
     return rel
 
 
-def _cop_figure(robot, result, walk, path: Path) -> float | None:
+def _cop_figure(robot, result, walk, path: Path, *, planned=None, heading_frame: bool = False) -> float | None:
+    """The measured CoP against the planned ZMP, both from the torso (``heading_frame``: in the torso's
+    heading frame, as the walk engine's plans turn); returns their RMS distance, or None."""
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    planned = _planned_zmp(robot, walk, result)
+    if planned is None:
+        planned = _planned_zmp(robot, walk, result)
     cop_rel = result.cop - result.torso[:, :2]
+    if heading_frame:
+        c, s = np.cos(result.torso_yaw), np.sin(result.torso_yaw)
+        cop_rel = np.column_stack([c * cop_rel[:, 0] + s * cop_rel[:, 1], -s * cop_rel[:, 0] + c * cop_rel[:, 1]])
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     error = None
     for i, (ax, label) in enumerate(zip(axes, ("x (forward)", "y (left)"))):

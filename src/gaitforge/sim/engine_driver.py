@@ -42,6 +42,8 @@ class EngineDriver:
         self.dt = sim.control_dt
         self.first_origin: Pose2 | None = None
         self.t: list[float] = []
+        self.ticks: list[int] = []
+        self.frames: list = []  # the engine's pattern at each tick it ran (PatternFrame rows)
         self.command_log: list[tuple[float, float, float]] = []
         self.pose_log: list[tuple[float, float, float]] = []
         self.restarts = 0
@@ -81,6 +83,8 @@ class EngineDriver:
             data.ctrl[self.follower[0]] = targets.angles[self.follower[1]]
         clamped = self.engine.command
         self.t.append(tick * self.dt)
+        self.ticks.append(tick)
+        self.frames.append(self.engine.frame)
         self.command_log.append((math.nan,) * 3 if clamped.stop else clamped.as_tuple())
         self.pose_log.append((pose.x, pose.y, pose.yaw))
 
@@ -115,6 +119,33 @@ class EngineDriver:
                 self.commands.finish(float(t[-1]), Pose2(*poses[-1]))
             out["waypoints"] = [r.to_dict() for r in self.commands.results]
         return out
+
+
+def planned_zmp_in_heading(robot, driver: "EngineDriver", n_ticks: int):
+    """The engine's planned ZMP relative to its planned root, in the planned heading's frame (n_ticks, 2);
+    NaN where the engine did not run. Three-point accelerations of the pattern as played, per walk."""
+    from gaitforge.engine import PatternFrame  # noqa: PLC0415
+    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415
+    from gaitforge.kinematics.ik import root_from_hip, rot_z  # noqa: PLC0415
+    from gaitforge.stability.zmp import trajectory_zmp  # noqa: PLC0415
+
+    out = np.full((n_ticks, 2), np.nan)
+    ticks = np.asarray(driver.ticks, dtype=int)
+    if ticks.size < 5:
+        return out
+    breaks = np.flatnonzero(np.diff(ticks) != 1) + 1
+    for part in np.split(np.arange(ticks.size), breaks):
+        if part.size < 5:
+            continue
+        frame = PatternFrame.concat([driver.frames[i] for i in part])
+        frame = PatternFrame(np.arange(part.size) * driver.dt, *(getattr(frame, f) for f in list(PatternFrame.__dataclass_fields__)[1:]))
+        traj = to_cartesian(robot, frame)
+        zmp = np.asarray(trajectory_zmp(robot, traj).zmp)[:, :2]
+        root = root_from_hip(robot, traj.hip, rot_z(frame.hip_yaw))[:, :2]
+        c, s = np.cos(frame.hip_yaw), np.sin(frame.hip_yaw)
+        d = zmp - root
+        out[ticks[part]] = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+    return out
 
 
 def yaw_of(quat) -> float:
