@@ -35,6 +35,7 @@ def test_params_file_reproduces_a_run(tmp_path):
     assert (first / "cartesian.csv").read_bytes() == (second / "cartesian.csv").read_bytes()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "argv, message",
     [

@@ -80,6 +80,7 @@ def _state(folder):
     return json.loads((folder / "checkpoint.json").read_text())["state"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("optimizer, budget, stop_at", [("pso", 240, 2), ("cma", 80, 4)])
 def test_resume_after_an_interrupt_ends_like_a_straight_run(tmp_path, optimizer, budget, stop_at, capsys):
     common = ["--optimizer", optimizer, "--budget", str(budget), "--seed", "7", "--no-plots"]
@@ -107,6 +108,7 @@ def test_resume_after_an_interrupt_ends_like_a_straight_run(tmp_path, optimizer,
     assert s1["after"] == s2["after"] and s1["before"] == s2["before"]
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_an_evaluation_keeps_the_best_and_exits_130(tmp_path, monkeypatch, capsys):
     """Ctrl-C inside the objective: the pending generation is dropped, files written, resume re-evaluates it."""
     straight, split = tmp_path / "straight", tmp_path / "split"
@@ -142,6 +144,7 @@ def test_ctrl_c_during_an_evaluation_keeps_the_best_and_exits_130(tmp_path, monk
     assert _state(straight)["best_x"] == _state(split)["best_x"]
 
 
+@pytest.mark.slow
 def test_resume_of_a_finished_run_changes_nothing(tmp_path):
     out = tmp_path / "done"
     assert main(["optimize", "--budget", "80", "--optimizer", "random", "--no-plots", "--out", str(out)]) == 0

@@ -22,6 +22,7 @@ def scores(backend_name, **kwargs):
         backend.close()
 
 
+@pytest.mark.slow
 def test_process_pool_matches_serial():
     np.testing.assert_array_equal(scores("process", workers=2), scores("serial"))
 
@@ -34,6 +35,7 @@ def test_seeds_follow_the_evaluation_count_not_the_batch():
     np.testing.assert_array_equal(whole, parts)
 
 
+@pytest.mark.slow
 def test_a_whole_run_is_identical_on_serial_and_process():
     bounds = Bounds(np.full(3, -1.0), np.full(3, 1.0), ("a", "b", "c"))
     results = []
@@ -53,6 +55,7 @@ def test_unknown_backend_is_named():
         make_backend("mpi")
 
 
+@pytest.mark.slow
 def test_unreachable_ray_address_fails_fast():
     pytest.importorskip("ray")
     start = time.monotonic()

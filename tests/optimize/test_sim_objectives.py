@@ -40,6 +40,7 @@ def speed(nao):
     return SimObjective(robot, base, NAMES, "sim-speed", SHORT)
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_score_and_another_seed_another_push(nao, speed):
     robot, base = nao
     x = vector_of(base, NAMES)
@@ -111,6 +112,7 @@ def test_bounds_file_entries_replace_add_and_remove(nao):
     assert bounds.as_dict(bounds.low)["step_length"] == 0.03
 
 
+@pytest.mark.slow
 def test_feedback_gains_close_the_loop(nao):
     robot, base = nao
     names = ("fb_ankle_pitch_kp", "fb_ankle_pitch_kd")

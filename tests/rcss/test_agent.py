@@ -349,6 +349,7 @@ def test_a_silent_server_times_out_with_a_clear_message() -> None:
 # --- the command line --------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_agent_command_without_a_server_is_one_line_and_exit_2(tmp_path) -> None:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))

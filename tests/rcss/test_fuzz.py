@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -102,6 +103,7 @@ def test_perception_on_mutated_samples_raises_only_protocol_error(text: str) -> 
         assert isinstance(result.malformed, tuple)
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(TREES, min_size=1, max_size=5))
 def test_format_then_parse_round_trips(tree: list[SExpr]) -> None:
@@ -126,6 +128,7 @@ def test_decoder_on_arbitrary_bytes_raises_only_protocol_error(data: bytes, resy
         pass
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(st.text(max_size=50), max_size=6), st.data())
 def test_decoder_gives_back_frames_however_the_stream_is_cut(messages: list[str], data: st.DataObject) -> None:

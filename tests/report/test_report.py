@@ -47,6 +47,7 @@ class Page(HTMLParser):
             self._in = None
 
 
+@pytest.mark.slow
 def test_a_run_page_is_self_contained_with_every_picture_embedded(runs, tmp_path):
     path = write_report(runs / "plan", tmp_path / "plan.html", command_line="gaitforge plan --steps 4")
     text = path.read_text()
@@ -64,6 +65,7 @@ def test_a_run_page_is_self_contained_with_every_picture_embedded(runs, tmp_path
     assert all(link.startswith("#") for link in page.links)
 
 
+@pytest.mark.slow
 def test_a_run_page_says_what_was_run_and_shows_its_figures_and_tables(runs, tmp_path):
     path = write_report(runs / "plan", tmp_path / "plan.html", command_line="gaitforge plan --steps 4")
     page = Page(path.read_text())
@@ -84,6 +86,7 @@ def test_a_run_page_says_what_was_run_and_shows_its_figures_and_tables(runs, tmp
     assert f"{max(knee):.6g}" in cells and f"{min(knee):.6g}" in cells
 
 
+@pytest.mark.slow
 def test_a_folder_of_runs_gets_them_side_by_side(runs, tmp_path):
     page = Page(write_report(runs, tmp_path / "all.html").read_text())
     assert "the runs side by side" in page.headings

@@ -60,6 +60,7 @@ def write(tmp_path: Path, name: str, text: str) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_a_synthetic_biped_reads_with_legs_foot_masses_and_limits(tmp_path):
     robot = robot_from_mjcf(write(tmp_path, "mini.xml", biped()))
     assert robot.name == "mini" and robot.root == "trunk"
@@ -81,6 +82,7 @@ def test_a_synthetic_biped_reads_with_legs_foot_masses_and_limits(tmp_path):
     assert geometry.hip_offset == pytest.approx((0.0, 0.05, -0.05))  # the hip pitch joint, not the third one
 
 
+@pytest.mark.slow
 def test_body_rotations_become_axes_in_the_robot_frame(tmp_path):
     text = biped().replace('<body name="l_hr_link" pos="0 0 -0.02">', '<body name="l_hr_link" pos="0 0 -0.02" quat="0.7071068 0 0 0.7071068">')
     text = text.replace('<joint name="l_hr" axis="1 0 0"', '<joint name="l_hr" axis="0 -1 0"')
@@ -133,6 +135,7 @@ def test_booster_k1_reads_as_a_biped():
     assert robot.total_mass == pytest.approx(float(model.body_mass.sum()), abs=1e-9)
 
 
+@pytest.mark.slow
 @needs_rcsssmj
 @pytest.mark.parametrize("name", ["K1", "T1"])
 def test_booster_robots_keep_the_files_centre_of_mass(name):

@@ -59,6 +59,7 @@ def test_simulate_bad_options_are_one_line_errors(tmp_path, capsys, argv, messag
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_render_writes_a_gif_from_the_tracking_camera(tmp_path):
     from gaitforge.robot import load_robot
     from gaitforge.sim.model import build_mjcf

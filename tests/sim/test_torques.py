@@ -90,6 +90,7 @@ def test_double_support_splits_the_load_by_the_zmp_between_the_soles(inv):
     assert wrenches[:, 2].sum() == pytest.approx(inv.model.body_subtreemass[1] * 9.81, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_planned_torques_of_the_spline_walk_are_within_the_servo_limits_and_the_linear_ones_not(nao):
     params = default_params(nao)
     spline = planned_torques(nao, make_walk_program(nao, params))

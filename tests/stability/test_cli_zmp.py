@@ -90,6 +90,7 @@ def run_cli(*args):
     return result.returncode, lines, result.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["nan", "missing", "time", "text"])
 def test_bad_trajectory_files_give_one_line_naming_row_and_column(tmp_path, good_rows, case):
     header, rows = good_rows
@@ -119,6 +120,7 @@ def test_bad_trajectory_files_give_one_line_naming_row_and_column(tmp_path, good
         read_cartesian_csv(path)
 
 
+@pytest.mark.slow
 def test_a_robot_without_masses_is_refused(tmp_path):
     from importlib import resources
 
