@@ -6,7 +6,10 @@ picks the solver a robot's legs allow:
 
 * :class:`NaoLegIK` — the Nao family (closed form, :mod:`gaitforge.kinematics.ik`).
   The two HipYawPitch joints are one motor on the real Nao, so both are held
-  at one angle: the mean of the two legs' exact solutions, clipped to the
+  at one angle: 0 while the feet and the trunk share a heading (a straight
+  walk: the thesis' pitched feet on a rolled leg would ask ±0.05 rad of
+  the two legs, which one motor cannot give), else the mean of the two
+  legs' exact solutions, clipped to the
   joint's range (SimSpark's Nao allows only −90°..1°, so it turns with its
   toes out, never in); the other five joints of each leg then place the
   ankle point and the sole's normal exactly (:func:`~gaitforge.kinematics.ik.held_leg_ik`),
@@ -89,6 +92,11 @@ class _Ranges:
         return np.clip(angles, self.low, self.high)
 
 
+def _no_turn(frame: PatternFrame) -> bool:
+    return bool(np.abs(frame.lyaw - frame.hip_yaw).max(initial=0.0) < 1e-9
+                and np.abs(frame.ryaw - frame.hip_yaw).max(initial=0.0) < 1e-9)  # fmt: skip
+
+
 class NaoLegIK(_Ranges):
     """Closed-form IK with the HipYawPitch pair held at one shared angle (see the module docstring)."""
 
@@ -101,9 +109,12 @@ class NaoLegIK(_Ranges):
     def solve(self, frame: PatternFrame) -> np.ndarray:
         robot = self.robot
         root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)
-        free_l = leg_ik(robot, "left", lankle, lrot, root, root_rot, times=frame.t)[:, 0]
-        free_r = leg_ik(robot, "right", rankle, rrot, root, root_rot, times=frame.t)[:, 0]
-        held = np.clip(0.5 * (free_l + free_r), *self.hyp_range)
+        if _no_turn(frame):  # feet and trunk share one heading: the shared joint stays at 0
+            held = np.clip(np.zeros(len(frame)), *self.hyp_range)
+        else:
+            free_l = leg_ik(robot, "left", lankle, lrot, root, root_rot, times=frame.t)[:, 0]
+            free_r = leg_ik(robot, "right", rankle, rrot, root, root_rot, times=frame.t)[:, 0]
+            held = np.clip(0.5 * (free_l + free_r), *self.hyp_range)
         left = held_leg_ik(robot, "left", lankle, lrot, root, held, root_rot, times=frame.t)
         right = held_leg_ik(robot, "right", rankle, rrot, root, held, root_rot, times=frame.t)
         return self.clip(np.hstack([left, right]))

@@ -47,8 +47,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PPoly
 
+from gaitforge.engine.fastspline import c2_spline
 from gaitforge.engine.footsteps import Footstep, Pose2
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.splines import clamped_spline, periodic_spline, smoothstep5
@@ -119,10 +120,24 @@ def _lateral_spline(params: GaitParams, width: float) -> CubicSpline:
     return periodic_spline(params.period * np.array([0.0, k1, k2, 0.5, 0.5 + k1, 0.5 + k2, 1.0]), values)
 
 
+def _spline(t, y, velocity: tuple[float, float], acceleration: tuple[float, float]) -> PPoly:
+    """C²: :func:`~gaitforge.engine.fastspline.c2_spline`, ``clamped_spline`` with end accelerations, solved fast."""
+    return c2_spline(t, y, velocity, acceleration)
+
+
+def _c1_spline(t, y, velocity: tuple[float, float], acceleration: tuple[float, float]) -> CubicSpline:
+    """C¹ (the thesis' plain joins): the clamped spline with end velocities only."""
+    return clamped_spline(t, y, velocity, None)
+
+
+#: The hip's yaw track of a segment: unused (the trunk's heading bisects the feet's), kept at 0.
+_ZERO = c2_spline([0.0, 1.0], [0.0, 0.0], (0.0, 0.0), (0.0, 0.0))
+
+
 class HipSegment:
     """The hip over one step: x, y, yaw splines in the support ankle's frame (``frame``), local time from ``t0``."""
 
-    def __init__(self, t0: float, duration: float, frame: Pose2, x: CubicSpline, y: CubicSpline, yaw: CubicSpline) -> None:
+    def __init__(self, t0: float, duration: float, frame: Pose2, x: PPoly, y: PPoly, yaw: PPoly) -> None:
         self.t0, self.duration, self.frame = float(t0), float(duration), frame
         self.x, self.y, self.yaw = x, y, yaw
         self._c, self._s = math.cos(frame.yaw), math.sin(frame.yaw)
@@ -233,6 +248,7 @@ class PatternGenerator:
         self.rest_time = params.start_time * params.period
         self.centre = (foot.toe - foot.heel) / 2  # the sole's centre ahead of the ankle
         self._profiles: dict[tuple[float, float], SwingProfile] = {}
+        self._ends: dict[tuple[float, float], tuple[State, State]] = {}
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -247,8 +263,7 @@ class PatternGenerator:
         self.standing = True
 
     def _rest_segment(self, t0: float, pose: Pose2) -> HipSegment:
-        still = clamped_spline([0.0, 1.0], [0.0, 0.0], (0.0, 0.0), (0.0, 0.0))
-        return HipSegment(t0, math.inf, pose, still, still, still)
+        return HipSegment(t0, math.inf, pose, _ZERO, _ZERO, _ZERO)
 
     def stand_pose(self) -> Pose2:
         """Where the hip rests when the two feet are where they are now: over the soles' centre."""
@@ -290,7 +305,7 @@ class PatternGenerator:
         rest = self.rest_time if last else 0.0
         frame = step.support
         start_world = self.hip_state(t0)
-        sx, sy, syaw = _to_frame(start_world, frame)
+        sx, sy, _ = _to_frame(start_world, frame)
         swing_rel = frame.relative(step.end)
         profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
         self.feet[step.foot].start_swing(FootSwing(step, t0 + delay, profile))
@@ -298,29 +313,38 @@ class PatternGenerator:
         t = self.timing
         k_toe, k_apex, end = delay + t.toe_off, delay + t.apex, delay + self.half_period + rest
         if last:
-            x_end, y_end, yaw_end = self._rest_state(swing_rel)
+            x_end, y_end = self._rest_state(swing_rel)
             x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
         else:
-            x_end, y_end = periodic_end_state(p, step.advance[0], self.width, s)
+            x_end, y_end = self._periodic_end(step.advance[0], s)
             y_end = (y_end[0], y_end[1] + step.advance[1] / self.half_period, y_end[2])
-            yaw_end = (swing_rel.yaw / 2, step.advance[2] / self.half_period, 0.0)
             if first:
                 x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
             else:
                 r = step.advance[0] / p.step_length if p.step_length > 0 else 0.0
                 x_knots, x_values = [0.0, k_toe, end], [sx[0], -p.d_xe * r, x_end[0]]
-        acc = p.smoothness == "C2"
-        x = clamped_spline(x_knots, x_values, (sx[1], x_end[1]), (sx[2], x_end[2]) if acc else None)
-        y = clamped_spline([0.0, k_toe, k_apex, end], [sy[0], -s * p.d_ym, -s * p.d_ye, y_end[0]],
-                           (sy[1], y_end[1]), (sy[2], y_end[2]) if acc else None)  # fmt: skip
-        yaw = clamped_spline([0.0, end], [syaw[0], yaw_end[0]], (syaw[1], yaw_end[1]), (syaw[2], yaw_end[2]) if acc else None)
+        spline = _spline if p.smoothness == "C2" else _c1_spline
+        x = spline(x_knots, x_values, (sx[1], x_end[1]), (sx[2], x_end[2]))
+        y = spline([0.0, k_toe, k_apex, end], [sy[0], -s * p.d_ym, -s * p.d_ye, y_end[0]],
+                   (sy[1], y_end[1]), (sy[2], y_end[2]))  # fmt: skip
+        yaw = _ZERO
         self.segment = HipSegment(t0, end, frame, x, y, yaw)
         self.standing = False
         return self.segment
 
-    def _rest_state(self, landing: Pose2) -> tuple[State, State, State]:
+    def _periodic_end(self, advance_x: float, sign: float) -> tuple[State, State]:
+        """:func:`periodic_end_state` for this gait, cached by the advance (a walk repeats a few)."""
+        key = (round(advance_x, 12), sign)
+        cached = self._ends.get(key)
+        if cached is None:
+            if len(self._ends) > 1024:
+                self._ends.clear()
+            cached = self._ends[key] = periodic_end_state(self.params, advance_x, self.width, sign)
+        return cached
+
+    def _rest_state(self, landing: Pose2) -> tuple[State, State]:
         """Rest over the middle of the two ankles (support at 0, swing at ``landing``), support frame."""
-        return (landing.x / 2, 0.0, 0.0), (landing.y / 2, 0.0, 0.0), (landing.yaw / 2, 0.0, 0.0)
+        return (landing.x / 2, 0.0, 0.0), (landing.y / 2, 0.0, 0.0)
 
     def finish_stop(self) -> None:
         """After the stop step: stand still where the hip came to rest."""
