@@ -177,7 +177,8 @@ def checkpointed(tmp_path_factory):
         (["--resume", "{ckpt}", "--objective", "min-margin"], "(objective: checkpoint 'thesis-J'"),
         (["--resume", "{ckpt}", "--period", "1.0"], "(params.period: checkpoint 1.2, command line 1.0)"),
         (["--resume", "{ckpt}", "--robot", "nao"], "(robot: checkpoint 'nao-thesis', command line 'nao')"),
-        (["--resume", "{ckpt}", "--bounds", "{good_bounds}"], "(bounds of d_ye: checkpoint [0.0, 0.05], command line [0.0, 0.02])"),
+        (["--resume", "{ckpt}", "--bounds", "{good_bounds}"],
+         "(bounds of d_ye: checkpoint [0.0, 0.05], command line [0.0, 0.02])"),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_2(tmp_path, checkpointed, argv, message, capsys):

@@ -9,7 +9,7 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.optimize import evaluations_to_within
-from gaitforge.optimize import Generation, make_optimizer, run
+from gaitforge.optimize import Bounds, Generation, make_optimizer, run
 from gaitforge.optimize.hip_problem import (
     OBJECTIVES,
     THESIS_AFTER,
@@ -129,8 +129,6 @@ def test_hip_problem_checks_its_inputs(nao_thesis):
     robot, params = nao_thesis
     with pytest.raises(GaitforgeError, match=r"unknown objective 'J' \(choose from thesis-J, min-margin\)"):
         hip_problem(robot, params, "J")
-    from gaitforge.optimize import Bounds
-
     other = Bounds(np.zeros(5), np.ones(5), ("a", "b", "c", "d", "e"))
     with pytest.raises(GaitforgeError, match="must name d_xs, d_xe, d_ys, d_ym, d_ye"):
         hip_problem(robot, params, bounds=other)

@@ -9,6 +9,7 @@ import os
 import numpy as np
 import pytest
 
+from gaitforge.errors import GaitforgeError
 from gaitforge.optimize import Bounds, Problem, make_optimizer, optimizer_names, restore_optimizer, run
 
 ALL = ("pso", "cma", "pyswarms", "random")
@@ -165,8 +166,6 @@ def test_leaves_global_numpy_random_and_logging_alone(name, box, tmp_path, monke
 
 @pytest.mark.parametrize("name", ALL)
 def test_ask_tell_misuse(name, box) -> None:
-    from gaitforge.errors import GaitforgeError
-
     opt = make_optimizer(name, box, seed=0, budget=opt_budget(name))
     with pytest.raises(GaitforgeError, match="without a pending ask"):
         opt.tell(np.zeros((opt.popsize, 5)), np.zeros(opt.popsize))
@@ -188,8 +187,6 @@ def opt_budget(name: str) -> int:
 
 
 def test_checkpoint_from_another_optimizer_is_refused(box) -> None:
-    from gaitforge.errors import GaitforgeError
-
     state = make_optimizer("pso", box, seed=0, budget=400).state_dict()
     with pytest.raises(GaitforgeError, match="optimizer 'pso'"):
         make_optimizer("random", box, seed=0, budget=400).load_state_dict(state)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gaitforge.errors import GaitforgeError
 from gaitforge.optimize import Bounds, Problem, ThesisPSO, run
 
 
@@ -149,8 +150,6 @@ def test_narrow_dimension_is_scaled_per_dimension() -> None:
 
 
 def test_bad_options_are_refused(box) -> None:
-    from gaitforge.errors import GaitforgeError
-
     with pytest.raises(GaitforgeError, match="w_min 0.9 and w_max 0.4"):
         ThesisPSO(box, budget=400, seed=0, w_max=0.4, w_min=0.9)
     with pytest.raises(GaitforgeError, match="v_max_frac must be positive or None, got 0"):
