@@ -1,0 +1,262 @@
+"""Command sources and tracking figures (engine/navigate.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gaitforge.engine import STOP, Pose2, WalkCommand
+from gaitforge.engine.command import WalkLimits
+from gaitforge.engine.navigate import (
+    ConstantCommand,
+    RandomCommands,
+    WaypointNavigator,
+    heading_and_drift,
+    parse_waypoints,
+    tracking_summary,
+)
+from gaitforge.errors import GaitforgeError
+
+LIMITS = WalkLimits(
+    max_vx=0.2, max_vx_back=0.1, max_vy=0.05, max_vyaw=0.4,
+    max_step_change_x=0.08, max_step_change_y=0.01, max_step_change_yaw=0.15,
+)  # fmt: skip
+PERIOD = 1.081066
+
+
+def test_constant_command():
+    c = WalkCommand(0.1, 0.0, 0.2)
+    source = ConstantCommand(c)
+    assert source(0.0, None) == c and source(123.4, Pose2(1, 2, 3)) == c
+
+
+def test_random_commands_are_deterministic_by_seed_and_within_the_limits():
+    a, b, other = RandomCommands(LIMITS, seed=7), RandomCommands(LIMITS, seed=7), RandomCommands(LIMITS, seed=8)
+    times = np.arange(0.0, 60.0, 0.02)
+    seq_a = [a(t, None) for t in times]
+    seq_b = [b(t, None) for t in times]
+    assert seq_a == seq_b
+    assert [other(t, None) for t in times] != seq_a
+    for c in seq_a:
+        assert not c.stop
+        assert -LIMITS.max_vx_back <= c.vx <= LIMITS.max_vx
+        assert abs(c.vy) <= LIMITS.max_vy and abs(c.vyaw) <= LIMITS.max_vyaw
+    # They cover the range (uniform): both signs on every axis over 30 draws.
+    distinct = list(dict.fromkeys(seq_a))
+    assert len(distinct) == 30
+    for axis in ("vx", "vy", "vyaw"):
+        values = [getattr(c, axis) for c in distinct]
+        assert min(values) < 0 < max(values)
+
+
+def test_random_commands_change_every_two_seconds_only():
+    source = RandomCommands(LIMITS, seed=1)
+    times = np.arange(0.0, 20.0, 0.01)
+    commands = [source(t, None) for t in times]
+    changes = [times[i] for i in range(1, len(times)) if commands[i] != commands[i - 1]]
+    assert changes == pytest.approx([2.0 * k for k in range(1, 10)], abs=0.011)
+    # Asking out of order (a late time first) gives the same commands.
+    late = RandomCommands(LIMITS, seed=1)
+    assert late(19.0, None) == commands[1900] and late(0.5, None) == commands[50]
+    assert RandomCommands(LIMITS, seed=1, every=0.5)(0.6, None) == RandomCommands(LIMITS, seed=1, every=0.5)(0.9, None)
+    with pytest.raises(GaitforgeError, match="0"):
+        RandomCommands(LIMITS, every=0.0)
+
+
+def test_parse_waypoints():
+    poses = parse_waypoints("1,0,0;1,1,90; 0,1,180 ;0,0,270;")
+    assert [(p.x, p.y) for p in poses] == [(1, 0), (1, 1), (0, 1), (0, 0)]
+    assert [p.yaw for p in poses] == pytest.approx([0.0, math.pi / 2, math.pi, 1.5 * math.pi])
+    assert parse_waypoints("-0.5,0.25,-45")[0] == Pose2(-0.5, 0.25, math.radians(-45))
+
+
+@pytest.mark.parametrize("text, names", [("1,0", "'1,0'"), ("1,0,0;a,b,c", "waypoint 2"), ("1,0,0,0", "'1,0,0,0'"),
+                                         ("0,0,nan", "'0,0,nan'"), ("", "''"), (" ; ;", "' ; ;'")])  # fmt: skip
+def test_parse_waypoints_errors_name_the_value(text, names):
+    with pytest.raises(GaitforgeError) as info:
+        parse_waypoints(text)
+    message = str(info.value)
+    assert names in message and "\n" not in message and "--waypoints" in message
+
+
+def _kinematic_run(source, duration: float, dt: float = 0.02, start: Pose2 = Pose2(0.0, 0.0, 0.0)):
+    """Integrate the commanded velocity exactly (a body that does what it is told); the poses per cycle."""
+    x, y, yaw = start.x, start.y, start.yaw
+    poses, commands = [], []
+    for k in range(int(round(duration / dt))):
+        command = source(k * dt, Pose2(x, y, yaw))
+        poses.append((x, y, yaw))
+        commands.append((math.nan,) * 3 if command.stop else command.as_tuple())
+        if command.stop:
+            continue
+        # Exact integration of a constant body-frame twist over dt (an arc).
+        w = command.vyaw
+        if abs(w) < 1e-12:
+            dx, dy = command.vx * dt, command.vy * dt
+        else:
+            s, c = math.sin(w * dt), 1.0 - math.cos(w * dt)
+            dx, dy = (command.vx * s - command.vy * c) / w, (command.vy * s + command.vx * c) / w
+        x += math.cos(yaw) * dx - math.sin(yaw) * dy
+        y += math.sin(yaw) * dx + math.cos(yaw) * dy
+        yaw += w * dt
+    return np.array(poses), np.array(commands)
+
+
+def test_waypoint_navigator_walks_the_square_on_a_kinematic_body():
+    nav = WaypointNavigator(parse_waypoints("1,0,0;1,1,90;0,1,180;0,0,270"), LIMITS)
+    poses, commands = _kinematic_run(nav, 90.0)
+    assert nav.done
+    times = []
+    for result in nav.results:
+        assert result.reached
+        assert result.error_m < nav.tolerance_m and result.error_deg < math.degrees(nav.tolerance_rad)
+        times.append(result.time_s)
+    assert times == sorted(times) and times[-1] < 60.0
+    final = poses[-1]
+    assert math.hypot(final[0], final[1]) < 0.03
+    assert abs(math.remainder(final[2] - 1.5 * math.pi, 2 * math.pi)) < math.radians(3)
+    # Every command is within the limits, and the body stopped once done.
+    moving = ~np.isnan(commands).any(axis=1)
+    assert (commands[moving, 0] <= LIMITS.max_vx + 1e-12).all() and (commands[moving, 0] >= -LIMITS.max_vx_back - 1e-12).all()
+    assert (np.abs(commands[moving, 1]) <= LIMITS.max_vy + 1e-12).all()
+    assert (np.abs(commands[moving, 2]) <= LIMITS.max_vyaw + 1e-12).all()
+    assert np.isnan(commands[-10:]).all()
+    d = nav.results[0].to_dict()
+    assert d["target"] == [1.0, 0.0, 0.0] and d["reached"] is True and set(d) == {"target", "reached", "error_m", "error_deg", "time_s"}
+
+
+def test_waypoint_navigator_respects_max_speed():
+    nav = WaypointNavigator([Pose2(3.0, 0.0, 0.0)], LIMITS, max_speed=0.05)
+    _, commands = _kinematic_run(nav, 5.0)
+    assert np.nanmax(commands[:, 0]) == pytest.approx(0.05)
+
+
+def test_waypoint_navigator_without_a_pose_is_a_one_line_error():
+    nav = WaypointNavigator([Pose2(1.0, 0.0, 0.0)], LIMITS)
+    with pytest.raises(GaitforgeError, match="pose"):
+        nav(0.0, None)
+
+
+def test_waypoint_navigator_finish_records_the_unreached_target():
+    nav = WaypointNavigator([Pose2(5.0, 0.0, 0.0), Pose2(0.0, 0.0, 0.0)], LIMITS)
+    poses, _ = _kinematic_run(nav, 4.0)
+    nav.finish(4.0, Pose2(*poses[-1]))
+    first = nav.results[0]
+    assert not first.reached and first.time_s == 4.0
+    assert first.error_m == pytest.approx(5.0 - poses[-1][0], abs=1e-9)
+    assert math.isnan(nav.results[1].error_m)
+
+
+def _synthetic(commands: np.ndarray, dt: float, offset=(0.0, 0.0, 0.0), sway: float = 0.0):
+    """Poses of a body that moves at command + offset (body frame), swaying sideways at the gait period."""
+    n = commands.shape[0]
+    poses = np.zeros((n, 3))
+    for k in range(1, n):
+        c = commands[k - 1]
+        v = np.zeros(3) if np.isnan(c).any() else c + offset
+        x, y, yaw = poses[k - 1]
+        poses[k] = (x + (math.cos(yaw) * v[0] - math.sin(yaw) * v[1]) * dt,
+                    y + (math.sin(yaw) * v[0] + math.cos(yaw) * v[1]) * dt, yaw + v[2] * dt)  # fmt: skip
+    t = np.arange(n) * dt
+    if sway:
+        side = sway * np.sin(2 * math.pi * t / PERIOD)
+        poses[:, 0] -= np.sin(poses[:, 2]) * side
+        poses[:, 1] += np.cos(poses[:, 2]) * side
+    return t, poses
+
+
+def test_tracking_summary_perfect_tracking_of_one_command_is_zero():
+    dt = 0.01
+    for command in ([0.1, 0.0, 0.0], [0.05, -0.03, 0.2]):
+        commands = np.tile(command, (1000, 1))
+        t, poses = _synthetic(commands, dt)
+        s = tracking_summary(t, commands, poses, PERIOD)
+        assert s["samples"] > 700
+        # (a turning body's chord is 0.2 % shorter than its arc over one period: 1e-4 m/s)
+        assert s["vx_rms_mps"] < 2e-4 and s["vy_rms_mps"] < 2e-4 and s["vyaw_rms_radps"] < 1e-9
+    # The sideways sway of the walk (one gait period) averages out.
+    commands = np.tile([0.1, 0.0, 0.0], (1000, 1))
+    t, swaying = _synthetic(commands, dt, sway=0.02)
+    s = tracking_summary(t, commands, swaying, PERIOD)
+    assert s["vy_rms_mps"] < 2e-3 and s["vx_rms_mps"] < 1e-9
+
+
+def test_tracking_summary_perfect_tracking_across_a_command_change_is_zero():
+    """A body that follows each command exactly tracks perfectly: the cycles whose one-period window
+    spans the change (half a period before it as well as after it) must be left out, not scored against
+    the old command."""
+    dt = 0.01
+    commands = np.tile([0.1, 0.0, 0.0], (2000, 1))
+    commands[1000:] = [0.05, -0.03, 0.2]
+    t, poses = _synthetic(commands, dt)
+    s = tracking_summary(t, commands, poses, PERIOD)
+    assert s["samples"] > 1000
+    assert s["vx_rms_mps"] < 2e-4 and s["vy_rms_mps"] < 2e-4 and s["vyaw_rms_radps"] < 1e-9, s
+
+
+def test_tracking_summary_perfect_tracking_of_random_commands_is_zero():
+    """``--command random`` (a new command every 2 s): with nao's T = 1.08 s, every cycle left after
+    1 s + T/2 of settling lies within T/2 before the next change; none may be scored across it."""
+    source = RandomCommands(LIMITS, seed=3)
+    dt = 0.02
+    t = np.arange(0.0, 60.0, dt)
+    commands = np.array([source(x, None).as_tuple() for x in t])
+    t, poses = _synthetic(commands, dt)
+    s = tracking_summary(t, commands, poses, PERIOD)
+    assert s["vx_rms_mps"] < 1e-3 and s["vy_rms_mps"] < 1e-3 and s["vyaw_rms_radps"] < 1e-3, s
+
+
+def test_tracking_summary_a_known_offset_is_that_rms():
+    dt = 0.01
+    commands = np.tile([0.1, 0.02, 0.0], (1500, 1))
+    t, poses = _synthetic(commands, dt, offset=(0.03, -0.01, 0.05))
+    s = tracking_summary(t, commands, poses, PERIOD)
+    assert s["vx_rms_mps"] == pytest.approx(0.03, rel=0.02)
+    assert s["vy_rms_mps"] == pytest.approx(0.01, rel=0.05)
+    assert s["vyaw_rms_radps"] == pytest.approx(0.05, rel=1e-6)
+
+
+def test_tracking_summary_leaves_out_settling_and_stops():
+    dt = 0.02
+    n = 1000
+    commands = np.tile([0.1, 0.0, 0.0], (n, 1))
+    commands[500:] = np.nan  # a stop after 10 s: the body stands
+    t, poses = _synthetic(commands, dt)
+    s = tracking_summary(t, commands, poses, PERIOD, settle=1.0)
+    first_ok = int(math.ceil((1.0 + PERIOD / 2) / dt - 1e-9))
+    assert 0 < s["samples"] <= 500 - first_ok  # nothing in the settling, nothing in the stop
+    assert tracking_summary(t[:2], commands[:2], poses[:2], PERIOD) == {"samples": 0}
+    assert tracking_summary(t, np.full((n, 3), np.nan), poses, PERIOD)["samples"] == 0
+    # A longer settle leaves out more.
+    assert tracking_summary(t, commands, poses, PERIOD, settle=3.0)["samples"] == s["samples"] - int(round(2.0 / dt))
+
+
+def test_tracking_summary_does_not_score_the_slowing_into_a_stop():
+    """The cycles whose window reaches into a stop see the body slow down: they are not tracking errors."""
+    dt = 0.02
+    commands = np.tile([0.1, 0.0, 0.0], (1000, 1))
+    commands[500:] = np.nan
+    t, poses = _synthetic(commands, dt)
+    s = tracking_summary(t, commands, poses, PERIOD)
+    assert s["vx_rms_mps"] < 1e-9, s
+
+
+def test_heading_and_drift():
+    dt = 0.02
+    commands = np.tile([0.1, 0.0, 0.0], (500, 1))
+    t, poses = _synthetic(commands, dt, offset=(0.0, 0.01, 0.0))  # drifts 1 cm/s to the left
+    out = heading_and_drift(poses, commands, dt)
+    assert out["lateral_drift_m"] == pytest.approx(0.01 * 499 * dt)
+    assert out["along_m"] == pytest.approx(0.1 * 499 * dt)
+    assert out["heading_drift_deg"] == pytest.approx(0.0, abs=1e-9)
+    turning = np.tile([0.0, 0.0, 0.2], (500, 1))
+    t, poses = _synthetic(turning, dt, offset=(0.0, 0.0, 0.01))
+    out = heading_and_drift(poses, turning, dt)
+    # the commanded turn integrates over all 500 cycles, the body's over the 499 steps between poses
+    assert out["heading_drift_deg"] == pytest.approx(math.degrees(0.21 * 499 * dt - 0.2 * 500 * dt), abs=1e-6)
+    assert heading_and_drift(np.zeros((0, 3)), np.zeros((0, 3)), dt) == {"heading_drift_deg": 0.0, "lateral_drift_m": 0.0}
+    stop = np.full((10, 3), np.nan)
+    assert heading_and_drift(np.zeros((10, 3)), stop, dt)["heading_drift_deg"] == 0.0
+    assert STOP.stop
