@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs import optimize_sim
+from gaitforge.jobs import optimize_server, optimize_sim
 from gaitforge.jobs.options import add_plan_options, plan_inputs
 from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
 from gaitforge.optimize import Bounds, Generation, Optimizer, make_optimizer, optimizer_names, restore_optimizer
@@ -80,10 +80,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_plan_options(parser)
     # None = "not given", so --resume can take what the command line leaves out from the checkpoint
     parser.set_defaults(robot=None)
-    parser.add_argument("--objective", choices=(*OBJECTIVES, *SIM_OBJECTIVES), default=None,
+    parser.add_argument("--objective", choices=(*OBJECTIVES, *SIM_OBJECTIVES, *optimize_server.OBJECTIVES),
+                        default=None,
                         help="thesis-J: J with the ZMP-outside and hand-over constraints as penalties (default); "
                         "min-margin: the smallest ZMP margin of the cycle; "
-                        "sim-speed|sim-stability|sim-energy|sim-mix: measured in MuJoCo physics (issue 8)")
+                        "sim-speed|sim-stability|sim-energy|sim-mix: measured in MuJoCo physics (issue 8); "
+                        "server-speed: measured in a real rcssserver3d/rcssservermj (issue 12)")
     parser.add_argument("--optimizer", choices=optimizer_names(), default=None,
                         help="pso: the thesis' adaptive PSO (default); cma: CMA-ES; pyswarms: constriction PSO; "
                         "random: uniform random search")
@@ -97,6 +99,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG pictures")
     # the physics objectives (gaitforge.jobs.optimize_sim)
     optimize_sim.add_sim_arguments(parser)
+    # the real-server objective (gaitforge.jobs.optimize_server)
+    optimize_server.add_server_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -205,6 +209,8 @@ def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], No
     written (tests raise KeyboardInterrupt there to play Ctrl-C).
     """
     # sim-* objectives (or resuming one) run in physics, on a backend
+    if optimize_server.wants_server(args):
+        return optimize_server.execute(args, on_generation=on_generation, progress=progress)
     if optimize_sim.wants_sim(args):
         return optimize_sim.execute(args, on_generation=on_generation, progress=progress)
     robot, params, config, optimizer, out, wall_before, resumed = _setup(args)

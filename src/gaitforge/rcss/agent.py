@@ -231,6 +231,8 @@ class AgentConfig:
     connect_timeout: float = 5.0
     timeout: float = 5.0
     scene: str = NAO_SCENE
+    #: End the run at the first fall (complete, reason "fell") instead of re-beaming: one roll-out of an optimiser.
+    stop_on_fall: bool = False
 
     def __post_init__(self) -> None:
         if self.server not in SERVERS:
@@ -575,6 +577,9 @@ class Agent:
     def _on_fall(self, p: Perception, parts: list[str]) -> None:
         self._end_walk(p, "fall")
         self.result.falls += 1
+        if self.config.stop_on_fall:
+            self._finish(True, "fell")
+            return
         log.info("fall %d after %d cycles: re-beaming to the start", self.result.falls, self.result.cycles)
         parts.append(self._beam())
 

@@ -1,0 +1,377 @@
+"""``gaitforge optimize --objective server-speed``: optimise a gait in a real RoboCup 3D server.
+
+    gaitforge optimize --objective server-speed --server rcssserver3d|rcssservermj [--robot R] \\
+        --optimizer cma --backend process|ray|serial --workers N --budget N --seed S --out DIR \\
+        [--closed-loop] [--param-bounds FILE] [--horizon S] [--rollouts N] [--eval-duration S] [plan options]
+    gaitforge optimize --resume DIR [--backend ...]
+
+The objective, its roll-outs (a beam with a seeded start-pose jitter, the walk
+engine for ``--horizon`` s, a fall ends it, ground-truth distance) and its
+fault handling are :mod:`gaitforge.optimize.server_objectives`; each worker
+process of the backend owns one server for its lifetime. The searched
+parameters and default bounds are those of the physics objectives
+(:func:`gaitforge.optimize.sim_objectives.load_param_bounds`);
+``--closed-loop`` starts from the stabiliser's default gains
+(:data:`gaitforge.engine.stabiliser.DEFAULT_GAINS`, where the gait sets none)
+and searches the eight ``fb_*`` gains too (ranges of
+:func:`~gaitforge.optimize.sim_objectives.optional_bounds`, unless the bounds
+file names them). The robot defaults to ``nao-simspark`` on rcssserver3d and
+``K1`` on rcssservermj, the gait to the server's shipped gait
+(:data:`gaitforge.gaits.SERVER_GAITS`) as in ``gaitforge agent``.
+
+As for the physics objectives the **budget counts roll-outs** (``budget //
+rollouts`` candidates, in whole generations), seeds follow the evaluation
+count, checkpoints are written after every generation and ``--resume DIR``
+continues a run (the backend and the worker count may change). Files in
+``DIR``: ``checkpoint.json``, ``gait.json`` (the start), ``best_gait.json``
+(for ``gaitforge agent --params``), ``convergence.csv``/``.png``,
+``faults.jsonl`` (one line per server fault, when there was one) and
+``summary.json`` with ``before``/``after``: each an agent run of
+``--eval-duration`` s (default 60) in the server with re-beams after falls
+and at the field end (``time_s, steps, falls, distance_m, speed_mps``, ground
+truth), plus the objective's score over the evaluation seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.jobs.options import plan_inputs
+from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
+from gaitforge.optimize import Bounds, Optimizer, Problem, make_optimizer, restore_optimizer
+from gaitforge.optimize.backends import Backend, BackendObjective, make_backend
+from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
+from gaitforge.optimize.cma_es import default_popsize
+from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
+from gaitforge.optimize.sim_objectives import load_param_bounds, optional_bounds, vector_of
+from gaitforge.plan.params import GaitParams, params_from_dict, save_gait
+from gaitforge.results import prepare_out_dir, write_summary
+from gaitforge.robot import load_robot
+from gaitforge.robot.schema import Robot
+
+OBJECTIVES = ("server-speed",)
+SERVER_DEFAULTS: dict[str, Any] = {
+    "server": "rcssserver3d",
+    "optimizer": "cma",
+    "budget": 600,
+    "seed": 0,
+    "horizon": 10.0,
+    "rollouts": 3,
+    "eval_duration": 60.0,
+    "backend": "process",
+}
+#: Settings a resumed run must share with its checkpoint (not the backend or the worker count).
+SERVER_CONFIG_KEYS = ("robot", "objective", "optimizer", "budget", "seed", "bounds", "params", "settings")
+POPSIZE = 12  # swarm / random search (CMA-ES: 4 + 3 ln d)
+CMA_SIGMA0 = 0.2  # of the box width, as for the physics objectives
+FAULT_LOG = "faults.jsonl"
+#: Options of the physics objectives that mean nothing in a server.
+_SIM_ONLY = ("push", "weights", "ignore_speed_limits")
+
+
+def add_server_arguments(parser: argparse.ArgumentParser) -> None:
+    """The server objective's own options (it shares --backend, --workers, --horizon... with sim-*)."""
+    group = parser.add_argument_group("server objectives (--objective server-speed; also --backend, --workers, "
+                                      "--address, --param-bounds, --horizon, --rollouts, --eval-duration)")
+    group.add_argument("--server", choices=("rcssserver3d", "rcssservermj"), default=None,
+                       help="the server each worker launches (default rcssserver3d)")
+    group.add_argument("--closed-loop", action="store_true", default=None,
+                       help="start from the stabiliser's default feedback gains and search the fb_* gains too")
+
+
+def wants_server(args: argparse.Namespace) -> bool:
+    """Is this a server run (by ``--objective``, or by the checkpoint being resumed)?"""
+    objective = getattr(args, "objective", None)
+    if objective is None and getattr(args, "resume", None):
+        objective = load_checkpoint(args.resume, ())["config"].get("objective")
+    if objective not in OBJECTIVES:
+        for flag in ("server", "closed_loop"):
+            if getattr(args, flag, None) is not None:
+                raise GaitforgeError(f"--{flag.replace('_', '-')} is for --objective {', '.join(OBJECTIVES)}")
+        return False
+    for flag in _SIM_ONLY:
+        if getattr(args, flag, None) is not None:
+            raise GaitforgeError(f"--{flag.replace('_', '-')} is for the MuJoCo objectives, not {objective}")
+    if getattr(args, "bounds", None):
+        raise GaitforgeError(f"--bounds is the ZMP objectives' hip box; {objective} takes --param-bounds FILE")
+    return True
+
+
+def search_bounds(path: str | None, robot: Robot, params: GaitParams, closed_loop: bool) -> Bounds:
+    """:func:`load_param_bounds`, plus the ``fb_*`` gains' default ranges with ``closed_loop`` (unless the file
+    names a gain: its range, or its ``null``, wins)."""
+    bounds = load_param_bounds(path, robot, params)
+    if not closed_loop:
+        return bounds
+    named: set[str] = set()
+    if path is not None:
+        data = json.loads(Path(path).read_text())  # load_param_bounds has read and checked it
+        named = set(data)
+    pairs = dict(zip(bounds.names, zip(bounds.low.tolist(), bounds.high.tolist())))
+    for name, pair in optional_bounds(robot).items():
+        if name.startswith("fb_") and name not in named:
+            pairs[name] = pair
+    return Bounds.from_pairs(pairs)
+
+
+def _setup(args: argparse.Namespace):
+    from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
+    from gaitforge.gaits import SERVER_GAITS, gait_path  # noqa: PLC0415
+    from gaitforge.jobs.agent import DEFAULT_ROBOT  # noqa: PLC0415
+    from gaitforge.optimize.server_objectives import ServerSettings  # noqa: PLC0415
+    from gaitforge.rcss.agent import CYCLE_S  # noqa: PLC0415
+    from gaitforge.sim.balance import with_gains  # noqa: PLC0415
+
+    saved = checkpoint = None
+    if args.resume:
+        checkpoint = load_checkpoint(args.resume, (*SERVER_CONFIG_KEYS, "robot_source"))
+        saved = checkpoint["config"]
+    elif not args.out:
+        raise GaitforgeError("--out DIR is required (or --resume DIR)")
+
+    def pick(name: str) -> Any:
+        value = getattr(args, name, None)
+        if value is not None:
+            return value
+        if saved is not None:
+            if name in saved:
+                return saved[name]
+            if name in saved.get("settings", {}):
+                return saved["settings"][name]
+        return SERVER_DEFAULTS[name]
+
+    server = pick("server")
+    closed_loop = bool(args.closed_loop) if args.closed_loop is not None else bool(saved and saved.get("closed_loop"))
+    robot_source = args.robot if args.robot is not None else (saved["robot_source"] if saved else DEFAULT_ROBOT[server])
+    args.robot = robot_source
+    if saved is not None and not gait_flags_given(args):
+        robot = load_robot(robot_source)
+        params = params_from_dict(saved["params"], where=f"{CHECKPOINT} params")
+    else:
+        shipped = SERVER_GAITS.get((server, robot_source))
+        if args.params is None and shipped:
+            args.params = str(gait_path(shipped))  # as gaitforge agent does
+        robot, params = plan_inputs(args)
+        params = params.replace(dt=CYCLE_S)  # the agent samples at the server's cycle
+        if closed_loop:
+            params = with_gains(params, DEFAULT_GAINS, keep=True)
+    name, budget, seed = pick("optimizer"), pick("budget"), pick("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise GaitforgeError(f"--seed must be a non-negative integer, got {seed}")
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise GaitforgeError(f"--budget must be a positive number of roll-outs, got {budget}")
+    settings = ServerSettings(server=server, horizon=float(pick("horizon")), rollouts=int(pick("rollouts")))
+    eval_duration = float(pick("eval_duration"))
+    if not (math.isfinite(eval_duration) and 0 < eval_duration <= 100_000):
+        raise GaitforgeError(f"--eval-duration must be in (0, 100000] s, got {eval_duration}")
+    if args.param_bounds or saved is None:
+        bounds = search_bounds(args.param_bounds, robot, params, closed_loop)
+    else:
+        bounds = Bounds.from_dict(saved["bounds"])
+    candidates = budget // settings.rollouts
+    config = {
+        "robot": robot.name,
+        "robot_source": robot_source,
+        "objective": args.objective or saved["objective"],
+        "optimizer": name,
+        "budget": budget,
+        "seed": seed,
+        "bounds": bounds.to_dict(),
+        "params": params.to_dict(),
+        "settings": settings.to_dict(),
+        "eval_duration": eval_duration,
+        "closed_loop": closed_loop,
+    }
+    if checkpoint is not None:
+        for key in SERVER_CONFIG_KEYS:
+            diff = first_difference(saved.get(key), config.get(key), key)
+            if diff:
+                raise GaitforgeError(f"--resume {str(args.resume)!r}: this run differs from the checkpoint's ({diff})")
+        optimizer = restore_optimizer(checkpoint["state"])
+        wall_before = float(checkpoint.get("wall_s") or 0.0)
+    else:
+        optimizer = _new_optimizer(name, bounds, params, seed, candidates, settings.rollouts)
+        wall_before = 0.0
+    out = prepare_out_dir(args.out or args.resume)
+    return robot, params, bounds, settings, config, optimizer, out, wall_before, checkpoint is not None
+
+
+def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, candidates: int,
+                   rollouts: int) -> Optimizer:
+    options: dict[str, Any]
+    if name == "cma":
+        if bounds.dim < 2:
+            raise GaitforgeError("cma needs at least 2 searched parameters; use --optimizer pso or random")
+        x0 = np.clip(vector_of(params, bounds.names), bounds.low, bounds.high)
+        options = {"x0": x0.tolist(), "sigma0": CMA_SIGMA0}
+        popsize = default_popsize(bounds.dim)
+    elif name in ("pso", "pyswarms"):
+        popsize, options = POPSIZE, {"n_particles": POPSIZE}
+    else:
+        popsize, options = POPSIZE, {"popsize": POPSIZE}
+    if candidates < popsize:
+        raise GaitforgeError(f"--budget {candidates * rollouts}: one generation of {name} needs {popsize} "
+                             f"candidates x {rollouts} roll-outs = {popsize * rollouts} roll-outs")
+    return make_optimizer(name, bounds, seed=seed, budget=candidates, **options)
+
+
+def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], None] | None = None,
+            progress: bool = True) -> dict[str, Any]:
+    """Set up, run (or resume) on the chosen backend, walk before/after, write every file."""
+    from gaitforge.optimize.server_objectives import ServerObjective, stop_servers  # noqa: PLC0415
+
+    for flag in ("horizon", "eval_duration"):
+        value = getattr(args, flag, None)
+        if value is not None and not math.isfinite(value):
+            raise GaitforgeError(f"--{flag.replace('_', '-')} must be finite, got {value}")
+    if args.address and (args.backend or "ray") != "ray":
+        raise GaitforgeError("--address names a Ray cluster; use it with --backend ray")
+    if args.workers is not None and args.workers < 1:
+        raise GaitforgeError(f"--workers must be at least 1, got {args.workers}")
+    robot, params, bounds, settings, config, optimizer, out, wall_before, resumed = _setup(args)
+    backend_name = args.backend or ("ray" if args.address else SERVER_DEFAULTS["backend"])
+    backend = make_backend(backend_name, args.workers, args.address)
+    try:
+        score = ServerObjective(robot, params, bounds.names, settings, fault_log=out / FAULT_LOG)
+        objective = BackendObjective(score, backend, seed=config["seed"], evaluations=optimizer.evaluations)
+        problem = Problem(objective, bounds, f"{config['objective']} on {settings.server}, {robot.name}")
+        start_generation = optimizer.generation
+        result, wall_s = drive_with_checkpoints(problem, optimizer, out, config, wall_before, on_generation, progress)
+        summary = write_outputs(out, robot, params, score, optimizer, config, backend, wall_s=wall_s,
+                                interrupted=result.interrupted, plots=not args.no_plots,
+                                resumed_at=start_generation if resumed else None)
+    finally:
+        backend.close()
+        stop_servers()  # this process's own (the before/after walks')
+    print(summary_text(summary, out))
+    return summary
+
+
+def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict[str, Any]:
+    """Before/after: an agent run of ``duration`` s with re-beams (ground truth), plus the objective's score."""
+    point: dict[str, Any] = {"params": params.to_dict(),
+                             "vector": dict(zip(score.names, vector_of(params, score.names).tolist()))}
+    judged = score.evaluate_params(params, seed)
+    point.update({"objective_score": judged.score, "objective_falls": judged.falls, "walkable": judged.walkable,
+                  "reason": judged.reason, "objective_failed_rollouts": judged.failed})
+    if not judged.walkable:
+        return point
+    result, attempts, fault = score.walk(params, score.config(duration, stop_on_fall=False), what="evaluation walk")
+    if result is None:
+        point.update({"complete": False, "reason": f"the server failed twice: {fault}"})
+        return point
+    summary = result.summary()
+    for key in ("time_s", "steps", "falls", "distance_m", "speed_mps", "complete", "rebeams", "distance_source",
+                "steps_source", "walking_s"):
+        point[key] = summary.get(key)
+    point["steps_per_s"] = result.steps / result.time_s if result.time_s else None
+    point["planned_speed_mps"] = 2 * params.step_length / params.period
+    point["attempts"] = attempts
+    return point
+
+
+def write_outputs(out: Path, robot: Robot, params: GaitParams, score, optimizer: Optimizer, config: Mapping[str, Any],
+                  backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
+                  resumed_at: int | None) -> dict[str, Any]:
+    from gaitforge.optimize.server_objectives import read_faults  # noqa: PLC0415
+
+    files = ["checkpoint.json", "gait.json", "convergence.csv"]
+    (out / "convergence.png").unlink(missing_ok=True)
+    save_gait(out / "gait.json", robot, params)
+    duration = float(config["eval_duration"])
+    eval_seed = int(config["seed"]) * 1_000_003 - 1  # not a seed the search used
+    eval_start = time.perf_counter()
+    before = evaluate_walk(score, params, duration, eval_seed)
+    before["inside_bounds"] = bool(optimizer.bounds.contains(vector_of(params, optimizer.bounds.names))[0])
+    after = None
+    best_x = optimizer.best_x
+    if best_x is not None:
+        best = score.params(best_x)
+        after = evaluate_walk(score, best, duration, eval_seed)
+        after["search_score"] = float(optimizer.best_score)
+        save_gait(out / "best_gait.json", robot, best)
+        files.append("best_gait.json")
+    else:
+        (out / "best_gait.json").unlink(missing_ok=True)
+    eval_s = time.perf_counter() - eval_start
+    write_convergence_csv(out / "convergence.csv", optimizer.history)
+    if plots and optimizer.history:
+        write_convergence_png(out / "convergence.png", optimizer.history, config)
+        files.append("convergence.png")
+    faults = read_faults(out / FAULT_LOG)
+    if faults:
+        files.append(FAULT_LOG)
+    rollouts = int(config["settings"]["rollouts"])
+    bounds = optimizer.bounds
+    return write_summary(
+        out, "optimize", robot.name, files,
+        optimizer=config["optimizer"],
+        objective=config["objective"],
+        server=config["settings"]["server"],
+        seed=config["seed"],
+        budget=config["budget"],
+        evaluations=optimizer.evaluations * rollouts,
+        evaluations_unit="roll-outs",
+        candidates=optimizer.evaluations,
+        rollouts_per_candidate=rollouts,
+        generations=optimizer.generation,
+        popsize=optimizer.popsize,
+        wall_s=wall_s,
+        rollouts_per_s=optimizer.evaluations * rollouts / wall_s if wall_s > 0 else None,
+        eval_wall_s=eval_s,
+        backend={"name": backend.name, "workers": backend.workers},
+        interrupted=interrupted,
+        resumed_at_generation=resumed_at,
+        best_score=optimizer.best_score if best_x is not None else None,
+        before=before,
+        after=after,
+        bounds={n: [float(lo), float(hi)] for n, lo, hi in zip(bounds.names, bounds.low, bounds.high)},
+        settings=dict(config["settings"]),
+        closed_loop=bool(config.get("closed_loop")),
+        eval_duration_s=duration,
+        server_faults=len(faults),
+        server_faults_failed=sum(f.get("attempt") == 2 for f in faults),
+        ground_truth="rcssserver3d: mypos/myorien; rcssservermj: torso_pos/torso_quat",
+        objective_definition="see gaitforge.optimize.server_objectives (docs/rcss.md, 'Optimised in rcssserver3d')",
+    )
+
+
+def _fmt(point: Mapping[str, Any] | None, key: str, digits: int = 3) -> str:
+    value = (point or {}).get(key)
+    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return "—"
+    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+
+
+def summary_text(summary: Mapping[str, Any], out: Path) -> str:
+    before, after = summary["before"], summary.get("after")
+    state = "interrupted" if summary["interrupted"] else "done"
+    lines = [
+        f"{summary['optimizer']} on {summary['objective']} ({summary['server']}) for {summary['robot']}: {state} "
+        f"after {summary['evaluations']} of {summary['budget']} roll-outs ({summary['candidates']} candidates, "
+        f"{summary['generations']} generations) on {summary['backend']['name']} x{summary['backend']['workers']} "
+        f"in {summary['wall_s']:.1f} s, {summary['server_faults']} server faults → {out}",
+        f"  over {summary['eval_duration_s']:g} s:   speed (m/s)  falls  steps  objective",
+    ]
+    for label, point in (("before", before), ("after ", after)):
+        lines.append(f"  {label}           {_fmt(point, 'speed_mps'):>8}  {_fmt(point, 'falls', 0):>5}  "
+                     f"{_fmt(point, 'steps', 0):>5}  {_fmt(point, 'objective_score', 4)}")
+    for point in (before, after):
+        if point and point.get("reason"):
+            lines.append(f"  note: {point['reason']}")
+    if summary["interrupted"]:
+        lines.append(f"  best so far written; continue with: gaitforge optimize --resume {out}")
+    return "\n".join(lines)
+
+
+__all__ = ["OBJECTIVES", "SERVER_DEFAULTS", "add_server_arguments", "evaluate_walk", "execute", "search_bounds",
+           "wants_server"]
