@@ -73,7 +73,7 @@ def test_best_gait_reproduces_the_after_figures_through_zmp(optimized, tmp_path)
 
 
 def _args(argv):
-    return build_parser().parse_args(["optimize", *argv])
+    return build_parser(["optimize"]).parse_args(["optimize", *argv])
 
 
 def _state(folder):
