@@ -93,7 +93,7 @@ def test_an_unknown_command_is_one_line_and_exit_2(capsys):
 
 def test_a_parser_for_one_command_parses_its_options():
     args = build_parser(["plan"]).parse_args(["plan", "--steps", "4", "--out", "x"])
-    assert args.command == "plan" and args.gait_steps == 4 and callable(args._run)
+    assert args.command == "plan" and args.gait_steps == 4 and args.out == "x"
 
 
 def test_the_package_names_resolve_on_first_use():

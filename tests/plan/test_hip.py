@@ -104,10 +104,11 @@ def test_position_and_velocity_are_continuous_where_the_transitions_meet_the_per
 
 def test_the_start_transition_passes_the_first_swings_lateral_key_points(walk):
     """While the first foot swings the hip is over the support foot: the periodic y at toe-off and apex."""
-    params, steps, track, _, _ = walk
+    params, steps, track, _, width = walk
     k1, k2, _, _ = params.key_times
     first = steps[0].heel_off
-    for k in (k1, k2):
+    # the periodic key points of 3.18 at toe-off and apex of the first swing (right foot, left support)
+    for k, y in ((k1, width / 2 - params.d_ym), (k2, width / 2 - params.d_ye)):
         t = np.array([first + k * params.period])
         assert t[0] < track.phases.join
-        assert track.evaluate(t)[0, 1] == pytest.approx(track._periodic_y(t, 0)[0], abs=1e-12)
+        assert track.evaluate(t)[0, 1] == pytest.approx(y, abs=1e-12)
