@@ -81,7 +81,7 @@ def sole_corners(foot: Foot, pose: Pose2, side: str) -> np.ndarray:
     return local @ np.array([[c, s], [-s, c]]) + (pose.x, pose.y)
 
 
-def _gap(a: np.ndarray, b: np.ndarray) -> float:
+def sole_gap(a: np.ndarray, b: np.ndarray) -> float:
     """Signed separation of two convex quadrilaterals (separating-axis test): > 0 apart, ≤ 0 overlapping."""
     best = -math.inf
     for poly in (a, b):
@@ -147,7 +147,7 @@ class FootstepPlanner:
         c, s = math.cos(support.yaw), math.sin(support.yaw)
         outward = np.array([-s, c]) * side
         for _ in range(50):
-            gap = _gap(support_sole, sole_corners(self.foot, end, swing))
+            gap = sole_gap(support_sole, sole_corners(self.foot, end, swing))
             if gap >= self.limits.min_foot_gap - 1e-9:
                 return end
             push = self.limits.min_foot_gap - gap + 1e-4

@@ -20,9 +20,10 @@ picks the solver a robot's legs allow:
 
 The trunk is upright and yawed with the hip; the feet are rolled 0,
 pitched and yawed as planned. Both solvers are vectorised over samples. A
-foot target beyond the leg's reach is pulled toward the hip (to 99.8 % of the
-longest reach) and counted, never an exception mid-walk; the engine also
-keeps its last angles if a solve still fails.
+foot target beyond a Nao-family leg's reach is pulled toward the hip (to
+99.8 % of the longest reach) and counted, never an exception mid-walk; the
+engine keeps its last angles (and counts it) if a solve still fails, as
+Newton's does when a target is out of reach.
 """
 
 from __future__ import annotations
@@ -54,11 +55,13 @@ def _within_reach(robot: Robot, side: str, ankle: np.ndarray, rot: np.ndarray, r
                   root_rot: np.ndarray) -> tuple[np.ndarray, int]:  # fmt: skip
     """The ankle targets pulled toward the hip where the leg cannot reach them; and how many were."""
     model = leg_model(robot, side)
+    if not model.closed_form:  # its reach is not one number (offsets between the hip joints): Newton reports
+        return ankle, 0
     hip = root + np.einsum("nij,j->ni", root_rot, model.hip)
     origin = ankle - np.einsum("nij,j->ni", rot, model.ankle_point)
     v = origin - hip
     length = np.linalg.norm(v, axis=1)
-    longest = REACH * model.reach[1] if model.closed_form else REACH * (np.linalg.norm(model.knee) + np.linalg.norm(model.ankle))
+    longest = REACH * model.reach[1]
     far = length > longest
     if not far.any():
         return ankle, 0

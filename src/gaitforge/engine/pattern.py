@@ -13,7 +13,9 @@ and plans, in the support ankle's frame (x along the support foot's heading):
   3.11) along the step's forward travel; the lateral move and the yaw are
   blended in the air phase τ1…τ3 by a quintic with zero rate and
   acceleration at both ends, so a side step or a turn adds no jerk at
-  lift-off or landing. The toe-off and heel-strike pitches scale with the
+  lift-off or landing; where a turning foot's heel or toe would sweep over
+  the support foot, the swing bulges outwards in mid-air (64·u³(1−u)³, as
+  smooth at its ends) until the soles keep their gap all the way. The toe-off and heel-strike pitches scale with the
   forward travel (full from the gait's Ds on, none in place or backwards).
 * **the hip** (:class:`HipSegment`): x, y and yaw splines from the hip's
   *current* state (position, velocity, acceleration at the boundary) through
@@ -50,7 +52,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
 from gaitforge.engine.fastspline import c2_spline
-from gaitforge.engine.footsteps import Footstep, Pose2
+from gaitforge.engine.footsteps import Footstep, Pose2, sole_corners, sole_gap
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.splines import clamped_spline, periodic_spline, smoothstep5
 from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
@@ -178,8 +180,9 @@ def _to_frame(states: tuple[State, State, State], frame: Pose2) -> tuple[State, 
 class FootSwing:
     """One foot's swing of a :class:`Footstep`, from heel-off at ``t0`` until flat at ``t0 + τ4``."""
 
-    def __init__(self, step: Footstep, t0: float, profile: SwingProfile) -> None:
+    def __init__(self, step: Footstep, t0: float, profile: SwingProfile, bulge: float = 0.0) -> None:
         self.step, self.t0, self.profile = step, float(t0), profile
+        self.bulge = float(bulge)  # outward (m, signed in the frame's y) at mid-air, to clear the support foot
         self.frame = Pose2(step.start.x, step.start.y, step.support.yaw)
         rel = self.frame.relative(step.end)
         self.lateral = rel.y
@@ -198,6 +201,10 @@ class FootSwing:
         x, z, pitch = self.profile.evaluate(tau)
         blend = self._blend(tau)
         ly = self.lateral * blend
+        if self.bulge:
+            a, b = self._air
+            u = np.clip((tau - a) / (b - a), 0.0, 1.0)
+            ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
         c, s = math.cos(self.frame.yaw), math.sin(self.frame.yaw)
         ankle = np.column_stack([self.frame.x + c * x - s * ly, self.frame.y + s * x + c * ly, z])
         yaw = self.frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
@@ -239,7 +246,8 @@ class PatternGenerator:
     ``start_pose``: the point between the ankles (x, y, heading) when standing.
     """
 
-    def __init__(self, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = Pose2(0.0, 0.0, 0.0)) -> None:
+    def __init__(self, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = Pose2(0.0, 0.0, 0.0),
+                 min_gap: float = 0.0) -> None:  # fmt: skip
         self.params = params
         self.foot = foot
         self.width = float(width)
@@ -247,6 +255,7 @@ class PatternGenerator:
         self.timing = SwingTiming.from_fractions(params.period, params.key_times)
         self.rest_time = params.start_time * params.period
         self.centre = (foot.toe - foot.heel) / 2  # the sole's centre ahead of the ankle
+        self.min_gap = min_gap
         self._profiles: dict[tuple[float, float], SwingProfile] = {}
         self._ends: dict[tuple[float, float], tuple[State, State]] = {}
         self.reset(start_pose)
@@ -308,7 +317,7 @@ class PatternGenerator:
         sx, sy, _ = _to_frame(start_world, frame)
         swing_rel = frame.relative(step.end)
         profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
-        self.feet[step.foot].start_swing(FootSwing(step, t0 + delay, profile))
+        self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
         t = self.timing
         k_toe, k_apex, end = delay + t.toe_off, delay + t.apex, delay + self.half_period + rest
@@ -331,6 +340,30 @@ class PatternGenerator:
         self.segment = HipSegment(t0, end, frame, x, y, yaw)
         self.standing = False
         return self.segment
+
+    def _clear_swing(self, step: Footstep, t0: float, profile: SwingProfile) -> FootSwing:
+        """The swing, bulged outwards in mid-air as much as needed (5 mm at a time, up to 4 cm) for its
+        sole to keep ``min_gap`` from the support sole all the way (a turning foot's heel or toe would
+        otherwise sweep across the other foot)."""
+        other = "R" if step.foot == "L" else "L"
+        support = sole_corners(self.foot, step.support, other)
+        outward = 1.0 if step.foot == "L" else -1.0
+        timing = profile.timing
+        tau = t0 + np.linspace(timing.toe_off, timing.heel_strike, 13)
+
+        def gaps(swing: FootSwing) -> list[float]:
+            ankle, yaw, _, _ = swing.evaluate(tau)
+            return [sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)]
+
+        plain = gaps(FootSwing(step, t0, profile))
+        # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
+        need = min(self.min_gap, plain[0], plain[-1]) - 1e-9
+        swing = FootSwing(step, t0, profile)
+        for k in range(1, 9):
+            if min(gaps(swing)[1:-1]) >= need:
+                return swing
+            swing = FootSwing(step, t0, profile, bulge=outward * 0.005 * k)
+        return swing
 
     def _periodic_end(self, advance_x: float, sign: float) -> tuple[State, State]:
         """:func:`periodic_end_state` for this gait, cached by the advance (a walk repeats a few)."""

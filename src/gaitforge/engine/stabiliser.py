@@ -197,8 +197,11 @@ class Stabiliser:
             yaw = yaw_from_quaternion(sensors.orientation)
         else:
             self._fuse(sensors, dt)
-            rate = sensors.gyro[2] if sensors.gyro is not None else 0.0
-            yaw = (self.yaw if self.yaw is not None else 0.0) + rate * dt
+            if sensors.gyro is None:  # no heading without an orientation or a gyro: no heading feedback
+                self.pitch_log.append(self.pitch)
+                self.roll_log.append(self.roll)
+                return
+            yaw = (self.yaw if self.yaw is not None else 0.0) + sensors.gyro[2] * dt
         if self._yaw0 is None:
             self._yaw0 = yaw
         self.yaw = yaw

@@ -104,16 +104,17 @@ def _lateral_reach(robot: Robot, params: GaitParams, width: float) -> float:
     """The largest sideways advance per step (m) the legs reach: a step opens the feet to
     W + 2·a, and the swing leg then spans D = W + 2·a − d_ye − W_hip/2 sideways from its hip point
     at height h = hip height − ankle height, which must stay within 97 % of the leg's length
-    (√((0.97·L)² − h²)) and 80 % of its hip roll range (h·tan(0.8·roll))."""
+    (√((0.97·L)² − h²)) and 80 % of the smaller side of its hip and ankle roll ranges
+    (h·tan(0.8·roll): the stance leg rolls the other way as far)."""
     geometry = robot.leg_geometry()
     h = params.hip_height - geometry.ankle_height
     leg = 0.97 * (geometry.thigh + geometry.shank)
     span = math.sqrt(max(leg * leg - h * h, 0.0))
     from gaitforge.engine.stabiliser import feedback_joints  # noqa: PLC0415
 
-    roll = feedback_joints(robot)["left"]["hip_roll"][0]
-    low, high = robot.joint(roll).range
-    span = min(span, h * math.tan(0.8 * max(abs(low), abs(high))))
+    joints = feedback_joints(robot)["left"]
+    roll = min(min(abs(v) for v in robot.joint(joints[j][0]).range) for j in ("hip_roll", "ankle_roll"))
+    span = min(span, h * math.tan(0.8 * roll))
     return max(0.0, (span - width + params.d_ye + geometry.hip_width / 2) / 2)
 
 
@@ -130,7 +131,7 @@ class WalkEngine:
         self.limits = limits or walk_limits(robot, params)
         self.clamp = CommandClamp(self.limits)
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits)
-        self.pattern = PatternGenerator(self.params, geometry.foot, self.width)
+        self.pattern = PatternGenerator(self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
         self.ik = ik or leg_ik_for(robot)
         gains = gains if gains is not None else BalanceGains.from_extra(params.extra)
         extra_heading = params.extra.get("heading_kp")
