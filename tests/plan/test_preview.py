@@ -12,6 +12,7 @@ from gaitforge.plan.preview import (
     PreviewGaitPlan,
     deepest_point,
     min_jerk,
+    monotone_pair,
     plan_pattern,
     plan_walk_preview,
     preview_gains,
@@ -196,8 +197,6 @@ def test_plan_is_deterministic(plans):
 
 
 def test_monotone_pair_moves_forward_and_toward_the_new_foot():
-    from gaitforge.plan.preview import monotone_pair
-
     rear = np.array([[0.0, -0.1], [0.1, -0.1], [0.1, 0.0], [0.0, 0.0]])
     both = np.array([[0.0, -0.1], [0.1, -0.1], [0.1, 0.1], [0.0, 0.1]])
     front = np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]])

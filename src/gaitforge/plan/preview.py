@@ -10,19 +10,19 @@ The cart-table model
 --------------------
 The robot is a cart of mass M on a massless table, the cart at constant
 height z_c (the CoM height). Per horizontal axis, with state
-x = (x, ẋ, ẍ) and the jerk u = d³x/dt³ as input, the ZMP is (Kajita 2003,
-eq. 3)::
+x = (x, ẋ, ẍ) and the jerk u = d³x/dt³ as input, the ZMP is (Kajita et al.
+2003, the cart-table model)::
 
     p = x − (z_c / g) ẍ
 
 and with u held constant over each interval dt the exact discrete system is
-(Kajita 2003, eqs. 4–5)::
+(ibid.)::
 
     x_{k+1} = A x_k + b u_k,   p_k = c x_k
     A = [[1, dt, dt²/2], [0, 1, dt], [0, 0, 1]],   b = (dt³/6, dt²/2, dt)ᵀ,
     c = (1, 0, −z_c/g)
 
-Preview control (Kajita 2003, eqs. 6–8, after Katayama et al. 1985) minimises
+Preview control (Kajita et al. 2003, after Katayama et al. 1985) minimises
 J = Σ_k Q_e e_k² + R Δu_k² with e_k = p_k − p^ref_k, and gives::
 
     u_k = −G_i Σ_{i≤k} e_i − G_x x_k − Σ_{j=1..N} G_d(j) p^ref_{k+j}
@@ -67,7 +67,7 @@ inside, with at least the smaller of the two waypoints' margins.
 From the cart-table CoM to the multibody ZMP
 ---------------------------------------------
 The judged ZMP is the multibody one (legs, arms, feet), not the cart's. As in
-Kajita 2003 (Sec. IV, the second stage), the error of the multibody ZMP from
+Kajita et al. 2003 (its second stage of preview control), the error of the multibody ZMP from
 the reference is fed back through the same preview controller: with the hip
 h = CoM − (the standing robot's CoM offset from the hip centre), repeat
 ``iterations`` times: p_mb = ZMP of the plan (exact accelerations,
@@ -157,7 +157,7 @@ def _check_positive(name: str, value: float) -> float:
 def preview_gains(
     z_c: float, dt: float, horizon: float = HORIZON, q_error: float = Q_ERROR, r_jerk: float = R_JERK, g: float = G
 ) -> PreviewGains:
-    """The preview gains G_i, G_x, G_d of the cart-table model (module docstring; Kajita 2003 eqs. 4–8).
+    """The preview gains G_i, G_x, G_d of the cart-table model (module docstring; Kajita et al. 2003).
 
     Cached by the values of the arguments (``preview_gains.cache_info()``): computed once per robot's
     CoM height, time step and weights, whatever object asks.
@@ -599,11 +599,12 @@ class PreviewGaitPlan(GaitPlan):
         phases = HipPhases(join=first, leave=last, end=float(grid[-1]))
         initial = np.vstack([com0[:2], np.zeros((2, 2))])
         target = goal.copy()
+        zmp = goal  # (replaced by the plan's multibody ZMP after the first pass)
         self.zmp_error: list[float] = []
         self.iterations_run = 0
         for it in range(iterations + 1):
             if it:
-                # Kajita 2003 Sec. IV: feed the multibody ZMP's error back into the cart's reference
+                # Kajita 2003's second stage: feed the multibody ZMP's error back into the cart's reference
                 target = target + (goal - zmp)
                 target += lead_bump(grid, lead)[:, None] * rest_consistent(grid, target, start, omega, lead)
             run = preview_track(self.gains, target, initial)

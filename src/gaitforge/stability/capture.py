@@ -6,12 +6,12 @@ Plain numbers in, plain numbers out, no simulator: a walk engine calls
 The linear inverted pendulum (the CoM at constant height z_c over the ZMP p)
 ẍ = ω² (x − p), ω = √(g / z_c), splits into a stable part and the divergent
 component of motion, the **(instantaneous) capture point** (Pratt et al. 2006;
-Englsberger et al. 2015, eq. 3):
+Englsberger et al. 2015):
 
     ξ = x + ẋ / ω,      ξ̇ = ω (ξ − p)
 
 so with the centre of pressure held at the stance foot p, ξ runs away from it
-exponentially (Englsberger 2015, eq. 9):
+exponentially (Englsberger et al. 2015):
 
     ξ(t + T) = p + (ξ(t) − p) e^{ωT}
 
@@ -19,7 +19,7 @@ and the CoM is brought to rest over a foot placed at ξ (a *one-step capture*,
 Pratt 2006 / Koolen et al. 2012 "capturability", N = 1). A walk does not stop,
 so the nominal gait keeps a **DCM offset** b between ξ at touch-down and the next
 foot (Englsberger 2015; for steady walking with step length L, lateral
-distance W and step time T, Khadiv et al. 2016, eq. 9):
+distance W and step time T, Khadiv et al. 2016):
 
     b_x = L / (e^{ωT} − 1),     b_y = ∓ W / (1 + e^{ωT})   (toward the midline)
 
@@ -80,7 +80,7 @@ def predict_capture_point(xi: float, cop: float, omega: float, t: float) -> floa
 
 
 def dcm_offset(step_length: float, step_width: float, step_time: float, omega: float, swing: str) -> Point:
-    """The steady-walking DCM offset b = ξ(touch-down) − next foot (Khadiv et al. 2016, eq. 9).
+    """The steady-walking DCM offset b = ξ(touch-down) − next foot (Khadiv et al. 2016).
 
     ``step_length`` L: next foot ahead of the stance foot; ``step_width`` W > 0: lateral distance
     between the feet; ``step_time`` T: one step's duration; ``swing`` 'L' or 'R' (the foot that
@@ -113,7 +113,9 @@ class StepLimits:
         if not (self.forward >= 0 and self.backward >= 0):
             raise GaitforgeError(f"step limits: forward and backward must be >= 0, got {self.forward}, {self.backward}")
         if not (0 <= self.min_width <= self.max_width):
-            raise GaitforgeError(f"step limits: need 0 <= min_width <= max_width, got {self.min_width}, {self.max_width}")
+            raise GaitforgeError(
+                f"step limits: need 0 <= min_width <= max_width, got {self.min_width}, {self.max_width}"
+            )
         if not (0 < self.min_time <= self.max_time):
             raise GaitforgeError(f"step limits: need 0 < min_time <= max_time, got {self.min_time}, {self.max_time}")
 
@@ -125,7 +127,7 @@ class StepLimits:
         return x, stance[1] + side * width
 
     @classmethod
-    def for_robot(cls, robot: Any, params: Any, *, reach_fraction: float = 0.8) -> "StepLimits":
+    def for_robot(cls, robot: Any, params: Any, *, reach_fraction: float = 0.8) -> StepLimits:
         """Limits from the legs and the gait: the ankle's sagittal reach r from below the hip at
         the gait's hip height, r = √(l² − (h − a)²) (l thigh + shank, a ankle height), times
         ``reach_fraction``; forward 2r (the hip midway), backward r; laterally from the soles

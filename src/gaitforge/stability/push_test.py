@@ -33,9 +33,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -445,7 +446,8 @@ def plot_push(result: PushTestResult, path: Any) -> None:
     ax.set_rmax(max(result.impulses_ns))
     ax.set_rticks(result.impulses_ns)
     ax.set_theta_zero_location("E")  # 0 deg = pushed forwards (+x) to the right of the plot, 90 deg = left (+y) up
-    ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser} (0° pushed forwards, 90° to the left)\n"
+    ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser}"
+                 " (0° pushed forwards, 90° to the left)\n"
                  f"largest impulse survived (N·s, >= 90 % of {result.trials} trials)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
