@@ -127,3 +127,15 @@ def test_push_test_command_end_to_end(tmp_path):
     again = run_push_test(gf.load_robot("nao"), gf.default_params(gf.load_robot("nao")), directions=2,
                           impulses=[0.5, 12], trials=1, seed=1, window=(2.0, 2.5), survive=1.5)
     assert [t.fall_t for t in again.results] == [t["fall_t"] for t in summary["trial_log"]]
+
+
+@pytest.mark.slow
+def test_processes_give_the_same_trials():
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    kw = dict(pattern="preview", stabiliser="feedback", directions=2, impulses=[1.0, 2.5], trials=2, seed=3,
+              window=(2.0, 2.5), survive=1.5)
+    serial = run_push_test(robot, params, jobs=1, **kw)
+    parallel = run_push_test(robot, params, jobs=2, **kw)
+    assert serial.results == parallel.results
+    assert serial.summary()["survived_impulse_ns"] == parallel.summary()["survived_impulse_ns"]

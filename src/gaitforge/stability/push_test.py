@@ -221,10 +221,8 @@ _WORKER: TrialRunner | None = None
 
 def _init_worker(args: tuple) -> None:
     global _WORKER  # noqa: PLW0603 - one runner per worker process
-    robot_name, params, pattern, stabiliser, options = args
-    from gaitforge.robot import load_robot  # noqa: PLC0415
-
-    _WORKER = TrialRunner(load_robot(robot_name), params, pattern, stabiliser, **options)
+    robot, params, pattern, stabiliser, options = args
+    _WORKER = TrialRunner(robot, params, pattern, stabiliser, **options)
 
 
 def _run_task(task: tuple[float, float, int, float]) -> Trial:
@@ -391,7 +389,7 @@ def run_push_test(
     pool = None
     if jobs > 1:
         pool = ProcessPoolExecutor(jobs, initializer=_init_worker,
-                                   initargs=((robot.name, params, pattern, stabiliser, options),))
+                                   initargs=((robot, params, pattern, stabiliser, options),))
     try:
         for level in levels:
             tasks = [(angles[d], level, k, push_time(seed, d, k, window)) for d in alive for k in range(trials)]
