@@ -132,7 +132,7 @@ def test_solutions_are_within_the_joint_ranges(name):
     assert ik.clipped + ik.pulled_in > 0  # ... and those were counted
 
 
-@pytest.mark.parametrize("name", ["nao", "nao-thesis", "K1"])
+@pytest.mark.parametrize("name", ["nao", "nao-thesis", "nao-simspark"])
 def test_unreachable_targets_are_pulled_in_and_counted(name):
     robot, frame = _frame(name)
     n = 20
@@ -175,6 +175,51 @@ def test_commands_at_the_limits_need_no_clipping(name, axes):
     assert (report.ik_pulled_in, report.ik_clipped_samples, report.ik_failures) == (0, 0, 0), (
         f"{command}: {report.ik_pulled_in} foot targets pulled in, {report.ik_clipped_samples} samples clipped"
     )
+
+
+def test_newton_reports_an_unreachable_target_in_one_line():
+    """Newton has no single reach to pull a target to: it says which sample it could not reach."""
+    robot, frame = _frame("K1")
+    high = dataclasses.replace(frame, hip=frame.hip + np.array([0.0, 0.0, 0.15]))
+    from gaitforge.errors import GaitforgeError
+
+    with pytest.raises(GaitforgeError) as info:
+        NewtonLegIK(robot).solve(high)
+    assert "K1" in str(info.value) and "reach" in str(info.value) and "\n" not in str(info.value)
+
+
+class _RaisedHip:
+    """A LegIK that raises the hip out of the legs' reach for a while (a body lifted off the floor)."""
+
+    def __init__(self, inner, start: float, end: float, dz: float = 0.15) -> None:
+        self.inner, self.robot, self.start, self.end, self.dz = inner, inner.robot, start, end, dz
+
+    @property
+    def clipped(self) -> int:
+        return self.inner.clipped
+
+    @property
+    def pulled_in(self) -> int:
+        return self.inner.pulled_in
+
+    def solve(self, frame: PatternFrame) -> np.ndarray:
+        lift = ((frame.t >= self.start) & (frame.t < self.end))[:, None] * np.array([0.0, 0.0, self.dz])
+        return self.inner.solve(dataclasses.replace(frame, hip=frame.hip + lift))
+
+
+@pytest.mark.parametrize("name", ["nao", "K1"])
+def test_engine_never_raises_on_unreachable_targets_and_counts_them(name):
+    robot = load_robot(name)
+    params = default_params(robot)
+    engine = WalkEngine(robot, params, ik=_RaisedHip(leg_ik_for(robot), 1.5, 2.5))
+    low, high = _ranges(robot)
+    for _ in range(200):
+        targets = engine.step(0.02, WalkCommand(0.05, 0.0, 0.0))
+        assert np.isfinite(targets.angles).all()
+        assert (targets.angles >= low - 1e-12).all() and (targets.angles <= high + 1e-12).all()
+    report = engine.report
+    assert report.ik_pulled_in + report.ik_failures > 0
+    assert engine.walking and report.steps >= 4  # and it walks on
 
 
 def test_the_pulled_in_and_clipped_counts_accumulate():

@@ -69,11 +69,46 @@ def test_hip_is_c2_at_every_step_join(recorded):
                 assert before.t1 == pytest.approx(t, abs=1e-9)
         at = np.array([t])
         for nu, tol in ((0, 1e-9), (1, 1e-8), (2, 1e-6)):
-            left = [float(v[0]) for v in before.evaluate(at, nu)]
-            right = [float(v[0]) for v in after.evaluate(at, nu)]
+            # x and y: the segment's yaw track is unused (the trunk's heading bisects the feet's, below)
+            left = [float(v[0]) for v in before.evaluate(at, nu)[:2]]
+            right = [float(v[0]) for v in after.evaluate(at, nu)[:2]]
             assert left == pytest.approx(right, abs=tol), (t, nu, left, right)
         joins += 1
     assert joins == len(segments) - 1 >= 10
+
+
+def _played(gen, times: np.ndarray) -> np.ndarray:
+    """The pattern as played (trunk heading, both ankles, the feet's yaw and pitch) at ``times``, (n, 11)."""
+    f = gen.evaluate(times)
+    return np.column_stack([f.hip[:, :2], f.hip_yaw, f.lankle, f.rankle, f.lyaw, f.ryaw])
+
+
+@pytest.mark.parametrize("name", ["nao", "K1"])
+def test_played_pattern_is_c2_at_every_step_join(name):
+    """Across each re-plan, the trunk's heading (the feet's bisector) and the ankles keep their position,
+    rate and acceleration: one-sided differences just before (old plan) and after (new plan) agree."""
+    robot = load_robot(name)
+    engine = WalkEngine(robot, default_params(robot))
+    schedule = _schedule(engine.limits)
+    h = 1e-4
+    joins = 0
+    for k in range(int(round(12.0 / DT))):
+        seg = engine.pattern.segment
+        crossing = engine.walking and not engine.stopping and engine.time >= seg.t1 - 1e-9
+        if crossing:
+            t1 = seg.t1
+            before = _played(engine.pattern, t1 - h * np.arange(3))  # t1, t1-h, t1-2h
+        engine.step(DT, schedule(k * DT))
+        if crossing and engine.pattern.segment is not seg and engine.pattern.segment.t0 == pytest.approx(t1):
+            after = _played(engine.pattern, t1 + h * np.arange(3))  # t1, t1+h, t1+2h
+            assert after[0] == pytest.approx(before[0], abs=1e-9), t1
+            v_before, v_after = (before[0] - before[1]) / h, (after[1] - after[0]) / h
+            assert v_after == pytest.approx(v_before, abs=5e-3), t1
+            a_before = (before[0] - 2 * before[1] + before[2]) / h**2
+            a_after = (after[2] - 2 * after[1] + after[0]) / h**2
+            assert a_after == pytest.approx(a_before, abs=0.1), (t1, a_before - a_after)
+            joins += 1
+    assert joins >= 8
 
 
 def test_sampled_pattern_has_no_jumps(recorded):
