@@ -22,10 +22,12 @@ and plans, in the support ankle's frame (x along the support foot's heading):
   the thesis' key points of this step, to the periodic state at its end::
 
       x(τ1) = −d_xe·r,            x(Ts) = d_xs·r                    (3.12, r = a_x / Ds)
-      y(τ1) = −s·d_ym,  y(τ2) = −s·d_ye,  y(Ts) = −s·d_ys           (3.18; s = +1 on the left foot)
+      y(τ1) = −s·d_ym,  y(τ2) = −s·d_ye,  y(Ts) = −s·d_ys + e/2     (3.18; s = +1 on the left foot)
 
   with the end velocity and acceleration those of the thesis' periodic
-  splines for this step's advance (:func:`periodic_end_state`). Each spline
+  splines for this step's advance (:func:`periodic_end_state`); e is how much
+  wider than W the step leaves the feet (a side step), so the end key keeps
+  its place relative to the point between them. Each spline
   is :func:`~gaitforge.plan.splines.clamped_spline` with end velocities *and*
   accelerations, so every join is C² whatever the command does; under a
   constant command the steps meet the periodic state exactly, and the
@@ -326,7 +328,10 @@ class PatternGenerator:
             x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
         else:
             x_end, y_end = self._periodic_end(step.advance[0], s)
-            y_end = (y_end[0], y_end[1] + step.advance[1] / self.half_period, y_end[2])
+            # The end key sits d_ys inside the support foot *relative to the point between the feet*: a side
+            # step that opens the feet by e moves it e/2 along, so the next step's transfer is not e longer.
+            opening = swing_rel.y + s * self.width
+            y_end = (y_end[0] + opening / 2, y_end[1] + step.advance[1] / self.half_period, y_end[2])
             if first:
                 x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
             else:

@@ -134,6 +134,7 @@ class ExperimentConfig:
     robustness_duration: float | None = None
     pso_budget: int = 2000
     jobs: int = 1
+    server: str | None = None  # run the variants in this RoboCup 3D server (launched privately) instead of MuJoCo
     gif: str | None = None  # write a GIF of this variant's walk (the first of gif_variant that runs)
     gif_variant: str | None = None
     gif_seconds: float = 10.0
@@ -189,6 +190,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pso-budget", type=int, default=2000, metavar="B",
                         help="evaluations of the thesis' PSO for the +pso variants (default 2000 = 40 x 50)")
     parser.add_argument("--jobs", type=int, default=1, metavar="J", help="simulations run in parallel (default 1)")
+    parser.add_argument("--server", choices=("rcssserver3d", "rcssservermj"),
+                        help="run Table 5-2 in this RoboCup 3D server (launched privately, ground truth) with the "
+                        "agent, instead of MuJoCo: e.g. --server rcssserver3d --robot nao-simspark")
 
 
 def config_from_args(args: argparse.Namespace) -> ExperimentConfig:
@@ -208,6 +212,7 @@ def config_from_args(args: argparse.Namespace) -> ExperimentConfig:
         robustness_duration=args.robustness_duration,
         pso_budget=args.pso_budget,
         jobs=args.jobs,
+        server=args.server,
     )
 
 
@@ -295,6 +300,15 @@ def _execute(job: Job, progress: Callable[[float], None] | None = None) -> tuple
         summary["files"] = [f for f in summary["files"] if f != "timeseries.csv"]
         Path(job.out, "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary, result
+
+
+def _execute_in_server(job: Job, server: str) -> dict[str, Any]:
+    """One variant walked by the agent in a launched RoboCup 3D server (:func:`gaitforge.rcss.trial.server_trial`)."""
+    from gaitforge.rcss.trial import server_trial  # noqa: PLC0415
+
+    robot = load_robot(job.robot)
+    params = params_from_dict(job.params)
+    return server_trial(server, robot, params, job.duration, job.out, planner=job.planner, label=job.variant)
 
 
 def _execute_summary(job: Job) -> dict[str, Any]:
@@ -388,7 +402,10 @@ def run_experiment(robot_name: str, params: GaitParams, out: str | Path, config:
                 bar.advance(now - done[0])
                 done[0] = now
 
-            summary, result = _execute(job, tick)
+            if config.server:
+                summary, result = _execute_in_server(job, config.server), None
+            else:
+                summary, result = _execute(job, tick)
             bar.advance(job.duration - done[0])
             summaries[job.variant] = summary
             if job.frame_rate and config.gif:
@@ -531,7 +548,7 @@ def _write_csv(path: Path, columns: Sequence[str], rows: list[dict[str, Any]]) -
 def results_markdown(robot: str, config: ExperimentConfig, rows: list[dict[str, Any]], pso: dict | None) -> str:
     """Table 5-2 measured beside the thesis' numbers (Markdown)."""
     lines = [
-        f"# Table 5-2 in MuJoCo: {robot}, {config.duration:g} s per variant, seed {config.seed}",
+        f"# Table 5-2 in {config.server or 'MuJoCo'}: {robot}, {config.duration:g} s per variant, seed {config.seed}",
         "",
         "| variant | steps | falls | distance (m) | speed (m/s) | path (m) | heading drift (rad) |"
         " torso pitch / roll RMS (rad) | planned torque peak / limit | thesis row | thesis steps (300 s) |"

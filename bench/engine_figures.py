@@ -1,0 +1,104 @@
+"""The walk engine's figures in MuJoCo (issue 11), written as a Markdown table.
+
+    .venv/bin/python bench/engine_figures.py [--quick] [--out docs/engine_figures.md]
+
+Each row is one ``gaitforge simulate`` run (closed loop, the robot's default
+gait) whose summary.json the table quotes: straight at the gait's own speed
+for 300 s, turning in place, side steps, backwards (60 s each), random
+commands for 300 s, and the waypoint square. ``--quick`` runs 20 s versions
+(a smoke test of the script, not the figures). Path pictures go next to the
+table (``docs/img/engine_<robot>_<case>.png``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+from gaitforge.cli import main as gaitforge
+
+ROBOTS = ("nao", "nao-simspark", "K1")
+
+
+def cases(robot: str, quick: bool) -> list[tuple[str, list[str], float]]:
+    import gaitforge as gf
+    from gaitforge.engine import walk_limits
+
+    r = gf.load_robot(robot)
+    p = gf.default_params(r)
+    lim = walk_limits(r, p)
+    v = 2 * p.step_length / p.period
+    long, short = (20.0, 20.0) if quick else (300.0, 60.0)
+    return [
+        ("straight", ["--command", f"{v:.4f},0,0"], long),
+        ("turn left", ["--command", f"0,0,{lim.max_vyaw:.4f}"], short),
+        ("turn right", ["--command", f"0,0,{-lim.max_vyaw:.4f}"], short),
+        ("side left", ["--command", f"0,{lim.max_vy:.4f},0"], short),
+        ("side right", ["--command", f"0,{-lim.max_vy:.4f},0"], short),
+        ("backwards", ["--command", f"{-lim.max_vx_back:.4f},0,0"], short),
+        ("random", ["--command", "random"], long),
+        ("waypoints", ["--waypoints", "1,0,0;1,1,90;0,1,180;0,0,270"], 60.0 if quick else 240.0),
+    ]
+
+
+def run_case(robot: str, name: str, argv: list[str], duration: float, work: Path) -> dict:
+    out = work / f"{robot}_{name.replace(' ', '_')}"
+    code = gaitforge(["simulate", "--robot", robot, "--closed-loop", "--duration", str(duration), "--seed", "0",
+                      "--out", str(out), *argv])  # fmt: skip
+    if code != 0:
+        return {"error": f"exit {code}"}
+    summary = json.loads((out / "summary.json").read_text())
+    summary["_dir"] = str(out)
+    return summary
+
+
+def row(robot: str, name: str, argv: list[str], s: dict) -> str:
+    if "error" in s:
+        return f"| {robot} | {name} | `{' '.join(argv)}` | {s['error']} |||||||"
+    t = s["time_s"]
+    track = s.get("command_tracking", {})
+    rms = " / ".join(f"{track[k]:.3f}" for k in ("vx_rms_mps", "vy_rms_mps", "vyaw_rms_radps") if k in track) or "–"
+    along = s.get("along_m", 0.0)
+    lateral = s.get("lateral_drift_m", 0.0)
+    per10 = f"{10 * abs(lateral) / along:.3f}" if along > 1 else "–"
+    wps = s.get("waypoints")
+    reached = f"{sum(w['reached'] for w in wps)}/{len(wps)}" if wps else "–"
+    yaw_rate = s.get("command_tracking", {})
+    return (f"| {robot} | {name} | `{' '.join(argv)}` | {t:g} | {s['falls']} | {s['steps']} | {s['speed_mps']:.3f} | "
+            f"{s['heading_drift_deg']:.1f} | {lateral:.3f} ({per10}) | {rms} | {reached} |")  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", default="docs/engine_figures.md")
+    ap.add_argument("--robots", default=",".join(ROBOTS))
+    args = ap.parse_args(argv)
+    work = Path(tempfile.mkdtemp(prefix="gaitforge-engine-figures-"))
+    img = Path("docs/img")
+    img.mkdir(parents=True, exist_ok=True)
+    lines = ["| robot | case | command | time s | falls | steps | speed m/s (x) | heading drift ° | lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for robot in args.robots.split(","):
+        for name, extra, duration in cases(robot, args.quick):
+            s = run_case(robot, name, extra, duration, work)
+            lines.append(row(robot, name, extra, s))
+            print(lines[-1], flush=True)
+            if "_dir" in s and not args.quick:
+                shutil.copy(Path(s["_dir"]) / "path.png", img / f"engine_{robot}_{name.replace(' ', '_')}.png")
+            if name == "waypoints" and "waypoints" in s:
+                lines.append("|  |  | " + "; ".join(
+                    f"({w['target'][0]:g}, {w['target'][1]:g}, {w['target'][2]:g}°): "
+                    + (f"{w['error_m'] * 100:.1f} cm, {w['error_deg']:.1f}° at {w['time_s']:.1f} s" if w["reached"] else "not reached")
+                    for w in s["waypoints"]) + " |||||||||")  # fmt: skip
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

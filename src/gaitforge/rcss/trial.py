@@ -1,0 +1,91 @@
+"""One walk measured in a real RoboCup 3D server: the building block of Table 5-2 in the server.
+
+:func:`server_trial` launches a private server (:func:`gaitforge.servers.launch`,
+ground truth on, referee off), walks one gait there for ``duration`` s of
+server time with the agent — the walk engine (open or closed loop, from the
+gait's ``fb_*`` gains) or, for the thesis' straight-line baseline, the fixed
+program of :mod:`gaitforge.plan.linear` — re-beaming at the field end and
+after each fall, and writes ``summary.json`` and ``gait.json`` into ``out``.
+Distance and speed come from the server's ground truth (``distance_source``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitforge.engine import WalkCommand, WalkEngine
+from gaitforge.engine.navigate import ConstantCommand
+from gaitforge.plan import GaitParams, save_gait
+from gaitforge.rcss.agent import CYCLE_S, AgentConfig, WalkProgram, resample, run_agent
+from gaitforge.rcss.motion import EngineMotion
+from gaitforge.rcss.servermap import JointMap, server_map
+from gaitforge.results import write_summary
+from gaitforge.robot.schema import Robot
+
+#: Resting angles of the joints the walk does not drive, by robot: the arms hang down.
+REST_POSES: dict[str, dict[str, float]] = {
+    "K1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
+    "T1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
+    "nao-simspark": {"LShoulderPitch": np.pi / 2, "RShoulderPitch": np.pi / 2},
+}
+
+
+def engine_motion(robot: Robot, params: GaitParams, command: WalkCommand | None = None) -> EngineMotion:
+    """The walk engine, straight at the gait's own speed unless ``command`` says otherwise."""
+    command = command or WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    engine = WalkEngine(robot, params)
+    loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
+    label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
+    return EngineMotion(engine, ConstantCommand(command), hold=REST_POSES.get(robot.name, {}), label=label)
+
+
+def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkProgram:
+    """The thesis' straight-line baseline (:mod:`gaitforge.plan.linear`) as a fixed 20 ms program."""
+    from gaitforge.kinematics.ik import trajectory_ik  # noqa: PLC0415
+    from gaitforge.plan.linear import plan_linear_walk  # noqa: PLC0415
+
+    steps = int(min(1000, max(8, np.ceil(duration / (params.period / 2)) + 2)))
+    plan = plan_linear_walk(robot, dataclasses.replace(params, steps=steps))
+    traj = plan.sample()
+    angles = trajectory_ik(robot, traj, hip_yaw_pitch="zero")
+    lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
+    highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
+    angles = resample(np.asarray(traj.t), np.clip(angles, lows, highs), CYCLE_S)
+    swing_ends: list[int] = []
+    scale = params.dt / CYCLE_S
+    for contact in (traj.lcontact, traj.rcontact):
+        swinging = np.asarray(contact) == "S"
+        swing_ends += [int(round(i * scale)) for i in np.flatnonzero(swinging[:-1] & ~swinging[1:]) + 1]
+    return WalkProgram(names=tuple(robot.leg_joint_names), angles=angles,
+                       velocities=np.gradient(angles, CYCLE_S, axis=0), swing_ends=tuple(sorted(swing_ends)),
+                       step_length=params.step_length, hold=REST_POSES.get(robot.name, {}),
+                       label="straight-line baseline (fixed program)")  # fmt: skip
+
+
+def server_trial(server: str, robot: Robot, params: GaitParams, duration: float, out: str | Path, *,
+                 planner: str = "spline", label: str = "") -> dict[str, Any]:  # fmt: skip
+    """Walk one gait in a freshly launched ``server`` for ``duration`` s; write and return ``summary.json``."""
+    from gaitforge.servers import launch  # noqa: PLC0415
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    motion = linear_program(robot, params, duration) if planner == "linear" else engine_motion(robot, params)
+    smap = server_map(robot, server)
+    joint_map = JointMap.from_server_map(smap, motion.names)
+    save_gait(out / "gait.json", robot, params)
+    with launch(server, ground_truth=True, referee=False) as running:
+        config = AgentConfig.for_server(server, port=running.agent_port, duration_s=duration,
+                                        robot_type=smap.robot_type or robot.name)  # fmt: skip
+        result = run_agent(config, motion, joint_map)
+    fields = result.summary()
+    fields.pop("robot", None)
+    engine = getattr(motion, "engine", None)
+    extra: dict[str, Any] = {"player": "engine" if engine else "program", "label": label or motion.label,
+                             "closed_loop": bool(engine and engine.stabiliser.gains.active)}  # fmt: skip
+    if engine is not None:
+        extra["engine"] = engine.report.to_dict()
+    return write_summary(out, "agent", robot.name, ["gait.json"], **{**fields, **extra})
