@@ -14,7 +14,9 @@ One server per worker
 Each process keeps **one** launched server per server kind for its lifetime
 (:func:`server_for`: launched lazily on the first roll-out, ended at exit,
 by the kernel if the process dies — the launcher's PDEATHSIG — and on a
-fault). Between roll-outs the server is paused (SIGSTOP; an agent-less
+fault); a pool worker also asks to die with the pool's owner
+(:func:`_bind_to_parent`), so a run killed by SIGKILL leaves neither
+workers nor servers behind. Between roll-outs the server is paused (SIGSTOP; an agent-less
 SimSpark otherwise keeps stepping its empty field, about a third of a core)
 and woken (SIGCONT) for the next one. Every roll-out is a **fresh agent
 connection**: the robot is created, beamed, stands and walks, and leaves
@@ -69,12 +71,16 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import ctypes
+import ctypes.util
 import dataclasses
 import json
 import logging
 import math
+import multiprocessing
 import os
 import signal
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -114,6 +120,7 @@ log = logging.getLogger("gaitforge.optimize.server")
 SERVER_OBJECTIVES = ("server-speed",)
 #: Score of a roll-out that failed on two servers in a row (below every roll-out that ran).
 FAILED_ROLLOUT = -2.0
+PR_SET_PDEATHSIG = 1  # prctl(2)
 #: Seconds of the offline, open-loop engine run that checks a candidate can be walked at all.
 PRECHECK_S = 4.0
 
@@ -209,6 +216,7 @@ def server_for(kind: str) -> Server:
         drop_server(kind)
         server = None
     if server is None:
+        _bind_to_parent()
         server = launch(kind, ground_truth=True, referee=False, beam_noise=False)
         _SERVERS[kind] = server
         LAUNCHES[kind] = LAUNCHES.get(kind, 0) + 1
@@ -236,6 +244,37 @@ def stop_servers() -> None:
     """End every server of this process (at exit; SIGKILL works on a paused one too)."""
     for kind in list(_SERVERS):
         drop_server(kind)
+
+
+_BOUND: set[int] = set()  # the pid of this process, once bound (a forked child is not)
+
+
+def _bind_to_parent() -> None:
+    """In a worker of a process pool: die (SIGKILL) with the pool's owner, taking the server along.
+
+    A pool worker outlives an owner killed by SIGKILL (it idles on its queue
+    forever), and its server lives as long as the worker (PDEATHSIG), so the
+    worker asks the kernel for the same death signal itself, once; an owner
+    already gone ends the worker now.
+    """
+    parent = multiprocessing.parent_process()
+    if os.getpid() in _BOUND or parent is None:
+        return
+    _BOUND.add(os.getpid())
+    prctl = getattr(_libc(), "prctl", None)
+    if prctl is not None:
+        prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent.pid:  # the owner died before the request took effect
+        os._exit(1)
+
+
+def _libc():
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        return ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+    except OSError:
+        return None
 
 
 def _signal(server: Server, sig: int) -> None:
