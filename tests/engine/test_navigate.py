@@ -260,3 +260,29 @@ def test_heading_and_drift():
     stop = np.full((10, 3), np.nan)
     assert heading_and_drift(np.zeros((10, 3)), stop, dt)["heading_drift_deg"] == 0.0
     assert STOP.stop
+
+
+@pytest.mark.parametrize("name", ["nao", "nao-simspark", pytest.param("K1", marks=pytest.mark.slow)])
+def test_engine_in_the_loop_stands_within_5cm_and_5deg_of_each_waypoint(name):
+    """The navigator driving the real engine, on a body that is exactly where the engine plans its hip
+    (perfect odometry, no physics): once it has stopped and settled at each pose of the square, the
+    torso is within the issue's 5 cm and 5°. (The stop step moves the hip to the middle of the feet and
+    its heading to theirs, after the navigator judged the pose close enough.)"""
+    from gaitforge.engine import WalkEngine
+    from gaitforge.plan import default_params
+    from gaitforge.robot import load_robot
+
+    robot = load_robot(name)
+    engine = WalkEngine(robot, default_params(robot))
+    nav = WaypointNavigator(parse_waypoints("1,0,0;1,1,90;0,1,180;0,0,270"), engine.limits)
+    dt, pose = 0.02, Pose2(0.0, 0.0, 0.0)
+    for k in range(int(90 / dt)):
+        engine.step(dt, nav(k * dt, pose))
+        f = engine.frame
+        pose = Pose2(float(f.hip[0, 0]), float(f.hip[0, 1]), float(f.hip_yaw[0]))
+        if nav.done and not engine.walking:
+            break
+    assert nav.done
+    errors = [(round(r.error_m, 3), round(r.error_deg, 1)) for r in nav.results]
+    assert all(r.reached for r in nav.results)
+    assert all(e_m <= 0.05 and e_deg <= 5.0 for e_m, e_deg in errors), errors
