@@ -5,9 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 
-from gaitforge.plan.params import GaitParams, resolve_params
-from gaitforge.robot import load_robot, preset_names
-from gaitforge.robot.schema import Robot
+from typing import TYPE_CHECKING
+
+from gaitforge.robot.catalog import preset_names
+
+if TYPE_CHECKING:
+    from gaitforge.plan.params import GaitParams
+    from gaitforge.robot.schema import Robot
 
 #: (flag, GaitParams field, type, help)
 PLAN_OPTIONS: tuple[tuple[str, str, type, str], ...] = (
@@ -51,6 +55,10 @@ def add_plan_options(parser: argparse.ArgumentParser) -> None:
 
 def plan_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams]:
     """The robot and gait parameters the options describe (validated)."""
+    # the planner (SciPy) only when a command runs: `gaitforge plan --help` stays fast
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
+    from gaitforge.robot.load import load_robot  # noqa: PLC0415
+
     robot = load_robot(args.robot)
     overrides = {dest: getattr(args, f"gait_{dest}", None) for _, dest, _, _ in PLAN_OPTIONS}
     overrides["smoothness"] = getattr(args, "gait_smoothness", None)

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gaitforge.jobs.options import add_plan_options, plan_inputs
-from gaitforge.kinematics import fk_residual, hip_yaw_pitch_mismatch, joint_summary, joint_trajectory
-from gaitforge.plan import GaitParams, GaitPlan, plan_walk, save_gait
-from gaitforge.results import format_summary, prepare_out_dir, write_summary
-from gaitforge.robot.schema import Robot
+
+if TYPE_CHECKING:
+    from gaitforge.plan import GaitParams, GaitPlan
+    from gaitforge.robot.schema import Robot
 
 SUMMARY_KEYS = ["robot", "steps", "duration_s", "distance_m", "speed_mps", "samples"]
 
@@ -70,6 +70,11 @@ def write_plan(
     ``hip_yaw_pitch`` is the IK's mode (``free``, ``shared``, ``zero``, see
     :func:`gaitforge.kinematics.ik.legs_ik`).
     """
+    # the planner, IK and writers only when planning: `gaitforge plan --help` imports none of them
+    from gaitforge.kinematics import fk_residual, hip_yaw_pitch_mismatch, joint_summary, joint_trajectory  # noqa: PLC0415
+    from gaitforge.plan import plan_walk, save_gait  # noqa: PLC0415
+    from gaitforge.results import prepare_out_dir, write_summary  # noqa: PLC0415
+
     out = prepare_out_dir(out)
     plan = plan_walk(robot, params)
     joints = joint_trajectory(plan, robot, clamp=clamp_joints, hip_yaw_pitch=hip_yaw_pitch)
@@ -119,6 +124,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from gaitforge.results import format_summary  # noqa: PLC0415
+
     robot, params = plan_inputs(args)
     _, summary = write_plan(
         robot,

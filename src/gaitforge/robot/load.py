@@ -8,15 +8,12 @@ from importlib import resources
 from pathlib import Path
 
 from gaitforge.errors import RobotDescriptionError
+from gaitforge.robot.catalog import preset_names
 from gaitforge.robot.schema import Robot, robot_from_dict
 
 _PRESET_DIR = "presets"
 
 
-def preset_names() -> list[str]:
-    """Names of the robot presets shipped with gaitforge."""
-    folder = resources.files("gaitforge.robot").joinpath(_PRESET_DIR)
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".json"))
 
 
 @lru_cache(maxsize=32)
