@@ -66,7 +66,6 @@ def test_an_unknown_contact_code_is_an_error_naming_the_column(traj, tmp_path):
         read_cartesian_csv(_with_bad_contact(traj, tmp_path))
 
 
-@pytest.mark.xfail(strict=True, reason="read_cartesian_csv quotes NumPy scalars: [np.str_('X')] (plan/trajectory.py)")
 def test_the_unknown_contact_code_is_quoted_as_plain_text(traj, tmp_path):
     with pytest.raises(GaitforgeError, match=r"unknown contact codes \['X'\]$"):
         read_cartesian_csv(_with_bad_contact(traj, tmp_path))

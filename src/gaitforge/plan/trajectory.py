@@ -77,7 +77,7 @@ def read_cartesian_csv(path: str | Path) -> CartesianTrajectory:
     name = Path(path).name
     t = data[:, 0]
     for col_i, col in enumerate(("lcontact", "rcontact")):
-        bad_codes = set(text[:, col_i + 1]) - {"F", "T", "S", "H"}
+        bad_codes = {str(c) for c in text[:, col_i + 1]} - {"F", "T", "S", "H"}
         if bad_codes:
             raise GaitforgeError(f"{name}: column {col}: unknown contact codes {sorted(bad_codes)}")
     points = {p: data[:, 1 + 3 * i : 4 + 3 * i] for i, p in enumerate(POINTS)}
