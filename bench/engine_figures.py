@@ -34,12 +34,12 @@ def cases(robot: str, quick: bool) -> list[tuple[str, list[str], float]]:
     v = 2 * p.step_length / p.period
     long, short = (20.0, 20.0) if quick else (300.0, 60.0)
     return [
-        ("straight", ["--command", f"{v:.4f},0,0"], long),
+        ("straight", [f"--command={v:.4f},0,0"], long),
         ("turn left", ["--command", f"0,0,{lim.max_vyaw:.4f}"], short),
         ("turn right", ["--command", f"0,0,{-lim.max_vyaw:.4f}"], short),
         ("side left", ["--command", f"0,{lim.max_vy:.4f},0"], short),
         ("side right", ["--command", f"0,{-lim.max_vy:.4f},0"], short),
-        ("backwards", ["--command", f"{-lim.max_vx_back:.4f},0,0"], short),
+        ("backwards", [f"--command={-lim.max_vx_back:.4f},0,0"], short),
         ("random", ["--command", "random"], long),
         ("waypoints", ["--waypoints", "1,0,0;1,1,90;0,1,180;0,0,270"], 60.0 if quick else 240.0),
     ]

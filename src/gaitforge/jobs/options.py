@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 
 from typing import TYPE_CHECKING
 
@@ -72,6 +73,8 @@ def plan_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams]:
 
 def add_command_options(parser: argparse.ArgumentParser) -> None:
     """``--command`` and ``--waypoints``: what the walk engine is asked (``simulate`` and ``agent`` alike)."""
+    # "--command -0.1,0,0" (walk backwards) is a value, not an option: argparse only knows plain negative numbers.
+    parser._negative_number_matcher = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.]+(,-?[\d.]+)*$")
     group = parser.add_argument_group("walk commands (the walk engine)")
     group.add_argument("--command", dest="walk_command", metavar="VX,VY,VYAW|random",
                        help="constant command in the robot's frame (m/s, m/s, rad/s), or 'random': a new random "

@@ -22,6 +22,7 @@ import numpy as np
 from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import CommandSource, WaypointNavigator, heading_and_drift, tracking_summary
 from gaitforge.engine.stabiliser import yaw_from_quaternion
+from gaitforge.errors import GaitforgeError
 from gaitforge.sim.runner import JointProgram, Simulator, constant_program
 
 
@@ -139,8 +140,13 @@ def planned_zmp_in_heading(robot, driver: "EngineDriver", n_ticks: int):
             continue
         frame = PatternFrame.concat([driver.frames[i] for i in part])
         frame = PatternFrame(np.arange(part.size) * driver.dt, *(getattr(frame, f) for f in list(PatternFrame.__dataclass_fields__)[1:]))
+        if np.ptp(frame.hip_yaw) > 0.05:  # the judge's model walks straight: no planned ZMP for a turning walk
+            continue
         traj = to_cartesian(robot, frame)
-        zmp = np.asarray(trajectory_zmp(robot, traj).zmp)[:, :2]
+        try:
+            zmp = np.asarray(trajectory_zmp(robot, traj).zmp)[:, :2]
+        except GaitforgeError:  # a pose the judge's straight-walk model cannot reach
+            continue
         root = root_from_hip(robot, traj.hip, rot_z(frame.hip_yaw))[:, :2]
         c, s = np.cos(frame.hip_yaw), np.sin(frame.hip_yaw)
         d = zmp - root
