@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from gaitforge.engine import WalkCommand, WalkEngine, walk_limits
+from gaitforge.engine import STOP, WalkCommand, WalkEngine, walk_limits
 from gaitforge.engine.footsteps import Footstep, FootstepPlanner, Pose2, sole_corners, wrap
 from gaitforge.engine.offline import run_open_loop
 from gaitforge.plan import default_params
@@ -151,8 +152,6 @@ def test_side_step_opens_with_the_leading_foot(setup):
 def test_stop_lands_the_swing_foot_beside_the_support(setup):
     _, _, _, width, limits = setup
     planner = _planner(setup)
-    from gaitforge.engine.command import STOP
-
     steps, feet = _walk(planner, [WalkCommand(0.0, 0.0, limits.max_vyaw)] * 3 + [STOP])
     last = steps[-1]
     rel = last.support.relative(last.end)
@@ -165,8 +164,6 @@ def test_stop_lands_the_swing_foot_beside_the_support(setup):
 def test_landing_pushed_out_to_keep_the_gap():
     # A planner with a huge min_foot_gap: the landing is moved outwards until the soles are that far apart.
     robot, params, foot, width, limits = _setup("nao")
-    import dataclasses
-
     wide = dataclasses.replace(limits, min_foot_gap=0.05)
     planner = FootstepPlanner(foot, width, params.period / 2, wide)
     steps, _ = _walk(planner, [WalkCommand(0.0, 0.0, 0.0)] * 2)

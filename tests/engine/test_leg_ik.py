@@ -8,10 +8,17 @@ import numpy as np
 import pytest
 
 from gaitforge.engine import NaoLegIK, NewtonLegIK, WalkCommand, WalkEngine, leg_ik_for
-from gaitforge.engine.leg_ik import REACH
 from gaitforge.engine.offline import run_open_loop
 from gaitforge.engine.pattern import PatternFrame
-from gaitforge.kinematics import angles_by_name, ankle_poses, foot_rotation, forward_kinematics, leg_model, root_from_hip
+from gaitforge.errors import GaitforgeError
+from gaitforge.kinematics import (
+    angles_by_name,
+    ankle_poses,
+    foot_rotation,
+    forward_kinematics,
+    leg_model,
+    root_from_hip,
+)
 from gaitforge.kinematics.ik import rot_z, rotation_angle_between
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
@@ -27,8 +34,8 @@ def _frame(name: str) -> tuple:
         engine = WalkEngine(robot, params)
         v = params.step_length / params.period  # half the gait's own speed: well inside the legs' reach
         lim = engine.limits
-        schedule = lambda t: WalkCommand(v, 0.0, 0.3 * lim.max_vyaw) if t < 3.0 else WalkCommand(0.0, 0.4 * lim.max_vy, 0.0)  # noqa: E731
-        walk = run_open_loop(engine, schedule, 6.0, 0.02)
+        turn, side = WalkCommand(v, 0.0, 0.3 * lim.max_vyaw), WalkCommand(0.0, 0.4 * lim.max_vy, 0.0)
+        walk = run_open_loop(engine, lambda t: turn if t < 3.0 else side, 6.0, 0.02)
         _FRAMES[name] = (robot, walk.frame)
     return _FRAMES[name]
 
@@ -36,7 +43,8 @@ def _frame(name: str) -> tuple:
 def _fk(robot, frame: PatternFrame, angles: np.ndarray):
     """FK with the root placed as the IK places it (upright, yawed with the hip)."""
     root_rot = rot_z(frame.hip_yaw)
-    poses = forward_kinematics(robot, angles_by_name(robot, angles), root_from_hip(robot, frame.hip, root_rot), root_rot)
+    root = root_from_hip(robot, frame.hip, root_rot)
+    poses = forward_kinematics(robot, angles_by_name(robot, angles), root, root_rot)
     return ankle_poses(robot, poses)
 
 
@@ -110,7 +118,8 @@ def test_newton_meets_the_full_foot_rotation_where_reachable():
     angles = ik.solve(low)
     assert ik.pulled_in == 0 and ik.clipped == 0
     got = _fk(robot, low, angles)
-    for side, ankle, pitch, yaw in (("left", low.lankle, low.lpitch, low.lyaw), ("right", low.rankle, low.rpitch, low.ryaw)):
+    for side, ankle, pitch, yaw in (("left", low.lankle, low.lpitch, low.lyaw),
+                                    ("right", low.rankle, low.rpitch, low.ryaw)):  # fmt: skip
         position, rotation = got[side]
         assert np.abs(position - ankle).max() < 1e-9
         assert rotation_angle_between(rotation, foot_rotation(pitch, 0.0, yaw)).max() < 1e-9
@@ -181,8 +190,6 @@ def test_newton_reports_an_unreachable_target_in_one_line():
     """Newton has no single reach to pull a target to: it says which sample it could not reach."""
     robot, frame = _frame("K1")
     high = dataclasses.replace(frame, hip=frame.hip + np.array([0.0, 0.0, 0.15]))
-    from gaitforge.errors import GaitforgeError
-
     with pytest.raises(GaitforgeError) as info:
         NewtonLegIK(robot).solve(high)
     assert "K1" in str(info.value) and "reach" in str(info.value) and "\n" not in str(info.value)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitforge.engine import STOP, Pose2, WalkCommand
+from gaitforge.engine import STOP, Pose2, WalkCommand, WalkEngine
 from gaitforge.engine.command import WalkLimits
 from gaitforge.engine.navigate import (
     ConstantCommand,
@@ -18,6 +18,8 @@ from gaitforge.engine.navigate import (
     tracking_summary,
 )
 from gaitforge.errors import GaitforgeError
+from gaitforge.plan import default_params
+from gaitforge.robot import load_robot
 
 LIMITS = WalkLimits(
     max_vx=0.2, max_vx_back=0.1, max_vy=0.05, max_vyaw=0.4,
@@ -81,7 +83,10 @@ def test_parse_waypoints_errors_name_the_value(text, names):
     assert names in message and "\n" not in message and "--waypoints" in message
 
 
-def _kinematic_run(source, duration: float, dt: float = 0.02, start: Pose2 = Pose2(0.0, 0.0, 0.0)):
+ORIGIN = Pose2(0.0, 0.0, 0.0)
+
+
+def _kinematic_run(source, duration: float, dt: float = 0.02, start: Pose2 = ORIGIN):
     """Integrate the commanded velocity exactly (a body that does what it is told); the poses per cycle."""
     x, y, yaw = start.x, start.y, start.yaw
     poses, commands = [], []
@@ -119,12 +124,14 @@ def test_waypoint_navigator_walks_the_square_on_a_kinematic_body():
     assert abs(math.remainder(final[2] - 1.5 * math.pi, 2 * math.pi)) < math.radians(3)
     # Every command is within the limits, and the body stopped once done.
     moving = ~np.isnan(commands).any(axis=1)
-    assert (commands[moving, 0] <= LIMITS.max_vx + 1e-12).all() and (commands[moving, 0] >= -LIMITS.max_vx_back - 1e-12).all()
+    assert (commands[moving, 0] <= LIMITS.max_vx + 1e-12).all()
+    assert (commands[moving, 0] >= -LIMITS.max_vx_back - 1e-12).all()
     assert (np.abs(commands[moving, 1]) <= LIMITS.max_vy + 1e-12).all()
     assert (np.abs(commands[moving, 2]) <= LIMITS.max_vyaw + 1e-12).all()
     assert np.isnan(commands[-10:]).all()
     d = nav.results[0].to_dict()
-    assert d["target"] == [1.0, 0.0, 0.0] and d["reached"] is True and set(d) == {"target", "reached", "error_m", "error_deg", "time_s"}
+    assert d["target"] == [1.0, 0.0, 0.0] and d["reached"] is True
+    assert set(d) == {"target", "reached", "error_m", "error_deg", "time_s"}
 
 
 def test_waypoint_navigator_respects_max_speed():
@@ -256,7 +263,10 @@ def test_heading_and_drift():
     out = heading_and_drift(poses, turning, dt)
     # the commanded turn integrates over all 500 cycles, the body's over the 499 steps between poses
     assert out["heading_drift_deg"] == pytest.approx(math.degrees(0.21 * 499 * dt - 0.2 * 500 * dt), abs=1e-6)
-    assert heading_and_drift(np.zeros((0, 3)), np.zeros((0, 3)), dt) == {"heading_drift_deg": 0.0, "lateral_drift_m": 0.0}
+    assert heading_and_drift(np.zeros((0, 3)), np.zeros((0, 3)), dt) == {
+        "heading_drift_deg": 0.0,
+        "lateral_drift_m": 0.0,
+    }
     stop = np.full((10, 3), np.nan)
     assert heading_and_drift(np.zeros((10, 3)), stop, dt)["heading_drift_deg"] == 0.0
     assert STOP.stop
@@ -268,10 +278,6 @@ def test_engine_in_the_loop_stands_within_5cm_and_5deg_of_each_waypoint(name):
     (perfect odometry, no physics): once it has stopped and settled at each pose of the square, the
     torso is within the issue's 5 cm and 5°. (The stop step moves the hip to the middle of the feet and
     its heading to theirs, after the navigator judged the pose close enough.)"""
-    from gaitforge.engine import WalkEngine
-    from gaitforge.plan import default_params
-    from gaitforge.robot import load_robot
-
     robot = load_robot(name)
     engine = WalkEngine(robot, default_params(robot))
     nav = WaypointNavigator(parse_waypoints("1,0,0;1,1,90;0,1,180;0,0,270"), engine.limits)

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from gaitforge.engine import STOP, WalkCommand, WalkEngine
+from gaitforge.engine import STOP, WalkCommand, WalkEngine, walk_limits
 from gaitforge.engine.footsteps import FootstepPlanner, Pose2
-from gaitforge.engine.pattern import HipSegment, PatternGenerator, periodic_end_state
+from gaitforge.engine.pattern import HipSegment, PatternFrame, PatternGenerator, periodic_end_state
 from gaitforge.plan import default_params
 from gaitforge.plan.splines import periodic_spline
 from gaitforge.robot import load_robot
@@ -114,8 +114,6 @@ def test_played_pattern_is_c2_at_every_step_join(name):
 def test_sampled_pattern_has_no_jumps(recorded):
     """Between samples the hip and the feet move by at most what their speed allows: no step changes abruptly."""
     engine, _, frames = recorded
-    from gaitforge.engine.pattern import PatternFrame
-
     f = PatternFrame.concat(frames)
     assert np.all(np.diff(f.t) == pytest.approx(DT))
     top = 3 * max(engine.limits.max_vx, engine.limits.max_vy) * DT  # the hip's sway and the swing's peak included
@@ -238,6 +236,4 @@ def test_generator_alone_from_standing():
 
 
 def _limits(robot, params):
-    from gaitforge.engine import walk_limits
-
     return walk_limits(robot, params)

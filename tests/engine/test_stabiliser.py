@@ -71,7 +71,9 @@ def test_attitude_of_known_tilts():
 
 @pytest.mark.parametrize("pitch, roll, yaw", [(0.2, 0.0, 0.0), (0.0, -0.1, 0.0), (-0.15, 0.08, 1.2), (0.3, 0.2, -2.0)])
 def test_quaternion_and_accelerometer_agree_for_a_tilted_body(nao, pitch, roll, yaw):
-    q = quat_mul(quat_axis_angle((0, 0, 1), yaw), quat_mul(quat_axis_angle((0, 1, 0), pitch), quat_axis_angle((1, 0, 0), roll)))
+    q = quat_mul(
+        quat_axis_angle((0, 0, 1), yaw), quat_mul(quat_axis_angle((0, 1, 0), pitch), quat_axis_angle((1, 0, 0), roll))
+    )
     by_quat = Stabiliser(nao, DEFAULT_GAINS)
     by_quat.observe(Sensors(orientation=q), 0.02)
     # At rest the accelerometer reads the specific force +g along the world's up, in the body frame.
@@ -174,7 +176,9 @@ def test_pd_terms(nao):
 def _flipped(robot, names):
     """The robot with these joints' axes reversed (a body whose servos turn the other way)."""
     joints = tuple(
-        dataclasses.replace(j, axis=tuple(-a for a in j.axis), range=(-j.range[1], -j.range[0])) if j.name in names else j
+        dataclasses.replace(j, axis=tuple(-a for a in j.axis), range=(-j.range[1], -j.range[0]))
+        if j.name in names
+        else j
         for j in robot.joints
     )
     return dataclasses.replace(robot, joints=joints)
@@ -195,7 +199,8 @@ ROBOTS = ["nao", "K1", "nao-flipped"]
 
 def _robot(name):
     if name == "nao-flipped":
-        return _flipped(load_robot("nao"), {"LAnklePitch", "RAnklePitch", "LHipRoll", "RHipRoll", "LHipPitch", "RAnkleRoll"})
+        flipped = {"LAnklePitch", "RAnklePitch", "LHipRoll", "RHipRoll", "LHipPitch", "RAnkleRoll"}
+        return _flipped(load_robot("nao"), flipped)
     return load_robot(name)
 
 
@@ -300,7 +305,9 @@ def test_gains_validation_and_extra():
 def test_a_leg_without_a_roll_joint_is_a_one_line_error():
     robot = load_robot("nao")
     # Turn the ankle roll axes into yaw axes: the leg then has no ankle roll joint.
-    joints = tuple(dataclasses.replace(j, axis=(0.0, 0.0, 1.0)) if j.name.endswith("AnkleRoll") else j for j in robot.joints)
+    joints = tuple(
+        dataclasses.replace(j, axis=(0.0, 0.0, 1.0)) if j.name.endswith("AnkleRoll") else j for j in robot.joints
+    )
     broken = dataclasses.replace(robot, joints=joints)
     with pytest.raises(GaitforgeError) as info:
         feedback_joints(broken)

@@ -45,7 +45,7 @@ def _yaw_quat(yaw: float, pitch: float = 0.0) -> tuple[float, float, float, floa
 def test_step_returns_the_leg_joints_with_finite_targets(name):
     robot = load_robot(name)
     engine = WalkEngine(robot, default_params(robot))
-    for k in range(100):
+    for _ in range(100):
         targets = engine.step(DT, WalkCommand(0.1, 0.0, 0.1))
         assert isinstance(targets, JointTargets)
         assert targets.names == tuple(robot.leg_joint_names)
@@ -122,7 +122,9 @@ def test_command_beyond_the_limits_is_clamped_and_reported_once(nao, params):
 
 def test_nan_and_missing_sensors_are_held_and_counted(nao, params):
     engine = WalkEngine(nao, params, gains=DEFAULT_GAINS)
-    good = Sensors(gyro=(0.0, 0.0, 0.0), accel=(0.0, 0.0, 9.81), orientation=(1.0, 0.0, 0.0, 0.0), foot_force=(10.0, 10.0))
+    good = Sensors(
+        gyro=(0.0, 0.0, 0.0), accel=(0.0, 0.0, 9.81), orientation=(1.0, 0.0, 0.0, 0.0), foot_force=(10.0, 10.0)
+    )
     bad = dataclasses.replace(good, gyro=(math.nan, 0.0, 0.0), orientation=None)
     n_bad = 0
     for k in range(150):
@@ -135,11 +137,17 @@ def test_nan_and_missing_sensors_are_held_and_counted(nao, params):
     assert report["sensors_held_total"] == 2 * n_bad
 
 
+SCHEDULE = (WalkCommand(0.15, 0.0, 0.0), WalkCommand(0.0, 0.03, 0.2), WalkCommand(-0.05, -0.02, -0.3), STOP)
+
+
 def _inputs(k: int) -> tuple[WalkCommand, Sensors]:
-    command = [WalkCommand(0.15, 0.0, 0.0), WalkCommand(0.0, 0.03, 0.2), WalkCommand(-0.05, -0.02, -0.3), STOP][(k // 90) % 4]
+    command = SCHEDULE[(k // 90) % 4]
     pitch = 0.05 * math.sin(0.3 * k)
-    sensors = Sensors(gyro=(0.01 * math.cos(0.2 * k), 0.1 * math.cos(0.3 * k), 0.02), orientation=_yaw_quat(0.001 * k, pitch),
-                      foot_force=(20.0 + 10 * math.sin(0.1 * k), 20.0 - 10 * math.sin(0.1 * k)))  # fmt: skip
+    sensors = Sensors(
+        gyro=(0.01 * math.cos(0.2 * k), 0.1 * math.cos(0.3 * k), 0.02),
+        orientation=_yaw_quat(0.001 * k, pitch),
+        foot_force=(20.0 + 10 * math.sin(0.1 * k), 20.0 - 10 * math.sin(0.1 * k)),
+    )
     return command, sensors
 
 

@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from gaitforge.engine import DEFAULT_GAINS, STOP, WalkCommand, WalkEngine
+from gaitforge.engine import DEFAULT_GAINS, STOP, Pose2, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import ConstantCommand, RandomCommands, WaypointNavigator
 from gaitforge.plan import default_params
+from gaitforge.sim.balance import chain
 from gaitforge.sim.engine_driver import EngineDriver, drive
 
 SUMMARY_KEYS = {"command_tracking", "heading_drift_deg", "lateral_drift_m", "engine"}
@@ -81,8 +82,6 @@ def test_the_engine_targets_reach_the_actuators(nao, nao_sim, params):
 
     driver = EngineDriver(nao_sim, engine, ConstantCommand(WalkCommand(0.05, 0.0, 0.0)))
     driver_ref.append(driver)
-    from gaitforge.sim.balance import chain
-
     nao_sim.run(driver.program(), 2.0, control=chain(driver, after))
     assert len(seen) == len(driver.frames) > 50
     angles = np.array(seen)
@@ -109,7 +108,8 @@ def test_closed_loop_side_step_at_the_limit_does_not_fall(nao, nao_sim, params):
     engine = WalkEngine(nao, params, gains=DEFAULT_GAINS)
     vy = engine.limits.max_vy
     result, driver = drive(nao_sim, engine, WalkCommand(0.0, vy, 0.0), 10.0)
-    assert result.falls == 0, f"{result.falls} falls side-stepping at {vy:.3f} m/s (first at {result.fall_log[0].t:.1f} s)"
+    first = result.fall_log[0].t if result.fall_log else math.nan
+    assert result.falls == 0, f"{result.falls} falls side-stepping at {vy:.3f} m/s (the first at {first:.1f} s)"
 
 
 def test_closed_loop_random_commands_within_the_limits_do_not_fall(nao, nao_sim, params):
@@ -123,8 +123,6 @@ def test_closed_loop_random_commands_within_the_limits_do_not_fall(nao, nao_sim,
 
 def test_waypoints_in_the_summary(nao, nao_sim, params):
     engine = WalkEngine(nao, params, gains=DEFAULT_GAINS)
-    from gaitforge.engine import Pose2
-
     nav = WaypointNavigator([Pose2(0.3, 0.0, 0.0)], engine.limits)
     result, driver = drive(nao_sim, engine, nav, 10.0)
     summary = driver.summary()
