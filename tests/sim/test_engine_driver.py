@@ -134,3 +134,24 @@ def test_waypoints_in_the_summary(nao, nao_sim, params):
     assert driver.describe_commands() == "1 waypoints"
     assert np.isnan(driver.command_log[-1]).all()  # standing at the end: a stop
     assert STOP.stop
+
+
+def test_after_a_fall_the_command_source_time_goes_on(nao, nao_sim, params):
+    """A push that makes the robot fall: the engine restarts, but the command source's clock must not
+    (else ``--command random`` replays its first commands after every fall, and a waypoint's settle
+    timer and ``time_s`` restart from 0)."""
+    seen: list[float] = []
+
+    def source(t, pose):
+        seen.append(t)
+        return WalkCommand(0.1, 0.0, 0.0)
+
+    def push(tick, data):  # 60 N forward on the torso for 0.3 s, 3 s into the run
+        data.xfrc_applied[nao_sim.root] = [60.0, 0, 0, 0, 0, 0] if 300 <= tick < 330 else 0.0
+
+    result, driver = drive(nao_sim, WalkEngine(nao, params), source, 10.0, on_tick=push)
+    assert result.falls >= 1 and driver.restarts >= 2  # the push did its job
+    backwards = np.flatnonzero(np.diff(seen) < 0)
+    assert backwards.size == 0, (
+        f"the command time went back from {seen[backwards[0]]:.2f} s to {seen[backwards[0] + 1]:.2f} s"
+    )
