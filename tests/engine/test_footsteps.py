@@ -233,3 +233,20 @@ def test_soles_never_overlap_turning_or_side_stepping_in_place(name, command):
         right = _sole(foot, Pose2(f.rankle[i, 0], f.rankle[i, 1], f.ryaw[i]), "R")
         assert not left.intersects(right), f.t[i]
     assert np.isfinite(walk.angles).all()
+
+
+@pytest.mark.parametrize("name", ("nao", "nao-simspark"))
+@settings(max_examples=4, deadline=None)
+@given(sequence=st.lists(fractions, min_size=3, max_size=3))
+def test_footprints_never_overlap_at_any_instant_over_random_commands(name, sequence):
+    """The engine under random commands within the limits (each held 1.5 s): at no sample do the two
+    soles' footprints overlap, swing included."""
+    robot, params, foot, _, limits = _SETUPS[name]
+    engine = WalkEngine(robot, params)
+    commands = [_command(limits, *f) for f in sequence]
+    walk = run_open_loop(engine, lambda t: commands[min(int(t // 1.5), 2)], 4.5, 0.02)
+    f = walk.frame
+    for i in range(len(f)):
+        left = _sole(foot, Pose2(f.lankle[i, 0], f.lankle[i, 1], f.lyaw[i]), "L")
+        right = _sole(foot, Pose2(f.rankle[i, 0], f.rankle[i, 1], f.ryaw[i]), "R")
+        assert left.intersection(right).area == 0.0, (f.t[i], commands)
