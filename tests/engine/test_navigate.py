@@ -232,7 +232,7 @@ def test_tracking_summary_leaves_out_settling_and_stops():
     commands[500:] = np.nan  # a stop after 10 s: the body stands
     t, poses = _synthetic(commands, dt)
     s = tracking_summary(t, commands, poses, PERIOD, settle=1.0)
-    first_ok = int(math.ceil((1.0 + PERIOD / 2) / dt - 1e-9))
+    first_ok = int(math.ceil(max(1.0, PERIOD / 2) / dt - 1e-9))  # 1 s of settling (the window has left the change)
     assert 0 < s["samples"] <= 500 - first_ok  # nothing in the settling, nothing in the stop
     assert tracking_summary(t[:2], commands[:2], poses[:2], PERIOD) == {"samples": 0}
     assert tracking_summary(t, np.full((n, 3), np.nan), poses, PERIOD)["samples"] == 0

@@ -14,7 +14,9 @@ them with the other (a closing foot is never yawed inwards, so the toes
 cannot cross), and the feet keep the nominal width ``W`` on average.
 The landing position is rotated about the point between the feet, so a
 turn in place pivots about the hip. Limits (:class:`~gaitforge.engine.command.WalkLimits`):
-the advance changes by at most ``max_step_change_*`` per step, and the
+the advance changes by at most ``max_step_change_*`` per step, a step at
+the fraction f of the top forward speed turns at most (1 − f/2) of the turn
+limit, and the
 landing sole keeps ``min_foot_gap`` from the support sole (checked on the
 two sole rectangles, the landing moved outwards until it holds).
 """
@@ -112,7 +114,13 @@ class FootstepPlanner:
         target = (command.vx * self.half_period * scale, command.vy * self.half_period * scale,
                   command.vyaw * self.half_period * scale)  # fmt: skip
         steps = (lim.max_step_change_x, lim.max_step_change_y, lim.max_step_change_yaw)
-        return tuple(float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))  # type: ignore[return-value]
+        ax, ay, ayaw = (float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))
+        # Turning while walking fast: the turn per step may use 1 − ½·(forward fraction) of its limit, since a
+        # full-speed step that also turns at the full rate needs more ankle roll than the Nao has.
+        top_x = (lim.max_vx if ax >= 0 else lim.max_vx_back) * self.half_period
+        fx = min(1.0, abs(ax) / top_x) if top_x > 0 else 0.0
+        top_yaw = (1.0 - 0.5 * fx) * lim.max_vyaw * self.half_period
+        return ax, ay, float(np.clip(ayaw, -top_yaw, top_yaw))
 
     def next_step(self, swing: str, support: Pose2, swing_start: Pose2, command: WalkCommand, scale: float = 1.0,
                   extra_turn: float = 0.0) -> Footstep:  # fmt: skip

@@ -170,8 +170,9 @@ def tracking_summary(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, per
 
     ``commands`` (n, 3): vx, vy, vyaw per cycle (NaN: a stop); ``poses`` (n, 3): x, y, yaw.
     The measured velocity is the change over one gait period, centred (the sway averages out),
-    rotated into the robot's heading at the centre; cycles within ``settle`` s after a command
-    change (or half a period of a change) are left out, and so are stops.
+    rotated into the robot's heading at the centre; a cycle counts from ``settle`` s after a command
+    change (and once its window has left the change behind) while its window ends before the next
+    change; stops are left out.
     """
     n = t.size
     if n < 3:
@@ -190,7 +191,10 @@ def tracking_summary(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, per
     changed = np.zeros(n, dtype=bool)
     changed[1:] = np.any(commands[1:] != commands[:-1], axis=1) & ~np.all(np.isnan(commands[1:]), axis=1)
     last_change = np.maximum.accumulate(np.where(changed | (np.arange(n) == 0), t, -np.inf))
-    ok = (t[idx] - last_change[idx] >= settle + period / 2) & np.isfinite(commands[idx]).all(axis=1)
+    next_change = np.minimum.accumulate(np.where(changed, t, np.inf)[::-1])[::-1]
+    # A cycle counts once the change before it has settled, and while its window ends before the next change.
+    ok = (t[idx] - last_change[idx] >= max(settle, period / 2) - 1e-9) & (next_change[idx] - t[idx] > period / 2 + 1e-9)
+    ok &= np.isfinite(commands[idx - half]).all(axis=1) & np.isfinite(commands[idx + half]).all(axis=1)
     if not ok.any():
         return {"samples": 0}
     err = measured[ok] - commands[idx][ok]

@@ -347,7 +347,7 @@ class PatternGenerator:
         return self.segment
 
     def _clear_swing(self, step: Footstep, t0: float, profile: SwingProfile) -> FootSwing:
-        """The swing, bulged outwards in mid-air as much as needed (5 mm at a time, up to 4 cm) for its
+        """The swing, bulged outwards in mid-air as much as needed (2.5 mm at a time, up to 4 cm) for its
         sole to keep ``min_gap`` from the support sole all the way (a turning foot's heel or toe would
         otherwise sweep across the other foot)."""
         other = "R" if step.foot == "L" else "L"
@@ -364,10 +364,10 @@ class PatternGenerator:
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
         need = min(self.min_gap, plain[0], plain[-1]) - 1e-9
         swing = FootSwing(step, t0, profile)
-        for k in range(1, 9):
+        for k in range(1, 17):
             if min(gaps(swing)[1:-1]) >= need:
                 return swing
-            swing = FootSwing(step, t0, profile, bulge=outward * 0.005 * k)
+            swing = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k)
         return swing
 
     def _periodic_end(self, advance_x: float, sign: float) -> tuple[State, State]:

@@ -66,12 +66,15 @@ class SensorGuard:
                 changes[name] = None  # a bad first reading: as if the body had no such sensor
                 self._hold(name)
         joints = dict(sensors.joints)
-        for name, value in joints.items():
+        for name, value in list(joints.items()):
             if isinstance(value, (int, float)) and math.isfinite(value):
                 self._joints[name] = float(value)
-            elif name in self._joints:
+                continue
+            self._hold("joints")
+            if name in self._joints:
                 joints[name] = self._joints[name]
-                self._hold("joints")
+            else:  # a bad first reading: as if the body did not measure that joint
+                del joints[name]
         for name in self._joints.keys() - joints.keys():
             joints[name] = self._joints[name]
             self._hold("joints")
