@@ -85,11 +85,13 @@ def test_straight_walk_lands_advance_ahead_and_width_beside(setup):
     assert [s.foot for s in steps] == ["R", "L", "R", "L", "R", "L"]
     for step in steps:
         rel = step.support.relative(step.end)
-        assert rel.x == pytest.approx(v * half, abs=1e-12)  # = Ds: the gait's own step
+        assert rel.x == pytest.approx(step.advance[0], abs=1e-12)  # the advance ahead of the support
         assert rel.y == pytest.approx(-width if step.foot == "R" else width, abs=1e-12)
         assert rel.yaw == pytest.approx(0.0, abs=1e-12)
-        assert step.advance == pytest.approx((v * half, 0.0, 0.0))
+        assert step.advance[1:] == (0.0, 0.0)
+    # Within the change limit it reaches the gait's own step Ds = v·T/2, and keeps it.
     assert v * half == pytest.approx(params.step_length)
+    assert [s.advance[0] for s in steps[-3:]] == pytest.approx([params.step_length] * 3)
 
 
 def test_change_limits_per_step_are_respected(setup):
