@@ -85,7 +85,7 @@ class WalkLimits:
     @classmethod
     def for_gait(cls, step_length: float, period: float, hip_width: float) -> "WalkLimits":
         """Limits scaled from a gait: forward up to 1.5× its own speed (2·Ds/T), backwards and
-        sideways half of that, turning 0.18 rad per step (what the Nao turns without falling in MuJoCo); the advance may change by the gait's own
+        sideways half of that, turning 0.15 rad per step (what the Nao turns without falling in MuJoCo); the advance may change by the gait's own
         step Ds per step (the thesis' start: from standing to Ds in one step), sideways and turning
         by half their top step."""
         half = period / 2
@@ -94,8 +94,8 @@ class WalkLimits:
             max_vx=vx,
             max_vx_back=0.5 * vx,
             max_vy=0.5 * vx,
-            max_vyaw=0.18 / half,
-            max_step_change_x=step_length,
+            max_vyaw=0.15 / half,
+            max_step_change_x=step_length / 2,
             max_step_change_y=0.5 * vx * half / 2,
             max_step_change_yaw=0.3 / 2,
             min_foot_gap=0.1 * hip_width,

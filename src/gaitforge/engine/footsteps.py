@@ -16,7 +16,7 @@ The landing position is rotated about the point between the feet, so a
 turn in place pivots about the hip. Limits (:class:`~gaitforge.engine.command.WalkLimits`):
 the advance changes by at most ``max_step_change_*`` per step, a step at
 the fraction f of the top forward speed turns at most (1 − f/2) of the turn
-limit, and the
+limit, a step's sideways and turning fractions add up to at most 1, and the
 landing sole keeps ``min_foot_gap`` from the support sole (checked on the
 two sole rectangles, the landing moved outwards until it holds).
 """
@@ -98,8 +98,9 @@ def sole_gap(a: np.ndarray, b: np.ndarray) -> float:
 class FootstepPlanner:
     """Chooses each next footstep from the command, within the limits; remembers the last advance."""
 
-    def __init__(self, foot: Foot, width: float, half_period: float, limits: WalkLimits) -> None:
+    def __init__(self, foot: Foot, width: float, half_period: float, limits: WalkLimits, start_step: float = 0.0) -> None:
         self.foot = foot
+        self.start_step = float(start_step)  # m: how far a walk's first step may go at once
         self.width = float(width)
         self.half_period = float(half_period)
         self.limits = limits
@@ -109,21 +110,30 @@ class FootstepPlanner:
         """Forget the last advance (standing)."""
         self.advance = (0.0, 0.0, 0.0)
 
-    def _limited_advance(self, command: WalkCommand, scale: float) -> tuple[float, float, float]:
+    def _limited_advance(self, command: WalkCommand, scale: float, first: bool = False) -> tuple[float, float, float]:
         lim = self.limits
         target = (command.vx * self.half_period * scale, command.vy * self.half_period * scale,
                   command.vyaw * self.half_period * scale)  # fmt: skip
         steps = (lim.max_step_change_x, lim.max_step_change_y, lim.max_step_change_yaw)
+        if first:  # the thesis' start: from standing to the gait's own step at once
+            steps = (max(steps[0], self.start_step), steps[1], steps[2])
         ax, ay, ayaw = (float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))
         # Turning while walking fast: the turn per step may use 1 − ½·(forward fraction) of its limit, since a
         # full-speed step that also turns at the full rate needs more ankle roll than the Nao has.
         top_x = (lim.max_vx if ax >= 0 else lim.max_vx_back) * self.half_period
         fx = min(1.0, abs(ax) / top_x) if top_x > 0 else 0.0
         top_yaw = (1.0 - 0.5 * fx) * lim.max_vyaw * self.half_period
-        return ax, ay, float(np.clip(ayaw, -top_yaw, top_yaw))
+        ayaw = float(np.clip(ayaw, -top_yaw, top_yaw))
+        # A side step and a turn share the hip's roll: their fractions of the limits add up to at most 1.
+        top_y = lim.max_vy * self.half_period
+        fy = abs(ay) / top_y if top_y > 0 else 0.0
+        fyaw = abs(ayaw) / (lim.max_vyaw * self.half_period) if lim.max_vyaw > 0 else 0.0
+        if fy + fyaw > 1.0:
+            ay, ayaw = ay / (fy + fyaw), ayaw / (fy + fyaw)
+        return ax, ay, ayaw
 
     def next_step(self, swing: str, support: Pose2, swing_start: Pose2, command: WalkCommand, scale: float = 1.0,
-                  extra_turn: float = 0.0) -> Footstep:  # fmt: skip
+                  extra_turn: float = 0.0, first: bool = False) -> Footstep:  # fmt: skip
         """The footstep of ``swing`` ('L' or 'R') from ``swing_start``, given the support foot's pose.
 
         ``scale`` < 1 shortens the step; a stop command brings the swing foot beside the
@@ -133,7 +143,7 @@ class FootstepPlanner:
         if command.stop:
             advance = (0.0, 0.0, 0.0)
         else:
-            advance = self._limited_advance(command, scale)
+            advance = self._limited_advance(command, scale, first)
         self.advance = advance
         top = self.limits.max_vyaw * self.half_period
         ax, ay = advance[0], advance[1]

@@ -331,7 +331,7 @@ class PatternGenerator:
             # The end key sits d_ys inside the support foot *relative to the point between the feet*: a side
             # step that opens the feet by e moves it e/2 along, so the next step's transfer is not e longer.
             opening = swing_rel.y + s * self.width
-            y_end = (y_end[0] + opening / 2, y_end[1] + step.advance[1] / self.half_period, y_end[2])
+            y_end = (y_end[0] + opening / 2, y_end[1], y_end[2])
             if first:
                 x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
             else:

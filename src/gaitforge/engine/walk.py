@@ -130,7 +130,7 @@ class WalkEngine:
         self.half_period = params.period / 2
         self.limits = limits or walk_limits(robot, params)
         self.clamp = CommandClamp(self.limits)
-        self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits)
+        self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern = PatternGenerator(self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
         self.ik = ik or leg_ik_for(robot)
         gains = gains if gains is not None else BalanceGains.from_extra(params.extra)
@@ -194,8 +194,14 @@ class WalkEngine:
 
     def _extra_turn(self) -> float:
         """The heading feedback's turn (rad) for the next step: k·(reference − heading)·T/2, at most a
-        third of the turn limit, so the feedback corrects drift but cannot drive the turn by itself."""
+        third of the turn limit, so the feedback corrects drift but cannot drive the turn by itself.
+
+        It holds a heading: while the command turns (|vyaw| above a tenth of its limit) there is none
+        to hold, the reference follows the measured heading, and it is held from where the turn ends."""
         if self.command.stop:
+            return 0.0
+        if abs(self.command.vyaw) > 0.1 * self.limits.max_vyaw:
+            self._reference = (self.time, self.stabiliser.heading, 0.0)
             return 0.0
         rate = self.stabiliser.turn_correction(self._heading_reference())
         top = self.limits.max_vyaw / 3
@@ -241,9 +247,10 @@ class WalkEngine:
         reference = self._heading_reference()
         extra = 0.0 if first else self._extra_turn()
         step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command,
-                                      extra_turn=extra)  # fmt: skip
+                                      extra_turn=extra, first=first)  # fmt: skip
         self.pattern.plan_step(t0, step, first=first, last=stop)
-        self._reference = (t0, reference, step.planned[2] if not stop else 0.0)
+        if self._reference[0] != self.time or first or stop:
+            self._reference = (t0, reference, step.planned[2] if not stop else 0.0)
         self.stopping = stop
         self.next_foot = support
         self.step_log.append((t0, step))

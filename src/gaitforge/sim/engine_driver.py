@@ -77,7 +77,7 @@ class EngineDriver:
             foot_force=(float(s[self._touch[0]]), float(s[self._touch[1]])),
         )
         pose = self.pose(data)
-        command = self.commands(ptick * self.dt, pose)
+        command = self.commands(tick * self.dt, pose)  # the run's clock: a restart does not replay the commands
         targets = self.engine.step(self.dt, command, sensors)
         data.ctrl[self.cols] = targets.angles
         if self.follower:
