@@ -8,7 +8,9 @@ All are plain Python on numbers, shared by MuJoCo and the RoboCup agents.
 :class:`WaypointNavigator` walks to each target pose in turn: a
 proportional controller on the position error in the robot's frame (vx, vy)
 and on the heading error (vyaw), slowed near the target, then a stop; once
-standing it records the pose error and goes on to the next target.
+standing it reads the pose error: within ``accept_m`` / ``accept_rad`` the
+waypoint is reached, else it walks on to it again (``retries`` times at most,
+then it is recorded as not reached) and goes on to the next.
 :func:`tracking_summary` scores how well the measured torso followed the
 commands (RMS of the velocity error per axis, measured over one gait period,
 after ``settle`` s of each new command).
@@ -111,11 +113,15 @@ class WaypointNavigator:
     turn_gain: float = 1.5  # 1/s
     settle_s: float = 1.2  # standing this long after the stop before the error is read
     max_speed: float | None = None  # m/s, at most the limits' (default: the limits')
+    accept_m: float = 0.04  # standing this close (and within accept_rad) counts as reached ...
+    accept_rad: float = math.radians(4.0)
+    retries: int = 4  # ... else it walks on to the pose again, this many times at most
     results: list[WaypointResult] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.results = [WaypointResult(t) for t in self.targets]
         self._i = 0
+        self._tries = 0
         self._stopped_at: float | None = None
 
     @property
@@ -138,10 +144,16 @@ class WaypointNavigator:
             if t - self._stopped_at < self.settle_s:
                 return STOP
             result = self.results[self._i]
-            result.error_m, result.error_deg = distance, abs(math.degrees(eyaw))
-            result.reached, result.time_s = True, t
-            self._i += 1
+            result.error_m, result.error_deg, result.time_s = distance, abs(math.degrees(eyaw)), t
             self._stopped_at = None
+            # The stop step puts the hip between the feet, a little off where the walk stopped: walk on if
+            # the standing pose is not good enough, else go on to the next waypoint.
+            if (distance > self.accept_m or abs(eyaw) > self.accept_rad) and self._tries < self.retries:
+                self._tries += 1
+                return self._drive(ex, ey, eyaw)
+            result.reached = distance <= self.accept_m and abs(eyaw) <= self.accept_rad
+            self._i += 1
+            self._tries = 0
             return STOP if self.done else self(t, pose)
         if distance < self.tolerance_m and abs(eyaw) < self.tolerance_rad:
             self._stopped_at = t
@@ -151,7 +163,9 @@ class WaypointNavigator:
     def _drive(self, ex: float, ey: float, eyaw: float) -> WalkCommand:
         lim = self.limits
         top = lim.max_vx if self.max_speed is None else min(lim.max_vx, self.max_speed)
-        vx, vy = self.gain * ex, self.gain * ey
+        distance = math.hypot(ex, ey)
+        gain = self.gain if distance > 0.2 else self.gain * max(0.4, distance / 0.2)  # creep in: short last steps
+        vx, vy = gain * ex, gain * ey
         scale = max(1.0, vx / top if vx > 0 else -vx / max(lim.max_vx_back, 1e-9), abs(vy) / max(lim.max_vy, 1e-9))
         vyaw = float(np.clip(self.turn_gain * eyaw, -lim.max_vyaw, lim.max_vyaw))
         return WalkCommand(vx / scale, vy / scale, vyaw)

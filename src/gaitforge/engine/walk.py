@@ -235,8 +235,10 @@ class WalkEngine:
     def _plan_next(self, t0: float, first: bool = False) -> None:
         command = self.command
         stop = command.stop
-        if stop and any(abs(a) > d + EPS for a, d in zip(self.planner.advance, (
-                self.limits.max_step_change_x, self.limits.max_step_change_y, self.limits.max_step_change_yaw))):
+        # The stop step may come from the gait's own step at once (the thesis' stop mirrors its start).
+        stop_from = (max(self.limits.max_step_change_x, self.planner.start_step), self.limits.max_step_change_y,
+                     self.limits.max_step_change_yaw)  # fmt: skip
+        if stop and any(abs(a) > d + EPS for a, d in zip(self.planner.advance, stop_from)):
             stop, command = False, WalkCommand()  # slow down within the limits first  # fmt: skip
         if stop and first:
             self.walking = False
