@@ -115,7 +115,7 @@ def test_k1_runs_60_simulated_seconds(k1_run: dict) -> None:
     assert k1_run["cycles"] == 3000 and k1_run["time_s"] == pytest.approx(60.0)
     assert k1_run["play_mode"] == "BeforeKickOff"
     assert k1_run["skipped_messages"] == 0 and k1_run["malformed_parts"] == 0
-    assert "planned gait" in k1_run["program"]
+    assert "walk engine" in k1_run["program"] and k1_run["player"] == "engine"
 
 
 def test_k1_counts_add_up(k1_run: dict) -> None:

@@ -57,7 +57,6 @@ from gaitforge.optimize.sim_objectives import (
     RolloutSettings,
     SimObjective,
     load_param_bounds,
-    make_controller,
     simulator_for,
     vector_of,
 )
@@ -65,7 +64,6 @@ from gaitforge.plan.params import GaitParams, params_from_dict, save_gait
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
-from gaitforge.sim.runner import walk_program
 
 #: Defaults of a physics run (the ZMP command's defaults are ``optimize.DEFAULTS``).
 SIM_DEFAULTS: dict[str, Any] = {
@@ -306,11 +304,13 @@ def evaluate_walk(score: SimObjective, params: GaitParams, duration: float, seed
     point["max_joint_speed_ratio"] = judged.max_joint_speed_ratio
     if not judged.plannable:
         return point
+    from gaitforge.engine import WalkCommand, WalkEngine  # noqa: PLC0415
+    from gaitforge.sim.engine_driver import drive  # noqa: PLC0415
+
     sim = simulator_for(score.key, score.robot, score.sim_options)
-    walk = walk_program(score.robot, params, ik=score.ik)
-    factory = make_controller(sim, params)
-    controller = factory() if factory else None
-    result = sim.run(walk.program, duration, control=controller)
+    # The walk engine, as in the roll-outs and in `gaitforge simulate`, which then reproduces these figures.
+    go = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    result, _ = drive(sim, WalkEngine(score.robot, params), go, duration)
     weight_distance = float(sim.model.body_subtreemass[sim.root]) * 9.81 * result.distance_m
     point.update({
         "duration_s": result.time_s,

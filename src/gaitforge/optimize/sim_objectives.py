@@ -9,9 +9,10 @@ on any backend.
 A candidate
 -----------
 ``x`` names gait parameters (:data:`PARAMETERS`) that replace those of a base
-gait (the robot's defaults, a gait file, flags). The candidate is planned once
-(:func:`gaitforge.sim.runner.walk_program`: a straight walk whose gait cycle
-repeats) and played ``rollouts`` times, each with its own push. The score is
+gait (the robot's defaults, a gait file, flags). The candidate walks the walk
+engine (:class:`gaitforge.engine.WalkEngine`, the one ``simulate`` and the agents
+run), straight at the gait's own speed, first checked open loop for reach,
+ranges and joint speeds, then played ``rollouts`` times, each with its own push. The score is
 the mean over the roll-outs, so one lucky roll-out does not win.
 
 A candidate that **cannot be planned** — the legs cannot reach a pose (IK
@@ -105,7 +106,7 @@ from gaitforge.optimize.problem import Bounds, parse_bound_pair
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
 from gaitforge.sim import balance
-from gaitforge.sim.runner import Simulator, walk_program
+from gaitforge.sim.runner import Simulator
 from gaitforge.stability.support import _rings, polygon_margin
 
 __all__ = [
@@ -597,14 +598,14 @@ class SimObjective:
         program, speed_ratio = planned
         sim = simulator_for(self.key, self.robot, self.sim_options)
         try:
-            controller = make_controller(sim, params)
+            controller = engine_controller(sim, self.robot, params)
         except GaitforgeError as exc:
             return self._worst(f"invalid parameters: {exc}", speed_ratio)
         results = []
         for r in range(settings.rollouts):
             rng = None if seed is None else np.random.default_rng([int(seed) & 0xFFFFFFFFFFFF, r])
             try:
-                results.append(rollout(sim, program, settings, rng, controller() if controller else None))
+                results.append(rollout(sim, program, settings, rng, controller()))
             except (GaitforgeError, FloatingPointError, ValueError) as exc:  # pragma: no cover - a blown-up sim
                 return self._worst(f"simulation failed: {exc}", speed_ratio)
         per = [r.scores(settings.horizon) for r in results]
@@ -622,27 +623,51 @@ class SimObjective:
         return CandidateResult(WORST_SCORE, comps, (), reason, speed_ratio)
 
     def _plan(self, params: GaitParams):
-        """(program, peak joint speed / max_speed) or the reason it cannot be planned."""
+        """(the engine's standing program, peak joint speed / max_speed) or the reason it cannot be planned.
+
+        The roll-outs walk the walk engine (the same that ``simulate`` and the agents run) straight at
+        the gait's own speed; here it is first run open loop for a few gait cycles (start included) to
+        check the legs reach every pose within the joints' ranges and speeds.
+        """
+        from gaitforge.engine import WalkCommand, WalkEngine  # noqa: PLC0415
+        from gaitforge.engine.offline import run_open_loop  # noqa: PLC0415
+        from gaitforge.sim.runner import constant_program  # noqa: PLC0415
+
         try:
             with np.errstate(all="raise"):
-                walk = walk_program(self.robot, params, ik=self.ik)
+                engine = WalkEngine(self.robot, params)
+                go = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+                dt = self.robot.control_dt
+                walk = run_open_loop(engine, lambda t: go, params.period * (params.start_time + 3.0), dt)
         except (GaitforgeError, FloatingPointError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
             return f"cannot be planned: {exc}"
-        if not walk.ik_max_error <= IK_TOLERANCE:
-            return f"out of reach: IK error {walk.ik_max_error:.3g}"
-        if walk.ik_clipped:
-            return f"joint limits: {walk.ik_clipped} samples clipped to a joint range"
-        program = walk.program
-        rate = np.abs(np.diff(program.angles, axis=0)) / np.diff(program.t)[:, None]
-        limits = np.array([self.robot.joint(n).max_speed for n in program.names])
+        report = engine.report
+        if report.ik_failures or report.ik_pulled_in:
+            return f"out of reach: {report.ik_pulled_in} foot targets beyond the legs, {report.ik_failures} IK failures"
+        if report.ik_clipped_samples:
+            return f"joint limits: {report.ik_clipped_samples} samples clipped to a joint range"
+        rate = np.abs(np.diff(walk.angles, axis=0)) / dt
+        limits = np.array([self.robot.joint(n).max_speed for n in walk.names])
         ratio = float((rate.max(axis=0) / limits).max()) if rate.size else 0.0
         if self.settings.speed_limits and ratio > 1.0:
-            worst = program.names[int(np.argmax(rate.max(axis=0) / limits))]
+            worst = walk.names[int(np.argmax(rate.max(axis=0) / limits))]
             return f"joint speed limit: {worst} at {ratio:.2f} x its max speed"
-        return program, ratio
+        return constant_program(walk.names, walk.angles[0]), ratio
 
     def __repr__(self) -> str:
         return f"SimObjective({self.objective} on {self.robot.name}, {len(self.names)} parameters)"
+
+
+def engine_controller(sim, robot: Robot, params: GaitParams):
+    """A factory of fresh :class:`~gaitforge.sim.engine_driver.EngineDriver` hooks: the walk engine of
+    ``params`` (closed loop by its ``fb_*`` gains) straight at the gait's own speed. A bad ``fb_`` name
+    is a :class:`GaitforgeError` here, before any roll-out."""
+    from gaitforge.engine import WalkCommand, WalkEngine  # noqa: PLC0415
+    from gaitforge.sim.engine_driver import EngineDriver  # noqa: PLC0415
+
+    balance.gains_of(params)  # GaitParamsError for an unknown fb_ name
+    go = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    return lambda: EngineDriver(sim, WalkEngine(robot, params), go)
 
 
 def make_controller(sim, params: GaitParams):

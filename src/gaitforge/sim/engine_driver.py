@@ -29,8 +29,12 @@ from gaitforge.sim.runner import JointProgram, Simulator, constant_program
 class EngineDriver:
     """Drives a :class:`WalkEngine` from a :class:`Simulator` (see the module docstring)."""
 
-    def __init__(self, sim: Simulator, engine: WalkEngine, commands: CommandSource) -> None:
+    def __init__(self, sim: Simulator, engine: WalkEngine, commands: CommandSource | WalkCommand) -> None:
+        from gaitforge.engine.navigate import ConstantCommand  # noqa: PLC0415
+
         m = sim.model
+        if isinstance(commands, WalkCommand):
+            commands = ConstantCommand(commands)
         self.sim, self.engine, self.commands = sim, engine, commands
         self.cols = np.array([sim.act_index[n] for n in engine.names])
         self.follower = None
