@@ -83,12 +83,12 @@ class PatternFrame:
     def __len__(self) -> int:
         return int(self.t.size)
 
-    def row(self, i: int) -> "PatternFrame":
+    def row(self, i: int) -> PatternFrame:
         """Sample ``i`` as a one-sample frame."""
         return PatternFrame(*(getattr(self, f)[i : i + 1] for f in self.__dataclass_fields__))
 
     @staticmethod
-    def concat(frames: list["PatternFrame"]) -> "PatternFrame":
+    def concat(frames: list[PatternFrame]) -> PatternFrame:
         """Frames one after the other."""
         names = PatternFrame.__dataclass_fields__
         return PatternFrame(*(np.concatenate([getattr(f, n) for f in frames]) for n in names))
@@ -350,6 +350,11 @@ class PatternGenerator:
         """The swing, bulged outwards in mid-air as much as needed (2.5 mm at a time, up to 4 cm) for its
         sole to keep ``min_gap`` from the support sole all the way (a turning foot's heel or toe would
         otherwise sweep across the other foot)."""
+        plain = FootSwing(step, t0, profile)
+        if abs(plain.yaw0) < 1e-9 and abs(plain.yaw1) < 1e-9:
+            # Parallel feet: the swing's sideways motion is monotone from lift-off to landing, so the
+            # soles are never closer in between than at its ends (where the footsteps put them).
+            return plain
         other = "R" if step.foot == "L" else "L"
         support = sole_corners(self.foot, step.support, other)
         outward = 1.0 if step.foot == "L" else -1.0
@@ -360,10 +365,10 @@ class PatternGenerator:
             ankle, yaw, _, _ = swing.evaluate(tau)
             return [sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)]
 
-        plain = gaps(FootSwing(step, t0, profile))
+        ends = gaps(plain)
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
-        need = min(self.min_gap, plain[0], plain[-1]) - 1e-9
-        swing = FootSwing(step, t0, profile)
+        need = min(self.min_gap, ends[0], ends[-1]) - 1e-9
+        swing = plain
         for k in range(1, 17):
             if min(gaps(swing)[1:-1]) >= need:
                 return swing
