@@ -16,8 +16,9 @@ exception mid-walk: :class:`CommandClamp` reports each axis once.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
-from typing import Any, Mapping
+from typing import Any
 
 from gaitforge.errors import GaitforgeError
 
@@ -32,7 +33,7 @@ class WalkCommand:
     stop: bool = False
 
     @classmethod
-    def parse(cls, text: str) -> "WalkCommand":
+    def parse(cls, text: str) -> WalkCommand:
         """``"VX,VY,VYAW"`` (m/s, m/s, rad/s) or ``"stop"``; anything else is a one-line error."""
         if text.strip().lower() == "stop":
             return cls(stop=True)
@@ -83,7 +84,7 @@ class WalkLimits:
                 raise GaitforgeError(f"walk limit {f.name} must be a non-negative number, got {value!r}")
 
     @classmethod
-    def for_gait(cls, step_length: float, period: float, hip_width: float) -> "WalkLimits":
+    def for_gait(cls, step_length: float, period: float, hip_width: float) -> WalkLimits:
         """Limits scaled from a gait: forward up to 1.5× its own speed (2·Ds/T), backwards and
         sideways half of that, turning 0.15 rad per step (what the Nao turns without falling in MuJoCo); the advance may change by the gait's own
         step Ds per step (the thesis' start: from standing to Ds in one step), sideways and turning
@@ -101,7 +102,7 @@ class WalkLimits:
             min_foot_gap=0.1 * hip_width,
         )
 
-    def with_overrides(self, values: Mapping[str, Any], where: str) -> "WalkLimits":
+    def with_overrides(self, values: Mapping[str, Any], where: str) -> WalkLimits:
         """A copy with ``values`` (field names, with or without a ``limit_`` prefix) applied."""
         names = {f.name for f in fields(self)}
         changes: dict[str, float] = {}

@@ -40,12 +40,12 @@ class Pose2:
     y: float
     yaw: float
 
-    def compose(self, local: "Pose2") -> "Pose2":
+    def compose(self, local: Pose2) -> Pose2:
         """``local`` (in this pose's frame) in the world."""
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         return Pose2(self.x + c * local.x - s * local.y, self.y + s * local.x + c * local.y, self.yaw + local.yaw)
 
-    def relative(self, other: "Pose2") -> "Pose2":
+    def relative(self, other: Pose2) -> Pose2:
         """``other`` (in the world) in this pose's frame."""
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         dx, dy = other.x - self.x, other.y - self.y
@@ -155,10 +155,10 @@ class FootstepPlanner:
         # Rotate the landing about the point between the feet, so a turn in place pivots about the hip.
         half = side * self.width / 2
         landing = Pose2(ax - math.sin(turn) * half, half + lateral + math.cos(turn) * half, turn)
-        end = self._keep_apart(swing, support, support.compose(landing), side)
+        end = self.keep_apart(swing, support, support.compose(landing), side)
         return Footstep(swing, swing_start, end, support, advance, self.advance)
 
-    def _keep_apart(self, swing: str, support: Pose2, end: Pose2, side: float) -> Pose2:
+    def keep_apart(self, swing: str, support: Pose2, end: Pose2, side: float) -> Pose2:
         """Move the landing outwards (in the support frame) until the soles are ``min_foot_gap`` apart."""
         other = "R" if swing == "L" else "L"
         support_sole = sole_corners(self.foot, support, other)

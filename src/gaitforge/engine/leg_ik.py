@@ -70,7 +70,7 @@ def _within_reach(robot: Robot, side: str, ankle: np.ndarray, rot: np.ndarray, r
     return ankle, int(far.sum())
 
 
-def _targets(robot: Robot, frame: PatternFrame, counter: "_Ranges"):
+def _targets(robot: Robot, frame: PatternFrame, counter: _Ranges):
     root_rot = rot_z(frame.hip_yaw)
     root = root_from_hip(robot, frame.hip, root_rot)
     lrot = foot_rotation(frame.lpitch, 0.0, frame.lyaw)

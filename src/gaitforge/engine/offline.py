@@ -13,8 +13,8 @@ thesis' periodic splines exactly (tests/engine/test_offline.py).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -3,7 +3,8 @@
 Every field is optional, because bodies differ: MuJoCo gives everything,
 rcssserver3d a gyro, an accelerometer, foot force resistance and joint
 angles (no orientation), rcssservermj a gyro, an accelerometer and the
-torso's ground-truth orientation. Units: rad/s (gyro, body frame), m/s²
+torso's ground-truth orientation; the torso's velocity where the body gives it
+(MuJoCo's velocimeter; the capture-point step adjustment needs it). Units: rad/s (gyro, body frame), m/s²
 (accelerometer, body frame), quaternion (w, x, y, z) of the torso in the
 world, N (per-foot normal force), rad (joint angles, by joint name).
 
@@ -15,13 +16,13 @@ and counted (``held``, by field), so ``summary.json`` can say how often.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Mapping
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 
-_VECTOR_FIELDS = ("gyro", "accel", "orientation", "foot_force")
+_VECTOR_FIELDS = ("gyro", "accel", "orientation", "foot_force", "velocity")
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,7 @@ class Sensors:
     orientation: Quat | None = None
     foot_force: tuple[float, float] | None = None
     joints: Mapping[str, float] = field(default_factory=dict)
+    velocity: Vec3 | None = None  # the torso's linear velocity in its own frame (m/s), where the body knows it
 
 
 NO_SENSORS = Sensors()

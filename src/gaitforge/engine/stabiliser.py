@@ -38,8 +38,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 
@@ -84,7 +84,7 @@ class BalanceGains:
         return {f"fb_{f.name}": getattr(self, f.name) for f in dataclasses.fields(self)}
 
     @classmethod
-    def from_extra(cls, extra: Mapping[str, float], defaults: "BalanceGains | None" = None) -> "BalanceGains":
+    def from_extra(cls, extra: Mapping[str, float], defaults: BalanceGains | None = None) -> BalanceGains:
         """The gains in ``extra`` (``fb_*`` keys; others are ignored), over ``defaults`` (all 0).
 
         An ``fb_`` key that is not a gain is a one-line error naming it."""

@@ -66,6 +66,7 @@ class EngineReport:
     clamp_reports: list[str] = field(default_factory=list)
     sensors_held: dict[str, int] = field(default_factory=dict)
     ik_clipped_samples: int = 0
+    steps_adjusted: int = 0
     ik_pulled_in: int = 0
     ik_failures: int = 0
 
@@ -77,6 +78,7 @@ class EngineReport:
             "sensors_held": dict(self.sensors_held),
             "sensors_held_total": int(sum(self.sensors_held.values())),
             "ik_clipped_samples": self.ik_clipped_samples,
+            "steps_adjusted": self.steps_adjusted,
             "ik_pulled_in": self.ik_pulled_in,
             "ik_failures": self.ik_failures,
         }
@@ -122,7 +124,8 @@ class WalkEngine:
     """The walk engine for one robot and gait (see the module docstring)."""
 
     def __init__(self, robot: Robot, params: GaitParams, *, gains: BalanceGains | None = None,
-                 limits: WalkLimits | None = None, ik: LegIK | None = None, heading_gain: float | None = None) -> None:  # fmt: skip
+                 limits: WalkLimits | None = None, ik: LegIK | None = None, heading_gain: float | None = None,
+                 step_adjust: bool | None = None) -> None:  # fmt: skip
         self.robot = robot
         self.params = validate(params)
         geometry = robot.leg_geometry()
@@ -138,6 +141,10 @@ class WalkEngine:
         heading = heading_gain if heading_gain is not None else (1.0 if extra_heading is None else float(extra_heading))
         self.stabiliser = Stabiliser(robot, gains, heading_gain=heading)
         self.guard = SensorGuard()
+        # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
+        self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
+        self._adjuster = None
+        self._velocity: tuple[float, float, float] | None = None
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
         self.reset()
@@ -170,6 +177,7 @@ class WalkEngine:
     def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
         """The joint targets now, then advance the engine's time by ``dt`` (s)."""
         sensors = self.guard(sensors)
+        self._velocity = sensors.velocity
         self.report.sensors_held = dict(self.guard.held)
         self.stabiliser.observe(sensors, dt)
         if command is not None:
@@ -250,6 +258,8 @@ class WalkEngine:
         extra = 0.0 if first else self._extra_turn()
         step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command,
                                       extra_turn=extra, first=first)  # fmt: skip
+        if self.step_adjust and not (first or stop):
+            step = self._capture_step(t0, step)
         self.pattern.plan_step(t0, step, first=first, last=stop)
         if self._reference[0] != self.time or first or stop:
             self._reference = (t0, reference, step.planned[2] if not stop else 0.0)
@@ -258,6 +268,45 @@ class WalkEngine:
         self.step_log.append((t0, step))
         self.report.steps += 1
         self._table = None
+
+    def _capture_step(self, t0: float, step: Footstep) -> Footstep:
+        """Move the landing by the capture point's error (Pratt 2006; :class:`~gaitforge.stability.capture.StepAdjuster`).
+
+        In the support foot's frame: the planned hip (≈ the CoM) with the *measured* velocity gives the
+        measured capture point ξ = x + ẋ/ω, the planned velocity the nominal one; when they differ by
+        more than the dead zone the swing lands where it captures the difference at heel strike, within
+        the step limits. Needs the body's velocity (MuJoCo's velocimeter); without it, no change.
+        """
+        if self._velocity is None:
+            return step
+        from gaitforge.stability.capture import StepAdjuster, StepLimits  # noqa: PLC0415 - only with --stabiliser step
+
+        if self._adjuster is None:
+            self._adjuster = StepAdjuster(self.params.hip_height, StepLimits.for_robot(self.robot, self.params),
+                                          adjust_timing=False)  # fmt: skip
+        (x, vx, _), (y, vy, _), (yaw, _, _) = self.pattern.hip_state(t0)
+        frame = step.support
+        c, s = math.cos(yaw - frame.yaw), math.sin(yaw - frame.yaw)
+        body = self._velocity
+        measured = (c * body[0] - s * body[1], s * body[0] + c * body[1])  # torso frame → support frame
+        cf, sf = math.cos(frame.yaw), math.sin(frame.yaw)
+        planned = (cf * vx + sf * vy, -sf * vx + cf * vy)
+        hip = frame.relative(Pose2(x, y, yaw))
+        landing = frame.relative(step.end)
+        time_to_touchdown = self.params.key_times[2] * self.params.period
+        try:
+            result = self._adjuster.adjust((hip.x, hip.y), measured, (0.0, 0.0), (landing.x, landing.y),
+                                           time_to_touchdown, step.foot, nominal_com=(hip.x, hip.y),
+                                           nominal_velocity=planned)  # fmt: skip
+        except GaitforgeError:  # a reading the adjuster cannot use: keep the planned step
+            return step
+        if not result.adjusted:
+            return step
+        self.report.steps_adjusted += 1
+        end = frame.compose(Pose2(result.place[0], result.place[1], landing.yaw))
+        side = 1.0 if step.foot == "L" else -1.0
+        end = self.planner.keep_apart(step.foot, frame, end, side)
+        return dataclasses.replace(step, end=end)
 
     # -- sampling ------------------------------------------------------------------------
     def _sample(self, dt: float) -> tuple[PatternFrame, np.ndarray, np.ndarray]:

@@ -9,7 +9,10 @@ from importlib import resources
 from pathlib import Path
 
 #: (server, robot) → the shipped gait file the agent uses when no --params is given.
-SERVER_GAITS = {("rcssservermj", "K1"): "K1-rcssservermj.json"}
+SERVER_GAITS = {
+    ("rcssservermj", "K1"): "K1-rcssservermj.json",
+    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d.json",
+}
 
 
 def gait_path(name: str) -> Path:

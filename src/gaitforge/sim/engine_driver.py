@@ -43,6 +43,7 @@ class EngineDriver:
             self.follower = (follower, int(np.where(self.cols == leader)[0][0]))
         adr = lambda name: int(m.sensor_adr[m.sensor(name).id])  # noqa: E731
         self._gyro, self._acc, self._quat = adr("imu_gyro"), adr("imu_acc"), adr("imu_quat")
+        self._vel = adr("imu_vel")
         self._touch = [adr(f"{side}_touch") for side in ("left", "right")]
         self.dt = sim.control_dt
         self.first_origin: Pose2 | None = None
@@ -79,6 +80,7 @@ class EngineDriver:
             accel=(float(s[self._acc]), float(s[self._acc + 1]), float(s[self._acc + 2])),
             orientation=tuple(float(v) for v in s[self._quat : self._quat + 4]),  # type: ignore[arg-type]
             foot_force=(float(s[self._touch[0]]), float(s[self._touch[1]])),
+            velocity=(float(s[self._vel]), float(s[self._vel + 1]), float(s[self._vel + 2])),
         )
         pose = self.pose(data)
         command = self.commands(tick * self.dt, pose)  # the run's clock: a restart does not replay the commands
@@ -126,7 +128,7 @@ class EngineDriver:
         return out
 
 
-def planned_zmp_in_heading(robot, driver: "EngineDriver", n_ticks: int):
+def planned_zmp_in_heading(robot, driver: EngineDriver, n_ticks: int):
     """The engine's planned ZMP relative to its planned root, in the planned heading's frame (n_ticks, 2);
     NaN where the engine did not run. Three-point accelerations of the pattern as played, per walk."""
     from gaitforge.engine import PatternFrame  # noqa: PLC0415
@@ -143,7 +145,8 @@ def planned_zmp_in_heading(robot, driver: "EngineDriver", n_ticks: int):
         if part.size < 5:
             continue
         frame = PatternFrame.concat([driver.frames[i] for i in part])
-        frame = PatternFrame(np.arange(part.size) * driver.dt, *(getattr(frame, f) for f in list(PatternFrame.__dataclass_fields__)[1:]))
+        fields = list(PatternFrame.__dataclass_fields__)[1:]
+        frame = PatternFrame(np.arange(part.size) * driver.dt, *(getattr(frame, f) for f in fields))
         if np.ptp(frame.hip_yaw) > 0.05:  # the judge's model walks straight: no planned ZMP for a turning walk
             continue
         traj = to_cartesian(robot, frame)
