@@ -21,8 +21,12 @@ import numpy as np
 import gaitforge as gf
 from gaitforge.engine import DEFAULT_GAINS, Sensors, WalkCommand, WalkEngine, walk_limits
 from gaitforge.engine.navigate import RandomCommands
+from gaitforge.sim.engine_driver import drive
+from gaitforge.sim.runner import Simulator, constant_program, walk_program
 
-SENSORS = Sensors(gyro=(0.01, -0.02, 0.0), accel=(0.1, 0.0, 9.8), orientation=(1.0, 0.0, 0.0, 0.0), foot_force=(20.0, 25.0))
+SENSORS = Sensors(
+    gyro=(0.01, -0.02, 0.0), accel=(0.1, 0.0, 9.8), orientation=(1.0, 0.0, 0.0, 0.0), foot_force=(20.0, 25.0)
+)
 
 
 def engine_cost(robot_name: str, random: bool) -> tuple[float, float]:
@@ -41,9 +45,6 @@ def engine_cost(robot_name: str, random: bool) -> tuple[float, float]:
 
 
 def mujoco_rates(robot_name: str, seconds: float = 30.0) -> tuple[float, float, float]:
-    from gaitforge.sim.engine_driver import drive
-    from gaitforge.sim.runner import Simulator, constant_program, walk_program
-
     robot = gf.load_robot(robot_name)
     params = gf.default_params(robot)
     sim = Simulator(robot)
@@ -56,7 +57,8 @@ def mujoco_rates(robot_name: str, seconds: float = 30.0) -> tuple[float, float, 
         elif player == "program":
             sim.run(walk_program(robot, params).program, seconds)
         else:
-            drive(sim, WalkEngine(robot, params, gains=DEFAULT_GAINS), WalkCommand(2 * params.step_length / params.period), seconds)
+            engine = WalkEngine(robot, params, gains=DEFAULT_GAINS)
+            drive(sim, engine, WalkCommand(2 * params.step_length / params.period), seconds)
         rates.append(seconds / (time.perf_counter() - t0))
     return tuple(rates)  # type: ignore[return-value]
 

@@ -19,15 +19,14 @@ import sys
 import tempfile
 from pathlib import Path
 
+import gaitforge as gf
 from gaitforge.cli import main as gaitforge
+from gaitforge.engine import walk_limits
 
 ROBOTS = ("nao", "nao-simspark", "K1")
 
 
 def cases(robot: str, quick: bool) -> list[tuple[str, list[str], float]]:
-    import gaitforge as gf
-    from gaitforge.engine import walk_limits
-
     r = gf.load_robot(robot)
     p = gf.default_params(r)
     lim = walk_limits(r, p)
@@ -67,7 +66,6 @@ def row(robot: str, name: str, argv: list[str], s: dict) -> str:
     per10 = f"{10 * abs(lateral) / along:.3f}" if along > 1 else "–"
     wps = s.get("waypoints")
     reached = f"{sum(w['reached'] for w in wps)}/{len(wps)}" if wps else "–"
-    yaw_rate = s.get("command_tracking", {})
     return (f"| {robot} | {name} | `{' '.join(argv)}` | {t:g} | {s['falls']} | {s['steps']} | {s['speed_mps']:.3f} | "
             f"{s['heading_drift_deg']:.1f} | {lateral:.3f} ({per10}) | {rms} | {reached} |")  # fmt: skip
 
@@ -81,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     work = Path(tempfile.mkdtemp(prefix="gaitforge-engine-figures-"))
     img = Path("docs/img")
     img.mkdir(parents=True, exist_ok=True)
-    lines = ["| robot | case | command | time s | falls | steps | speed m/s (x) | heading drift ° | lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
+    lines = ["| robot | case | command | time s | falls | steps | speed m/s (x) | heading drift ° "
+             "| lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for robot in args.robots.split(","):
         for name, extra, duration in cases(robot, args.quick):
@@ -93,7 +92,8 @@ def main(argv: list[str] | None = None) -> int:
             if name == "waypoints" and "waypoints" in s:
                 lines.append("|  |  | " + "; ".join(
                     f"({w['target'][0]:g}, {w['target'][1]:g}, {w['target'][2]:g}°): "
-                    + (f"{w['error_m'] * 100:.1f} cm, {w['error_deg']:.1f}° at {w['time_s']:.1f} s" if w["reached"] else "not reached")
+                    + (f"{w['error_m'] * 100:.1f} cm, {w['error_deg']:.1f}° at {w['time_s']:.1f} s"
+                       if w["reached"] else "not reached")
                     for w in s["waypoints"]) + " |||||||||")  # fmt: skip
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")

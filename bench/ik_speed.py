@@ -60,10 +60,10 @@ def main() -> None:
         traj = plan.sample()
         angles = plan_and_ik(robot, params)
         error_m, error_rad = fk_residual(robot, traj, angles)
-        total = best_of(lambda: plan_and_ik(robot, params), 20)
-        ik_only = best_of(lambda: trajectory_ik(robot, traj), 20)
-        full = best_of(lambda: joint_trajectory(plan_walk(robot, params)), 10)
-        loop = best_of(lambda: per_sample_loop(robot, traj), 1)
+        total = best_of(lambda robot=robot, params=params: plan_and_ik(robot, params), 20)
+        ik_only = best_of(lambda robot=robot, traj=traj: trajectory_ik(robot, traj), 20)
+        full = best_of(lambda robot=robot, params=params: joint_trajectory(plan_walk(robot, params)), 10)
+        loop = best_of(lambda robot=robot, traj=traj: per_sample_loop(robot, traj), 1)
         assert np.allclose(per_sample_loop(robot, traj), angles, atol=1e-12)
         print(
             f"{name:<11} {len(traj)} samples: plan + IK {total * 1e3:6.2f} ms (goal <= 20 ms; IK alone "

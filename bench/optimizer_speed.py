@@ -61,8 +61,9 @@ def main() -> None:
         rows = [one_run(name, bounds, seed, args.budget) for seed in range(args.repeats)]
         over = [(tot - obj) * 1e3 for tot, obj, _ in rows]
         evals = rows[0][2]
+        objective_ms = statistics.median(r[1] for r in rows) * 1e3
         print(f"{name:9s} {evals:5d} evaluations: optimiser overhead best {min(over):7.2f} ms, "
-              f"median {statistics.median(over):7.2f} ms  (objective {statistics.median(r[1] for r in rows) * 1e3:.2f} ms)")
+              f"median {statistics.median(over):7.2f} ms  (objective {objective_ms:.2f} ms)")
     opt = make_optimizer("pso", bounds, seed=0, budget=args.budget)
     t0 = time.perf_counter()
     for _ in range(100):

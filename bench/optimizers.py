@@ -33,14 +33,19 @@ against each other optimiser on the best scores.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import math
 import os
 import statistics
+import tempfile
 import time
 
 import numpy as np
+from scipy.stats import mannwhitneyu
 
-from gaitforge.jobs.optimize import evaluations_to_within
+from gaitforge.cli import build_parser
+from gaitforge.jobs.optimize import evaluations_to_within, execute
 from gaitforge.optimize import make_optimizer, run
 from gaitforge.optimize.hip_problem import hip_problem
 from gaitforge.plan.params import default_params
@@ -122,23 +127,18 @@ def main() -> None:
           "Evaluator set-up (once per objective): "
           + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in setup.items()) + ".")
 
-    try:
-        from scipy.stats import mannwhitneyu
-    except ImportError:  # pragma: no cover
-        mannwhitneyu = None
-    if mannwhitneyu is not None:
-        print("\nMann-Whitney U (two-sided) of pso's best scores against each other optimiser's:")
-        for objective in OBJECTIVES:
-            pso = [r["best"] for r in results[objective, "pso"]]
-            parts = []
-            for label in OPTIMIZERS:
-                if label == "pso":
-                    continue
-                other = [r["best"] for r in results[objective, label]]
-                p = mannwhitneyu(pso, other, alternative="two-sided").pvalue
-                better = "pso higher" if statistics.median(pso) > statistics.median(other) else f"{label} higher"
-                parts.append(f"{label} p = {p:.3g} ({better})")
-            print(f"  {objective}: " + "; ".join(parts))
+    print("\nMann-Whitney U (two-sided) of pso's best scores against each other optimiser's:")
+    for objective in OBJECTIVES:
+        pso = [r["best"] for r in results[objective, "pso"]]
+        parts = []
+        for label in OPTIMIZERS:
+            if label == "pso":
+                continue
+            other = [r["best"] for r in results[objective, label]]
+            p = mannwhitneyu(pso, other, alternative="two-sided").pvalue
+            better = "pso higher" if statistics.median(pso) > statistics.median(other) else f"{label} higher"
+            parts.append(f"{label} p = {p:.3g} ({better})")
+        print(f"  {objective}: " + "; ".join(parts))
 
     print("\nBest point per optimiser (seed with the median best score, hip parameters in m):")
     for (objective, label), rows in results.items():
@@ -162,13 +162,6 @@ def main() -> None:
           f"of {args.repeats}; with the evaluator's set-up {min(totals):.3f} s best, {statistics.median(totals):.3f} s "
           f"median (goal <= 1 s: {'met' if statistics.median(totals) <= 1.0 else 'NOT met'})")
     # the same run through the command (checkpoint after every generation; no pictures)
-    import contextlib
-    import io
-    import tempfile
-
-    from gaitforge.cli import build_parser
-    from gaitforge.jobs.optimize import execute
-
     cli_walls = []
     for rep in range(args.repeats):
         with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(io.StringIO()):

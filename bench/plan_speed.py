@@ -12,6 +12,7 @@ import numpy as np
 
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.plan.knee import knee_positions
+from gaitforge.plan.walk import GaitPlan
 from gaitforge.robot import load_robot
 
 
@@ -26,8 +27,6 @@ def best_of(fn, repeats: int) -> float:
 
 def naive_loop(robot, params) -> None:
     """The same planner evaluated one sample at a time, as a straightforward port would."""
-    from gaitforge.plan.walk import GaitPlan
-
     plan = GaitPlan(robot, params)
     g = plan.geometry
     half = np.array([0.0, g.hip_width / 2, 0.0])
@@ -46,8 +45,8 @@ def main() -> None:
             continue
         params = default_params(robot, steps=100, dt=0.01)
         samples = len(plan_walk(robot, params).sample())
-        fast = best_of(lambda: plan_walk(robot, params).sample(), 20)
-        slow = best_of(lambda: naive_loop(robot, params), 2)
+        fast = best_of(lambda robot=robot, params=params: plan_walk(robot, params).sample(), 20)
+        slow = best_of(lambda robot=robot, params=params: naive_loop(robot, params), 2)
         print(
             f"{name:<12} 100 steps, {samples} samples: vectorised {fast * 1e3:7.2f} ms "
             f"(goal <= 10 ms) | per-sample loop {slow * 1e3:8.1f} ms | speed-up {slow / fast:6.1f}x"

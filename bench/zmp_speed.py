@@ -46,12 +46,16 @@ def main() -> None:
             continue
         params = default_params(robot)
         X = swarm(params, SWARM)
-        setup = best_of(lambda: CycleEvaluator(robot, params), 3)
+        setup = best_of(lambda robot=robot, params=params: CycleEvaluator(robot, params), 3)
         evaluator = CycleEvaluator(robot, params)
         evaluator(X)  # warm-up
-        batch = best_of(lambda: evaluator(X), repeats)
+        batch = best_of(lambda evaluator=evaluator, X=X: evaluator(X), repeats)
         rows = X[:loop_rows]
-        loop = best_of(lambda: [cycle_score(robot, params.with_hip(x)) for x in rows], 2) / loop_rows * SWARM
+
+        def serial(robot=robot, params=params, rows=rows):
+            return [cycle_score(robot, params.with_hip(x)) for x in rows]
+
+        loop = best_of(serial, 2) / loop_rows * SWARM
         check = max(
             abs(float(evaluator.evaluate(X[i : i + 1]).score[0]) - cycle_score(robot, params.with_hip(X[i])).score)
             for i in range(3)

@@ -4,11 +4,14 @@ import csv
 import json
 import subprocess
 import sys
+from importlib import resources
 
 import pytest
 
 from gaitforge.cli import main
 from gaitforge.plan import CSV_COLUMNS
+from gaitforge.robot import load_robot, preset_names
+from gaitforge.viz import PLOT_FILES
 
 
 @pytest.mark.slow
@@ -70,8 +73,6 @@ def test_every_command_has_help(command, capsys):
 
 
 def test_plan_writes_joints_csv_with_the_leg_joint_names(tmp_path):
-    from gaitforge.robot import load_robot
-
     assert main(["plan", "--robot", "nao", "--steps", "4", "--no-plots", "--out", str(tmp_path)]) == 0
     with (tmp_path / "joints.csv").open() as handle:
         rows = list(csv.reader(handle))
@@ -94,8 +95,6 @@ def test_no_plots_writes_no_pictures(tmp_path):
 
 @pytest.mark.slow
 def test_plan_with_plots_lists_the_pictures(tmp_path):
-    from gaitforge.viz import PLOT_FILES
-
     assert main(["plan", "--steps", "3", "--out", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     for name in PLOT_FILES:
@@ -104,8 +103,6 @@ def test_plan_with_plots_lists_the_pictures(tmp_path):
 
 @pytest.mark.slow
 def test_joint_limit_violation_is_one_line_or_clamped_with_a_report(tmp_path):
-    from importlib import resources
-
     data = json.loads(resources.files("gaitforge.robot").joinpath("presets", "nao-thesis.json").read_text())
     for joint in data["joints"]:
         if joint["name"] == "LKneePitch":
@@ -141,8 +138,6 @@ def test_hip_yaw_pitch_option_holds_both_joints(tmp_path):
 
 def test_every_preset_plans_with_default_options(tmp_path):
     """Issue 2's promise: `plan` works out of the box for every preset (nao-simspark holds HipYawPitch)."""
-    from gaitforge.robot import preset_names
-
     for name in preset_names():
         out = tmp_path / name
         assert main(["plan", "--robot", name, "--steps", "6", "--no-plots", "--out", str(out)]) == 0

@@ -7,11 +7,16 @@ import json
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from gaitforge.cli import main
+from gaitforge.errors import GaitforgeError
+from gaitforge.jobs import experiment as experiment_job
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.plan.linear import PiecewiseLinear, plan_linear_walk
 from gaitforge.robot import load_robot
+from gaitforge.sim import render
+from gaitforge.sim.runner import simulate, walk_program
 
 VARIANTS = ["taiji-reconstruction", "splines", "splines+pso", "splines+closed-loop", "splines+pso+closed-loop"]
 
@@ -154,21 +159,14 @@ def test_experiment_bad_input_is_a_one_line_error(tmp_path, capsys, argv, messag
 
 
 def test_without_offscreen_opengl_the_gif_is_a_stick_figure_and_says_so(tmp_path, monkeypatch):
-    from PIL import Image
-
-    from gaitforge.errors import GaitforgeError
-    from gaitforge.jobs import experiment
-    from gaitforge.sim import render
-    from gaitforge.sim.runner import simulate, walk_program
-
     def no_gl(*args, **kwargs):
         raise GaitforgeError("cannot render offscreen (tried egl: no display)")
 
     monkeypatch.setattr(render, "render_video", no_gl)
     robot = load_robot("nao")
     result = simulate(robot, walk_program(robot, default_params(robot)).program, 0.5, frame_rate=10)
-    job = experiment.Job("splines", "main", 0, "nao", {}, str(tmp_path), 0.5, "spline", 0.0, 1.0, 1.0)
-    info = experiment.write_gif(robot, result, tmp_path / "walk.gif", job)
+    job = experiment_job.Job("splines", "main", 0, "nao", {}, str(tmp_path), 0.5, "spline", 0.0, 1.0, 1.0)
+    info = experiment_job.write_gif(robot, result, tmp_path / "walk.gif", job)
     assert info["renderer"].startswith("matplotlib stick figure") and "egl: no display" in info["renderer"]
     with Image.open(tmp_path / "walk.gif") as image:
         assert image.n_frames == len(result.frames) == 5

@@ -8,8 +8,8 @@ optional text columns (contact codes).
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -79,4 +79,6 @@ def _check_time(t: np.ndarray, name: str) -> None:
     step = np.diff(t)
     if (step <= 0).any():
         bad = int(np.argmax(step <= 0))
-        raise GaitforgeError(f"{name}: row {bad + 3}, column t: time must increase ({t[bad]:.6g} then {t[bad + 1]:.6g})")
+        raise GaitforgeError(
+            f"{name}: row {bad + 3}, column t: time must increase ({t[bad]:.6g} then {t[bad + 1]:.6g})"
+        )

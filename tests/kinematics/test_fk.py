@@ -15,7 +15,8 @@ def test_rotation_is_orthonormal_and_right_handed():
     r = axis_rotation(axis, rng.uniform(-3, 3, 50))
     np.testing.assert_allclose(r @ np.swapaxes(r, 1, 2), np.tile(np.eye(3), (50, 1, 1)), atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(r), 1.0, atol=1e-12)
-    np.testing.assert_allclose(axis_rotation(np.array([0, 0, 1.0]), np.array([np.pi / 2]))[0] @ [1, 0, 0], [0, 1, 0], atol=1e-12)
+    turned = axis_rotation(np.array([0, 0, 1.0]), np.array([np.pi / 2]))[0] @ [1, 0, 0]
+    np.testing.assert_allclose(turned, [0, 1, 0], atol=1e-12)
 
 
 def test_zero_pose_of_the_thesis_nao():

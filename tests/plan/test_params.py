@@ -57,7 +57,10 @@ def test_gait_file_may_hold_only_changes(tmp_path):
         ('{"format": "other", "version": 1, "params": {}}', "'format' must be"),
         ('{"format": "gaitforge.gait", "version": 9, "params": {}}', "unsupported version 9"),
         ('{"format": "gaitforge.gait", "version": 1, "params": {"perod": 1}}', "unknown gait parameter 'perod'"),
-        ('{"format": "gaitforge.gait", "version": 1, "params": {"period": "fast"}}', "expected a finite number, got 'fast'"),
+        (
+            '{"format": "gaitforge.gait", "version": 1, "params": {"period": "fast"}}',
+            "expected a finite number, got 'fast'",
+        ),
     ],
 )
 def test_bad_gait_files_are_named(tmp_path, content, message):

@@ -46,7 +46,11 @@ def moments_spline(t, y, M, x):
     i = np.clip(np.searchsorted(t, x, side="right") - 1, 0, len(t) - 2)
     h = t[i + 1] - t[i]
     a, b = t[i + 1] - x, x - t[i]
-    return (M[i] * a**3 + M[i + 1] * b**3) / (6 * h) + (y[i] - M[i] * h * h / 6) * a / h + (y[i + 1] - M[i + 1] * h * h / 6) * b / h
+    return (
+        (M[i] * a**3 + M[i + 1] * b**3) / (6 * h)
+        + (y[i] - M[i] * h * h / 6) * a / h
+        + (y[i + 1] - M[i + 1] * h * h / 6) * b / h
+    )
 
 
 def test_clamped_matches_three_moment_equations():
@@ -54,7 +58,8 @@ def test_clamped_matches_three_moment_equations():
     y = np.array([0.0, np.pi / 20, 0.0, -np.pi / 20, 0.0])
     M = three_moment_clamped(t, y, 0.0, 0.0)
     x = np.linspace(0, 0.72, 301)
-    np.testing.assert_allclose(CubicSpline(t, y, bc_type=((1, 0.0), (1, 0.0)))(x), moments_spline(t, y, M, x), atol=1e-12)
+    scipy_clamped = CubicSpline(t, y, bc_type=((1, 0.0), (1, 0.0)))
+    np.testing.assert_allclose(scipy_clamped(x), moments_spline(t, y, M, x), atol=1e-12)
     np.testing.assert_allclose(clamped_spline(t, y)(x), moments_spline(t, y, M, x), atol=1e-12)
 
 

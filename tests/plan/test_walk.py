@@ -152,7 +152,8 @@ def test_every_preset_plans_out_of_the_box(name):
 
 def test_hip_height_out_of_reach_is_a_clear_error():
     robot = load_robot("nao-thesis")
-    with pytest.raises(GaitParamsError, match=r"--hip-height 0.29 m is out of reach for nao-thesis: straight legs give 0.2700"):
+    message = r"--hip-height 0.29 m is out of reach for nao-thesis: straight legs give 0.2700"
+    with pytest.raises(GaitParamsError, match=message):
         plan_walk(robot, default_params(robot, hip_height=0.29))
 
 

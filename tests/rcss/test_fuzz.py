@@ -23,7 +23,8 @@ def _samples() -> list[str]:
     """Both captures, or two built-in messages when the shared samples are not around."""
     root = Path(__file__).resolve().parents[2]
     env = os.environ.get("GAITFORGE_SAMPLES")
-    for folder in [Path(env)] if env else [root / "tests" / "data" / "samples", root / "shared" / "samples", root.parent / "shared" / "samples"]:
+    folders = [root / "tests" / "data" / "samples", root / "shared" / "samples", root.parent / "shared" / "samples"]
+    for folder in [Path(env)] if env else folders:
         if folder.is_dir():
             return [m for f in sorted(folder.glob("rcss*-perceptions.txt")) for m in read_capture(f)]
     return [

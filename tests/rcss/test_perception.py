@@ -24,7 +24,8 @@ def _samples_dir() -> Path:
     """The captured messages: $GAITFORGE_SAMPLES, <repo>/shared/samples or <repo>/../shared/samples."""
     root = Path(__file__).resolve().parents[2]
     env = os.environ.get("GAITFORGE_SAMPLES")
-    for candidate in [Path(env)] if env else [root / "tests" / "data" / "samples", root / "shared" / "samples", root.parent / "shared" / "samples"]:
+    folders = [root / "tests" / "data" / "samples", root / "shared" / "samples", root.parent / "shared" / "samples"]
+    for candidate in [Path(env)] if env else folders:
         if candidate.is_dir():
             return candidate
     pytest.fail("captured server messages not found (tests/data/samples, copied from shared/samples)")

@@ -32,7 +32,8 @@ pytest.importorskip("mujoco")
 def _samples_dir() -> Path:
     root = Path(__file__).resolve().parents[2]
     env = os.environ.get("GAITFORGE_SAMPLES")
-    for candidate in [Path(env)] if env else [root / "tests" / "data" / "samples", root / "shared" / "samples", root.parent / "shared" / "samples"]:
+    folders = [root / "tests" / "data" / "samples", root / "shared" / "samples", root.parent / "shared" / "samples"]
+    for candidate in [Path(env)] if env else folders:
         if candidate.is_dir():
             return candidate
     pytest.fail("captured server messages not found (tests/data/samples, copied from shared/samples)")

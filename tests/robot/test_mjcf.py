@@ -5,15 +5,18 @@ from __future__ import annotations
 import importlib.util
 import math
 import re
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from gaitforge.cli import main
 from gaitforge.errors import RobotDescriptionError
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.robot import load_robot
 from gaitforge.robot.mjcf import DEFAULT_MAX_SPEED, robot_from_mjcf
+from gaitforge.sim.model import load_model
 
 mujoco = pytest.importorskip("mujoco")
 HAS_RCSSSMJ = importlib.util.find_spec("rcsssmj") is not None
@@ -21,8 +24,6 @@ needs_rcsssmj = pytest.mark.skipif(not HAS_RCSSSMJ, reason="rcsssmj (Booster K1/
 
 
 def booster(name: str) -> Path:
-    from importlib.resources import files
-
     return Path(str(files("rcsssmj") / "resources" / "robots" / name / "robot.xml"))
 
 
@@ -84,9 +85,11 @@ def test_a_synthetic_biped_reads_with_legs_foot_masses_and_limits(tmp_path):
 
 @pytest.mark.slow
 def test_body_rotations_become_axes_in_the_robot_frame(tmp_path):
-    text = biped().replace('<body name="l_hr_link" pos="0 0 -0.02">', '<body name="l_hr_link" pos="0 0 -0.02" quat="0.7071068 0 0 0.7071068">')
+    text = biped().replace('<body name="l_hr_link" pos="0 0 -0.02">',
+                           '<body name="l_hr_link" pos="0 0 -0.02" quat="0.7071068 0 0 0.7071068">')
     text = text.replace('<joint name="l_hr" axis="1 0 0"', '<joint name="l_hr" axis="0 -1 0"')
-    text = text.replace('<body name="l_hy_link" pos="0 0 -0.03">', '<body name="l_hy_link" pos="0 0 -0.03" quat="0.7071068 0 0 -0.7071068">')
+    text = text.replace('<body name="l_hy_link" pos="0 0 -0.03">',
+                        '<body name="l_hy_link" pos="0 0 -0.03" quat="0.7071068 0 0 -0.7071068">')
     robot = robot_from_mjcf(write(tmp_path, "turned.xml", text))
     # The body is turned 90° about z, so its local -y axis is the robot's +x.
     np.testing.assert_allclose(robot.joint("l_hr").axis, [1, 0, 0], atol=1e-7)
@@ -140,8 +143,6 @@ def test_booster_k1_reads_as_a_biped():
 @pytest.mark.parametrize("name", ["K1", "T1"])
 def test_booster_robots_keep_the_files_centre_of_mass(name):
     """Our model of the description puts the whole-body CoM where the original file does, at q = 0."""
-    from gaitforge.sim.model import load_model
-
     robot = load_robot(name)
     original = mujoco.MjModel.from_xml_path(str(booster(name)))
     d0 = mujoco.MjData(original)
@@ -165,8 +166,6 @@ def test_booster_t1_keeps_its_waist_out_of_the_legs():
 @needs_rcsssmj
 @pytest.mark.slow
 def test_k1_plans_with_default_parameters(tmp_path):
-    from gaitforge.cli import main
-
     robot = load_robot("K1")
     params = default_params(robot, steps=6)
     plan_walk(robot, params)

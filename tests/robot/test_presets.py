@@ -131,7 +131,8 @@ def test_right_leg_mirrors_left(preset):
     robot = load_robot(preset)
     for suffix in LEG_ORDER:
         left, right = robot.joint("L" + suffix), robot.joint("R" + suffix)
-        np.testing.assert_allclose(robot.joint_anchor(right.name), mirror_point(robot.joint_anchor(left.name)), atol=1e-9)
+        np.testing.assert_allclose(robot.joint_anchor(right.name), mirror_point(robot.joint_anchor(left.name)),
+                                   atol=1e-9)
         # the right axis is the mirror axis (same angle = mirror motion) or its negative (negated angle)
         mirrored = mirror_axis(left.axis)
         same = np.allclose(right.axis, mirrored, atol=1e-9)
@@ -151,7 +152,8 @@ def test_arms_mirror(preset):
     for joint in robot.joints:
         if joint.name.startswith("L") and joint.name not in robot.legs["left"]:
             other = robot.joint("R" + joint.name[1:])
-            np.testing.assert_allclose(robot.joint_anchor(other.name), mirror_point(robot.joint_anchor(joint.name)), atol=1e-9)
+            np.testing.assert_allclose(robot.joint_anchor(other.name), mirror_point(robot.joint_anchor(joint.name)),
+                                       atol=1e-9)
             assert robot.link(other.child).mass == pytest.approx(robot.link(joint.child).mass)
 
 

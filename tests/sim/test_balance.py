@@ -21,7 +21,7 @@ from gaitforge.sim.balance import (
     with_gains,
     without_gains,
 )
-from gaitforge.sim.runner import walk_program
+from gaitforge.sim.runner import constant_program, walk_program
 
 
 @pytest.fixture(scope="module")
@@ -87,8 +87,6 @@ def test_feedback_joints_of_the_nao_and_their_signs(nao):
 def test_the_correction_signs_turn_the_torso_back_toward_upright(nao, nao_sim):
     """Physics behind the signs: raising both stance ankles' pitch (hip roll) targets by s·δ tilts the
     torso backward (to its right, about −x), so a positive pitch (roll) error is corrected by +s·δ."""
-    from gaitforge.sim.runner import constant_program
-
     joints = feedback_joints(nao)
     base = nao_sim.rest.copy()
     for target, index in (("ankle_pitch", 0), ("hip_roll", 1)):

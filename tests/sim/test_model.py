@@ -143,7 +143,8 @@ def test_servo_gains_follow_the_documented_rule_and_overrides():
     assert gains["LKneePitch"].kv == pytest.approx(2 * gains["LKneePitch"].kp / 100)
     assert gains["LKneePitch"].armature == pytest.approx(gains["LKneePitch"].kp / 100**2)
     assert servo_gains(robot, kp=10.0)["LKneePitch"].kp == 10.0
-    assert servo_gains(robot, kp={"LKneePitch": 5.0})["LHipRoll"].kp == pytest.approx(robot.joint("LHipRoll").max_torque / 0.05)
+    hip_roll_kp = servo_gains(robot, kp={"LKneePitch": 5.0})["LHipRoll"].kp
+    assert hip_roll_kp == pytest.approx(robot.joint("LHipRoll").max_torque / 0.05)
 
 
 def test_the_model_has_imu_touch_force_sensors_and_a_tracking_camera():

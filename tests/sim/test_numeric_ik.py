@@ -14,7 +14,9 @@ from gaitforge.plan import default_params, plan_walk
 from gaitforge.robot import load_robot
 from gaitforge.sim.numeric_ik import legs_ik_numeric, trajectory_ik_numeric, walk_angles
 
-needs_rcsssmj = pytest.mark.skipif(not importlib.util.find_spec("rcsssmj"), reason="rcsssmj (Booster K1) is not installed")
+needs_rcsssmj = pytest.mark.skipif(
+    not importlib.util.find_spec("rcsssmj"), reason="rcsssmj (Booster K1) is not installed"
+)
 
 
 def fk_errors(robot, traj, angles):

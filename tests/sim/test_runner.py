@@ -49,7 +49,8 @@ def test_a_tipped_robot_is_detected_as_fallen_counted_and_stood_up_where_it_fell
 
 def test_steps_are_counted_on_a_scripted_contact_sequence():
     both, left, right, air = (1, 1), (1, 0), (0, 1), (0, 0)
-    script = [both] * 5 + [left] * 10 + [both] * 3 + [right] * 10 + [both] * 2 + [left] * 1 + [both] + [air] * 3 + [both]
+    script = ([both] * 5 + [left] * 10 + [both] * 3 + [right] * 10 + [both] * 2 + [left] * 1 + [both] + [air] * 3
+              + [both])
     events = count_touchdowns(np.array(script, dtype=bool), min_air_ticks=2)
     # right lands at 15, left at 28; the one-tick lift at 30 is a bounce; both land at 35 after a flight.
     assert events == [(15, 1), (28, 0), (35, 0), (35, 1)]

@@ -7,14 +7,20 @@ import json
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
+from gaitforge.robot import load_robot
+from gaitforge.sim.model import build_mjcf
+from gaitforge.sim.render import render_video
+from gaitforge.sim.runner import constant_program, simulate
 
 
 def test_simulate_writes_the_step_log_summary_and_cop_picture(tmp_path, capsys):
     out = tmp_path / "sim"
-    assert main(["simulate", "--robot", "nao-simspark", "--smoothness", "C1", "--duration", "4", "--out", str(out)]) == 0
+    argv = ["simulate", "--robot", "nao-simspark", "--smoothness", "C1", "--duration", "4", "--out", str(out)]
+    assert main(argv) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["command"] == "simulate" and summary["robot"] == "nao-simspark"
     for key in ("time_s", "steps", "falls", "distance_m", "speed_mps", "energy_j"):
@@ -33,10 +39,11 @@ def test_simulate_writes_the_step_log_summary_and_cop_picture(tmp_path, capsys):
 def test_simulate_plays_a_joints_csv_and_rejects_joints_the_robot_lacks(tmp_path, capsys):
     good = tmp_path / "joints.csv"
     good.write_text("t,LKneePitch,RKneePitch\n0,0.2,0.2\n0.5,0.3,0.3\n1,0.4,0.4\n")
-    assert main(["simulate", "--robot", "nao", "--joints", str(good), "--duration", "1", "--out", str(tmp_path / "a")]) == 0
+    argv = ["simulate", "--robot", "nao", "--duration", "1", "--joints"]
+    assert main([*argv, str(good), "--out", str(tmp_path / "a")]) == 0
     bad = tmp_path / "bad.csv"
     bad.write_text("t,LKneePitch,LToe\n0,0.2,0.1\n0.5,0.3,0.1\n1,0.4,0.1\n")
-    assert main(["simulate", "--robot", "nao", "--joints", str(bad), "--duration", "1", "--out", str(tmp_path / "b")]) == 2
+    assert main([*argv, str(bad), "--out", str(tmp_path / "b")]) == 2
     err = capsys.readouterr().err.strip()
     assert err == "gaitforge simulate: error: the trajectory names joints robot 'nao' lacks: LToe"
 
@@ -61,11 +68,6 @@ def test_simulate_bad_options_are_one_line_errors(tmp_path, capsys, argv, messag
 
 @pytest.mark.slow
 def test_render_writes_a_gif_from_the_tracking_camera(tmp_path):
-    from gaitforge.robot import load_robot
-    from gaitforge.sim.model import build_mjcf
-    from gaitforge.sim.render import render_video
-    from gaitforge.sim.runner import constant_program, simulate
-
     robot = load_robot("nao-thesis")
     result = simulate(robot, constant_program(robot.leg_joint_names, [0.0] * 12), 0.2, frame_rate=10)
     path = Path(tmp_path, "stand.gif")
@@ -74,7 +76,5 @@ def test_render_writes_a_gif_from_the_tracking_camera(tmp_path):
     except GaitforgeError as exc:
         pytest.skip(f"no offscreen OpenGL here: {exc}")
     assert backend in ("egl", "osmesa", "glfw") and path.stat().st_size > 1000
-    from PIL import Image
-
     with Image.open(path) as image:
         assert image.size == (96, 72) and image.n_frames == len(result.frames)

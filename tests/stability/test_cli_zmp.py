@@ -4,6 +4,7 @@ import csv
 import json
 import subprocess
 import sys
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -122,8 +123,6 @@ def test_bad_trajectory_files_give_one_line_naming_row_and_column(tmp_path, good
 
 @pytest.mark.slow
 def test_a_robot_without_masses_is_refused(tmp_path):
-    from importlib import resources
-
     data = json.loads(resources.files("gaitforge.robot").joinpath("presets", "nao-thesis.json").read_text())
     for link in data["links"]:
         link["mass"] = 0.0

@@ -11,6 +11,7 @@ from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Foot
 from gaitforge.stability.support import (
     SupportRegions,
+    _rings,
     foot_contact_points,
     polygon_margin,
     rectangle_margin,
@@ -24,8 +25,6 @@ FOOT = Foot(length=0.16, width=0.08, heel=0.04, toe=0.12, ankle_height=0.02)
 
 def regions_of(points: np.ndarray) -> SupportRegions:
     """Regions whose contact points are ``points`` (n, P, 2), built the way support_regions builds them."""
-    from gaitforge.stability.support import _rings
-
     vertices, degenerate, empty = _rings(points)
     n = points.shape[0]
     return SupportRegions(vertices, degenerate, empty, np.full(n, "D"), np.full((n, 4), np.nan), np.zeros(n))

@@ -9,17 +9,19 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params, plan_walk
+from gaitforge.plan.knee import knee_positions
 from gaitforge.plan.walk import GaitPlan, PlanState
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import robot_from_dict
 from gaitforge.stability import cycle_times, plan_zmp, zmp_from_masses
 from gaitforge.stability.zmp import (
-    G,
     JET_STEP,
+    G,
     MultibodyModel,
     SevenLinkModel,
     _jet_state,
     centre_of_mass,
+    jet_derivatives,
     knee_unchecked,
     multibody_frames,
     rigid_body_momentum_rate,
@@ -134,8 +136,6 @@ def test_jet_accelerations_are_exact():
         return model.frames(_jet_state(*long, tau)).com
 
     reference = (-com(2 * h) + 16 * com(h) - 30 * com(0.0) + 16 * com(-h) - com(-2 * h)) / (12 * h * h)
-    from gaitforge.stability.zmp import jet_derivatives
-
     _, _, second = jet_derivatives(model, *states)
     assert float(np.abs(second.com - reference).max()) < 5e-8  # m/s², against an 80-bit reference
     # the upper body moves with the hip: its acceleration is the spline's, to rounding
@@ -144,8 +144,6 @@ def test_jet_accelerations_are_exact():
 
 
 def test_knee_without_the_reach_check_matches_the_planner():
-    from gaitforge.plan.knee import knee_positions
-
     rng = np.random.default_rng(5)
     hip = np.column_stack([rng.uniform(-0.05, 0.05, 500), rng.uniform(-0.05, 0.05, 500), np.full(500, 0.24)])
     ankle = np.column_stack([rng.uniform(-0.1, 0.1, 500), rng.uniform(-0.05, 0.05, 500), rng.uniform(0.04, 0.08, 500)])
@@ -233,7 +231,7 @@ def test_bad_accel_mode_and_massless_robot():
     with pytest.raises(GaitforgeError, match="accel must be one of"):
         plan_zmp(plan, accel="five-point")
     massless = copy.copy(robot)
-    object.__setattr__(massless, "links", tuple(type(l)(l.name, 0.0) for l in robot.links))
+    object.__setattr__(massless, "links", tuple(type(link)(link.name, 0.0) for link in robot.links))
     with pytest.raises(GaitforgeError, match="no link masses"):
         SevenLinkModel(massless)
 

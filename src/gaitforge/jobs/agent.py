@@ -221,7 +221,8 @@ def run(args: argparse.Namespace) -> int:
 
         with launch(config.server, ground_truth=True, referee=False) as server:
             config = dataclasses.replace(config, port=server.agent_port)
-            print(f"{config.server} launched (pid {server.pid}, port {server.agent_port}): {robot.name} walks {program.label}")
+            print(f"{config.server} launched (pid {server.pid}, port {server.agent_port}): "
+                  f"{robot.name} walks {program.label}")
             result = run_agent(config, program, joint_map)
     else:
         print(f"{config.server} at {config.host}:{config.port}: {robot.name} walks {program.label}")

@@ -41,9 +41,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -61,7 +62,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, default=10.0, metavar="S", help="simulated time in s (default 10)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--render", metavar="FILE", help="write an offscreen video (.gif, or .mp4 with imageio-ffmpeg)")
-    parser.add_argument("--joints", metavar="CSV", help="play this joints.csv (t and joint columns, rad) instead of a plan")
+    parser.add_argument("--joints", metavar="CSV",
+                        help="play this joints.csv (t and joint columns, rad) instead of a plan")
     parser.add_argument("--no-loop", action="store_true",
                         help="play the planned walk of --steps once, then stand (default: repeat its gait cycle)")
     parser.add_argument("--ik", choices=("auto", "analytic", "numeric", "coupled"), default="auto",

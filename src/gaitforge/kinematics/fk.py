@@ -76,7 +76,9 @@ def forward_kinematics(
     if unknown:
         raise GaitforgeError(f"robot {robot.name!r} has no joints {', '.join(unknown)}")
     position = {robot.root: np.zeros((n, 3)) if root_position is None else np.asarray(root_position, float)}
-    rotation = {robot.root: np.tile(np.eye(3), (n, 1, 1)) if root_rotation is None else np.asarray(root_rotation, float)}
+    rotation = {
+        robot.root: np.tile(np.eye(3), (n, 1, 1)) if root_rotation is None else np.asarray(root_rotation, float)
+    }
     zero = np.zeros(n)
     for joint in joint_order(robot):
         r_parent = rotation[joint.parent]

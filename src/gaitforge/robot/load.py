@@ -1,4 +1,5 @@
-"""Load a robot description: a preset name, K1/T1 (from the rcsssmj package), a JSON description file, or an MJCF file."""
+"""Load a robot description: a preset name, K1/T1 (from the rcsssmj package), a JSON description file,
+or an MJCF file."""
 
 from __future__ import annotations
 
@@ -66,7 +67,8 @@ def load_robot(spec: str | Path) -> Robot:
         return mjcf.robot_from_mjcf(path)
     if not path.exists():
         raise RobotDescriptionError(
-            f"unknown robot {text!r}: not a preset ({', '.join(preset_names() + list(RCSSSMJ_ROBOTS))}) and no such file"
+            f"unknown robot {text!r}: not a preset ({', '.join(preset_names() + list(RCSSSMJ_ROBOTS))}) "
+            "and no such file"
         )
     try:
         data = json.loads(path.read_text())

@@ -176,7 +176,9 @@ class _Reader:
             origin[b] = self.to_robot(d.xanchor[jadr])
             joint_of[b] = jadr
         links = sorted({link_of[b] for b in bodies}, key=bodies.index)
-        children = {link: [c for c in links if c != root and link_of[int(m.body_parentid[c])] == link] for link in links}
+        children = {
+            link: [c for c in links if c != root and link_of[int(m.body_parentid[c])] == link] for link in links
+        }
 
         # mass properties and geoms per link
         link_data = {}
@@ -214,7 +216,9 @@ class _Reader:
         total_mass = float(sum(ld["mass"] for ld in link_data.values()))
         leg_anchors = [origin[b] for b in chains[left]]
         hip = max(range(3), key=lambda i: (abs(self.axis(joint_of[chains[left][i]])[1]), i))
-        leg_length = float(np.linalg.norm(leg_anchors[3] - leg_anchors[hip]) + np.linalg.norm(leg_anchors[4] - leg_anchors[3]))
+        leg_length = float(
+            np.linalg.norm(leg_anchors[3] - leg_anchors[hip]) + np.linalg.norm(leg_anchors[4] - leg_anchors[3])
+        )
         fallback = total_mass * 9.81 * leg_length
         sources = {
             "robot": f"{self.path.name}: MJCF compiled by MuJoCo {mj.__version__} and read by gaitforge.robot.mjcf",

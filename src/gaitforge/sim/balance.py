@@ -49,12 +49,12 @@ import argparse
 import dataclasses
 import math
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError, GaitParamsError
 from gaitforge.engine.stabiliser import (  # noqa: F401 - the gains and joints live with the stabiliser
     DEFAULT_GAINS,
     FEEDBACK,
@@ -64,7 +64,9 @@ from gaitforge.engine.stabiliser import (  # noqa: F401 - the gains and joints l
     BalanceGains,
     feedback_joints,
 )
-from gaitforge.robot.schema import SIDES, Robot
+from gaitforge.errors import GaitforgeError
+from gaitforge.robot.schema import SIDES
+
 
 def gains_of(params: Any) -> BalanceGains:
     """The feedback gains a :class:`~gaitforge.plan.params.GaitParams` holds in ``extra``."""
@@ -265,12 +267,15 @@ def chain(*hooks: Callable[[int, Any], None] | None) -> Callable[[int, Any], Non
 
 #: The grid :func:`tune` searches, stage by stage (each stage keeps the best of the previous).
 TUNING_GRID: tuple[tuple[tuple[str, str], tuple[tuple[float, float], ...]], ...] = (
-    (("ankle_pitch_kp", "ankle_pitch_kd"), tuple((kp, kd) for kp in (0.0, 0.5, 1.0, 2.0, 3.0) for kd in (0.0, 0.1, 0.2, 0.3))),
-    (("ankle_roll_kp", "ankle_roll_kd"), tuple((kp, kd) for kp in (0.0, 0.5, 1.0, 2.0, 3.0) for kd in (0.0, 0.1, 0.2, 0.3))),
+    (("ankle_pitch_kp", "ankle_pitch_kd"),
+     tuple((kp, kd) for kp in (0.0, 0.5, 1.0, 2.0, 3.0) for kd in (0.0, 0.1, 0.2, 0.3))),
+    (("ankle_roll_kp", "ankle_roll_kd"),
+     tuple((kp, kd) for kp in (0.0, 0.5, 1.0, 2.0, 3.0) for kd in (0.0, 0.1, 0.2, 0.3))),
     (("hip_pitch_kp", "hip_pitch_kd"), tuple((kp, kd) for kp in (0.0, 0.25, 0.5, 1.0) for kd in (0.0, 0.05, 0.1))),
     (("hip_roll_kp", "hip_roll_kd"), tuple((kp, kd) for kp in (0.0, 0.25, 0.5, 1.0) for kd in (0.0, 0.05, 0.1))),
 )
-TUNING_SEEDS = (1000, 1001, 1002, 1003, 1004, 1005)  # push seeds of the tuning, apart from the experiment's and the tests'
+# push seeds of the tuning, apart from the experiment's and the tests'
+TUNING_SEEDS = (1000, 1001, 1002, 1003, 1004, 1005)
 
 
 def tune(

@@ -91,8 +91,10 @@ def _render(model_file: str, frame_file: str, frame_dt: float, out: str, width: 
     else:
         try:
             import imageio.v2 as imageio  # noqa: PLC0415
-        except ImportError:
-            raise SystemExit("an .mp4 needs imageio and imageio-ffmpeg (pip install 'gaitforge[video]'); use .gif")
+        except ImportError as err:
+            raise SystemExit(
+                "an .mp4 needs imageio and imageio-ffmpeg (pip install 'gaitforge[video]'); use .gif"
+            ) from err
         imageio.mimwrite(out_path, images, fps=1.0 / frame_dt, codec="libx264", quality=7)
 
 

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -25,15 +26,16 @@ def plot_path(result: Any, path: str | Path, *, waypoints: Sequence[Sequence[flo
     for foot, colour in (("L", "tab:blue"), ("R", "tab:orange")):
         pts = np.array([(s.foot_x, s.foot_y) for s in result.step_log if s.foot == foot]).reshape(-1, 2)
         if len(pts):
-            ax.scatter(pts[:, 0], pts[:, 1], s=9, color=colour, label=f"{'left' if foot == 'L' else 'right'} touch-downs")
+            ax.scatter(pts[:, 0], pts[:, 1], s=9, color=colour,
+                       label=f"{'left' if foot == 'L' else 'right'} touch-downs")
     for fall in result.fall_log:
         ax.plot(fall.x, fall.y, "x", color="red", ms=9)
-    for i, (x, y, theta) in enumerate(waypoints):
+    for i, (wx, wy, theta) in enumerate(waypoints):
         if origin is not None:
-            world = origin.compose(type(origin)(x, y, math.radians(theta)))
+            world = origin.compose(type(origin)(wx, wy, math.radians(theta)))
             x, y, yaw = world.x, world.y, world.yaw
         else:
-            yaw = math.radians(theta)
+            x, y, yaw = wx, wy, math.radians(theta)
         ax.annotate("", xy=(x + 0.15 * math.cos(yaw), y + 0.15 * math.sin(yaw)), xytext=(x, y),
                     arrowprops={"arrowstyle": "->", "color": "tab:green", "lw": 2})
         ax.text(x, y, f" {i + 1}", color="tab:green")
