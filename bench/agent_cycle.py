@@ -21,13 +21,13 @@ import sys
 import time
 from pathlib import Path
 
+from _samples import samples_dir  # bench/_samples.py: run the benches from anywhere as scripts
 from gaitforge.jobs.agent import walk_program
 from gaitforge.plan import default_params
 from gaitforge.rcss.agent import Agent, AgentConfig
 from gaitforge.rcss.fakeserver import read_capture
 from gaitforge.rcss.servermap import JointMap, server_map
 from gaitforge.robot import load_robot
-from _samples import samples_dir  # bench/_samples.py: run the benches from anywhere as scripts
 
 GOAL_US = 1000.0
 CASES = (

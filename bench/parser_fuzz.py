@@ -20,12 +20,12 @@ import time
 import traceback
 from pathlib import Path
 
+from _samples import samples_dir  # bench/_samples.py: run the benches from anywhere as scripts
 from gaitforge.rcss.errors import ProtocolError
 from gaitforge.rcss.fakeserver import read_capture
 from gaitforge.rcss.framing import FrameDecoder, encode
 from gaitforge.rcss.perception import parse_perception
 from gaitforge.rcss.sexpr import parse
-from _samples import samples_dir  # bench/_samples.py: run the benches from anywhere as scripts
 
 CAPTURES = {
     "rcssservermj (K1)": "rcssservermj-k1-perceptions.txt",

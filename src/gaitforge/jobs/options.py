@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import math
 import re
-
 from typing import TYPE_CHECKING
 
 from gaitforge.robot.catalog import preset_names

@@ -47,9 +47,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from gaitforge.errors import GaitParamsError
 from gaitforge.robot.schema import Robot
@@ -96,11 +97,11 @@ class GaitParams:
         """(d_xs, d_xe, d_ys, d_ym, d_ye): the thesis' optimisation variables."""
         return (self.d_xs, self.d_xe, self.d_ys, self.d_ym, self.d_ye)
 
-    def with_hip(self, vector: tuple[float, ...] | list[float]) -> "GaitParams":
+    def with_hip(self, vector: tuple[float, ...] | list[float]) -> GaitParams:
         """A copy with the five hip parameters replaced."""
         return dataclasses.replace(self, **dict(zip(HIP_PARAMETERS, (float(v) for v in vector))))
 
-    def replace(self, **changes: Any) -> "GaitParams":
+    def replace(self, **changes: Any) -> GaitParams:
         """A copy with ``changes`` applied (validated)."""
         return validate(dataclasses.replace(self, **changes))
 

@@ -50,7 +50,7 @@ class SwingTiming:
     flat: float
 
     @classmethod
-    def from_fractions(cls, period: float, fractions: tuple[float, float, float, float]) -> "SwingTiming":
+    def from_fractions(cls, period: float, fractions: tuple[float, float, float, float]) -> SwingTiming:
         """Key times from fractions of the period T (Table 3-1)."""
         return cls(*(period * f for f in fractions))
 

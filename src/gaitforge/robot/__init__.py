@@ -4,8 +4,8 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from gaitforge.robot.load import load_robot
     from gaitforge.robot.catalog import preset_names
+    from gaitforge.robot.load import load_robot
     from gaitforge.robot.schema import Foot, Joint, LegGeometry, Link, Robot, ServerJoint, ServerMap
 
 _HOMES = {"load_robot": "gaitforge.robot.load", "preset_names": "gaitforge.robot.catalog",

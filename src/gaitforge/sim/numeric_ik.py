@@ -28,9 +28,9 @@ its joint ranges, leaves an error; above :data:`FAIL` (1e-6) it raises
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Mapping
 
 import numpy as np
 

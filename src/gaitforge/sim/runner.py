@@ -44,8 +44,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -97,7 +98,7 @@ class JointProgram:
         object.__setattr__(self, "names", tuple(self.names))
 
     @classmethod
-    def from_trajectory(cls, traj: Any, loop: tuple[float, float] | None = None) -> "JointProgram":
+    def from_trajectory(cls, traj: Any, loop: tuple[float, float] | None = None) -> JointProgram:
         """From any object with ``t``, ``names`` and ``angles`` (a joint trajectory)."""
         return cls(np.asarray(traj.t), tuple(traj.names), np.asarray(traj.angles), loop)
 

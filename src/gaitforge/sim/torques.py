@@ -46,8 +46,9 @@ repeats), their peaks, the peak/limit ratios and the joints over their limit.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -65,9 +65,9 @@ from gaitforge.plan.walk import GaitPlan, PlanState
 from gaitforge.robot.schema import Robot
 from gaitforge.stability.support import SupportRegions, rect_distances, signed_margin, support_regions
 from gaitforge.stability.zmp import (
-    G,
     JET_OFFSETS,
     JET_STEP,
+    G,
     SevenLinkModel,
     _check_accel,
     jet_derivatives,
@@ -107,7 +107,7 @@ class StabilityScore:
     penalty: Any
     score: Any
 
-    def row(self, i: int) -> "StabilityScore":
+    def row(self, i: int) -> StabilityScore:
         """The figures of batch row ``i`` as plain floats."""
         return StabilityScore(**{f.name: float(np.asarray(getattr(self, f.name))[i]) for f in fields(self)})
 

@@ -66,8 +66,9 @@ with I_w = R I Rᵀ and ω, ω̇ from Ṙ, R̈.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Callable, Mapping, Protocol
+from typing import Protocol
 
 import numpy as np
 
