@@ -86,9 +86,10 @@ class WalkLimits:
     @classmethod
     def for_gait(cls, step_length: float, period: float, hip_width: float) -> WalkLimits:
         """Limits scaled from a gait: forward up to 1.5× its own speed (2·Ds/T), backwards and
-        sideways half of that, turning 0.15 rad per step (what the Nao turns without falling in MuJoCo); the advance may change by the gait's own
-        step Ds per step (the thesis' start: from standing to Ds in one step), sideways and turning
-        by half their top step."""
+        sideways half of that (sideways further cut by the legs' reach, :func:`~gaitforge.engine.walk.walk_limits`),
+        turning 0.15 rad per step (what the Nao turns under random commands without falling in MuJoCo);
+        the forward advance may change by Ds/2 per step (a walk's first step goes from standing to Ds
+        at once, the thesis' start, and its stop step back), sideways and turning by half their top step."""
         half = period / 2
         vx = 1.5 * step_length / half
         return cls(

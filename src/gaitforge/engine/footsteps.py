@@ -52,6 +52,10 @@ class Pose2:
         return Pose2(c * dx + s * dy, -s * dx + c * dy, wrap(other.yaw - self.yaw))
 
 
+#: The origin pose: standing at the start, facing +x.
+ORIGIN = Pose2(0.0, 0.0, 0.0)
+
+
 def wrap(angle: float) -> float:
     """An angle in (−π, π]."""
     return math.atan2(math.sin(angle), math.cos(angle))
@@ -98,7 +102,9 @@ def sole_gap(a: np.ndarray, b: np.ndarray) -> float:
 class FootstepPlanner:
     """Chooses each next footstep from the command, within the limits; remembers the last advance."""
 
-    def __init__(self, foot: Foot, width: float, half_period: float, limits: WalkLimits, start_step: float = 0.0) -> None:
+    def __init__(
+        self, foot: Foot, width: float, half_period: float, limits: WalkLimits, start_step: float = 0.0
+    ) -> None:
         self.foot = foot
         self.start_step = float(start_step)  # m: how far a walk's first step may go at once
         self.width = float(width)

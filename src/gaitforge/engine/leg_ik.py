@@ -66,7 +66,8 @@ def _within_reach(robot: Robot, side: str, ankle: np.ndarray, rot: np.ndarray, r
     if not far.any():
         return ankle, 0
     ankle = ankle.copy()
-    ankle[far] = hip[far] + v[far] * (longest / length[far])[:, None] + np.einsum("nij,j->ni", rot[far], model.ankle_point)
+    pulled = hip[far] + v[far] * (longest / length[far])[:, None]
+    ankle[far] = pulled + np.einsum("nij,j->ni", rot[far], model.ankle_point)
     return ankle, int(far.sum())
 
 

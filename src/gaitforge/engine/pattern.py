@@ -54,7 +54,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
 from gaitforge.engine.fastspline import c2_spline
-from gaitforge.engine.footsteps import Footstep, Pose2, sole_corners, sole_gap
+from gaitforge.engine.footsteps import ORIGIN, Footstep, Pose2, sole_corners, sole_gap
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.splines import clamped_spline, periodic_spline, smoothstep5
 from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
@@ -103,7 +103,7 @@ def periodic_end_state(params: GaitParams, advance_x: float, width: float, suppo
     Both are returned in the support ankle's frame at the step's end.
     """
     period = params.period
-    k1, k2 = params.key_times[0], params.key_times[1]
+    k1 = params.key_times[0]
     ds = params.step_length
     r = advance_x / ds if ds > 0 else 0.0
     xs, xe = params.d_xs * r, params.d_xe * r
@@ -248,7 +248,7 @@ class PatternGenerator:
     ``start_pose``: the point between the ankles (x, y, heading) when standing.
     """
 
-    def __init__(self, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = Pose2(0.0, 0.0, 0.0),
+    def __init__(self, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = ORIGIN,
                  min_gap: float = 0.0) -> None:  # fmt: skip
         self.params = params
         self.foot = foot
@@ -363,7 +363,8 @@ class PatternGenerator:
 
         def gaps(swing: FootSwing) -> list[float]:
             ankle, yaw, _, _ = swing.evaluate(tau)
-            return [sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)]
+            soles = (sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot) for a, w in zip(ankle, yaw))
+            return [sole_gap(support, sole) for sole in soles]
 
         ends = gaps(plain)
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.

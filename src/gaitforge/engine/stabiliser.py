@@ -93,7 +93,8 @@ class BalanceGains:
             if not str(key).startswith("fb_"):
                 continue
             if key not in GAIN_NAMES:
-                raise GaitParamsError(f"unknown feedback gain {key!r} in the gait's extra (known: {', '.join(GAIN_NAMES)})")
+                known = ", ".join(GAIN_NAMES)
+                raise GaitParamsError(f"unknown feedback gain {key!r} in the gait's extra (known: {known})")
             values[key[3:]] = value
         return cls(**values)
 

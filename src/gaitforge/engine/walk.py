@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
-from gaitforge.engine.footsteps import Footstep, FootstepPlanner, Pose2
+from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
 from gaitforge.engine.leg_ik import LegIK, leg_ik_for
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
@@ -150,7 +150,7 @@ class WalkEngine:
         self.reset()
 
     # -- state ---------------------------------------------------------------------------
-    def reset(self, pose: Pose2 = Pose2(0.0, 0.0, 0.0)) -> None:
+    def reset(self, pose: Pose2 = ORIGIN) -> None:
         """Stand at ``pose`` (the point between the ankles), time 0."""
         self.time = 0.0
         self.pattern.reset(pose)
@@ -270,7 +270,7 @@ class WalkEngine:
         self._table = None
 
     def _capture_step(self, t0: float, step: Footstep) -> Footstep:
-        """Move the landing by the capture point's error (Pratt 2006; :class:`~gaitforge.stability.capture.StepAdjuster`).
+        """Move the landing by the capture point's error (Pratt 2006; the ``StepAdjuster`` of stability.capture).
 
         In the support foot's frame: the planned hip (≈ the CoM) with the *measured* velocity gives the
         measured capture point ξ = x + ẋ/ω, the planned velocity the nominal one; when they differ by
