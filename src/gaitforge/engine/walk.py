@@ -41,6 +41,8 @@ from gaitforge.plan.params import GaitParams, validate
 from gaitforge.robot.schema import Robot
 
 EPS = 1e-9
+VELOCITY_TAU = 0.15  # s: the low-pass of the measured-minus-planned velocity the step adjustment reads
+CAPTURE_DEAD_ZONE = 0.05  # m of capture-point error before a step moves: an unpushed walk's sway reaches 2-3 cm
 
 
 @dataclass(frozen=True)
@@ -144,7 +146,6 @@ class WalkEngine:
         # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
         self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
         self._adjuster = None
-        self._velocity: tuple[float, float, float] | None = None
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
         self.reset()
@@ -163,6 +164,9 @@ class WalkEngine:
         self._reference = (0.0, 0.0, 0.0)  # (step start, heading reference then, the step's planned turn)
         self.step_log: list[tuple[float, Footstep]] = []
         self._table: tuple[float, float, PatternFrame, np.ndarray, np.ndarray] | None = None
+        self._velocity_error = np.zeros(2)
+        self._velocity_seen = False
+        self._last_hip: np.ndarray | None = None
         self._last_angles: np.ndarray | None = None
 
     @property
@@ -177,7 +181,6 @@ class WalkEngine:
     def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
         """The joint targets now, then advance the engine's time by ``dt`` (s)."""
         sensors = self.guard(sensors)
-        self._velocity = sensors.velocity
         self.report.sensors_held = dict(self.guard.held)
         self.stabiliser.observe(sensors, dt)
         if command is not None:
@@ -188,6 +191,8 @@ class WalkEngine:
         frame, angles, velocities = self._sample(dt)
         load = (float(frame.lcontact[0] != "S"), float(frame.rcontact[0] != "S"))
         angles = angles + self.stabiliser.corrections(sensors, load)
+        if self.step_adjust:
+            self._track_velocity_error(frame, sensors.velocity, dt)
         self.time += dt
         self.frame = frame
         return JointTargets(self.names, angles, velocities)
@@ -269,28 +274,43 @@ class WalkEngine:
         self.report.steps += 1
         self._table = None
 
+    def _track_velocity_error(self, frame: PatternFrame, velocity, dt: float) -> None:
+        """Low-pass (time constant ``VELOCITY_TAU``) the torso's measured velocity minus the plan's, in the
+        world: the raw reading swings with the trunk's sway and rotation, the mean error is the push."""
+        hip = frame.hip[0, :2]
+        last, self._last_hip = self._last_hip, hip
+        if velocity is None or last is None or not self.walking:
+            return
+        planned = (hip - last) / dt
+        yaw = float(frame.hip_yaw[0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        measured = np.array([c * velocity[0] - s * velocity[1], s * velocity[0] + c * velocity[1]])
+        k = dt / (VELOCITY_TAU + dt)
+        self._velocity_error = self._velocity_error + k * (measured - planned - self._velocity_error)
+        self._velocity_seen = True
+
     def _capture_step(self, t0: float, step: Footstep) -> Footstep:
         """Move the landing by the capture point's error (Pratt 2006; the ``StepAdjuster`` of stability.capture).
 
-        In the support foot's frame: the planned hip (≈ the CoM) with the *measured* velocity gives the
-        measured capture point ξ = x + ẋ/ω, the planned velocity the nominal one; when they differ by
+        In the support foot's frame: the planned hip (≈ the CoM) with the *measured* velocity (the plan's
+        plus the low-passed error, :meth:`_track_velocity_error`) gives the measured capture point
+        ξ = x + ẋ/ω, the planned velocity the nominal one; when they differ by
         more than the dead zone the swing lands where it captures the difference at heel strike, within
         the step limits. Needs the body's velocity (MuJoCo's velocimeter); without it, no change.
         """
-        if self._velocity is None:
+        if not self._velocity_seen:
             return step
         from gaitforge.stability.capture import StepAdjuster, StepLimits  # noqa: PLC0415 - only with --stabiliser step
 
         if self._adjuster is None:
             self._adjuster = StepAdjuster(self.params.hip_height, StepLimits.for_robot(self.robot, self.params),
-                                          adjust_timing=False)  # fmt: skip
+                                          tolerance=CAPTURE_DEAD_ZONE, adjust_timing=False)  # fmt: skip
         (x, vx, _), (y, vy, _), (yaw, _, _) = self.pattern.hip_state(t0)
         frame = step.support
-        c, s = math.cos(yaw - frame.yaw), math.sin(yaw - frame.yaw)
-        body = self._velocity
-        measured = (c * body[0] - s * body[1], s * body[0] + c * body[1])  # torso frame → support frame
         cf, sf = math.cos(frame.yaw), math.sin(frame.yaw)
         planned = (cf * vx + sf * vy, -sf * vx + cf * vy)
+        ex, ey = self._velocity_error
+        measured = (planned[0] + cf * ex + sf * ey, planned[1] - sf * ex + cf * ey)  # world → support frame
         hip = frame.relative(Pose2(x, y, yaw))
         landing = frame.relative(step.end)
         time_to_touchdown = self.params.key_times[2] * self.params.period
