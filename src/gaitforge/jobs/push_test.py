@@ -2,7 +2,7 @@
 
 ::
 
-    gaitforge push-test --robot nao --pattern spline|preview --stabiliser none|feedback \\
+    gaitforge push-test --robot nao --pattern spline|preview|engine --stabiliser none|feedback|step \\
         --directions 8 --impulses 1,2,3,4,5,6 --trials 10 --seed 0 --out DIR [plan options] [--jobs J]
 
 Writes ``DIR/summary.json`` (``survived_impulse_ns`` per direction in degrees — 0 = pushed
@@ -46,12 +46,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_plan_options(parser)
     parser.set_defaults(robot="nao")
     parser.add_argument("--pattern", choices=PATTERNS, default="spline",
-                        help="hip pattern: spline (the thesis' splines, default) or preview (ZMP preview control)")
+                        help="hip pattern: spline (the thesis' splines, default), preview (ZMP preview control) or "
+                        "engine (the walk engine: the splines online, its stabiliser on the sensors)")
     parser.add_argument("--handover", choices=("deepest", "monotone"), default="deepest",
                         help="preview pattern: the ZMP's double-support path, deepest (largest margin, default) or "
                              "monotone (forward and toward the new foot, the thesis' 4.5)")
     parser.add_argument("--stabiliser", choices=STABILISERS, default="none",
-                        help="none (open loop, default) or feedback (IMU feedback on ankles and hips)")
+                        help="none (open loop, default), feedback (IMU feedback on ankles and hips) or step "
+                        "(feedback + capture-point step adjustment; needs --pattern engine)")
     parser.add_argument("--directions", type=int, default=8, metavar="N", help="push directions, evenly spaced (8)")
     parser.add_argument("--impulses", type=_impulses, default=[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], metavar="LIST",
                         help="impulses in N·s, comma-separated (default 1,2,3,4,5,6), each over --push-duration")

@@ -25,8 +25,10 @@ The walk is a planned straight walk long enough for the longest trial, played
 once (not looped), from the spline planner or the preview-control pattern
 generator (:mod:`gaitforge.plan.preview`); ``stabiliser`` "feedback" adds the
 IMU feedback of :mod:`gaitforge.sim.balance` with its default gains (those of
-the gait's ``extra`` win). The capture-point step stabiliser needs the walk
-engine and is not available here.
+the gait's ``extra`` win). ``pattern`` "engine" walks the walk engine instead
+(:mod:`gaitforge.engine`: the splines re-planned online, its own stabiliser on the
+simulated sensors), the only pattern with the ``stabiliser`` "step": feedback
+plus the capture-point step adjustment (``WalkEngine(step_adjust=True)``).
 """
 
 from __future__ import annotations
@@ -42,8 +44,8 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError
 
-PATTERNS = ("spline", "preview")
-STABILISERS = ("none", "feedback")
+PATTERNS = ("spline", "preview", "engine")
+STABILISERS = ("none", "feedback", "step")
 SURVIVAL_FRACTION = 0.9
 PUSH_DURATION = 0.1  # s
 SURVIVE = 3.0  # s after the push
@@ -160,19 +162,38 @@ class TrialRunner:
         from gaitforge.sim.runner import Simulator  # noqa: PLC0415
 
         if stabiliser not in STABILISERS:
-            hint = " (the capture-point step stabiliser needs the walk engine)" if stabiliser == "step" else ""
-            raise GaitforgeError(f"unknown --stabiliser {stabiliser!r} (choose from {', '.join(STABILISERS)}){hint}")
+            raise GaitforgeError(f"unknown --stabiliser {stabiliser!r} (choose from {', '.join(STABILISERS)})")
+        if stabiliser == "step" and pattern != "engine":
+            raise GaitforgeError("--stabiliser step moves footsteps online: it needs --pattern engine")
         self.robot, self.pattern, self.stabiliser = robot, pattern, stabiliser
         self.window, self.survive, self.push_duration = window, float(survive), float(push_duration)
         self.duration = window[1] + self.survive
-        self.walk = walk_for(robot, params, pattern, self.duration, ik=ik, handover=handover)
         self.sim = Simulator(robot)
-        self.gains = gains_of(with_gains(params, DEFAULT_GAINS, keep=True)) if stabiliser == "feedback" else None
+        closed = stabiliser in ("feedback", "step")
+        if pattern == "engine":
+            self.params = with_gains(params, DEFAULT_GAINS, keep=True) if closed else params
+            self.walk = None
+            self.gains = None
+        else:
+            self.walk = walk_for(robot, params, pattern, self.duration, ik=ik, handover=handover)
+            self.gains = gains_of(with_gains(params, DEFAULT_GAINS, keep=True)) if closed else None
 
-    def _controller(self) -> Callable[[int, Any], None] | None:
+    def _engine_driver(self):
+        from gaitforge.engine import BalanceGains, WalkCommand, WalkEngine  # noqa: PLC0415
+        from gaitforge.sim.engine_driver import EngineDriver  # noqa: PLC0415
+
+        p = self.params
+        gains = None if self.stabiliser != "none" else BalanceGains()
+        engine = WalkEngine(self.robot, p, gains=gains, step_adjust=self.stabiliser == "step")
+        return EngineDriver(self.sim, engine, WalkCommand(2 * p.step_length / p.period, 0.0, 0.0))
+
+    def _program_and_controller(self) -> tuple[Any, Callable[[int, Any], None] | None]:
         from gaitforge.sim.balance import BalanceController  # noqa: PLC0415
 
-        return BalanceController(self.sim, self.gains) if self.gains is not None else None
+        if self.walk is None:
+            driver = self._engine_driver()
+            return driver.program(), driver
+        return self.walk.program, (BalanceController(self.sim, self.gains) if self.gains is not None else None)
 
     def run(self, direction_deg: float, impulse_ns: float, trial: int, push_t: float) -> Trial:
         """Simulate one trial (deterministic)."""
@@ -186,8 +207,9 @@ class TrialRunner:
                        int(round(self.push_duration / cdt)))
         watch = FallWatch()
         duration = push_t + self.push_duration + self.survive
+        program, controller = self._program_and_controller()
         try:
-            sim.run(self.walk.program, duration, control=chain(self._controller(), push), on_tick=watch)
+            sim.run(program, duration, control=chain(controller, push), on_tick=watch)
         except _Fell:
             t = (watch.tick + 1) * cdt if watch.tick is not None else None
             return Trial(direction_deg, impulse_ns, trial, push_t, False, t)
@@ -198,7 +220,8 @@ class TrialRunner:
 
         ``speed_mps`` is the torso's x speed from the push window's start to the end (the steady
         walk, the start transition left out); ``energy_j`` the servos' Σ|τ·q̇|·dt over the whole run."""
-        result = self.sim.run(self.walk.program, self.duration, control=self._controller())
+        program, controller = self._program_and_controller()
+        result = self.sim.run(program, self.duration, control=controller)
         i0 = int(np.searchsorted(result.t, self.window[0]))
         span = float(result.t[-1] - result.t[i0])
         steady = float(result.torso[-1, 0] - result.torso[i0, 0]) / span if span > 0 else 0.0
@@ -370,18 +393,28 @@ def run_push_test(
     angles = [360.0 * k / directions for k in range(directions)]
     res = PushTestResult(robot.name, pattern, stabiliser, angles, levels, trials, int(seed), tuple(window),
                          float(survive), float(push_duration))
-    plan = runner.walk.plan
-    judged = judge_plan(plan)
-    res.plan = {
-        "pattern": pattern,
-        "steps": plan.params.steps,
-        "duration_s": plan.duration,
-        "min_margin_m": float(judged.walk.min_margin),
-        "outside_samples": int(judged.walk.outside_samples),
-        "planned_speed_mps": 2 * plan.params.step_length / plan.params.period,
-        "ik": runner.walk.ik_method,
-        **({"preview": plan.summary()} if hasattr(plan, "summary") else {}),
-    }
+    if runner.walk is None:  # the walk engine: judge its open-loop straight walk (the same splines, online)
+        from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
+        from gaitforge.stability.objective import judge_trajectory  # noqa: PLC0415
+
+        walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
+        judged = judge_trajectory(robot, to_cartesian(robot, walk.frame))
+        res.plan = {"pattern": pattern, "min_margin_m": float(judged.walk.min_margin),
+                    "outside_samples": int(judged.walk.outside_samples),
+                    "planned_speed_mps": 2 * params.step_length / params.period, "ik": "engine"}  # fmt: skip
+    else:
+        plan = runner.walk.plan
+        judged = judge_plan(plan)
+        res.plan = {
+            "pattern": pattern,
+            "steps": plan.params.steps,
+            "duration_s": plan.duration,
+            "min_margin_m": float(judged.walk.min_margin),
+            "outside_samples": int(judged.walk.outside_samples),
+            "planned_speed_mps": 2 * plan.params.step_length / plan.params.period,
+            "ik": runner.walk.ik_method,
+            **({"preview": plan.summary()} if hasattr(plan, "summary") else {}),
+        }
     res.baseline = runner.baseline()
     total = directions * len(levels) * trials
     done = 0
