@@ -37,6 +37,7 @@ from gaitforge.jobs.options import add_command_options, add_plan_options, comman
 from gaitforge.plan import GaitParams, load_gait, plan_walk, save_gait
 from gaitforge.rcss.agent import CYCLE_S, AgentConfig, AgentResult, WalkProgram, resample, run_agent
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
+from gaitforge.rcss.trial import REST_POSES
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot
 
@@ -46,14 +47,6 @@ DEFAULT_ROBOT = {RCSSSERVERMJ: "K1", RCSSSERVER3D: "nao-simspark"}
 DEFAULT_PORT = {RCSSSERVERMJ: 60000, RCSSSERVER3D: 3100}
 MAX_AUTO_STEPS = 1000
 
-#: Resting angles (rad) for joints the walk does not drive, by robot: the arms hang down.
-#: K1/T1: shoulder roll ±1.3 rad (Booster's standing initial state in booster_train);
-#: the Nao: shoulder pitch π/2 (NAOqi's arms-down posture).
-REST_POSES: dict[str, dict[str, float]] = {
-    "K1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
-    "T1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
-    "nao-simspark": {"LShoulderPitch": math.pi / 2, "RShoulderPitch": math.pi / 2},
-}
 
 
 # --- the program: planner + IK ----------------------------------------------------------------

@@ -26,7 +26,9 @@ from gaitforge.rcss.servermap import JointMap, server_map
 from gaitforge.results import write_summary
 from gaitforge.robot.schema import Robot
 
-#: Resting angles of the joints the walk does not drive, by robot: the arms hang down.
+#: Resting angles (rad) of the joints the walk does not drive, by robot: the arms hang down.
+#: K1/T1: shoulder roll ±1.3 rad (Booster's standing initial state in booster_train);
+#: the Nao: shoulder pitch π/2 (NAOqi's arms-down posture).
 REST_POSES: dict[str, dict[str, float]] = {
     "K1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
     "T1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
