@@ -29,9 +29,9 @@ def test_the_shipped_gait_walks_60_s_on_a_launched_rcssserver3d(tmp_path, capsys
     assert s["player"] == "engine" and "walk engine" in s["program"]
     assert s["distance_source"] == "ground truth (mypos, myorien)"
     assert s["steps_source"] == "foot contact (FRP/TCH)"
-    # The shipped gait walked 300 s with 0 falls at 0.15 m/s here (docs/rcss.md); 60 s must not fall.
+    # The shipped gait walked 300 s with 0 falls at 0.20 m/s here, twice (docs/rcss.md); 60 s must not fall.
     assert s["falls"] == 0, s["walks"]
-    assert s["distance_m"] > 5.0 and s["steps"] > 150
+    assert s["distance_m"] > 8.0 and s["steps"] > 150
     launched = re.search(r"launched \(pid (\d+),", out.out)
     assert launched, out.out
     pid = int(launched.group(1))
