@@ -7,9 +7,9 @@ one footstep per half gait cycle (``T/2``), so a step of the hip is
 
 :class:`WalkLimits` bounds what a robot may be asked: speeds per axis, and how
 much a step's length, width and turn may change from one step to the next.
-They come from the robot description (``walk_limits``), else the gait file
-(``params.extra["limit_*"]``), else :meth:`WalkLimits.for_gait`, which scales
-them from the gait's own step. A command beyond them is clamped, never an
+They come from :meth:`WalkLimits.for_gait`, which scales them from the gait's
+own step (and :func:`~gaitforge.engine.walk.walk_limits` from the legs' reach), with the
+gait file's ``params.extra["limit_*"]`` over them. A command beyond them is clamped, never an
 exception mid-walk: :class:`CommandClamp` reports each axis once.
 """
 

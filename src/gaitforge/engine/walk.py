@@ -87,7 +87,7 @@ class EngineReport:
 
 
 def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
-    """The robot's walk limits: scaled from the gait, then the robot description's, then the gait file's."""
+    """The robot's walk limits: scaled from the gait and the legs' reach, then the gait file's ``limit_*``."""
     geometry = robot.leg_geometry()
     width = params.step_width or geometry.hip_width
     limits = WalkLimits.for_gait(params.step_length, params.period, width)
@@ -95,9 +95,6 @@ def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
     side_step = _lateral_reach(robot, params, width)
     limits = dataclasses.replace(limits, max_vy=min(limits.max_vy, side_step / half),
                                  max_step_change_y=min(limits.max_step_change_y, side_step / 2))  # fmt: skip
-    own = getattr(robot, "walk_limits", None) or {}
-    if own:
-        limits = limits.with_overrides(own, f"robot {robot.name!r} walk_limits")
     from_gait = {k: v for k, v in params.extra.items() if str(k).startswith("limit_")}
     if from_gait:
         limits = limits.with_overrides(from_gait, "gait file extra")
