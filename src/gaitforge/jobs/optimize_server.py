@@ -37,7 +37,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -51,9 +50,8 @@ from gaitforge.optimize import Bounds, Optimizer, Problem, make_optimizer, resto
 from gaitforge.optimize.backends import Backend, BackendObjective, make_backend
 from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
 from gaitforge.optimize.cma_es import default_popsize
-from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
 from gaitforge.optimize.sim_objectives import load_param_bounds, optional_bounds, vector_of
-from gaitforge.plan.params import GaitParams, params_from_dict, save_gait
+from gaitforge.plan.params import GaitParams, params_from_dict
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
@@ -282,31 +280,13 @@ def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict
 def write_outputs(out: Path, robot: Robot, params: GaitParams, score, optimizer: Optimizer, config: Mapping[str, Any],
                   backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
                   resumed_at: int | None) -> dict[str, Any]:
+    from gaitforge.jobs.optimize_sim import write_before_after  # noqa: PLC0415 - the MuJoCo job's outputs, shared
     from gaitforge.optimize.server_objectives import read_faults  # noqa: PLC0415
 
-    files = ["checkpoint.json", "gait.json", "convergence.csv"]
-    (out / "convergence.png").unlink(missing_ok=True)
-    save_gait(out / "gait.json", robot, params)
+    files, before, after, eval_s = write_before_after(out, robot, params, score, optimizer, config, plots,
+                                                      evaluate_walk)  # fmt: skip
     duration = float(config["eval_duration"])
-    eval_seed = int(config["seed"]) * 1_000_003 - 1  # not a seed the search used
-    eval_start = time.perf_counter()
-    before = evaluate_walk(score, params, duration, eval_seed)
-    before["inside_bounds"] = bool(optimizer.bounds.contains(vector_of(params, optimizer.bounds.names))[0])
-    after = None
     best_x = optimizer.best_x
-    if best_x is not None:
-        best = score.params(best_x)
-        after = evaluate_walk(score, best, duration, eval_seed)
-        after["search_score"] = float(optimizer.best_score)
-        save_gait(out / "best_gait.json", robot, best)
-        files.append("best_gait.json")
-    else:
-        (out / "best_gait.json").unlink(missing_ok=True)
-    eval_s = time.perf_counter() - eval_start
-    write_convergence_csv(out / "convergence.csv", optimizer.history)
-    if plots and optimizer.history:
-        write_convergence_png(out / "convergence.png", optimizer.history, config)
-        files.append("convergence.png")
     faults = read_faults(out / FAULT_LOG)
     if faults:
         files.append(FAULT_LOG)

@@ -332,22 +332,24 @@ def evaluate_walk(score: SimObjective, params: GaitParams, duration: float, seed
     return point
 
 
-def write_outputs(out: Path, robot: Robot, params: GaitParams, score: SimObjective, optimizer: Optimizer,
-                  config: Mapping[str, Any], backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
-                  resumed_at: int | None) -> dict[str, Any]:
+def write_before_after(out: Path, robot: Robot, params: GaitParams, score: Any, optimizer: Optimizer,
+                       config: Mapping[str, Any], plots: bool,
+                       evaluate: Callable[[Any, GaitParams, float, int], dict[str, Any]]) -> tuple[list[str], dict, dict | None, float]:  # noqa: E501
+    """The files every physics optimisation writes (MuJoCo or a server: ``evaluate`` walks a gait there):
+    gait.json, best_gait.json, the convergence CSV/PNG, and the before/after walks of
+    ``eval_duration`` s. Returns (files, before, after or None, seconds the walks took)."""
     files = ["checkpoint.json", "gait.json", "convergence.csv"]
     (out / "convergence.png").unlink(missing_ok=True)
     save_gait(out / "gait.json", robot, params)
     duration = float(config["eval_duration"])
     eval_seed = int(config["seed"]) * 1_000_003 - 1  # not a seed the search used
     eval_start = time.perf_counter()
-    before = evaluate_walk(score, params, duration, eval_seed)
+    before = evaluate(score, params, duration, eval_seed)
     before["inside_bounds"] = bool(optimizer.bounds.contains(vector_of(params, optimizer.bounds.names))[0])
     after = None
-    best_x = optimizer.best_x
-    if best_x is not None:
-        best = score.params(best_x)
-        after = evaluate_walk(score, best, duration, eval_seed)
+    if optimizer.best_x is not None:
+        best = score.params(optimizer.best_x)
+        after = evaluate(score, best, duration, eval_seed)
         after["search_score"] = float(optimizer.best_score)
         save_gait(out / "best_gait.json", robot, best)
         files.append("best_gait.json")
@@ -358,6 +360,16 @@ def write_outputs(out: Path, robot: Robot, params: GaitParams, score: SimObjecti
     if plots and optimizer.history:
         write_convergence_png(out / "convergence.png", optimizer.history, config)
         files.append("convergence.png")
+    return files, before, after, eval_s
+
+
+def write_outputs(out: Path, robot: Robot, params: GaitParams, score: SimObjective, optimizer: Optimizer,
+                  config: Mapping[str, Any], backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
+                  resumed_at: int | None) -> dict[str, Any]:
+    files, before, after, eval_s = write_before_after(out, robot, params, score, optimizer, config, plots,
+                                                      evaluate_walk)  # fmt: skip
+    duration = float(config["eval_duration"])
+    best_x = optimizer.best_x
     rollouts = int(config["settings"]["rollouts"])
     bounds = optimizer.bounds
     return write_summary(
