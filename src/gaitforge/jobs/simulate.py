@@ -199,24 +199,13 @@ def simulate_engine(robot, params, out_dir, options: SimOptions) -> tuple[dict[s
     """
     from gaitforge.engine import WalkCommand, WalkEngine  # noqa: PLC0415
     from gaitforge.plan import save_gait  # noqa: PLC0415
-    from gaitforge.sim.balance import PushSchedule  # noqa: PLC0415
     from gaitforge.sim.engine_driver import drive  # noqa: PLC0415
-    from gaitforge.sim.runner import Simulator  # noqa: PLC0415
     from gaitforge.viz.path_plot import plot_path  # noqa: PLC0415
 
     out = prepare_out_dir(out_dir)
     engine = WalkEngine(robot, params)
     commands = options.commands or WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
-    sim = Simulator(robot, kp=options.kp, kv=options.kv, friction=options.friction, mass_scale=options.mass_scale,
-                    control_dt=options.control_dt)
-    pushes = None
-    if options.push_force > 0:
-        pushes = PushSchedule(robot, sim.root, sim.control_dt, options.duration, force=options.push_force,
-                              seed=options.seed)
-    frame_rate = options.fps if options.render else options.frame_rate
-    frame_until = options.render_seconds if options.render else options.frame_until
-    bar = _progress_bar(options.duration) if options.progress_bar and options.progress is None else None
-    progress = options.progress or (bar.update if bar else None)
+    sim, pushes, frame_rate, frame_until, bar, progress = _run_setup(robot, options)
     try:
         result, driver = drive(sim, engine, commands, options.duration, frame_rate=frame_rate,
                                frame_until=frame_until, control=pushes, progress=progress)
@@ -243,15 +232,7 @@ def simulate_engine(robot, params, out_dir, options: SimOptions) -> tuple[dict[s
     extra.update(closed_loop=gains.active, feedback_gains=gains.to_extra(), mass_scale=options.mass_scale,
                  friction=options.friction, pushes=pushes.describe() if pushes else [])
     if options.render:
-        from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
-        from gaitforge.sim.render import render_video  # noqa: PLC0415
-
-        xml = build_mjcf(robot, kp=options.kp, kv=options.kv, friction=options.friction,
-                         mass_scale=options.mass_scale)
-        extra["render"] = {"file": str(options.render),
-                           "gl": render_video(xml, result.frames, result.frame_dt, options.render)}
-        if Path(options.render).resolve().parent == out.resolve():
-            files.append(Path(options.render).name)
+        _render(robot, options, result, out, files, extra)
     figures = {**result.summary(), "realtime_factor": result.realtime_factor, "wall_s": result.wall_s, **extra}
     summary = write_summary(out, "simulate", robot.name, files, **figures)
     return summary, result, {"driver": driver, "pushes": pushes}
@@ -293,8 +274,8 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
     Returns (summary, :class:`~gaitforge.sim.runner.SimResult`, details) where details holds the
     walk program, the planned torques and the push schedule (None where not made)."""
     from gaitforge.plan import save_gait  # noqa: PLC0415
-    from gaitforge.sim.balance import BalanceController, PushSchedule, chain, gains_of  # noqa: PLC0415
-    from gaitforge.sim.runner import JointProgram, Simulator  # noqa: PLC0415
+    from gaitforge.sim.balance import BalanceController, chain, gains_of  # noqa: PLC0415
+    from gaitforge.sim.runner import JointProgram  # noqa: PLC0415
 
     out = prepare_out_dir(out_dir)
     files = ["steps.csv", "timeseries.csv"] + (["cop.png"] if options.plots else [])
@@ -327,17 +308,8 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
 
             torques = planned_torques(robot, walk, h=options.control_dt, mass_scale=options.mass_scale)
             extra.update(torques.summary())
-    sim = Simulator(robot, kp=options.kp, kv=options.kv, friction=options.friction, mass_scale=options.mass_scale,
-                    control_dt=options.control_dt)
+    sim, pushes, frame_rate, frame_until, bar, progress = _run_setup(robot, options)
     controller = BalanceController(sim, gains)  # zero gains: it only records the IMU's attitude
-    pushes = None
-    if options.push_force > 0:
-        pushes = PushSchedule(robot, sim.root, sim.control_dt, options.duration, force=options.push_force,
-                              seed=options.seed)
-    frame_rate = options.fps if options.render else options.frame_rate
-    frame_until = options.render_seconds if options.render else options.frame_until
-    bar = _progress_bar(options.duration) if options.progress_bar and options.progress is None else None
-    progress = options.progress or (bar.update if bar else None)
     try:
         result = sim.run(program, options.duration, frame_rate=frame_rate, frame_until=frame_until,
                          control=chain(controller, pushes), progress=progress)
@@ -360,16 +332,7 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
         extra["push_force_n"] = options.push_force
         extra["push_seed"] = options.seed
     if options.render:
-        from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
-        from gaitforge.sim.render import render_video  # noqa: PLC0415
-
-        xml = build_mjcf(robot, kp=options.kp, kv=options.kv, friction=options.friction,
-                         mass_scale=options.mass_scale)
-        extra["render"] = {"file": str(options.render),
-                           "gl": render_video(xml, result.frames, result.frame_dt, options.render)}
-        render_path = Path(options.render).resolve()
-        if render_path.parent == out.resolve():
-            files.append(render_path.name)
+        _render(robot, options, result, out, files, extra)
     summary = write_summary(
         out,
         "simulate",
@@ -381,6 +344,36 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
         **extra,
     )
     return summary, result, {"walk": walk, "torques": torques, "pushes": pushes, "controller": controller}
+
+
+def _run_setup(robot, options: SimOptions):
+    """What both players need before the run: the simulator, the pushes, the video frames, the progress bar."""
+    from gaitforge.sim.balance import PushSchedule  # noqa: PLC0415
+    from gaitforge.sim.runner import Simulator  # noqa: PLC0415
+
+    sim = Simulator(robot, kp=options.kp, kv=options.kv, friction=options.friction, mass_scale=options.mass_scale,
+                    control_dt=options.control_dt)
+    pushes = None
+    if options.push_force > 0:
+        pushes = PushSchedule(robot, sim.root, sim.control_dt, options.duration, force=options.push_force,
+                              seed=options.seed)
+    frame_rate = options.fps if options.render else options.frame_rate
+    frame_until = options.render_seconds if options.render else options.frame_until
+    bar = _progress_bar(options.duration) if options.progress_bar and options.progress is None else None
+    progress = options.progress or (bar.update if bar else None)
+    return sim, pushes, frame_rate, frame_until, bar, progress
+
+
+def _render(robot, options: SimOptions, result, out: Path, files: list[str], extra: dict[str, Any]) -> None:
+    """The offscreen video of the run's frames; listed in ``files`` when it lies in ``out``."""
+    from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
+    from gaitforge.sim.render import render_video  # noqa: PLC0415
+
+    xml = build_mjcf(robot, kp=options.kp, kv=options.kv, friction=options.friction, mass_scale=options.mass_scale)
+    extra["render"] = {"file": str(options.render),
+                       "gl": render_video(xml, result.frames, result.frame_dt, options.render)}  # fmt: skip
+    if Path(options.render).resolve().parent == out.resolve():
+        files.append(Path(options.render).name)
 
 
 def _progress_bar(duration: float):
