@@ -269,15 +269,20 @@ class Stabiliser:
 
     def summary(self) -> dict[str, float]:
         """RMS and largest |pitch|, |roll| of the torso over the cycles observed (rad)."""
-        p, r = np.asarray(self.pitch_log), np.asarray(self.roll_log)
-        if p.size == 0:
-            return {}
-        return {
-            "torso_pitch_rms_rad": float(np.sqrt(np.mean(p**2))),
-            "torso_roll_rms_rad": float(np.sqrt(np.mean(r**2))),
-            "torso_pitch_max_rad": float(np.abs(p).max()),
-            "torso_roll_max_rad": float(np.abs(r).max()),
-        }
+        return attitude_summary(self.pitch_log, self.roll_log)
+
+
+def attitude_summary(pitch, roll) -> dict[str, float]:
+    """RMS and largest |pitch|, |roll| (rad) of a record of the torso's attitude; {} when empty."""
+    p, r = np.asarray(pitch), np.asarray(roll)
+    if p.size == 0:
+        return {}
+    return {
+        "torso_pitch_rms_rad": float(np.sqrt(np.mean(p**2))),
+        "torso_roll_rms_rad": float(np.sqrt(np.mean(r**2))),
+        "torso_pitch_max_rad": float(np.abs(p).max()),
+        "torso_roll_max_rad": float(np.abs(r).max()),
+    }
 
 
 def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> np.ndarray | None:

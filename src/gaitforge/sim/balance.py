@@ -62,7 +62,10 @@ from gaitforge.engine.stabiliser import (  # noqa: F401 - the gains and joints l
     LOAD_FRACTION,
     MAX_CORRECTION,
     BalanceGains,
+    attitude_from_up,
+    attitude_summary,
     feedback_joints,
+    up_from_quaternion,
 )
 from gaitforge.errors import GaitforgeError
 from gaitforge.robot.schema import SIDES
@@ -129,11 +132,7 @@ class BalanceController:
     @staticmethod
     def attitude(quat: Sequence[float]) -> tuple[float, float]:
         """(pitch, roll) in rad of a torso orientation quaternion (w, x, y, z): see the module docstring."""
-        w, x, y, z = quat
-        r20 = 2.0 * (x * z - w * y)
-        r21 = 2.0 * (y * z + w * x)
-        r22 = 1.0 - 2.0 * (x * x + y * y)
-        return math.atan2(-r20, r22), math.atan2(r21, r22)
+        return attitude_from_up(up_from_quaternion(tuple(quat)))
 
     def __call__(self, tick: int, data: Any) -> None:
         s = data.sensordata
@@ -159,15 +158,7 @@ class BalanceController:
 
     def summary(self) -> dict[str, float]:
         """RMS and largest |pitch|, |roll| of the torso over the ticks recorded (rad)."""
-        p, r = np.asarray(self.pitch), np.asarray(self.roll)
-        if p.size == 0:
-            return {}
-        return {
-            "torso_pitch_rms_rad": float(np.sqrt(np.mean(p**2))),
-            "torso_roll_rms_rad": float(np.sqrt(np.mean(r**2))),
-            "torso_pitch_max_rad": float(np.abs(p).max()),
-            "torso_roll_max_rad": float(np.abs(r).max()),
-        }
+        return attitude_summary(self.pitch, self.roll)
 
 
 # ---------------------------------------------------------------------------------------
