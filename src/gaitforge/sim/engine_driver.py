@@ -149,10 +149,10 @@ def planned_zmp_in_heading(robot, driver: EngineDriver, n_ticks: int):
         frame = PatternFrame(np.arange(part.size) * driver.dt, *(getattr(frame, f) for f in fields))
         if np.ptp(frame.hip_yaw) > 0.05:  # the judge's model walks straight: no planned ZMP for a turning walk
             continue
-        traj = to_cartesian(robot, frame)
         try:
+            traj = to_cartesian(robot, frame)
             zmp = np.asarray(trajectory_zmp(robot, traj).zmp)[:, :2]
-        except GaitforgeError:  # a pose the judge's straight-walk model cannot reach
+        except GaitforgeError:  # a pose the judge's straight-walk model (or its knee geometry) cannot reach
             continue
         root = root_from_hip(robot, traj.hip, rot_z(frame.hip_yaw))[:, :2]
         c, s = np.cos(frame.hip_yaw), np.sin(frame.hip_yaw)
