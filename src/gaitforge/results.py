@@ -21,17 +21,18 @@ from typing import Any
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.version import __version__
 
 
 def prepare_out_dir(path: str | Path) -> Path:
     """Create ``path`` (and parents); a clear error if it is a file or not writable."""
     out = Path(path)
     if out.exists() and not out.is_dir():
-        raise GaitforgeError(f"--out {str(out)!r} is a file, not a folder")
+        raise GaitforgeError(f"output folder {str(out)!r} is a file, not a folder")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise GaitforgeError(f"cannot create --out folder {str(out)!r}: {exc.strerror}") from None
+        raise GaitforgeError(f"cannot create output folder {str(out)!r}: {exc.strerror}") from None
     return out
 
 
@@ -54,8 +55,6 @@ def _jsonable(value: Any) -> Any:
 
 def write_summary(out: str | Path, command: str, robot: str, files: list[str], **fields: Any) -> dict[str, Any]:
     """Write ``summary.json`` in ``out`` and return its content."""
-    from gaitforge import __version__  # noqa: PLC0415
-
     summary = {"command": command, "gaitforge": __version__, "robot": robot, **fields}
     summary["files"] = sorted(set(files) | {"summary.json"})
     summary = _jsonable(summary)

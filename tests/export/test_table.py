@@ -71,8 +71,8 @@ def test_rcssservermj_names_for_k1(tmp_path):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--rate", "0"], "--rate must be a number of Hz in (0, 2000], got 0.0"),
-        (["--rate", "nan"], "--rate must be a number of Hz"),
+        (["--rate", "0"], "rate must be a number of Hz in (0, 2000], got 0.0"),
+        (["--rate", "nan"], "rate must be a number of Hz"),
         (["--rate", "0.5"], "samples less than once per gait period"),
         (["--robot", "nao-thesis", "--names", "rcssserver3d"], "has no rcssserver3d joint map"),
     ],

@@ -42,9 +42,9 @@ def check_rate(rate: float | None, params: GaitParams) -> float:
     if rate is None:
         return 1.0 / params.dt
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and 0 < rate <= MAX_RATE_HZ):
-        raise ExportError(f"--rate must be a number of Hz in (0, {MAX_RATE_HZ:g}], got {rate}")
+        raise ExportError(f"rate must be a number of Hz in (0, {MAX_RATE_HZ:g}], got {rate}")
     if 1.0 / rate >= params.period:
-        raise ExportError(f"--rate {rate:g} Hz samples less than once per gait period ({params.period:g} s)")
+        raise ExportError(f"rate {rate:g} Hz samples less than once per gait period ({params.period:g} s)")
     return float(rate)
 
 

@@ -45,6 +45,7 @@ from gaitforge.export.common import Exported, ExportError
 from gaitforge.kinematics import check_joint_limits
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
+from gaitforge.version import __version__
 
 FORMAT = "gaitforge.naoqi"
 VERSION = 1
@@ -106,7 +107,7 @@ def check_nao_legs(robot: Robot, nao: Robot | None = None) -> None:
     unknown = [n for n in robot.leg_joint_names if n not in known]
     if unknown:
         raise ExportError(f"robot {robot.name!r} has leg joints {unknown[:3]} the Nao does not; "
-                          f"export --format naoqi needs a Nao (--robot {NAO_PRESET})")
+                          f"the NAOqi export needs a Nao (robot {NAO_PRESET!r})")
 
 
 def naoqi_keyframes(walk: Exported, nao: Robot | None = None) -> Keyframes:
@@ -121,7 +122,7 @@ def naoqi_keyframes(walk: Exported, nao: Robot | None = None) -> Keyframes:
         k = int(np.argmax(gap))
         raise _refuse(
             f"LHipYawPitch {joints.angles[k, left]:.4f} and RHipYawPitch {joints.angles[k, right]:.4f} rad differ at "
-            f"t = {joints.t[k]:.3f} s, and one motor drives both (--hip-yaw-pitch shared or zero)")
+            f"t = {joints.t[k]:.3f} s, and one motor drives both (hip_yaw_pitch 'shared' or 'zero')")
     violations = check_joint_limits(nao, joints.t, joints.angles, joints.velocities, names)
     if violations:
         more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
@@ -167,8 +168,6 @@ def check_keyframes(frames: Keyframes, nao: Robot, start: np.ndarray | None = No
 
 def keyframes_document(walk: Exported, frames: Keyframes, nao: Robot) -> dict[str, Any]:
     """The JSON file the script reads: the call's arguments and what the script needs to start safely."""
-    from gaitforge import __version__  # noqa: PLC0415
-
     times = [float(t) for t in frames.times]
     return {
         "format": FORMAT,
@@ -294,8 +293,6 @@ def write_naoqi(folder: str | Path, walk: Exported) -> list[str]:
     document = keyframes_document(walk, frames, nao)
     folder = Path(folder)
     (folder / KEYFRAMES_NAME).write_text(json.dumps(document, indent=1) + "\n")
-    from gaitforge import __version__  # noqa: PLC0415
-
     script = (SCRIPT.replace("__VERSION__", __version__).replace("__KEYFRAMES__", KEYFRAMES_NAME)
               .replace("__SCRIPT__", SCRIPT_NAME))
     path = folder / SCRIPT_NAME

@@ -46,8 +46,9 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PPoly
 
-from gaitforge.export.common import Exported
+from gaitforge.export.common import Exported, ExportError
 from gaitforge.kinematics import joint_trajectory
+from gaitforge.version import __version__
 
 FORMAT = "gaitforge.splines"
 VERSION = 1
@@ -202,8 +203,6 @@ def gait_splines(walk: Exported) -> list[SplineTrack]:
 
 def spline_document(walk: Exported, tracks: list[SplineTrack]) -> dict[str, Any]:
     """The JSON document: header (format, robot, gait, how to evaluate) and the tracks."""
-    from gaitforge import __version__  # noqa: PLC0415
-
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -229,8 +228,6 @@ def write_splines(path: str | Path, document: dict[str, Any]) -> Path:
 
 def read_splines(path: str | Path) -> tuple[dict[str, Any], list[SplineTrack]]:
     """The header and tracks of a spline file written by :func:`write_splines`."""
-    from gaitforge.export.common import ExportError  # noqa: PLC0415
-
     try:
         data = json.loads(Path(path).read_text())
     except (OSError, json.JSONDecodeError) as exc:

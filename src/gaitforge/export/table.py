@@ -30,7 +30,7 @@ def joint_columns(walk: Exported, names: str = "robot") -> tuple[list[str], np.n
     if names == "robot":
         return robot_names, np.ones(count), np.zeros(count), np.zeros(count)
     if names not in NAME_SOURCES:
-        raise ExportError(f"--names must be one of {', '.join(NAME_SOURCES)}, got {names!r}")
+        raise ExportError(f"joint names must be one of {', '.join(NAME_SOURCES)}, got {names!r}")
     from gaitforge.rcss.servermap import server_map  # noqa: PLC0415 - only for server names
 
     mapping = server_map(walk.robot, names)

@@ -73,7 +73,7 @@ class ProcessBackend:
     def __init__(self, workers: int | None = None) -> None:
         self.workers = int(workers or os.cpu_count() or 1)
         if self.workers < 1:
-            raise GaitforgeError(f"--workers must be at least 1, got {workers}")
+            raise GaitforgeError(f"workers must be at least 1, got {workers}")
         # spawn, not fork: MuJoCo and BLAS threads do not survive a fork safely
         self._pool = futures.ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
 
@@ -90,7 +90,7 @@ def _check_reachable(address: str, timeout: float = 3.0) -> None:
     target = address.removeprefix("ray://")
     host, _, port = target.rpartition(":")
     if not host or not port.isdigit():
-        raise GaitforgeError(f"--address {address!r}: expected auto, ray://HOST:PORT or HOST:PORT")
+        raise GaitforgeError(f"Ray address {address!r}: expected auto, ray://HOST:PORT or HOST:PORT")
     try:
         with socket.create_connection((host, int(port)), timeout=timeout):
             pass
@@ -107,7 +107,7 @@ class RayBackend:
         try:
             import ray  # noqa: PLC0415
         except ImportError:
-            raise GaitforgeError("--backend ray needs Ray: pip install 'gaitforge[dist]'") from None
+            raise GaitforgeError("the ray backend needs Ray: pip install 'gaitforge[dist]'") from None
         self._ray = ray
         if address and address != "auto":
             _check_reachable(address)

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from gaitforge.report.collect import ReportError, Run, collect
 from gaitforge.report.html import page_html
+from gaitforge.version import __version__
 
 REPORT_NAME = "report.html"
 
@@ -29,12 +30,10 @@ def write_report(folder: str | Path, out: str | Path | None = None, command_line
     when given. Raises :class:`ReportError` for a folder that is not a
     gaitforge output folder, or an ``out`` that cannot be written.
     """
-    from gaitforge import __version__  # noqa: PLC0415
-
     root = collect(folder)
     target = Path(out) if out is not None else Path(folder) / REPORT_NAME
     if target.is_dir():
-        raise ReportError(f"--out {str(target)!r} is a folder; give the HTML file to write")
+        raise ReportError(f"report file {str(target)!r} is a folder; give the HTML file to write")
     text = page_html(root, __version__, command_line)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
