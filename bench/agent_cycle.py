@@ -24,7 +24,8 @@ from pathlib import Path
 from _samples import samples_dir  # bench/_samples.py: run the benches from anywhere as scripts
 from gaitforge.jobs.agent import walk_program
 from gaitforge.plan import default_params
-from gaitforge.rcss.agent import Agent, AgentConfig
+from gaitforge.rcss.agent import Agent
+from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.fakeserver import read_capture
 from gaitforge.rcss.servermap import JointMap, server_map
 from gaitforge.robot import load_robot

@@ -19,10 +19,14 @@ import pytest
 
 from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
-from gaitforge.rcss.agent import CYCLE_S, Agent, AgentConfig, WalkProgram, resample, run_agent
+from gaitforge.rcss.agent import Agent
+from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.errors import ServerUnavailable
 from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send, SendRaw, Sleep, bad_length_header, raw_frame
+from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.servermap import JointMap
+from gaitforge.rcss.session import run_agent
 from gaitforge.robot.schema import ServerJoint, ServerMap
 
 LEGS = [f"{side}lj{i}" for side in "lr" for i in range(1, 7)]

@@ -13,7 +13,8 @@ import pytest
 
 from gaitforge.rcss.errors import ProtocolError
 from gaitforge.rcss.fakeserver import read_capture
-from gaitforge.rcss.perception import FRP, JointState, Perception, PolarPoint, parse_perception
+from gaitforge.rcss.perception import FRP, JointState, Perception, parse_perception
+from gaitforge.rcss.vision import PolarPoint
 
 NAO_JOINTS = ["hj1", "hj2"] + [f"{side}aj{i}" for side in "rl" for i in range(1, 5)]
 NAO_JOINTS += [f"{side}lj{i}" for side in "rl" for i in range(1, 7)]

@@ -35,8 +35,12 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import SERVER_GAITS, gait_path
 from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
 from gaitforge.plan import GaitParams, load_gait, plan_walk, save_gait
-from gaitforge.rcss.agent import CYCLE_S, AgentConfig, AgentResult, WalkProgram, resample, run_agent
+from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.cycle import CYCLE_S
+from gaitforge.rcss.program import WalkProgram, resample
+from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
+from gaitforge.rcss.session import run_agent
 from gaitforge.rcss.trial import REST_POSES
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot

@@ -126,7 +126,7 @@ def _setup(args: argparse.Namespace):
     from gaitforge.gaits import SERVER_GAITS, gait_path  # noqa: PLC0415
     from gaitforge.jobs.agent import DEFAULT_ROBOT  # noqa: PLC0415
     from gaitforge.optimize.server_objectives import ServerSettings  # noqa: PLC0415
-    from gaitforge.rcss.agent import CYCLE_S  # noqa: PLC0415
+    from gaitforge.rcss.cycle import CYCLE_S  # noqa: PLC0415
     from gaitforge.sim.balance import with_gains  # noqa: PLC0415
 
     saved = checkpoint = None

@@ -95,10 +95,13 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.agent import rest_pose
 from gaitforge.optimize.sim_objectives import FALL_PENALTY, WORST_SCORE, apply_vector
 from gaitforge.plan.params import GaitParams
-from gaitforge.rcss.agent import CYCLE_S, AgentConfig, AgentResult, run_agent
+from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.errors import ServerError
 from gaitforge.rcss.motion import EngineMotion
+from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import SERVERS, JointMap, server_map
+from gaitforge.rcss.session import run_agent
 from gaitforge.robot.schema import Robot
 from gaitforge.servers import Server, ServerLaunchError, ServerNotBuilt, launch
 

@@ -22,8 +22,9 @@ from gaitforge.rcss.commands import (
 )
 from gaitforge.rcss.errors import ProtocolError, ServerClosed, ServerError, ServerTimeout, ServerUnavailable
 from gaitforge.rcss.framing import MAX_FRAME_BYTES, Connection, FrameDecoder, connect, encode
-from gaitforge.rcss.perception import FRP, JointState, Perception, PolarPoint, SeenPlayer, Vision, parse_perception
+from gaitforge.rcss.perception import FRP, JointState, Perception, parse_perception
 from gaitforge.rcss.sexpr import SExpr, dumps, parse
+from gaitforge.rcss.vision import PolarPoint, SeenPlayer, Vision
 
 __all__ = [
     "FRP",

@@ -1,7 +1,8 @@
 """A walking agent for the RoboCup 3D servers: rcssservermj (MuJoCo; K1, T1) and rcssserver3d (SimSpark; Nao).
 
-The agent plays a :class:`WalkProgram` (joint targets for every 20 ms cycle)
-on the server and measures the walk the way Table 5-2 of the thesis does:
+The agent plays a :class:`~gaitforge.rcss.motion.Motion` (the walk engine, or
+a fixed :class:`~gaitforge.rcss.program.WalkProgram`: joint targets for every
+20 ms cycle) on the server and measures the walk the way Table 5-2 of the thesis does:
 time, steps, falls, distance and speed.
 
 What it does, cycle by cycle
@@ -69,6 +70,12 @@ Malformed or truncated messages are logged and skipped (the agent still
 answers ``(syn)`` so the server keeps its pace); malformed parts of a
 message are skipped by the perception parser.
 
+Modules: the settings in :mod:`gaitforge.rcss.config`, the measures in
+:mod:`gaitforge.rcss.result`, the fall rule in :mod:`gaitforge.rcss.falls`,
+the step count in :mod:`gaitforge.rcss.steps`, and the network loop that
+runs an :class:`Agent` against a server, :func:`~gaitforge.rcss.session.run_agent`,
+in :mod:`gaitforge.rcss.session`.
+
 Cost: :meth:`Agent.on_message` (parse + control + command building) is the
 agent's whole per-cycle work; ``bench/agent_cycle.py`` times it.
 """
@@ -77,242 +84,29 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 from collections import deque
-from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field
-from typing import Any, Protocol
 
 import numpy as np
 
-from gaitforge.engine import Pose2, Sensors
+from gaitforge.engine import Pose2
 from gaitforge.errors import GaitforgeError
-from gaitforge.rcss.commands import (
-    NAO_SCENE,
-    SPARK_MAX_SPEED_RAD_S,
-    mj_beam,
-    mj_init,
-    spark_beam,
-    spark_init,
-    spark_scene,
-    syn,
-)
-from gaitforge.rcss.errors import ProtocolError, ServerClosed, ServerError, ServerTimeout
-from gaitforge.rcss.framing import Connection
-from gaitforge.rcss.motion import sensors_from
+from gaitforge.rcss.commands import SPARK_MAX_SPEED_RAD_S, mj_beam, mj_init, spark_beam, spark_init, spark_scene, syn
+from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.cycle import CYCLE_S
+from gaitforge.rcss.errors import ProtocolError
+from gaitforge.rcss.falls import FallDetector
+from gaitforge.rcss.motion import Motion, ProgramMotion, sensors_from
 from gaitforge.rcss.perception import Perception, parse_perception
-from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap
+from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.result import AgentResult
+from gaitforge.rcss.servermap import RCSSSERVERMJ, JointMap
 from gaitforge.rcss.sexpr import number
+from gaitforge.rcss.steps import StepCounter
 
 log = logging.getLogger("gaitforge.rcss.agent")
 
-CYCLE_S = 0.02
-"""One server cycle (both servers): the agent's control period and its clock."""
 BEFORE_KICK_OFF = "BeforeKickOff"
-
-
-# --- what the agent plays ----------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class WalkProgram:
-    """Joint targets for every cycle of a walk, in robot joint names and radians.
-
-    ``angles`` and ``velocities`` are (n, J) for ``names``, one row per 20 ms
-    cycle; ``hold`` gives fixed targets for other mapped joints (arms, head);
-    ``swing_ends`` are the row indices at which a planned swing (one step)
-    completes; ``step_length`` the planned advance per step (m);
-    ``label`` says what the program is (shown in the summary).
-    """
-
-    names: tuple[str, ...]
-    angles: np.ndarray
-    velocities: np.ndarray
-    swing_ends: tuple[int, ...] = ()
-    step_length: float = 0.0
-    hold: Mapping[str, float] = field(default_factory=dict)
-    label: str = ""
-    dt: float = CYCLE_S
-
-    def __post_init__(self) -> None:
-        angles = np.asarray(self.angles, dtype=float)
-        velocities = np.asarray(self.velocities, dtype=float)
-        if angles.ndim != 2 or angles.shape[1] != len(self.names) or angles.shape[0] < 1:
-            raise GaitforgeError(f"walk program: angles must be (n, {len(self.names)}), got {angles.shape}")
-        if velocities.shape != angles.shape:
-            raise GaitforgeError(f"walk program: velocities {velocities.shape} differ from angles {angles.shape}")
-        if not (np.isfinite(angles).all() and np.isfinite(velocities).all()):
-            raise GaitforgeError("walk program: angles and velocities must be finite")
-        if abs(self.dt - CYCLE_S) > 1e-9:
-            raise GaitforgeError(f"walk program: samples must be {CYCLE_S} s apart (one cycle), got dt = {self.dt}")
-        object.__setattr__(self, "angles", angles)
-        object.__setattr__(self, "velocities", velocities)
-
-    def __len__(self) -> int:
-        return int(self.angles.shape[0])
-
-    @property
-    def duration(self) -> float:
-        """Length of one pass (s)."""
-        return len(self) * self.dt
-
-
-def resample(t: np.ndarray, values: np.ndarray, dt: float = CYCLE_S) -> np.ndarray:
-    """``values`` (n, J) sampled at times ``t`` → linearly interpolated every ``dt`` from ``t[0]``."""
-    t = np.asarray(t, dtype=float)
-    grid = t[0] + np.arange(int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1) * dt
-    return np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
-
-
-class Motion(Protocol):
-    """What the agent plays: joint names, the pose to stand in, and one row of targets per cycle.
-
-    :class:`~gaitforge.rcss.motion.EngineMotion` (the walk engine, the agent's default) and
-    :class:`ProgramMotion` (a fixed :class:`WalkProgram`, looped) implement it.
-    """
-
-    names: tuple[str, ...]
-    hold: Mapping[str, float]
-    first_pose: np.ndarray
-    step_length: float
-    label: str
-
-    def reset(self) -> None: ...
-
-    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]: ...
-
-
-class ProgramMotion:
-    """A :class:`WalkProgram` played row by row, looping, open loop (the sensors are not read)."""
-
-    def __init__(self, program: WalkProgram) -> None:
-        self.program = program
-        self.names, self.hold, self.label = program.names, program.hold, program.label
-        self.first_pose = program.angles[0]
-        self.step_length = program.step_length
-        self._ends = set(program.swing_ends)
-        self._i = 0
-
-    def reset(self) -> None:
-        self._i = 0
-
-    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
-        i = self._i
-        self._i = (i + 1) % len(self.program)
-        return self.program.angles[i], self.program.velocities[i], i in self._ends
-
-
-# --- configuration and result ------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class AgentConfig:
-    """Everything the agent needs besides the program and the joint map (SI units, radians)."""
-
-    server: str = RCSSSERVERMJ
-    host: str = "127.0.0.1"
-    port: int = 3100
-    team: str = "gaitforge"
-    unum: int = 1
-    robot_type: str = "K1"
-    duration_s: float = 300.0
-    beam: tuple[float, float, float] = (-25.0, 4.0, 0.0)
-    rebeam_x: float = 25.0
-    stand_s: float = 1.0
-    settle_s: float = 0.5
-    up_min: float = 0.6
-    height_ratio: float = 0.6
-    acc_alpha: float = 0.2
-    fall_confirm: int = 5
-    beam_grace: int = 5
-    min_swing_cycles: int = 3
-    fall_lookback: int = 25
-    spark_gain: float = 25.0
-    connect_timeout: float = 5.0
-    timeout: float = 5.0
-    scene: str = NAO_SCENE
-    #: End the run at the first fall (complete, reason "fell") instead of re-beaming: one roll-out of an optimiser.
-    stop_on_fall: bool = False
-
-    def __post_init__(self) -> None:
-        if self.server not in SERVERS:
-            raise GaitforgeError(f"--server must be one of {', '.join(SERVERS)}, got {self.server!r}")
-        if not self.duration_s > 0 or not math.isfinite(self.duration_s):
-            raise GaitforgeError(f"--duration must be a positive number of seconds, got {self.duration_s}")
-        if not self.timeout > 0:
-            raise GaitforgeError(f"--timeout must be positive, got {self.timeout}")
-
-    @classmethod
-    def for_server(cls, server: str, **changes: Any) -> AgentConfig:
-        """The defaults for ``server`` (port, robot, start pose and field end), then ``changes``.
-
-        rcssservermj (SSim rules: 55 × 36 m field): beam (-25, 4, 0°),
-        re-beam past x = 25 m. rcssserver3d (30 × 20 m field): beam
-        (-14, 1, 0°), re-beam past x = 13 m, as FCP's released walk does
-        (y = 1 keeps the robot clear of the ball at the centre spot).
-        """
-        if server == RCSSSERVER3D:
-            base: dict[str, Any] = {"port": 3100, "robot_type": "nao", "beam": (-14.0, 1.0, 0.0), "rebeam_x": 13.0}
-        else:
-            base = {"port": 60000, "robot_type": "K1", "beam": (-25.0, 4.0, 0.0), "rebeam_x": 25.0}
-        base.update(changes)
-        return cls(server=server, **base)
-
-
-@dataclass
-class AgentResult:
-    """What a run measured; :meth:`summary` is the ``summary.json`` form (Table 5-2 row first)."""
-
-    server: str
-    robot: str
-    program: str = ""
-    complete: bool = False
-    reason: str = ""
-    cycles: int = 0
-    walking_cycles: int = 0
-    steps: int = 0
-    steps_source: str = ""
-    falls: int = 0
-    rebeams: int = 0
-    distance_m: float = 0.0
-    distance_source: str = ""
-    skipped_messages: int = 0
-    malformed_parts: int = 0
-    server_time_first: float | None = None
-    server_time_last: float | None = None
-    play_mode: str | None = None
-    walks: list[dict[str, Any]] = field(default_factory=list)
-    wall_s: float = 0.0
-
-    @property
-    def time_s(self) -> float:
-        """The run's length on the server clock: cycles × 20 ms."""
-        return self.cycles * CYCLE_S
-
-    @property
-    def speed_mps(self) -> float:
-        """Distance over time (0 before the first cycle)."""
-        return self.distance_m / self.time_s if self.cycles else 0.0
-
-    def summary(self) -> dict[str, Any]:
-        """Table 5-2's row (``time_s, steps, falls, distance_m, speed_mps``), then the details."""
-        head = {
-            "time_s": round(self.time_s, 6),
-            "steps": self.steps,
-            "falls": self.falls,
-            "distance_m": round(self.distance_m, 6),
-            "speed_mps": round(self.speed_mps, 6),
-            "complete": self.complete,
-            "server": self.server,
-            "cycles": self.cycles,
-        }
-        rest = asdict(self)
-        for key in ("complete", "server", "cycles", "steps", "falls", "distance_m"):
-            rest.pop(key)
-        rest["walking_s"] = round(self.walking_cycles * CYCLE_S, 6)
-        rest.pop("walking_cycles")
-        rest["wall_s"] = round(self.wall_s, 3)
-        return {**head, **rest}
+"""The only play mode the agent walks in (see "Rules of the field" above)."""
 
 
 # --- the agent ---------------------------------------------------------------------------------
@@ -371,15 +165,11 @@ class Agent:
         self._walk_cycle0 = 0
         self._last: Perception | None = None
         self._recent: deque[tuple[float, float, float]] = deque(maxlen=max(1, config.fall_lookback))
-        self._acc: np.ndarray | None = None
-        self._low_up = 0
-        self._since_beam = 0
-        self._stand_z: float | None = None
+        self._falls = FallDetector(config)
         self._walk_start: tuple[float, float, float] | None = None  # x, y, heading
         self._walk_distance = 0.0
         self._walk_steps = 0
-        self._air = {"lf": 0, "rf": 0}
-        self._contact_seen = False
+        self._steps = StepCounter(config.min_swing_cycles)
         self._x_est = config.beam[0]
         self._pending_beam = True
         self._spark_inited = False
@@ -435,7 +225,6 @@ class Agent:
             parts.append(self._beam())
         else:
             r.cycles += 1
-            self._since_beam += 1
             self._advance(p, parts)
         if self.done:
             return None
@@ -460,9 +249,7 @@ class Agent:
         x, y, theta = self.config.beam
         self.state = _STAND
         self._k = 0
-        self._since_beam = 0
-        self._acc = None
-        self._low_up = 0
+        self._falls.beamed()
         # rcssservermj resets every joint to 0 on a beam; SimSpark leaves them where they are.
         current = self._zeros if self.mj else np.where(np.isfinite(self._angles), self._angles, self._hold)
         self._from = current
@@ -480,7 +267,7 @@ class Agent:
                 self._target = self._from + (self._pose0 - self._from) * s
             else:
                 self._target = self._pose0
-            if self._fallen(p):
+            if self._falls.fallen(p):
                 self._on_fall(p, parts)
                 return
             if self._k >= self._stand_cycles + self._settle_cycles:
@@ -496,7 +283,7 @@ class Agent:
         angles, self._velocity, planned_step = self.program.next(sensors, self._pose_in_walk(p), CYCLE_S)
         self._target = self._full(angles)
         self._count_steps(p, planned_step)
-        if self._fallen(p):
+        if self._falls.fallen(p):
             self._on_fall(p, parts)
             return
         if self._past_field_end(p):
@@ -513,7 +300,7 @@ class Agent:
         self._walk_steps = 0
         self._walk_distance = 0.0
         if p.torso_pos is not None:
-            self._stand_z = p.torso_pos[2]
+            self._falls.standing_height(p.torso_pos[2])
             self._walk_start = (p.torso_pos[0], p.torso_pos[1], _heading(p.torso_quat))
         elif self._truth is not None:
             self._walk_start = self._truth
@@ -584,45 +371,12 @@ class Agent:
         parts.append(self._beam())
 
     # -- sensing -----------------------------------------------------------------------------
-    def _fallen(self, p: Perception) -> bool:
-        """Whether the robot is down (see the module docstring); never just after a beam."""
-        cfg = self.config
-        if self._since_beam <= cfg.beam_grace:
-            return False
-        if p.torso_quat is not None:
-            _, qx, qy, _ = p.torso_quat
-            if 1.0 - 2.0 * (qx * qx + qy * qy) < cfg.up_min:
-                return True
-            if self._stand_z is not None and p.torso_pos is not None:
-                return p.torso_pos[2] < cfg.height_ratio * self._stand_z
-            return False
-        if p.accel is None:
-            return False
-        a = np.asarray(p.accel)
-        self._acc = a if self._acc is None else self._acc + cfg.acc_alpha * (a - self._acc)
-        norm = float(np.linalg.norm(self._acc))
-        up = self._acc[2] / norm if norm > 1.0 else 1.0
-        self._low_up = self._low_up + 1 if up < cfg.up_min else 0
-        return self._low_up >= cfg.fall_confirm
-
     def _count_steps(self, p: Perception, planned_step: bool) -> None:
         """A step: a foot landing after a swing (FRP/TCH), else a planned swing completed."""
-        feet = p.force_resistance
-        touch = p.touch
-        if feet or touch:
-            self._contact_seen = True
-            self.result.steps_source = "foot contact (FRP/TCH)"
-        if self._contact_seen:
-            for foot in ("lf", "rf"):
-                down = foot in feet or bool(touch.get(foot))
-                if down:
-                    if self._air[foot] >= self.config.min_swing_cycles:
-                        self._step()
-                    self._air[foot] = 0
-                else:
-                    self._air[foot] += 1
-        elif planned_step:
+        for _ in range(self._steps.count(p, planned_step)):
             self._step()
+        if self._steps.contact_seen:
+            self.result.steps_source = "foot contact (FRP/TCH)"
         if not self.mj:
             self._x_est = self.config.beam[0] + self._walk_steps * self.program.step_length
 
@@ -680,51 +434,3 @@ def _heading(quat: tuple[float, float, float, float] | None) -> float:
         return 0.0
     w, x, y, z = quat
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-# --- the network loop --------------------------------------------------------------------------
-
-
-def run_agent(
-    config: AgentConfig,
-    program: WalkProgram,
-    joint_map: JointMap,
-    *,
-    on_cycle: Callable[[Agent], None] | None = None,
-) -> AgentResult:
-    """Connect, walk for ``config.duration_s`` on the server clock, and return what was measured.
-
-    Raises :class:`~gaitforge.rcss.errors.ServerUnavailable` when no server
-    listens. Once connected it never raises for the server's sake: a server
-    that closes, resets or goes silent ends the run with ``complete=False``
-    and the reason; so does Ctrl-C (``reason="interrupted"``).
-    """
-    agent = Agent(config, program, joint_map)
-    started = time.monotonic()
-    conn = Connection.connect(config.host, config.port, timeout=config.connect_timeout, resync=True)
-    try:
-        conn.send(agent.handshake())
-        while not agent.done:
-            try:
-                text = conn.recv(timeout=config.timeout)
-            except ProtocolError as exc:
-                reply: str | None = agent.skipped(str(exc))
-            else:
-                reply = agent.on_message(text)
-            if reply is not None:
-                conn.send(reply, timeout=config.timeout)
-            if on_cycle is not None:
-                on_cycle(agent)
-    except ServerTimeout as exc:
-        agent.finish(False, f"{exc}: the server went silent after {agent.result.cycles} cycles")
-    except ServerClosed as exc:
-        agent.finish(False, f"{exc} after {agent.result.cycles} cycles")
-    except ServerError as exc:
-        agent.finish(False, str(exc))
-    except KeyboardInterrupt:
-        agent.finish(False, "interrupted")
-    finally:
-        conn.close()
-        agent.result.wall_s = time.monotonic() - started
-    return agent.result
-

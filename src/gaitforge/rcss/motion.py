@@ -1,6 +1,7 @@
-"""What the agent plays each cycle: the walk engine, fed by the server's sensors.
+"""What the agent plays each cycle: the :class:`Motion` protocol and its two players.
 
-:class:`EngineMotion` turns each :class:`~gaitforge.rcss.perception.Perception`
+:class:`ProgramMotion` plays a fixed :class:`~gaitforge.rcss.program.WalkProgram`,
+looped, open loop. :class:`EngineMotion` (the agent's default) turns each :class:`~gaitforge.rcss.perception.Perception`
 into the engine's plain :class:`~gaitforge.engine.sensors.Sensors` (gyro and
 accelerometer in the robot frame — x forward, y left, z up — the torso's
 orientation where the server gives it, the feet's forces where it has foot
@@ -17,12 +18,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 from gaitforge.engine import Pose2, Sensors, WalkEngine
 from gaitforge.engine.navigate import CommandSource
 from gaitforge.rcss.perception import Perception
+from gaitforge.rcss.program import WalkProgram
 from gaitforge.rcss.servermap import RCSSSERVER3D
 
 #: Per server: for each robot axis, (the server axis it reads, its sign).
@@ -30,6 +33,44 @@ IMU_AXES: dict[str, tuple[tuple[int, float], ...]] = {
     RCSSSERVER3D: ((1, 1.0), (0, -1.0), (2, 1.0)),
 }
 _IDENTITY = ((0, 1.0), (1, 1.0), (2, 1.0))
+
+
+class Motion(Protocol):
+    """What the agent plays: joint names, the pose to stand in, and one row of targets per cycle.
+
+    :class:`EngineMotion` (the walk engine, the agent's default) and
+    :class:`ProgramMotion` (a fixed :class:`~gaitforge.rcss.program.WalkProgram`, looped) implement it.
+    """
+
+    names: tuple[str, ...]
+    hold: Mapping[str, float]
+    first_pose: np.ndarray
+    step_length: float
+    label: str
+
+    def reset(self) -> None: ...
+
+    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]: ...
+
+
+class ProgramMotion:
+    """A :class:`~gaitforge.rcss.program.WalkProgram` played row by row, looping, open loop (sensors unread)."""
+
+    def __init__(self, program: WalkProgram) -> None:
+        self.program = program
+        self.names, self.hold, self.label = program.names, program.hold, program.label
+        self.first_pose = program.angles[0]
+        self.step_length = program.step_length
+        self._ends = set(program.swing_ends)
+        self._i = 0
+
+    def reset(self) -> None:
+        self._i = 0
+
+    def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
+        i = self._i
+        self._i = (i + 1) % len(self.program)
+        return self.program.angles[i], self.program.velocities[i], i in self._ends
 
 
 def to_robot_frame(vector, server: str):

@@ -31,21 +31,15 @@ S-expression at all, or holds no expression, raises
 from __future__ import annotations
 
 import logging
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from gaitforge.rcss.errors import ProtocolError
+from gaitforge.rcss.readers import DEG, Malformed, Quat, Vec3, atom, fields_of, key_of, num, required, vec3
 from gaitforge.rcss.sexpr import SExpr, parse
+from gaitforge.rcss.vision import Vision, read_see
 
 log = logging.getLogger("gaitforge.rcss")
-
-Vec3 = tuple[float, float, float]
-Quat = tuple[float, float, float, float]
-
-_DEG = math.pi / 180.0  # x * _DEG is bit-identical to math.radians(x), and cheaper
-_isfinite = math.isfinite
-
 
 @dataclass(frozen=True, slots=True)
 class JointState:
@@ -65,52 +59,6 @@ class FRP:
 
     contact_m: Vec3
     force_n: Vec3
-
-
-@dataclass(frozen=True, slots=True)
-class PolarPoint:
-    """A seen point in the camera frame: distance (m), azimuth and elevation (rad)."""
-
-    distance_m: float
-    azimuth_rad: float
-    elevation_rad: float
-
-
-@dataclass(frozen=True, slots=True)
-class SeenPlayer:
-    """A robot in view: its team and number where seen, and its body parts (head, feet, arms...)."""
-
-    team: str | None
-    player_id: int | None
-    parts: dict[str, PolarPoint]
-
-
-@dataclass(frozen=True, slots=True)
-class Vision:
-    """The ``See`` perceptor: the raw subtree, plus what could be read from it.
-
-    ``landmarks`` maps each object with one ``pol`` point (flags ``F1L``,
-    goal posts ``G1R``, the ball ``B``, the K1 field points ``l_llf``...) to its
-    position; ``lines`` holds the two end points of each seen field line ``L``.
-
-    Ground truth, when rcssserver3d's vision perceptor is told to send it
-    (``setSenseMyPos`` / ``setSenseMyOrien`` / ``setSenseBallPos`` true, as in
-    the training mode of :func:`gaitforge.servers.launch`), is read too:
-    ``my_pos`` from ``(mypos x y z)``, the perceptor's (the head's) position in
-    the field frame, m; ``my_orien_rad`` from ``(myorien θ)``, θ =
-    atan2(up_y, up_x) of the head's local y axis (the Nao's forward) in the
-    field frame, degrees on the wire, rad here (0 = facing +x, the opponent
-    goal; counter-clockwise positive); ``ball_pos`` from ``(ballpos x y z)``.
-    The server flips all three for the right team. None when not sent.
-    """
-
-    raw: list[SExpr]
-    landmarks: dict[str, PolarPoint]
-    lines: tuple[tuple[PolarPoint, PolarPoint], ...]
-    players: tuple[SeenPlayer, ...]
-    my_pos: Vec3 | None = None
-    my_orien_rad: float | None = None
-    ball_pos: Vec3 | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,10 +90,6 @@ class Perception:
     see: Vision | None = None
     extra: dict[str, list[SExpr]] = field(default_factory=dict)
     malformed: tuple[str, ...] = ()
-
-
-class _Malformed(Exception):
-    """A part of a message that cannot be read; caught per perceptor, never escapes this module."""
 
 
 class _Builder:
@@ -228,70 +172,11 @@ def parse_perception(text: str) -> Perception:
             continue
         try:
             handler(node, builder)
-        except (_Malformed, LookupError, ValueError, TypeError) as exc:
+        except (Malformed, LookupError, ValueError, TypeError) as exc:
             builder.skip(head, str(exc) or type(exc).__name__)
     if not seen_list:
         raise ProtocolError(f"not a perception: no (...) expression in {text[:40]!r}")
     return builder.build()
-
-
-# --- value readers -----------------------------------------------------------------------------
-
-
-def _num(value: SExpr) -> float:
-    """A finite float from an atom."""
-    if type(value) is not str:
-        raise _Malformed("expected a number, got a list")
-    try:
-        number = float(value)
-    except ValueError:
-        raise _Malformed(f"not a number: {value[:20]!r}") from None
-    if not _isfinite(number):
-        raise _Malformed(f"not a finite number: {value[:20]!r}")
-    return number
-
-
-def _atom(value: SExpr) -> str:
-    """An atom, not a list."""
-    if type(value) is not str:
-        raise _Malformed("expected a name, got a list")
-    return value
-
-
-def _vec3(sub: SExpr, scale: float = 1.0) -> Vec3:
-    """``(key x y z)`` as a 3-tuple, each value times ``scale``."""
-    if type(sub) is not list or len(sub) != 4:
-        raise _Malformed(f"expected ({_key(sub)} x y z)")
-    return (_num(sub[1]) * scale, _num(sub[2]) * scale, _num(sub[3]) * scale)
-
-
-def _key(sub: SExpr) -> str:
-    """The name of a sub-expression, for error texts."""
-    return sub[0] if type(sub) is list and sub and type(sub[0]) is str else "?"
-
-
-def _fields(node: list[SExpr]) -> dict[str, list[SExpr]]:
-    """The ``(key ...)`` children of ``node``, by key (the last one wins)."""
-    out: dict[str, list[SExpr]] = {}
-    for sub in node[1:]:
-        if type(sub) is list and sub and type(sub[0]) is str:
-            out[sub[0]] = sub
-    return out
-
-
-def _required(fields: dict[str, list[SExpr]], key: str, size: int = 2) -> list[SExpr]:
-    """The ``(key ...)`` child with exactly ``size`` items."""
-    sub = fields.get(key)
-    if sub is None:
-        raise _Malformed(f"no ({key} ...)")
-    if len(sub) != size:
-        raise _Malformed(f"({key} ...) has {len(sub) - 1} values, expected {size - 1}")
-    return sub
-
-
-def _name(node: list[SExpr]) -> str:
-    """The ``(n <name>)`` of a perceptor."""
-    return _atom(_required(_fields(node), "n")[1])
 
 
 # --- perceptor handlers ------------------------------------------------------------------------
@@ -299,7 +184,7 @@ def _name(node: list[SExpr]) -> str:
 
 def _time(node: list[SExpr], b: _Builder) -> None:
     """``(time (now 884.69))``."""
-    b.time = _num(_required(_fields(node), "now")[1])
+    b.time = num(required(fields_of(node), "now")[1])
 
 
 def _game_state(node: list[SExpr], b: _Builder) -> None:
@@ -308,24 +193,24 @@ def _game_state(node: list[SExpr], b: _Builder) -> None:
     A bad field is skipped alone, so a garbled clock cannot hide the play mode.
     """
     for sub in node[1:]:
-        key = _key(sub)
+        key = key_of(sub)
         try:
             if key == "?" or len(sub) < 2:
-                raise _Malformed("field without a value")
+                raise Malformed("field without a value")
             if key == "t":
-                b.game_time = _num(sub[1])
+                b.game_time = num(sub[1])
             elif key == "pm":
-                b.play_mode = _atom(sub[1])
+                b.play_mode = atom(sub[1])
             else:
-                b.game_state[key] = " ".join(_atom(value) for value in sub[1:])
-        except _Malformed as exc:
+                b.game_state[key] = " ".join(atom(value) for value in sub[1:])
+        except Malformed as exc:
             b.skip(f"GS field {key}", exc)
 
 
 def _gyro(node: list[SExpr], b: _Builder) -> None:
     """``(GYR (n torso) (rt x y z))`` in deg/s (SimSpark and rcssservermj alike)."""
     if b.gyro is None:
-        b.gyro = _vec3(_fields(node).get("rt", ["rt"]), _DEG)
+        b.gyro = vec3(fields_of(node).get("rt", ["rt"]), DEG)
     else:
         b.keep_extra("GYR", node)
 
@@ -333,7 +218,7 @@ def _gyro(node: list[SExpr], b: _Builder) -> None:
 def _accel(node: list[SExpr], b: _Builder) -> None:
     """``(ACC (n torso) (a x y z))`` in m/s²."""
     if b.accel is None:
-        b.accel = _vec3(_fields(node).get("a", ["a"]))
+        b.accel = vec3(fields_of(node).get("a", ["a"]))
     else:
         b.keep_extra("ACC", node)
 
@@ -341,8 +226,8 @@ def _accel(node: list[SExpr], b: _Builder) -> None:
 def _quat(node: list[SExpr], b: _Builder) -> None:
     """``(quat (n torso_quat) (q w x y z))`` (rcssservermj ground truth)."""
     if b.torso_quat is None:
-        sub = _required(_fields(node), "q", 5)
-        b.torso_quat = (_num(sub[1]), _num(sub[2]), _num(sub[3]), _num(sub[4]))
+        sub = required(fields_of(node), "q", 5)
+        b.torso_quat = (num(sub[1]), num(sub[2]), num(sub[3]), num(sub[4]))
     else:
         b.keep_extra("quat", node)
 
@@ -350,7 +235,7 @@ def _quat(node: list[SExpr], b: _Builder) -> None:
 def _pos(node: list[SExpr], b: _Builder) -> None:
     """``(pos (n torso_pos) (p x y z))`` (rcssservermj ground truth, field frame)."""
     if b.torso_pos is None:
-        b.torso_pos = _vec3(_fields(node).get("p", ["p"]))
+        b.torso_pos = vec3(fields_of(node).get("p", ["p"]))
     else:
         b.keep_extra("pos", node)
 
@@ -371,29 +256,29 @@ def _hinge_joint(node: list[SExpr], b: _Builder) -> None:
             elif key == "vx":
                 velocity = sub[1]
     if type(name) is not str:
-        raise _Malformed("no (n <name>)")
+        raise Malformed("no (n <name>)")
     if angle is None:
-        raise _Malformed(f"{name} has no (ax <angle>)")
+        raise Malformed(f"{name} has no (ax <angle>)")
     try:
-        state = JointState(_num(angle) * _DEG, None if velocity is None else _num(velocity) * _DEG)
-    except _Malformed as exc:
-        raise _Malformed(f"{name}: {exc}") from None
+        state = JointState(num(angle) * DEG, None if velocity is None else num(velocity) * DEG)
+    except Malformed as exc:
+        raise Malformed(f"{name}: {exc}") from None
     b.joints[name] = state
 
 
 def _joint_states(node: list[SExpr], b: _Builder) -> None:
     """``(JS (names a b) (axs 1 2) (vxs 3 4))``: rcssservermj's compact alternative to HJ."""
-    fields = _fields(node)
+    fields = fields_of(node)
     names = fields.get("names")
     angles = fields.get("axs")
     if names is None or angles is None or len(names) != len(angles):
-        raise _Malformed("expected (names ...) and (axs ...) of equal length")
+        raise Malformed("expected (names ...) and (axs ...) of equal length")
     velocities = fields.get("vxs")
     if velocities is not None and len(velocities) != len(names):
-        raise _Malformed("(vxs ...) and (names ...) differ in length")
+        raise Malformed("(vxs ...) and (names ...) differ in length")
     for i in range(1, len(names)):
-        velocity = None if velocities is None else _num(velocities[i]) * _DEG
-        b.joints[_atom(names[i])] = JointState(_num(angles[i]) * _DEG, velocity)
+        velocity = None if velocities is None else num(velocities[i]) * DEG
+        b.joints[atom(names[i])] = JointState(num(angles[i]) * DEG, velocity)
 
 
 def _touch(node: list[SExpr], b: _Builder) -> None:
@@ -403,97 +288,22 @@ def _touch(node: list[SExpr], b: _Builder) -> None:
         flat.extend(item if type(item) is list else (item,))
     pairs = dict(zip(flat[0::2], flat[1::2], strict=False))  # an odd count is rejected below
     if len(flat) % 2 or "n" not in pairs or "val" not in pairs:
-        raise _Malformed("expected n <name> val <0|1>")
-    b.touch[_atom(pairs["n"])] = _num(pairs["val"]) != 0
+        raise Malformed("expected n <name> val <0|1>")
+    b.touch[atom(pairs["n"])] = num(pairs["val"]) != 0
 
 
 def _force_resistance(node: list[SExpr], b: _Builder) -> None:
     """``(FRP (n lf) (c x y z) (f x y z))``."""
-    fields = _fields(node)
-    name = _atom(_required(fields, "n")[1])
-    contact = _vec3(fields.get("c", ["c"]))
-    force = _vec3(fields.get("f", ["f"]))
+    fields = fields_of(node)
+    name = atom(required(fields, "n")[1])
+    contact = vec3(fields.get("c", ["c"]))
+    force = vec3(fields.get("f", ["f"]))
     b.force_resistance[name] = FRP(contact, force)
 
 
 def _see(node: list[SExpr], b: _Builder) -> None:
-    """``(See (F1L (pol d a e)) (L (pol ...) (pol ...)) (P (team T) (id 1) (head (pol ...))) ...)``.
-
-    A bad object is skipped alone; ``raw`` keeps the whole subtree either way.
-    """
-    landmarks: dict[str, PolarPoint] = {}
-    lines: list[tuple[PolarPoint, PolarPoint]] = []
-    players: list[SeenPlayer] = []
-    my_pos: Vec3 | None = None
-    my_orien: float | None = None
-    ball_pos: Vec3 | None = None
-    for sub in node[1:]:
-        key = _key(sub)
-        try:
-            if type(sub) is not list or key == "?":
-                raise _Malformed("object without a name")
-            if key == "L":
-                lines.append(_line(sub))
-            elif key == "P":
-                players.append(_player(sub))
-            elif key == "mypos":
-                my_pos = _vec3(sub)
-            elif key == "myorien":
-                if len(sub) != 2:
-                    raise _Malformed(f"expected (myorien θ), got {len(sub) - 1} values")
-                my_orien = _num(sub[1]) * _DEG
-            elif key == "ballpos":
-                ball_pos = _vec3(sub)
-            else:
-                point = _pol_of(sub)
-                if point is not None:
-                    landmarks[key] = point
-        except _Malformed as exc:
-            b.skip(f"See object {key}", exc)
-    b.see = Vision(node, landmarks, tuple(lines), tuple(players), my_pos, my_orien, ball_pos)
-
-
-def _polar(sub: SExpr) -> PolarPoint:
-    """``(pol distance azimuth elevation)``, degrees in."""
-    if type(sub) is not list or len(sub) != 4 or sub[0] != "pol":
-        raise _Malformed("expected (pol d a e)")
-    return PolarPoint(_num(sub[1]), _num(sub[2]) * _DEG, _num(sub[3]) * _DEG)
-
-
-def _pol_of(sub: list[SExpr]) -> PolarPoint | None:
-    """The ``(pol ...)`` child of an object, or None for objects without one (``mypos`` etc.)."""
-    for item in sub[1:]:
-        if type(item) is list and item and item[0] == "pol":
-            return _polar(item)
-    return None
-
-
-def _line(sub: list[SExpr]) -> tuple[PolarPoint, PolarPoint]:
-    """``(L (pol ...) (pol ...))``."""
-    if len(sub) != 3:
-        raise _Malformed(f"a line needs 2 end points, got {len(sub) - 1}")
-    return (_polar(sub[1]), _polar(sub[2]))
-
-
-def _player(sub: list[SExpr]) -> SeenPlayer:
-    """``(P (team T) (id 3) (head (pol ...)) (lfoot (pol ...)) ...)``."""
-    team: str | None = None
-    player_id: int | None = None
-    parts: dict[str, PolarPoint] = {}
-    for item in sub[1:]:
-        key = _key(item)
-        if key == "team" and len(item) == 2:
-            team = _atom(item[1])
-        elif key == "id" and len(item) == 2:
-            number = _num(item[1])
-            if number != int(number):
-                raise _Malformed(f"player id {item[1]!r} is not an integer")
-            player_id = int(number)
-        elif key != "?":
-            point = _pol_of(item)  # type: ignore[arg-type]  # _key() checked it is a list
-            if point is not None:
-                parts[key] = point
-    return SeenPlayer(team, player_id, parts)
+    """``(See ...)``: :func:`~gaitforge.rcss.vision.read_see`, its bad objects skipped alone."""
+    b.see = read_see(node, b.skip)
 
 
 _HANDLERS: dict[str, Callable[[list[SExpr], _Builder], None]] = {

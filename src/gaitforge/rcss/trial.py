@@ -20,9 +20,12 @@ import numpy as np
 from gaitforge.engine import WalkCommand, WalkEngine
 from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.plan import GaitParams, save_gait
-from gaitforge.rcss.agent import CYCLE_S, AgentConfig, WalkProgram, resample, run_agent
+from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import EngineMotion
+from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.servermap import JointMap, server_map
+from gaitforge.rcss.session import run_agent
 from gaitforge.results import write_summary
 from gaitforge.robot.schema import Robot
 

@@ -1,0 +1,71 @@
+"""The agent's settings: which server, where, which robot, how long, and the thresholds of its rules.
+
+:class:`AgentConfig` holds everything the agent needs besides what it plays
+and the joint map; :meth:`AgentConfig.for_server` gives each server's
+defaults (port, robot, start pose, field end). The rules these thresholds
+feed (falls, re-beams, steps) are described in :mod:`gaitforge.rcss.agent`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.rcss.commands import NAO_SCENE
+from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """Everything the agent needs besides the program and the joint map (SI units, radians)."""
+
+    server: str = RCSSSERVERMJ
+    host: str = "127.0.0.1"
+    port: int = 3100
+    team: str = "gaitforge"
+    unum: int = 1
+    robot_type: str = "K1"
+    duration_s: float = 300.0
+    beam: tuple[float, float, float] = (-25.0, 4.0, 0.0)
+    rebeam_x: float = 25.0
+    stand_s: float = 1.0
+    settle_s: float = 0.5
+    up_min: float = 0.6
+    height_ratio: float = 0.6
+    acc_alpha: float = 0.2
+    fall_confirm: int = 5
+    beam_grace: int = 5
+    min_swing_cycles: int = 3
+    fall_lookback: int = 25
+    spark_gain: float = 25.0
+    connect_timeout: float = 5.0
+    timeout: float = 5.0
+    scene: str = NAO_SCENE
+    #: End the run at the first fall (complete, reason "fell") instead of re-beaming: one roll-out of an optimiser.
+    stop_on_fall: bool = False
+
+    def __post_init__(self) -> None:
+        if self.server not in SERVERS:
+            raise GaitforgeError(f"--server must be one of {', '.join(SERVERS)}, got {self.server!r}")
+        if not self.duration_s > 0 or not math.isfinite(self.duration_s):
+            raise GaitforgeError(f"--duration must be a positive number of seconds, got {self.duration_s}")
+        if not self.timeout > 0:
+            raise GaitforgeError(f"--timeout must be positive, got {self.timeout}")
+
+    @classmethod
+    def for_server(cls, server: str, **changes: Any) -> AgentConfig:
+        """The defaults for ``server`` (port, robot, start pose and field end), then ``changes``.
+
+        rcssservermj (SSim rules: 55 × 36 m field): beam (-25, 4, 0°),
+        re-beam past x = 25 m. rcssserver3d (30 × 20 m field): beam
+        (-14, 1, 0°), re-beam past x = 13 m, as FCP's released walk does
+        (y = 1 keeps the robot clear of the ball at the centre spot).
+        """
+        if server == RCSSSERVER3D:
+            base: dict[str, Any] = {"port": 3100, "robot_type": "nao", "beam": (-14.0, 1.0, 0.0), "rebeam_x": 13.0}
+        else:
+            base = {"port": 60000, "robot_type": "K1", "beam": (-25.0, 4.0, 0.0), "rebeam_x": 25.0}
+        base.update(changes)
+        return cls(server=server, **base)
