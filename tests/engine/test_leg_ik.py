@@ -19,7 +19,7 @@ from gaitforge.kinematics import (
     leg_model,
     root_from_hip,
 )
-from gaitforge.kinematics.ik import rot_z, rotation_angle_between
+from gaitforge.kinematics.rotations import rot_z, rotation_angle_between
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
 

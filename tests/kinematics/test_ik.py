@@ -25,7 +25,7 @@ from gaitforge.kinematics import (
     root_from_hip,
     trajectory_ik,
 )
-from gaitforge.kinematics.ik import rotation_angle_between
+from gaitforge.kinematics.rotations import rotation_angle_between
 from gaitforge.robot import load_robot, preset_names
 from gaitforge.robot.schema import robot_from_dict
 

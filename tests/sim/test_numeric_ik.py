@@ -9,7 +9,8 @@ import pytest
 
 from gaitforge.errors import GaitParamsError
 from gaitforge.kinematics import forward_kinematics
-from gaitforge.kinematics.ik import foot_rotation, root_from_hip, trajectory_ik
+from gaitforge.kinematics.ik import root_from_hip, trajectory_ik
+from gaitforge.kinematics.rotations import foot_rotation
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.robot import load_robot
 from gaitforge.sim.numeric_ik import legs_ik_numeric, trajectory_ik_numeric, walk_angles

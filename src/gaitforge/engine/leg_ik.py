@@ -12,7 +12,7 @@ picks the solver a robot's legs allow:
   legs' exact solutions, clipped to the
   joint's range (SimSpark's Nao allows only −90°..1°, so it turns with its
   toes out, never in); the other five joints of each leg then place the
-  ankle point and the sole's normal exactly (:func:`~gaitforge.kinematics.ik.held_leg_ik`),
+  ankle point and the sole's normal exactly (:func:`~gaitforge.kinematics.ik_closed_form.held_leg_ik`),
   and the foot's yaw about that normal is what the shared joint gives.
 * :class:`NewtonLegIK` — any other six-joint leg (Booster's K1/T1: hip
   pitch → roll → yaw), by vectorised Newton steps on the FK Jacobian,
@@ -34,7 +34,10 @@ import numpy as np
 
 from gaitforge.engine.pattern import PatternFrame
 from gaitforge.errors import GaitforgeError
-from gaitforge.kinematics.ik import foot_rotation, held_leg_ik, leg_ik, leg_model, root_from_hip, rot_z
+from gaitforge.kinematics.ik import leg_ik, root_from_hip
+from gaitforge.kinematics.ik_closed_form import held_leg_ik
+from gaitforge.kinematics.leg_model import leg_model
+from gaitforge.kinematics.rotations import foot_rotation, rot_z
 from gaitforge.robot.schema import SIDES, Robot
 
 HIP_YAW_PITCH = ("LHipYawPitch", "RHipYawPitch")
@@ -132,7 +135,7 @@ class NewtonLegIK(_Ranges):
         self._last: dict[str, np.ndarray] = {}
 
     def solve(self, frame: PatternFrame) -> np.ndarray:
-        from gaitforge.kinematics.ik import newton_leg_ik  # noqa: PLC0415
+        from gaitforge.kinematics.ik_newton import newton_leg_ik  # noqa: PLC0415
 
         robot = self.robot
         root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)

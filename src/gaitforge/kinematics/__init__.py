@@ -2,14 +2,11 @@
 
 from gaitforge.kinematics.fk import LinkPoses, axis_rotation, centres_of_mass, forward_kinematics, joint_order
 from gaitforge.kinematics.ik import (
-    LegModel,
     angles_by_name,
     ankle_poses,
     fk_residual,
-    foot_rotation,
     hip_yaw_pitch_mismatch,
     leg_ik,
-    leg_model,
     legs_ik,
     root_from_hip,
     trajectory_ik,
@@ -24,6 +21,8 @@ from gaitforge.kinematics.joints import (
     joint_trajectory,
     read_joint_csv,
 )
+from gaitforge.kinematics.leg_model import LegModel, leg_model
+from gaitforge.kinematics.rotations import foot_rotation
 
 __all__ = [
     "JointLimitError",

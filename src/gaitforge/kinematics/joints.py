@@ -30,7 +30,8 @@ import numpy as np
 
 from gaitforge.csvfiles import read_time_series
 from gaitforge.errors import GaitforgeError
-from gaitforge.kinematics.ik import foot_rotation, legs_ik, root_from_hip, trajectory_ik
+from gaitforge.kinematics.ik import legs_ik, root_from_hip, trajectory_ik
+from gaitforge.kinematics.rotations import foot_rotation
 from gaitforge.robot.schema import Robot
 
 #: Relative tolerance on the limits (a value this close to a limit is within it).

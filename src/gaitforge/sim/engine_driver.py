@@ -23,7 +23,8 @@ from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import CommandSource, WaypointNavigator, heading_and_drift, tracking_summary
 from gaitforge.engine.stabiliser import yaw_from_quaternion
 from gaitforge.errors import GaitforgeError
-from gaitforge.sim.runner import JointProgram, Simulator, constant_program
+from gaitforge.sim.program import JointProgram, constant_program
+from gaitforge.sim.runner import Simulator
 
 
 class EngineDriver:
@@ -133,7 +134,8 @@ def planned_zmp_in_heading(robot, driver: EngineDriver, n_ticks: int):
     NaN where the engine did not run. Three-point accelerations of the pattern as played, per walk."""
     from gaitforge.engine import PatternFrame  # noqa: PLC0415
     from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415
-    from gaitforge.kinematics.ik import root_from_hip, rot_z  # noqa: PLC0415
+    from gaitforge.kinematics.ik import root_from_hip  # noqa: PLC0415
+    from gaitforge.kinematics.rotations import rot_z  # noqa: PLC0415
     from gaitforge.stability.zmp import trajectory_zmp  # noqa: PLC0415
 
     out = np.full((n_ticks, 2), np.nan)

@@ -271,7 +271,8 @@ def trajectory_ik_numeric(
 ) -> NumericIKResult:
     """Leg angles for a :class:`~gaitforge.plan.CartesianTrajectory` (upright trunk, feet with
     the planned pitch, no roll or yaw), numerically (options as :func:`legs_ik_numeric`)."""
-    from gaitforge.kinematics.ik import foot_rotation, root_from_hip  # noqa: PLC0415
+    from gaitforge.kinematics.ik import root_from_hip  # noqa: PLC0415
+    from gaitforge.kinematics.rotations import foot_rotation  # noqa: PLC0415
 
     return legs_ik_numeric(
         robot,
@@ -288,11 +289,11 @@ def trajectory_ik_numeric(
 
 
 def has_closed_form(robot: Robot) -> bool:
-    """Whether the closed-form Nao-leg IK (:func:`gaitforge.kinematics.ik.leg_model`) fits both legs."""
-    from gaitforge.kinematics import ik  # noqa: PLC0415
+    """Whether the closed-form Nao-leg IK (:func:`gaitforge.kinematics.leg_model.leg_model`) fits both legs."""
+    from gaitforge.kinematics.leg_model import leg_model  # noqa: PLC0415
 
     try:
-        return all(getattr(ik.leg_model(robot, side), "closed_form", True) for side in SIDES)
+        return all(getattr(leg_model(robot, side), "closed_form", True) for side in SIDES)
     except GaitforgeError:
         return False
 

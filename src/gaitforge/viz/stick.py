@@ -15,7 +15,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from gaitforge.kinematics.fk import forward_kinematics
-from gaitforge.kinematics.ik import leg_model, root_from_hip, trajectory_ik
+from gaitforge.kinematics.ik import root_from_hip, trajectory_ik
+from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.plan.walk import GaitPlan
 from gaitforge.viz.tracks import CENTRE, KEY_LABELS, LEFT, RIGHT, new_figure, periodic_cycle
 

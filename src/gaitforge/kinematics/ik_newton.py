@@ -1,0 +1,117 @@
+"""Inverse kinematics of any six-joint leg chain by Newton steps on the FK Jacobian, vectorised.
+
+For legs without the Nao structure (:mod:`gaitforge.kinematics.leg_model`),
+and as an independent check of the closed form. All samples iterate at once:
+each step builds the geometric Jacobian of every sample,
+
+    J[:, i] = (aᵢ × (p − oᵢ), aᵢ)   (world axis aᵢ, anchor oᵢ, ankle point p),
+
+and solves the damped normal equations (JᵀJ + 1e-12 I) dq = Jᵀ e for the
+position error and rotation vector e, the step scaled so no joint moves more
+than 0.5 rad.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitforge.errors import GaitParamsError
+from gaitforge.kinematics.fk import axis_rotation, forward_kinematics
+from gaitforge.kinematics.leg_model import LegModel, leg_model
+from gaitforge.kinematics.rotations import rotation_vector_between, transposed, wrap_angle
+from gaitforge.robot.schema import Robot
+
+#: Newton iteration: stop when position (m) and orientation (rad) errors are below this.
+NEWTON_TOL = 1e-13
+NEWTON_MAX_ITER = 50
+
+
+def _chain_base(robot: Robot, model: LegModel) -> tuple[np.ndarray, np.ndarray]:
+    """Pose of the chain's first parent link in the root frame (other joints at 0)."""
+    parent = robot.joint(model.names[0]).parent
+    poses = forward_kinematics(robot, {}, np.zeros((1, 3)))
+    return poses.position[parent][0], poses.rotation[parent][0]
+
+
+def _chain_fk(model: LegModel, base_p: np.ndarray, base_r: np.ndarray, q: np.ndarray):
+    """Ankle point (n, 3), foot rotation (n, 3, 3), joint anchors and world axes (n, 6, 3) of one leg."""
+    p, r = base_p, base_r
+    anchors, axes = [], []
+    for i in range(6):
+        p = p + np.einsum("nij,j->ni", r, model.origins[i])
+        anchors.append(p)
+        axes.append(np.einsum("nij,j->ni", r, model.axes[i]))
+        r = r @ axis_rotation(model.axes[i], q[:, i])
+    point = p + np.einsum("nij,j->ni", r, model.ankle_point)
+    return point, r, np.stack(anchors, axis=1), np.stack(axes, axis=1)
+
+
+def _initial_guess(model: LegModel, n: int) -> np.ndarray:
+    """A crouch: the knee bent 0.6 rad into its range, hip and ankle pitch undoing half each."""
+    guess = np.zeros((n, 6))
+    low, high = model.ranges[3]
+    knee = 0.6 if high >= -low else -0.6
+    guess[:, 3] = knee
+    knee_axis = model.axes[3]
+    for i in (0, 1, 2, 4):
+        dot = float(model.axes[i] @ knee_axis)
+        if abs(dot) > 0.99:
+            guess[:, i] = -0.5 * knee * np.sign(dot)
+            if i < 3:
+                break
+    return guess
+
+
+def newton_leg_ik(
+    robot: Robot,
+    side: str,
+    ankle: np.ndarray,
+    foot_rot: np.ndarray,
+    root_position: np.ndarray,
+    root_rotation: np.ndarray | None = None,
+    *,
+    times: np.ndarray | None = None,
+    initial: np.ndarray | None = None,
+) -> np.ndarray:
+    """Joint angles (n, 6) of any six-joint leg chain by Newton steps on the FK Jacobian, vectorised.
+
+    From ``initial`` (n, 6) or a crouch, each step solves J dq = e (damped by
+    1e-12) for the position error and rotation vector e of every sample at
+    once, until both are below :data:`NEWTON_TOL`. For chains without the
+    Nao structure, and as a check of the closed form.
+    """
+    model = leg_model(robot, side)
+    ankle = np.atleast_2d(np.asarray(ankle, dtype=float))
+    n = ankle.shape[0]
+    foot_rot = np.asarray(foot_rot, dtype=float).reshape(n, 3, 3)
+    root_position = np.broadcast_to(np.asarray(root_position, dtype=float), (n, 3))
+    root_rotation = (
+        np.tile(np.eye(3), (n, 1, 1)) if root_rotation is None
+        else np.broadcast_to(np.asarray(root_rotation, dtype=float), (n, 3, 3))
+    )
+    rel_p, rel_r = _chain_base(robot, model)
+    base_p = root_position + np.einsum("nij,j->ni", root_rotation, rel_p)
+    base_r = root_rotation @ rel_r
+    q = _initial_guess(model, n) if initial is None else np.array(initial, dtype=float)
+    damping = 1e-12 * np.eye(6)
+    for _ in range(NEWTON_MAX_ITER):
+        point, rot, anchors, axes = _chain_fk(model, base_p, base_r, q)
+        error = np.hstack([ankle - point, rotation_vector_between(foot_rot, rot)])
+        worst = np.abs(error).max(axis=1)
+        if worst.max() < NEWTON_TOL:
+            break
+        jac = np.empty((n, 6, 6))
+        jac[:, :3, :] = np.swapaxes(np.cross(axes, point[:, None, :] - anchors), 1, 2)
+        jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
+        jt = transposed(jac)
+        step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
+        largest = np.abs(step).max(axis=1, keepdims=True)
+        q = q + step * np.minimum(1.0, 0.5 / np.maximum(largest, 1e-300))
+    else:
+        i = int(np.argmax(worst))
+        when = f" at t = {times[i]:.3f} s" if times is not None else f" at sample {i}"
+        raise GaitParamsError(
+            f"{robot.name}: the {side} leg's IK did not converge{when} (error {worst[i]:.2e}): "
+            f"the foot target is probably out of reach"
+        )
+    return wrap_angle(q)

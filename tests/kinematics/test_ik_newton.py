@@ -1,0 +1,51 @@
+"""Newton-step leg IK (gaitforge.kinematics.ik_newton): agreement with the closed form, convergence, failure."""
+
+import numpy as np
+import pytest
+
+from gaitforge.errors import GaitParamsError
+from gaitforge.kinematics.fk import forward_kinematics
+from gaitforge.kinematics.ik import ankle_poses
+from gaitforge.kinematics.ik_closed_form import closed_leg_ik
+from gaitforge.kinematics.ik_newton import NEWTON_TOL, newton_leg_ik
+from gaitforge.kinematics.rotations import foot_rotation, rotation_angle_between
+from gaitforge.robot import load_robot
+
+
+def _targets(robot, side, n, seed):
+    rng = np.random.default_rng(seed)
+    names = robot.legs[side]
+    low = np.array([robot.joint(j).range[0] for j in names])
+    high = np.array([robot.joint(j).range[1] for j in names])
+    angles = rng.uniform(0.5 * low, 0.5 * high, size=(n, 6))  # a mid-range crouch family
+    angles[:, 3] = rng.uniform(0.3, 1.2, n)
+    root = np.tile([0.0, 0.0, 0.3], (n, 1))
+    poses = forward_kinematics(robot, dict(zip(names, angles.T)), root)
+    ankle, rot = ankle_poses(robot, poses)[side]
+    return angles, root, ankle, rot
+
+
+def test_newton_meets_the_target_and_agrees_with_the_closed_form():
+    robot = load_robot("nao-simspark")
+    _, root, ankle, rot = _targets(robot, "left", 200, seed=4)
+    q = newton_leg_ik(robot, "left", ankle, rot, root)
+    poses = forward_kinematics(robot, dict(zip(robot.legs["left"], q.T)), root)
+    got_ankle, got_rot = ankle_poses(robot, poses)["left"]
+    assert np.abs(got_ankle - ankle).max() < 10 * NEWTON_TOL
+    assert rotation_angle_between(got_rot, rot).max() < 10 * NEWTON_TOL
+    np.testing.assert_allclose(q, closed_leg_ik(robot, "left", ankle, rot, root), atol=1e-9)
+    assert np.all(np.abs(q) <= np.pi)  # wrapped
+
+
+def test_newton_from_the_answer_stays_there():
+    robot = load_robot("nao")
+    angles, root, ankle, rot = _targets(robot, "right", 20, seed=9)
+    q = newton_leg_ik(robot, "right", ankle, rot, root, initial=angles)
+    np.testing.assert_allclose(q, angles, atol=1e-12)
+
+
+def test_a_target_out_of_reach_does_not_converge_and_says_where():
+    robot = load_robot("nao")
+    ankle = np.array([[0.0, 0.05, -1.0]])  # a metre below the hip: no leg reaches it
+    with pytest.raises(GaitParamsError, match=r"right leg's IK did not converge at t = 2\.000 s"):
+        newton_leg_ik(robot, "right", ankle, foot_rotation(np.zeros(1)), np.zeros((1, 3)), times=np.array([2.0]))
