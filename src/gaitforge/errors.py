@@ -18,3 +18,24 @@ class RobotDescriptionError(GaitforgeError):
 
 class GaitParamsError(GaitforgeError):
     """Gait parameters are malformed, out of range, or unreachable for the robot."""
+
+
+class UnknownChoiceError(GaitforgeError):
+    """A name that is not one of the valid choices; the message lists them all.
+
+    ``UnknownChoiceError("optimizer", "cmaes", ("apso", "cma"))`` reads
+    ``unknown optimizer 'cmaes' (choose from apso, cma)``; ``what``, ``value`` and
+    ``choices`` stay on the exception for callers that offer a correction."""
+
+    def __init__(self, what: str, value: object, choices) -> None:
+        self.what = what
+        self.value = value
+        self.choices = tuple(str(c) for c in choices)
+        super().__init__(f"unknown {what} {value!r} (choose from {', '.join(self.choices)})")
+
+
+def check_choice(what: str, value, choices):
+    """``value`` if it is one of ``choices``, else :class:`UnknownChoiceError` naming them."""
+    if value not in tuple(choices):
+        raise UnknownChoiceError(what, value, choices)
+    return value
