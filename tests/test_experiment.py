@@ -11,12 +11,14 @@ from PIL import Image
 
 from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs import experiment as experiment_job
+from gaitforge.optimize.experiment.gif import write_gif
+from gaitforge.optimize.experiment.runs import Job
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.plan.linear import PiecewiseLinear, plan_linear_walk
 from gaitforge.robot import load_robot
 from gaitforge.sim import render
-from gaitforge.sim.runner import simulate, walk_program
+from gaitforge.sim.program import walk_program
+from gaitforge.sim.runner import simulate
 
 VARIANTS = ["taiji-reconstruction", "splines", "splines+pso", "splines+closed-loop", "splines+pso+closed-loop"]
 
@@ -148,8 +150,8 @@ def test_robustness_runs_every_variant_with_pushes_mass_and_friction_over_seeds(
 
 @pytest.mark.parametrize("argv, message", [
     (["--variants", "splines,walk-fast"], "unknown variant 'walk-fast' (choose from taiji-reconstruction"),
-    (["--duration", "-5"], "--duration must be positive"),
-    (["--seeds", "0", "--robustness"], "--seeds must be a positive whole number"),
+    (["--duration", "-5"], "duration must be positive, got -5.0"),
+    (["--seeds", "0", "--robustness"], "seeds must be a positive whole number, got 0"),
     (["--push-force", "5"], "--push-force needs --pushes or --robustness"),
 ])
 def test_experiment_bad_input_is_a_one_line_error(tmp_path, capsys, argv, message):
@@ -165,8 +167,8 @@ def test_without_offscreen_opengl_the_gif_is_a_stick_figure_and_says_so(tmp_path
     monkeypatch.setattr(render, "render_video", no_gl)
     robot = load_robot("nao")
     result = simulate(robot, walk_program(robot, default_params(robot)).program, 0.5, frame_rate=10)
-    job = experiment_job.Job("splines", "main", 0, "nao", {}, str(tmp_path), 0.5, "spline", 0.0, 1.0, 1.0)
-    info = experiment_job.write_gif(robot, result, tmp_path / "walk.gif", job)
+    job = Job("splines", "main", 0, "nao", {}, str(tmp_path), 0.5, "spline", 0.0, 1.0, 1.0)
+    info = write_gif(robot, result, tmp_path / "walk.gif", job)
     assert info["renderer"].startswith("matplotlib stick figure") and "egl: no display" in info["renderer"]
     with Image.open(tmp_path / "walk.gif") as image:
         assert image.n_frames == len(result.frames) == 5

@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from gaitforge.jobs.simulate import make_walk_program
 from gaitforge.plan import default_params
+from gaitforge.sim.playback import make_walk_program
 from gaitforge.sim.torques import InverseDynamics, planned_torques
 
 

@@ -26,7 +26,7 @@ from gaitforge.jobs.zmp import write_judgement
 from gaitforge.plan import default_params
 from gaitforge.results import format_summary, prepare_out_dir
 from gaitforge.robot import load_robot
-from gaitforge.stability.objective import judge_plan
+from gaitforge.stability.judge import judge_plan
 
 EXPERIMENT_ROBOT = "nao"
 EXPERIMENT_VARIANTS = ("splines", "splines+closed-loop")
@@ -57,7 +57,7 @@ def run_demo(
 
 def experiment_stage(out: Path) -> dict[str, Any]:
     """The demo's short experiment (see the module docstring); a flat summary for printing."""
-    from gaitforge.jobs.experiment import ExperimentConfig, run_experiment  # noqa: PLC0415
+    from gaitforge.optimize.experiment import ExperimentConfig, run_experiment  # noqa: PLC0415
 
     robot = load_robot(EXPERIMENT_ROBOT)
     config = ExperimentConfig(duration=EXPERIMENT_SECONDS, seed=0, variants=EXPERIMENT_VARIANTS,

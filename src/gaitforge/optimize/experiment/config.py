@@ -1,0 +1,106 @@
+"""The experiment's variants (the rows of Table 5-2) and its configuration."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.plan.params import GaitParams
+from gaitforge.sim.balance import DEFAULT_GAINS, with_gains, without_gains
+from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
+
+__all__ = ["THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant", "variant_params"]
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One row of Table 5-2: how the gait is made."""
+
+    name: str
+    planner: str  # "spline" or "linear"
+    pso: bool
+    closed_loop: bool
+    what: str
+    thesis: tuple[str, int, int] | None  # (thesis' row, steps, falls in 300 s)
+
+
+VARIANTS: dict[str, Variant] = {
+    v.name: v
+    for v in (
+        Variant("taiji-reconstruction", "linear", False, False,
+                "reconstruction of TAIJI3D_1.0: key points joined by straight lines, default hip parameters",
+                ("no splines, no PSO", 163, 25)),
+        Variant("splines", "spline", False, False, "spline planner, default hip parameters", ("splines", 234, 17)),
+        Variant("splines+pso", "spline", True, False,
+                "spline planner, hip parameters by the thesis' PSO for this robot",
+                ("splines + PSO", 276, 12)),
+        Variant("splines+closed-loop", "spline", False, True, "splines with IMU feedback to the stance ankles and hips",
+                None),
+        Variant("splines+pso+closed-loop", "spline", True, True, "splines + PSO with IMU feedback", None),
+    )
+}
+
+
+THESIS_SECONDS = 300.0
+
+
+@dataclass
+class ExperimentConfig:
+    """What :func:`run_experiment` runs (the command's options)."""
+
+    duration: float = 300.0
+    seed: int = 0
+    variants: tuple[str, ...] = tuple(VARIANTS)
+    pushes: bool = False
+    push_force: float = DEFAULT_PUSH_FORCE
+    mass_scale: float = 1.0
+    friction_scale: float = 1.0
+    robustness: bool = False
+    seeds: int = 3
+    robustness_duration: float | None = None
+    pso_budget: int = 2000
+    jobs: int = 1
+    server: str | None = None  # run the variants in this RoboCup 3D server (launched privately) instead of MuJoCo
+    gif: str | None = None  # write a GIF of this variant's walk (the first of gif_variant that runs)
+    gif_variant: str | None = None
+    gif_seconds: float = 10.0
+    progress: bool = True
+
+    def check(self) -> None:
+        """One-line :class:`GaitforgeError` for a value out of range (naming the field and the value)."""
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise GaitforgeError(f"duration must be positive, got {self.duration}")
+        if self.duration > 100_000:
+            raise GaitforgeError(f"duration {self.duration} s is more than 100000 s")
+        if not self.variants:
+            raise GaitforgeError("variants: name at least one variant")
+        for name in self.variants:
+            if name not in VARIANTS:
+                raise GaitforgeError(f"unknown variant {name!r} (choose from {', '.join(VARIANTS)})")
+        if len(set(self.variants)) != len(self.variants):
+            raise GaitforgeError("variants: a variant is named twice")
+        for name in ("push_force", "mass_scale", "friction_scale"):
+            value = getattr(self, name)
+            if not math.isfinite(value) or value < 0 or (value == 0 and name != "push_force"):
+                raise GaitforgeError(f"{name} must be positive, got {value}")
+        if isinstance(self.seeds, bool) or not isinstance(self.seeds, int) or self.seeds < 1:
+            raise GaitforgeError(f"seeds must be a positive whole number, got {self.seeds}")
+        if self.robustness_duration is not None and not (math.isfinite(self.robustness_duration)
+                                                         and self.robustness_duration > 0):
+            raise GaitforgeError(f"robustness_duration must be positive, got {self.robustness_duration}")
+        if isinstance(self.jobs, bool) or not isinstance(self.jobs, int) or self.jobs < 1:
+            raise GaitforgeError(f"jobs must be a positive whole number, got {self.jobs}")
+        if self.pso_budget < 40 and any(VARIANTS[v].pso for v in self.variants):
+            raise GaitforgeError(f"pso_budget {self.pso_budget} is smaller than one swarm of 40 particles")
+
+
+def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None) -> GaitParams:
+    """The gait of variant ``name``: ``base``, with the PSO's hip parameters and/or the feedback gains."""
+    v = VARIANTS[name]
+    params = pso_params if v.pso and pso_params is not None else base
+    if v.closed_loop:
+        return with_gains(params, DEFAULT_GAINS, keep=True)
+    return without_gains(params)  # open loop, whatever the gait file says
+
+
