@@ -80,7 +80,7 @@ def build_parser(commands: Iterable[str] | None = None) -> argparse.ArgumentPars
             if name not in NO_REPORT_FLAG:
                 command.add_argument("--report", action="store_true",
                                      help="also write --out/report.html, one self-contained page of the results")
-            command.set_defaults(_run=module.run)
+            command.set_defaults(handler=module.run)
     return parser
 
 
@@ -89,12 +89,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     name = command_of(argv)
     parser = build_parser([name] if name else [])
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_dash_values_joined(argv) if name else argv)
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
     try:
-        status = int(args._run(args) or 0)
+        status = int(args.handler(args) or 0)
         if status == 0 and getattr(args, "report", False) and getattr(args, "out", None):
             write_run_report(args.out, argv)
         return status
@@ -104,6 +104,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"gaitforge {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _dash_values_joined(argv: list[str]) -> list[str]:
+    """``--command -0.1,0,0`` as ``--command=-0.1,0,0`` (:func:`gaitforge.jobs.options.join_dash_values`)."""
+    # the job module is imported already (its parser is built), so this import costs nothing more
+    from gaitforge.jobs.options import join_dash_values  # noqa: PLC0415
+
+    return join_dash_values(argv)
 
 
 def write_run_report(out: str, argv: Sequence[str]) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 from gaitforge.robot.catalog import preset_names
@@ -33,22 +34,33 @@ PLAN_OPTIONS: tuple[tuple[str, str, type, str], ...] = (
 )
 
 
-def add_robot_option(parser: argparse.ArgumentParser, default: str = "nao-thesis") -> None:
-    """``--robot``: a preset name or a robot description file."""
+def add_robot_option(parser: argparse.ArgumentParser, default: str | None = "nao-thesis",
+                     help_text: str | None = None) -> None:
+    """``--robot``: a preset name or a robot description file (``default=None``: chosen by the command)."""
     parser.add_argument(
         "--robot",
         default=default,
-        help=f"robot preset ({', '.join(preset_names())}) or a robot JSON/MJCF file (default {default})",
+        help=help_text or f"robot preset ({', '.join(preset_names())}) or a robot JSON/MJCF file (default {default})",
     )
 
 
-def add_plan_options(parser: argparse.ArgumentParser) -> None:
-    """``--robot``, ``--params`` and one flag per gait parameter."""
-    add_robot_option(parser)
+def add_plan_options(parser: argparse.ArgumentParser, *, robot_default: str | None = "nao-thesis",
+                     robot_help: str | None = None, helps: Mapping[str, str] | None = None) -> None:
+    """``--robot``, ``--params`` and one flag per gait parameter.
+
+    ``robot_default`` and ``robot_help`` set ``--robot``'s default and help; ``helps`` replaces the help of
+    gait flags by their ``GaitParams`` field (``{"steps": "..."}``), for a command that uses them differently.
+    """
+    helps = dict(helps or {})
+    unknown = sorted(set(helps) - {dest for _, dest, _, _ in PLAN_OPTIONS})
+    if unknown:
+        raise ValueError(f"no gait option for {unknown}")  # a programming error, not the user's
+    add_robot_option(parser, robot_default, robot_help)
     parser.add_argument("--params", metavar="FILE", help="gait file (JSON) whose values override the defaults")
     group = parser.add_argument_group("gait parameters (override --params and the robot's defaults)")
     for flag, dest, kind, help_text in PLAN_OPTIONS:
-        group.add_argument(flag, dest=f"gait_{dest}", type=kind, metavar="N" if kind is int else "X", help=help_text)
+        group.add_argument(flag, dest=f"gait_{dest}", type=kind, metavar="N" if kind is int else "X",
+                           help=helps.get(dest, help_text))
     group.add_argument("--smoothness", dest="gait_smoothness", choices=("C1", "C2"),
                        help="C2 (default): continuous accelerations; C1: the thesis' plain joins")
 
@@ -72,8 +84,8 @@ def plan_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams]:
 
 def add_command_options(parser: argparse.ArgumentParser) -> None:
     """``--command`` and ``--waypoints``: what the walk engine is asked (``simulate`` and ``agent`` alike)."""
-    # "--command -0.1,0,0" (walk backwards) is a value, not an option: argparse only knows plain negative numbers.
-    parser._negative_number_matcher = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.]+(,-?[\d.]+)*$")
+    # "--command -0.1,0,0" (walk backwards) is a value, not an option: join_dash_values() makes it
+    # "--command=-0.1,0,0" before parsing, since argparse only knows plain negative numbers.
     group = parser.add_argument_group("walk commands (the walk engine)")
     group.add_argument("--command", dest="walk_command", metavar="VX,VY,VYAW|random",
                        help="constant command in the robot's frame (m/s, m/s, rad/s), or 'random': a new random "
@@ -83,6 +95,36 @@ def add_command_options(parser: argparse.ArgumentParser) -> None:
                        help="with --command random: seconds between commands (default 2)")
     group.add_argument("--waypoints", metavar="X,Y,THETA;...",
                        help="walk to each pose in turn (m, m, degrees, in the start frame)")
+
+
+#: A value that starts with "-" but is a list of numbers ("-0.1,0,0"), not an option.
+DASH_VALUE = re.compile(r"^-[\d.]+(,-?[\d.]+)*$")
+#: The negative numbers argparse itself already reads as values.
+PLAIN_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$")
+
+
+def join_dash_values(argv: Sequence[str]) -> list[str]:
+    """``argv`` with ``--flag -0.1,0,0`` written ``--flag=-0.1,0,0``, so argparse takes the list as the value.
+
+    argparse reads a word that starts with "-" as an option unless it is a plain negative number; a
+    comma-separated list of numbers after a long option (``--command -0.1,0,0``: walk backwards) is its value.
+    """
+    out: list[str] = []
+    words = list(argv)
+    k = 0
+    while k < len(words):
+        word = words[k]
+        if word == "--":
+            return out + words[k:]
+        following = words[k + 1] if k + 1 < len(words) else None
+        if (word.startswith("--") and "=" not in word and following is not None and DASH_VALUE.match(following)
+                and not PLAIN_NEGATIVE.match(following)):
+            out.append(f"{word}={following}")
+            k += 2
+            continue
+        out.append(word)
+        k += 1
+    return out
 
 
 def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
