@@ -27,12 +27,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from gaitforge.optimize.backends import BackendObjective, make_backend  # noqa: E402
-from gaitforge.optimize.sim_objectives import (  # noqa: E402
-    RolloutSettings,
-    SimObjective,
-    param_bounds_from_mapping,
-    vector_of,
-)
+from gaitforge.optimize.param_bounds import param_bounds_from_mapping  # noqa: E402
+from gaitforge.optimize.rollout import RolloutSettings  # noqa: E402
+from gaitforge.optimize.sim_objectives import SimObjective  # noqa: E402
+from gaitforge.optimize.sim_space import vector_of  # noqa: E402
 from gaitforge.plan import default_params  # noqa: E402
 from gaitforge.robot import load_robot  # noqa: E402
 

@@ -26,7 +26,7 @@ import numpy as np
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.optimize.backends import make_backend
 from gaitforge.optimize.server_objectives import ServerObjective, ServerSettings
-from gaitforge.optimize.sim_objectives import DEFAULT_SEARCH, vector_of
+from gaitforge.optimize.sim_space import DEFAULT_SEARCH, vector_of
 from gaitforge.plan.params import resolve_params
 from gaitforge.robot import load_robot
 from gaitforge.sim.balance import with_gains

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from gaitforge.cli import main
-from gaitforge.optimize.sim_objectives import DEFAULT_SEARCH
+from gaitforge.optimize.sim_space import DEFAULT_SEARCH
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 # 3 parameters: CMA-ES draws 7 candidates a generation; 1 roll-out of 2 s each; 3 generations
@@ -132,7 +132,7 @@ def test_bad_bounds_files_are_one_line_errors(tmp_path, capsys, content, message
     (["--objective", "sim-speed", "--bounds", "x.json"], "physics objectives take --param-bounds"),
     (["--objective", "sim-speed", "--budget", "5"], "one generation of cma needs 10 candidates"),
     (["--objective", "sim-speed", "--weights", "speed=fast"], "'fast' is not a number"),
-    (["--objective", "sim-speed", "--horizon", "0.5"], "--horizon must be at least 1 s"),
+    (["--objective", "sim-speed", "--horizon", "0.5"], "horizon must be at least 1 s"),
     (["--objective", "sim-speed", "--backend", "serial", "--address", "auto"], "use it with --backend ray"),
 ])
 def test_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):

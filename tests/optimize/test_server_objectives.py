@@ -23,7 +23,8 @@ import pytest
 from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize import server_objectives as so
-from gaitforge.optimize.sim_objectives import DEFAULT_SEARCH, WORST_SCORE, vector_of
+from gaitforge.optimize.sim_objectives import WORST_SCORE
+from gaitforge.optimize.sim_space import DEFAULT_SEARCH, vector_of
 from gaitforge.plan.params import resolve_params
 from gaitforge.robot import load_robot
 from gaitforge.servers import ServerNotBuilt, find_rcssserver3d

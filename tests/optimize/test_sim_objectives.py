@@ -10,17 +10,10 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.backends import BackendObjective, make_backend
-from gaitforge.optimize.sim_objectives import (
-    DEFAULT_SEARCH,
-    WORST_SCORE,
-    RolloutSettings,
-    SimObjective,
-    apply_vector,
-    default_sim_bounds,
-    key_times_for,
-    param_bounds_from_mapping,
-    vector_of,
-)
+from gaitforge.optimize.param_bounds import param_bounds_from_mapping
+from gaitforge.optimize.rollout import RolloutSettings
+from gaitforge.optimize.sim_objectives import WORST_SCORE, SimObjective
+from gaitforge.optimize.sim_space import DEFAULT_SEARCH, apply_vector, default_sim_bounds, key_times_for, vector_of
 from gaitforge.plan.params import default_params
 from gaitforge.robot import load_robot
 

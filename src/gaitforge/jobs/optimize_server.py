@@ -10,11 +10,11 @@ engine for ``--horizon`` s, a fall ends it, ground-truth distance) and its
 fault handling are :mod:`gaitforge.optimize.server_objectives`; each worker
 process of the backend owns one server for its lifetime. The searched
 parameters and default bounds are those of the physics objectives
-(:func:`gaitforge.optimize.sim_objectives.load_param_bounds`);
+(:func:`gaitforge.optimize.param_bounds.load_param_bounds`);
 ``--closed-loop`` starts from the stabiliser's default gains
 (:data:`gaitforge.engine.stabiliser.DEFAULT_GAINS`, where the gait sets none)
 and searches the eight ``fb_*`` gains too (ranges of
-:func:`~gaitforge.optimize.sim_objectives.optional_bounds`, unless the bounds
+:func:`~gaitforge.optimize.sim_space.optional_bounds`, unless the bounds
 file names them). The robot defaults to ``nao-simspark`` on rcssserver3d and
 ``K1`` on rcssservermj, the gait to the server's shipped gait
 (:data:`gaitforge.gaits.SERVER_GAITS`) as in ``gaitforge agent``.
@@ -50,7 +50,8 @@ from gaitforge.optimize import Bounds, Optimizer, Problem, make_optimizer, resto
 from gaitforge.optimize.backends import Backend, BackendObjective, make_backend
 from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
 from gaitforge.optimize.cma_es import default_popsize
-from gaitforge.optimize.sim_objectives import load_param_bounds, optional_bounds, vector_of
+from gaitforge.optimize.param_bounds import load_param_bounds
+from gaitforge.optimize.sim_space import optional_bounds, vector_of
 from gaitforge.plan.params import GaitParams, params_from_dict
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot

@@ -51,15 +51,11 @@ from gaitforge.optimize.backends import BACKENDS, Backend, BackendObjective, mak
 from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
 from gaitforge.optimize.cma_es import default_popsize
 from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
-from gaitforge.optimize.sim_objectives import (
-    DEFAULT_WEIGHTS,
-    SIM_OBJECTIVES,
-    RolloutSettings,
-    SimObjective,
-    load_param_bounds,
-    simulator_for,
-    vector_of,
-)
+from gaitforge.optimize.param_bounds import load_param_bounds
+from gaitforge.optimize.rollout import DEFAULT_WEIGHTS, RolloutSettings
+from gaitforge.optimize.sim_objectives import SIM_OBJECTIVES, SimObjective
+from gaitforge.optimize.sim_space import vector_of
+from gaitforge.optimize.simulator_cache import simulator_for
 from gaitforge.plan.params import GaitParams, params_from_dict, save_gait
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
