@@ -22,7 +22,8 @@ import gaitforge as gf
 from gaitforge.engine import DEFAULT_GAINS, Sensors, WalkCommand, WalkEngine, walk_limits
 from gaitforge.engine.navigate import RandomCommands
 from gaitforge.sim.engine_driver import drive
-from gaitforge.sim.runner import Simulator, constant_program, walk_program
+from gaitforge.sim.program import constant_program, walk_program
+from gaitforge.sim.runner import Simulator
 
 SENSORS = Sensors(
     gyro=(0.01, -0.02, 0.0), accel=(0.1, 0.0, 9.8), orientation=(1.0, 0.0, 0.0, 0.0), foot_force=(20.0, 25.0)

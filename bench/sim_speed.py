@@ -24,7 +24,8 @@ import numpy as np  # noqa: E402
 
 from gaitforge.plan import default_params  # noqa: E402
 from gaitforge.robot import load_robot  # noqa: E402
-from gaitforge.sim.runner import Simulator, walk_program  # noqa: E402
+from gaitforge.sim.program import walk_program  # noqa: E402
+from gaitforge.sim.runner import Simulator  # noqa: E402
 
 DURATION = 60.0
 REPEATS = 5

@@ -10,7 +10,7 @@ from importlib import resources
 import pytest
 
 from gaitforge.errors import RobotDescriptionError
-from gaitforge.robot.schema import robot_from_dict
+from gaitforge.robot.schema import FallRule, robot_from_dict
 
 
 @pytest.fixture
@@ -177,3 +177,27 @@ def test_a_leg_that_hangs_from_a_detached_link_is_rejected(thesis):
     i = index(thesis["joints"], "LHipYawPitch")
     thesis["joints"][i]["parent"] = "floating"
     fails(thesis, r"link 'floating'", r"not connected to the root 'upper_body'")
+
+
+def test_the_fall_rule_is_read_defaulted_and_checked(thesis):
+    assert robot_from_dict(thesis).fall == FallRule(0.6, 0.5)
+    del thesis["fall"]
+    assert robot_from_dict(thesis).fall == FallRule()  # magmaChallenge's unless stated
+    thesis["fall"] = {"up": 0.7}
+    assert robot_from_dict(thesis).fall == FallRule(up=0.7, height=0.5)
+    thesis["fall"] = {"up": 1.5}
+    fails(thesis, r"robot\.fall\.up: must be between -1 and 1", "1.5")
+    thesis["fall"] = {"height": 0}
+    fails(thesis, r"robot\.fall\.height: must be a fraction", "got 0")
+    thesis["fall"] = {"tilt": 0.5}
+    fails(thesis, r"robot\.fall: unknown field 'tilt'")
+    thesis["fall"] = 0.6
+    fails(thesis, r"robot\.fall: expected an object")
+
+
+def test_the_fall_rule_names_a_tilt_first_then_a_low_torso():
+    rule = FallRule(up=0.6, height=0.5)
+    assert rule.reason(0.99, 0.30, 0.32) is None
+    assert rule.reason(0.59, 0.10, 0.32) == "tilt"
+    assert rule.reason(0.61, 0.159, 0.32) == "height"
+    assert rule.reason(0.61, 0.16, 0.32) is None  # at exactly half: still up

@@ -21,7 +21,7 @@ from gaitforge.sim.balance import (
     with_gains,
     without_gains,
 )
-from gaitforge.sim.runner import constant_program, walk_program
+from gaitforge.sim.program import constant_program, walk_program
 
 
 @pytest.fixture(scope="module")

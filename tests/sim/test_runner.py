@@ -1,21 +1,17 @@
-"""The simulation loop's mechanics: standing, falls and resets, step counting, determinism."""
+"""The simulation loop's mechanics: standing, falls and resets, sole forces, determinism."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
-from gaitforge.sim.runner import (
-    JointProgram,
-    Simulator,
-    StepCounter,
-    constant_program,
-    count_touchdowns,
-    simulate,
-    walk_program,
-)
+from gaitforge.robot.schema import FallRule
+from gaitforge.sim.program import JointProgram, constant_program, walk_program
+from gaitforge.sim.runner import Simulator, simulate
 
 
 def test_a_standing_robot_with_a_constant_pose_does_not_fall(nao_sim, nao):
@@ -47,18 +43,6 @@ def test_a_tipped_robot_is_detected_as_fallen_counted_and_stood_up_where_it_fell
     assert np.isnan(result.program_time[after][:50]).all()  # settling: the program waits
 
 
-def test_steps_are_counted_on_a_scripted_contact_sequence():
-    both, left, right, air = (1, 1), (1, 0), (0, 1), (0, 0)
-    script = ([both] * 5 + [left] * 10 + [both] * 3 + [right] * 10 + [both] * 2 + [left] * 1 + [both] + [air] * 3
-              + [both])
-    events = count_touchdowns(np.array(script, dtype=bool), min_air_ticks=2)
-    # right lands at 15, left at 28; the one-tick lift at 30 is a bounce; both land at 35 after a flight.
-    assert events == [(15, 1), (28, 0), (35, 0), (35, 1)]
-    counter = StepCounter(2)
-    counter.reset(True, False)
-    assert counter.update(False, False) == [] and counter.update(True, True) == [1]
-
-
 def test_the_simulation_is_deterministic(nao):
     program = walk_program(nao, default_params(nao)).program
     first = simulate(nao, program, 1.5)
@@ -81,18 +65,6 @@ def test_the_loops_sole_forces_are_mj_contact_forces(nao):
     np.testing.assert_allclose(np.array(checks)[:, :2], result.foot_force, atol=1e-9)
     np.testing.assert_allclose(np.array(checks)[:, 2:], result.cop, atol=1e-12)
     assert result.steps > 0
-
-
-def test_a_walk_program_repeats_one_gait_cycle(nao):
-    walk = walk_program(nao, default_params(nao))
-    program = walk.program
-    start, end = program.loop
-    assert end - start == pytest.approx(walk.plan.params.period)
-    tau = np.array([start + 0.1, start + 0.1 + (end - start), start + 0.1 + 5 * (end - start)])
-    targets = program.at(tau)
-    np.testing.assert_allclose(targets[1], targets[0], atol=1e-9)
-    np.testing.assert_allclose(targets[2], targets[0], atol=1e-9)
-    assert walk.ik_method == "coupled"  # the Nao's shared HipYawPitch motor
 
 
 def test_a_walk_records_torques_within_the_servo_limits(nao_sim, nao):
@@ -120,3 +92,15 @@ def test_a_controller_can_change_the_servo_targets_each_tick(nao_sim, nao):
     assert seen[0] == 0.0 and len(seen) == len(result.t)
     model, data = nao_sim.model, nao_sim.data
     assert data.qpos[model.jnt_qposadr[model.joint("LKneePitch").id]] > 0.3
+
+
+def test_the_fall_rule_is_the_robots_and_a_run_may_name_another(nao_sim, nao):
+    """A standing robot (up-vector z ≈ 1) is fallen under a rule that asks for more than upright."""
+    stand = constant_program(nao.leg_joint_names, [0.0] * 12)
+    assert nao.fall == FallRule(up=0.6, height=0.5)  # magmaChallenge's, the preset's
+    assert nao_sim.run(stand, 0.5).falls == 0
+    strict = FallRule(up=0.9999999, height=0.5)
+    named = nao_sim.run(stand, 0.5, fall=strict)
+    assert named.falls >= 1 and named.fall_log[0].reason == "tilt" and named.fall_log[0].t == pytest.approx(0.01)
+    own = simulate(dataclasses.replace(nao, fall=strict), stand, 0.5)  # the robot's own rule by default
+    assert [f.t for f in own.fall_log] == [f.t for f in named.fall_log]

@@ -13,8 +13,9 @@ from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
 from gaitforge.robot import load_robot
 from gaitforge.sim.model import build_mjcf
+from gaitforge.sim.program import constant_program
 from gaitforge.sim.render import render_video
-from gaitforge.sim.runner import constant_program, simulate
+from gaitforge.sim.runner import simulate
 
 
 def test_simulate_writes_the_step_log_summary_and_cop_picture(tmp_path, capsys):

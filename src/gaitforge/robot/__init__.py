@@ -6,11 +6,11 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from gaitforge.robot.catalog import preset_names
     from gaitforge.robot.load import load_robot
-    from gaitforge.robot.schema import Foot, Joint, LegGeometry, Link, Robot, ServerJoint, ServerMap
+    from gaitforge.robot.schema import FallRule, Foot, Joint, LegGeometry, Link, Robot, ServerJoint, ServerMap
 
 _HOMES = {"load_robot": "gaitforge.robot.load", "preset_names": "gaitforge.robot.catalog",
-          **{n: "gaitforge.robot.schema" for n in ("Foot", "Joint", "LegGeometry", "Link", "Robot", "ServerJoint",
-                                                   "ServerMap")}}
+          **{n: "gaitforge.robot.schema" for n in ("FallRule", "Foot", "Joint", "LegGeometry", "Link", "Robot",
+                                                   "ServerJoint", "ServerMap")}}
 
 
 def __getattr__(name: str) -> Any:
@@ -21,4 +21,5 @@ def __getattr__(name: str) -> Any:
     globals()[name] = value
     return value
 
-__all__ = ["Foot", "Joint", "LegGeometry", "Link", "Robot", "ServerJoint", "ServerMap", "load_robot", "preset_names"]
+__all__ = ["FallRule", "Foot", "Joint", "LegGeometry", "Link", "Robot", "ServerJoint", "ServerMap", "load_robot",
+           "preset_names"]

@@ -9,8 +9,10 @@ q = 0). Links carry mass, centre of mass and inertia about the centre of mass
 in their own frame.
 
 On top of the tree the description names the two six-joint leg chains (hip to
-ankle, in kinematic order), the foot sole, and per-server joint mappings
-(names, signs, offsets and PD gains) for the simulators and RoboCup servers.
+ankle, in kinematic order), the foot sole, when the robot counts as fallen
+(``fall``: :class:`FallRule`, magmaChallenge's rule unless stated), and
+per-server joint mappings (names, signs, offsets and PD gains) for the
+simulators and RoboCup servers.
 
 Every number carries a source in ``sources`` (a free-form mapping from a
 dotted field path or topic to its citation), so a reader can check it.
@@ -87,6 +89,36 @@ class Foot:
 
 
 @dataclass(frozen=True)
+class FallRule:
+    """When the robot counts as fallen: the magmaChallenge rule.
+
+    Fallen when the torso's up-vector has a z component below ``up`` (0.6:
+    tilted more than acos 0.6 ≈ 53° from upright) or the torso is below
+    ``height`` × its standing height (0.5: half).
+    """
+
+    up: float = 0.6
+    height: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not -1.0 < self.up < 1.0:
+            raise RobotDescriptionError(f"fall.up: must be between -1 and 1 (an up-vector's z), got {self.up}")
+        if not 0.0 < self.height < 1.0:
+            raise RobotDescriptionError(
+                f"fall.height: must be a fraction of the standing height in (0, 1), got {self.height}"
+            )
+
+    def reason(self, up_z: float, torso_z: float, standing_z: float) -> str | None:
+        """``"tilt"`` or ``"height"`` when the torso (up-vector z ``up_z``, height ``torso_z`` m)
+        has fallen from ``standing_z`` m, else None; a tilt is named first."""
+        if up_z < self.up:
+            return "tilt"
+        if torso_z < self.height * standing_z:
+            return "height"
+        return None
+
+
+@dataclass(frozen=True)
 class ServerJoint:
     """How one robot joint appears to a server: names, sign and offset, PD gains.
 
@@ -159,6 +191,7 @@ class Robot:
     servers: Mapping[str, ServerMap] = field(default_factory=dict)
     sources: Mapping[str, str] = field(default_factory=dict)
     model: str = "multibody"
+    fall: FallRule = FallRule()
 
     # -- lookups -------------------------------------------------------------------------
     def link(self, name: str) -> Link:
@@ -328,6 +361,21 @@ def _parse_foot(data: Mapping[str, Any], where: str) -> Foot:
     return foot
 
 
+def _parse_fall(data: Mapping[str, Any], where: str) -> FallRule:
+    if not isinstance(data, Mapping):
+        raise RobotDescriptionError(f"{where}: expected an object, got {type(data).__name__}")
+    unknown = sorted(set(data) - {"up", "height"})
+    if unknown:
+        raise RobotDescriptionError(f"{where}: unknown field {unknown[0]!r} (expected 'up' and 'height')")
+    default = FallRule()
+    up = _number(data.get("up", default.up), f"{where}.up")
+    height = _number(data.get("height", default.height), f"{where}.height")
+    try:
+        return FallRule(up=up, height=height)
+    except RobotDescriptionError as exc:
+        raise RobotDescriptionError(f"{where.rsplit('.', 1)[0]}.{exc}") from None
+
+
 def _parse_servers(data: Mapping[str, Any], joint_names: set[str], where: str) -> dict[str, ServerMap]:
     servers: dict[str, ServerMap] = {}
     for server, spec in data.items():
@@ -405,6 +453,7 @@ def robot_from_dict(data: Mapping[str, Any], where: str = "robot") -> Robot:
         servers=_parse_servers(data.get("servers", {}), set(joint_names), f"{where}.servers"),
         sources={str(k): str(v) for k, v in data.get("sources", {}).items()},
         model=str(data.get("model", "multibody")),
+        fall=_parse_fall(data.get("fall", {}), f"{where}.fall"),
     )
     if robot.total_mass <= 0:
         raise RobotDescriptionError(f"{where}: robot has no mass (all link masses are 0)")

@@ -283,7 +283,8 @@ def tune(
     Returns the gains and every row evaluated."""
     from gaitforge.plan import default_params  # noqa: PLC0415
     from gaitforge.robot import load_robot  # noqa: PLC0415
-    from gaitforge.sim.runner import Simulator, walk_program  # noqa: PLC0415
+    from gaitforge.sim.program import walk_program  # noqa: PLC0415
+    from gaitforge.sim.runner import Simulator  # noqa: PLC0415
 
     robot = load_robot(robot_name)
     sim = Simulator(robot)

@@ -232,11 +232,11 @@ def _velocity_rows(qpos: np.ndarray, qpos_index: np.ndarray, dof_index: np.ndarr
 
 
 def planned_torques(robot: Robot, walk: Any, *, h: float | None = None, **model_options: Any) -> PlannedTorques:
-    """The torques ``walk`` (a :class:`~gaitforge.sim.runner.WalkProgram`) needs, over its start and
+    """The torques ``walk`` (a :class:`~gaitforge.sim.program.WalkProgram`) needs, over its start and
     one gait cycle (or the whole program when it does not loop), every ``h`` s (default the
     robot's control interval). See the module docstring for what is and is not modelled."""
     from gaitforge.kinematics.ik import root_from_hip  # noqa: PLC0415
-    from gaitforge.sim.runner import rest_pose  # noqa: PLC0415
+    from gaitforge.sim.program import rest_pose  # noqa: PLC0415
 
     inv = InverseDynamics(robot, **model_options)
     h = float(h or robot.control_dt)

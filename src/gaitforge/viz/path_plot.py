@@ -12,7 +12,7 @@ import numpy as np
 
 def plot_path(result: Any, path: str | Path, *, waypoints: Sequence[Sequence[float]] = (), origin: Any = None,
               title: str = "") -> Path:  # fmt: skip
-    """Write a top view of a :class:`~gaitforge.sim.runner.SimResult` (torso path, touch-downs by foot,
+    """Write a top view of a :class:`~gaitforge.sim.results.SimResult` (torso path, touch-downs by foot,
     falls as crosses); ``waypoints`` (x, y, θ in degrees) are in the frame ``origin`` (a Pose2: the
     torso at the start), drawn as arrows."""
     import matplotlib  # noqa: PLC0415

@@ -1,0 +1,74 @@
+"""Joint programs: interpolation, the looped gait cycle, holding, the rest pose, walks made playable."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.plan import default_params
+from gaitforge.sim.program import JointProgram, constant_program, rest_pose, walk_program
+
+
+def test_a_walk_program_repeats_one_gait_cycle(nao):
+    walk = walk_program(nao, default_params(nao))
+    program = walk.program
+    start, end = program.loop
+    assert end - start == pytest.approx(walk.plan.params.period)
+    tau = np.array([start + 0.1, start + 0.1 + (end - start), start + 0.1 + 5 * (end - start)])
+    targets = program.at(tau)
+    np.testing.assert_allclose(targets[1], targets[0], atol=1e-9)
+    np.testing.assert_allclose(targets[2], targets[0], atol=1e-9)
+    assert walk.ik_method == "coupled"  # the Nao's shared HipYawPitch motor
+
+
+
+
+def test_without_a_loop_the_program_interpolates_and_then_holds_its_last_pose():
+    program = JointProgram(np.array([0.0, 1.0, 2.0]), ("a", "b"), np.array([[0.0, 0.0], [1.0, -1.0], [3.0, 1.0]]))
+    np.testing.assert_allclose(program.at(np.array([0.5, 1.5, 2.0, 9.0])), [[0.5, -0.5], [2.0, 0.0], [3, 1], [3, 1]])
+    np.testing.assert_array_equal(program.first_pose, [0.0, 0.0])
+    held = constant_program(("a",), [0.25])
+    np.testing.assert_array_equal(held.at(np.array([0.0, 100.0])), [[0.25], [0.25]])
+
+
+def test_a_looped_program_wraps_later_times_into_its_window():
+    program = JointProgram(np.array([0.0, 1.0, 2.0, 3.0]), ("a",), np.array([[5.0], [0.0], [1.0], [0.0]]), (1.0, 3.0))
+    np.testing.assert_allclose(program.at(np.array([0.5, 2.0, 4.0, 6.5])), [[2.5], [1.0], [1.0], [0.5]])
+
+
+@pytest.mark.parametrize(
+    ("t", "angles", "loop", "message"),
+    [
+        ([0.0, 1.0], [[0.0]], None, "expected t"),
+        ([0.0, 0.0], [[0.0], [1.0]], None, "times must increase"),
+        ([0.0, 1.0], [[0.0], [math.nan]], None, "angles must be finite"),
+        ([0.0, 1.0], [[0.0], [1.0]], (0.5, 2.0), "loop"),
+    ],
+)
+def test_a_malformed_program_is_a_one_line_error(t, angles, loop, message):
+    with pytest.raises(GaitforgeError, match=message) as info:
+        JointProgram(np.array(t), ("a",), np.array(angles), loop)
+    assert "\n" not in str(info.value)
+
+
+def test_from_trajectory_reads_any_object_with_times_names_and_angles():
+    traj = SimpleNamespace(t=[0.0, 1.0], names=["a", "b"], angles=[[0.0, 1.0], [2.0, 3.0]])
+    program = JointProgram.from_trajectory(traj, loop=(0.0, 1.0))
+    assert program.names == ("a", "b") and program.loop == (0.0, 1.0) and program.angles.shape == (2, 2)
+
+
+def test_the_rest_pose_hangs_the_nao_arms_and_leaves_the_legs_to_the_program(nao):
+    pose = rest_pose(nao)
+    assert pose["LShoulderPitch"] == pytest.approx(math.pi / 2) and pose["RShoulderPitch"] == pytest.approx(math.pi / 2)
+    assert not set(pose) & set(nao.leg_joint_names)
+
+
+def test_an_unlooped_walk_plays_its_steps_once(nao):
+    walk = walk_program(nao, default_params(nao, steps=4), loop=False)
+    assert walk.program.loop is None and walk.plan.params.steps == 4
+    assert walk.program.t[-1] == pytest.approx(walk.plan.times()[-1])
+    assert walk.program.names == nao.leg_joint_names and walk.ik_max_error < 1e-6
