@@ -43,7 +43,7 @@ def test_a_whole_run_is_identical_on_serial_and_process():
         backend = make_backend(name, workers=2)
         try:
             objective = BackendObjective(noisy_neg_sphere, backend, seed=1)
-            opt = make_optimizer("pso", bounds, seed=1, budget=80, n_particles=8)
+            opt = make_optimizer("pso", bounds, seed=1, budget=80, popsize=8)
             results.append(run(Problem(objective, bounds), opt, progress=False))
         finally:
             backend.close()

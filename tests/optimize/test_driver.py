@@ -28,11 +28,11 @@ def test_budget_smaller_than_a_population(box, sphere) -> None:
 def test_unknown_optimizer_and_option(box) -> None:
     with pytest.raises(GaitforgeError, match=r"^unknown optimizer 'foo' \(choose from pso, cma, pyswarms, random\)$"):
         make_optimizer("foo", box, seed=0, budget=400)
-    with pytest.raises(GaitforgeError, match="unknown option 'popsize' for optimizer pso"):
-        make_optimizer("pso", box, seed=0, budget=400, popsize=10)
+    with pytest.raises(GaitforgeError, match="unknown option 'n_particles' for optimizer pso"):
+        make_optimizer("pso", box, seed=0, budget=400, n_particles=10)  # one name for the population: popsize
     with pytest.raises(GaitforgeError, match="unknown bh_strategy 'shrink'"):
         make_optimizer("pyswarms", box, seed=0, budget=400, bh_strategy="shrink")
-    assert make_optimizer(" PSO ", box, seed=0, budget=400, n_particles=20).popsize == 20
+    assert make_optimizer(" PSO ", box, seed=0, budget=400, popsize=20).popsize == 20
 
 
 def test_callback_after_every_generation_and_partial_budget(sphere) -> None:

@@ -214,7 +214,7 @@ def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, can
         options = {"x0": x0.tolist(), "sigma0": CMA_SIGMA0}
         popsize = default_popsize(bounds.dim)
     elif name in ("pso", "pyswarms"):
-        popsize, options = POPSIZE, {"n_particles": POPSIZE}
+        popsize, options = POPSIZE, {"popsize": POPSIZE}
     else:
         popsize, options = POPSIZE, {"popsize": POPSIZE}
     if candidates < popsize:

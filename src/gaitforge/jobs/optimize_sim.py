@@ -241,7 +241,7 @@ def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, can
         popsize = default_popsize(bounds.dim)
     elif name in ("pso", "pyswarms"):
         popsize = POPSIZE
-        options = {"n_particles": popsize}
+        options = {"popsize": popsize}
     else:
         popsize = POPSIZE
         options = {"popsize": popsize}

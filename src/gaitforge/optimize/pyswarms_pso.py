@@ -118,7 +118,7 @@ def _mt_state_from_json(rs: np.random.RandomState, s: Mapping[str, Any]) -> None
 
 
 class PySwarmsPSO(Optimizer):
-    """Global-best (star) PSO from pyswarms' backend, constriction coefficients by default."""
+    """Global-best (star) PSO from pyswarms' backend, constriction coefficients by default; ``popsize`` particles."""
 
     name = "pyswarms"
 
@@ -128,14 +128,14 @@ class PySwarmsPSO(Optimizer):
         *,
         budget: int,
         seed: int,
-        n_particles: int = 40,
+        popsize: int = 40,
         c1: float = 1.49618,
         c2: float = 1.49618,
         w: float = 0.7298,
         bh_strategy: str = "intermediate",
         vh_strategy: str = "unmodified",
     ) -> None:
-        super().__init__(bounds, budget=budget, popsize=n_particles, seed=seed)
+        super().__init__(bounds, budget=budget, popsize=popsize, seed=seed)
         if bh_strategy not in BOUNDARY_STRATEGIES:
             raise GaitforgeError(f"pyswarms: unknown bh_strategy {bh_strategy!r} "
                                  f"(choose from {', '.join(BOUNDARY_STRATEGIES)})")
@@ -154,11 +154,11 @@ class PySwarmsPSO(Optimizer):
         self._rs = np.random.RandomState(self.seed)
         with _as_global_rng(self._rs):
             self.swarm = backend.generators.create_swarm(
-                n_particles, self.dim, options=dict(self.options), bounds=self._box
+                n_particles=self.popsize, dimensions=self.dim, options=dict(self.options), bounds=self._box
             )
         # As GlobalBestPSO.optimize does: no personal best yet. Copy: pbest_pos defaults to position itself.
         self.swarm.pbest_pos = self.swarm.position.copy()
-        self.swarm.pbest_cost = np.full(n_particles, np.inf)
+        self.swarm.pbest_cost = np.full(self.popsize, np.inf)
         self.swarm.best_cost = np.inf
         # pyswarms' "intermediate" handler returns the unhandled positions on its first call
         # (no memory yet), leaving particles outside the box: give it the start positions.

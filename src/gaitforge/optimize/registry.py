@@ -43,7 +43,7 @@ def make_optimizer(name: str, bounds: Bounds, *, seed: int, budget: int, **optio
     """Build the optimiser called ``name`` over ``bounds`` for ``budget`` evaluations.
 
     ``seed`` makes the run reproducible; ``options`` go to the class (e.g.
-    ``n_particles=40`` for ``pso``, ``popsize=12`` for ``cma``).
+    ``popsize=40`` for ``pso``, ``sigma0=0.2`` for ``cma``; every optimiser takes ``popsize``).
     """
     key = str(name).strip().lower()
     if key not in OPTIMIZERS:
@@ -63,8 +63,7 @@ def restore_optimizer(state: Mapping[str, Any]) -> Optimizer:
     if cls is None:
         raise GaitforgeError(f"checkpoint names unknown optimizer {name!r} (choose from {', '.join(OPTIMIZERS)})")
     options = dict(state["config"])
-    popsize_option = {"pso": "n_particles", "pyswarms": "n_particles", "cma": "popsize", "random": "popsize"}[cls.name]
-    options[popsize_option] = state["popsize"]
+    options["popsize"] = state["popsize"]
     bounds = Bounds.from_dict(state["bounds"])
     opt = make_optimizer(cls.name, bounds, seed=state["seed"], budget=state["budget"], **options)
     opt.load_state_dict(state)

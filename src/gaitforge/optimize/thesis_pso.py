@@ -98,7 +98,7 @@ EPS_FRAC = 1e-12
 class ThesisPSO(Optimizer):
     """Adaptive PSO of eqs. 4.9–4.10 (see the module docstring for every detail).
 
-    Parameters: ``n_particles`` N (40), ``w_max``/``w_min`` (0.9/0.4),
+    Parameters: ``popsize`` N (40 particles), ``w_max``/``w_min`` (0.9/0.4),
     ``c_initial`` (2.0, used on the first update), ``v_max_frac`` (0.2 or
     ``None``), ``v0_frac`` (0.1).
 
@@ -114,14 +114,14 @@ class ThesisPSO(Optimizer):
         *,
         budget: int,
         seed: int,
-        n_particles: int = 40,
+        popsize: int = 40,
         w_max: float = 0.9,
         w_min: float = 0.4,
         c_initial: float = 2.0,
         v_max_frac: float | None = 0.2,
         v0_frac: float = 0.1,
     ) -> None:
-        super().__init__(bounds, budget=budget, popsize=n_particles, seed=seed)
+        super().__init__(bounds, budget=budget, popsize=popsize, seed=seed)
         if not (math.isfinite(w_max) and math.isfinite(w_min) and w_min <= w_max):
             raise GaitforgeError(f"pso: need finite w_min <= w_max, got w_min {w_min} and w_max {w_max}")
         if not (math.isfinite(c_initial) and c_initial > 0):
@@ -135,7 +135,7 @@ class ThesisPSO(Optimizer):
         self.v0_frac = float(v0_frac)
 
         self._rng = np.random.default_rng(self.seed)
-        n, d, low, high, width = n_particles, self.dim, bounds.low, bounds.high, bounds.width
+        n, d, low, high, width = self.popsize, self.dim, bounds.low, bounds.high, bounds.width
         self.x = self._rng.uniform(low, high, size=(n, d))
         self.v = self._rng.uniform(-self.v0_frac * width, self.v0_frac * width, size=(n, d))
         self.p = self.x.copy()
