@@ -201,3 +201,10 @@ def test_the_fall_rule_names_a_tilt_first_then_a_low_torso():
     assert rule.reason(0.59, 0.10, 0.32) == "tilt"
     assert rule.reason(0.61, 0.159, 0.32) == "height"
     assert rule.reason(0.61, 0.16, 0.32) is None  # at exactly half: still up
+
+
+def test_parent_joint_is_the_joint_carrying_a_link_and_none_for_the_root(thesis):
+    robot = robot_from_dict(thesis)
+    for joint in robot.joints:
+        assert robot.parent_joint(joint.child) is joint
+    assert robot.parent_joint(robot.root) is None

@@ -227,7 +227,7 @@ class Robot:
         # (link A -> B -> A, never reaching the root) would otherwise walk forever.
         for _ in range(len(self.joints)):
             position += np.asarray(joint.origin, dtype=float)
-            parent = self._joint_into(joint.parent)
+            parent = self.parent_joint(joint.parent)
             if parent is None:
                 if joint.parent != self.root:
                     raise RobotDescriptionError(
@@ -240,7 +240,8 @@ class Robot:
             f"robot {self.name!r}: joint {name!r} is on a loop of joints that never reaches the root {self.root!r}"
         )
 
-    def _joint_into(self, link_name: str) -> Joint | None:
+    def parent_joint(self, link_name: str) -> Joint | None:
+        """The joint that carries link ``link_name`` (its child), or None for the root link."""
         for joint in self.joints:
             if joint.child == link_name:
                 return joint

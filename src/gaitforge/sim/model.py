@@ -209,7 +209,9 @@ def grounded_geoms(robot: Robot) -> list[str]:
     for link in robot.links:
         if link.name in feet:
             continue
-        origin = height + (robot.joint_anchor(robot._joint_into(link.name).name)[2] if link.name != robot.root else 0.0)
+        origin = height
+        if link.name != robot.root:  # the root's frame is the robot frame; a link's is its joint's anchor
+            origin += robot.joint_anchor(robot.parent_joint(link.name).name)[2]
         for i, geom in enumerate(_geoms(link.geom)):
             if geom.get("type") in PRIMITIVES and origin + geom_lowest_z(geom) < 1e-3:
                 out.append(f"{link.name}_geom{i}")
@@ -265,70 +267,12 @@ def build_mjcf(
     scales every mass and inertia (robustness runs).
     """
     gains = servo_gains(robot, kp, kv)
-    feet = foot_links(robot)
-    foot_side = {link: side for side, link in feet.items()}
-    children: dict[str, list] = {}
-    for joint in joint_order(robot):
-        children.setdefault(joint.parent, []).append(joint)
-    scale_robot = robot if mass_scale == 1.0 else _scaled(robot, mass_scale)
     height = standing_height(robot)
-    grounded = set(grounded_geoms(robot))
     top = max(0.3, height * 1.6)
-
-    def body(link_name: str, indent: str) -> list[str]:
-        lines = [_inertial(scale_robot, link_name)]
-        side = foot_side.get(link_name)
-        if side is not None:
-            centre, half = sole_box(robot, side)
-            lines.append(
-                f'<geom name="{side}_sole" type="box" size="{_num(half)}" pos="{_num(centre)}" class="robot"/>'
-            )
-            touch = half + np.array([0.002, 0.002, 0.004])
-            lines.append(f'<site name="{side}_sole" type="box" size="{_num(touch)}" pos="{_num(centre)}" group="4"/>')
-            lines.append(f'<site name="{side}_ankle" pos="0 0 0" size="0.005" group="4"/>')
-        else:
-            for i, geom in enumerate(_geoms(robot.link(link_name).geom)):
-                gname = f"{link_name}_geom{i}"
-                lines.append(_geom_xml(gname, geom, f"link {link_name!r}", gname not in grounded))
-        for joint in children.get(link_name, []):
-            g = gains[joint.name]
-            lines.append(f'<body name={quoteattr(joint.child)} pos="{_num(joint.origin)}">')
-            lines.append(
-                f'  <joint name={quoteattr(joint.name)} type="hinge" axis="{_num(joint.axis)}" '
-                f'range="{_num(joint.range)}" armature="{g.armature:.6g}"/>'
-            )
-            lines.extend("  " + line for line in body(joint.child, indent + "  "))
-            lines.append("</body>")
-        return lines
-
-    root_lines = body(robot.root, "")
-    actuators = []
-    for joint in robot.joints:
-        g = gains[joint.name]
-        actuators.append(
-            f'<position name={quoteattr(joint.name)} joint={quoteattr(joint.name)} kp="{g.kp:.9g}" kv="{g.kv:.9g}" '
-            f'ctrlrange="{_num(joint.range)}" forcerange="{-g.max_torque:.9g} {g.max_torque:.9g}"/>'
-        )
-    equality = ""
-    coupled = coupled_joints(robot)
-    if coupled:
-        equality = (
-            f'<equality><joint name="hip_yaw_pitch" joint1="{coupled[0]}" joint2="{coupled[1]}" '
-            f'polycoef="0 1 0 0 0"/></equality>'
-        )
-    sensors = [
-        '<gyro name="imu_gyro" site="imu"/>',
-        '<accelerometer name="imu_acc" site="imu"/>',
-        '<framequat name="imu_quat" objtype="site" objname="imu"/>',
-        '<framepos name="imu_pos" objtype="site" objname="imu"/>',
-        '<velocimeter name="imu_vel" site="imu"/>',
-    ]
-    for side in SIDES:
-        sensors += [
-            f'<touch name="{side}_touch" site="{side}_sole"/>',
-            f'<force name="{side}_force" site="{side}_ankle"/>',
-            f'<torque name="{side}_torque" site="{side}_ankle"/>',
-        ]
+    root_lines = _body_lines(robot, gains, mass_scale)
+    actuators = _actuator_lines(robot, gains)
+    equality = _equality_xml(robot)
+    sensors = _sensor_lines()
     cam_pos = (0.0, -2.6 * height - 0.5, 0.25 * height)
     # the template's three longest tags, built apart so that the source stays within the line length
     robot_default = (
@@ -377,6 +321,91 @@ def build_mjcf(
 </mujoco>
 """
     return xml
+
+
+def _body_lines(robot: Robot, gains: Mapping[str, ServoGains], mass_scale: float) -> list[str]:
+    """The root body's contents, its child bodies nested: per link its inertial, then its geoms (a foot: the
+    sole box and its sites), then one ``<body>`` with a hinge per child joint."""
+    foot_side = {link: side for side, link in foot_links(robot).items()}
+    children: dict[str, list] = {}
+    for joint in joint_order(robot):
+        children.setdefault(joint.parent, []).append(joint)
+    scale_robot = robot if mass_scale == 1.0 else _scaled(robot, mass_scale)
+    grounded = set(grounded_geoms(robot))
+
+    def body(link_name: str) -> list[str]:
+        lines = [_inertial(scale_robot, link_name)]
+        side = foot_side.get(link_name)
+        if side is not None:
+            lines.extend(_sole_lines(robot, side))
+        else:
+            for i, geom in enumerate(_geoms(robot.link(link_name).geom)):
+                gname = f"{link_name}_geom{i}"
+                lines.append(_geom_xml(gname, geom, f"link {link_name!r}", gname not in grounded))
+        for joint in children.get(link_name, []):
+            g = gains[joint.name]
+            lines.append(f'<body name={quoteattr(joint.child)} pos="{_num(joint.origin)}">')
+            lines.append(
+                f'  <joint name={quoteattr(joint.name)} type="hinge" axis="{_num(joint.axis)}" '
+                f'range="{_num(joint.range)}" armature="{g.armature:.6g}"/>'
+            )
+            lines.extend("  " + line for line in body(joint.child))
+            lines.append("</body>")
+        return lines
+
+    return body(robot.root)
+
+
+def _sole_lines(robot: Robot, side: str) -> list[str]:
+    """A foot's sole box (:func:`sole_box`), the touch sensor's site over it and the ankle's force site."""
+    centre, half = sole_box(robot, side)
+    touch = half + np.array([0.002, 0.002, 0.004])
+    return [
+        f'<geom name="{side}_sole" type="box" size="{_num(half)}" pos="{_num(centre)}" class="robot"/>',
+        f'<site name="{side}_sole" type="box" size="{_num(touch)}" pos="{_num(centre)}" group="4"/>',
+        f'<site name="{side}_ankle" pos="0 0 0" size="0.005" group="4"/>',
+    ]
+
+
+def _actuator_lines(robot: Robot, gains: Mapping[str, ServoGains]) -> list[str]:
+    """One position servo per joint: its gains, the joint's range as control range, ±max torque."""
+    actuators = []
+    for joint in robot.joints:
+        g = gains[joint.name]
+        actuators.append(
+            f'<position name={quoteattr(joint.name)} joint={quoteattr(joint.name)} kp="{g.kp:.9g}" kv="{g.kv:.9g}" '
+            f'ctrlrange="{_num(joint.range)}" forcerange="{-g.max_torque:.9g} {g.max_torque:.9g}"/>'
+        )
+    return actuators
+
+
+def _equality_xml(robot: Robot) -> str:
+    """The Nao's shared HipYawPitch motor as a joint equality (q_R = q_L), or nothing."""
+    coupled = coupled_joints(robot)
+    if not coupled:
+        return ""
+    return (
+        f'<equality><joint name="hip_yaw_pitch" joint1="{coupled[0]}" joint2="{coupled[1]}" '
+        f'polycoef="0 1 0 0 0"/></equality>'
+    )
+
+
+def _sensor_lines() -> list[str]:
+    """The IMU at the root and, per foot, the sole's touch sensor and the ankle's force and torque."""
+    sensors = [
+        '<gyro name="imu_gyro" site="imu"/>',
+        '<accelerometer name="imu_acc" site="imu"/>',
+        '<framequat name="imu_quat" objtype="site" objname="imu"/>',
+        '<framepos name="imu_pos" objtype="site" objname="imu"/>',
+        '<velocimeter name="imu_vel" site="imu"/>',
+    ]
+    for side in SIDES:
+        sensors += [
+            f'<touch name="{side}_touch" site="{side}_sole"/>',
+            f'<force name="{side}_force" site="{side}_ankle"/>',
+            f'<torque name="{side}_torque" site="{side}_ankle"/>',
+        ]
+    return sensors
 
 
 def _scaled(robot: Robot, factor: float) -> Robot:
