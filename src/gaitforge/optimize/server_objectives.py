@@ -92,8 +92,9 @@ import numpy as np
 from gaitforge.engine import NO_SENSORS, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs.agent import rest_pose
-from gaitforge.optimize.sim_objectives import FALL_PENALTY, WORST_SCORE, apply_vector
+from gaitforge.optimize.rollout import FALL_PENALTY
+from gaitforge.optimize.sim_objectives import WORST_SCORE
+from gaitforge.optimize.sim_space import apply_vector
 from gaitforge.plan.params import GaitParams
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
@@ -102,6 +103,7 @@ from gaitforge.rcss.motion import EngineMotion
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import SERVERS, JointMap, server_map
 from gaitforge.rcss.session import run_agent
+from gaitforge.rcss.trial import rest_pose
 from gaitforge.robot.schema import Robot
 from gaitforge.servers import Server, ServerLaunchError, ServerNotBuilt, launch
 

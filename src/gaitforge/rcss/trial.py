@@ -39,13 +39,18 @@ REST_POSES: dict[str, dict[str, float]] = {
 }
 
 
+def rest_pose(robot: Robot) -> dict[str, float]:
+    """The angles of the joints the walk does not drive on a server (the arms hang down; none known: {})."""
+    return dict(REST_POSES.get(robot.name, {}))
+
+
 def engine_motion(robot: Robot, params: GaitParams, command: WalkCommand | None = None) -> EngineMotion:
     """The walk engine, straight at the gait's own speed unless ``command`` says otherwise."""
     command = command or WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
     engine = WalkEngine(robot, params)
     loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
     label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
-    return EngineMotion(engine, ConstantCommand(command), hold=REST_POSES.get(robot.name, {}), label=label)
+    return EngineMotion(engine, ConstantCommand(command), hold=rest_pose(robot), label=label)
 
 
 def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkProgram:
@@ -67,7 +72,7 @@ def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkPro
         swing_ends += [int(round(i * scale)) for i in np.flatnonzero(swinging[:-1] & ~swinging[1:]) + 1]
     return WalkProgram(names=tuple(robot.leg_joint_names), angles=angles,
                        velocities=np.gradient(angles, CYCLE_S, axis=0), swing_ends=tuple(sorted(swing_ends)),
-                       step_length=params.step_length, hold=REST_POSES.get(robot.name, {}),
+                       step_length=params.step_length, hold=rest_pose(robot),
                        label="straight-line baseline (fixed program)")  # fmt: skip
 
 

@@ -7,7 +7,8 @@
   ports (sync mode, no real time, referee off or on, ground truth), ended by
   SIGKILL of its own pid, and by the kernel if this process dies
   (:mod:`gaitforge.servers.launcher`, :mod:`gaitforge.servers.process`).
-- :class:`Trainer`: trainer commands on the monitor port (:mod:`gaitforge.servers.monitor`).
+- Trainer commands on a launched server's monitor port speak the protocol, so they
+  live a layer up: :class:`gaitforge.rcss.monitor.Trainer` (``Trainer.for_server(server)``).
 
 >>> from gaitforge.servers import launch  # doctest: +SKIP
 >>> with launch("rcssserver3d", ground_truth=True, referee=False) as server:  # doctest: +SKIP
@@ -23,7 +24,6 @@ from gaitforge.servers.install import (
     find_rcssservermj,
 )
 from gaitforge.servers.launcher import KINDS, Server, launch
-from gaitforge.servers.monitor import Trainer, move_agent_command
 
 __all__ = [
     "KINDS",
@@ -31,10 +31,8 @@ __all__ = [
     "Server",
     "ServerLaunchError",
     "ServerNotBuilt",
-    "Trainer",
     "cache_root",
     "find_rcssserver3d",
     "find_rcssservermj",
     "launch",
-    "move_agent_command",
 ]

@@ -35,7 +35,7 @@ rcssservermj (PyPI rcsssmj)
     ``--host 127.0.0.1 --sync --no-realtime --no-render`` on the chosen ports,
     in its folder (it writes ``console.log`` there). Ground truth is always
     on (``torso_pos`` / ``torso_quat``); ``referee=False`` swaps in a referee
-    that only keeps the clock (:mod:`gaitforge.servers._rcssservermj`).
+    that only keeps the clock (:mod:`gaitforge.servers.rcssservermj_entry`).
 
 Readiness: both ports are listening (checked in ``/proc/net/tcp`` where it
 exists, so no probe connection reaches the server; else by connecting), and
@@ -68,7 +68,6 @@ from gaitforge.servers.install import (
     find_rcssserver3d,
     find_rcssservermj,
 )
-from gaitforge.servers.monitor import Trainer
 from gaitforge.servers.process import ChildProcess, free_ports, spawn
 
 ServerKind = Literal["rcssserver3d", "rcssservermj"]
@@ -108,15 +107,6 @@ class Server:
     def log_tail(self, lines: int = 20) -> str:
         """The last lines of the server's own output."""
         return self.process.log_tail(lines)
-
-    def trainer(self, timeout: float = 5.0) -> Trainer:
-        """A connection to the monitor port that sends trainer commands (close it, or ``with`` it).
-
-        Without the referee it refuses the commands that would crash rcssserver3d
-        (:mod:`gaitforge.servers.monitor`); rcssservermj takes them either way.
-        """
-        referee = self.referee or self.kind != "rcssserver3d"
-        return Trainer(self.host, self.monitor_port, timeout=timeout, referee=referee)
 
     def stop(self) -> None:
         """SIGKILL the server (its own pid, then its own process group), reap it, remove its folder."""
@@ -310,7 +300,7 @@ def _start_rcssserver3d(
 
 def _start_rcssservermj(here: Path, agent_port: int, monitor_port: int, referee: bool) -> ChildProcess:
     find_rcssservermj()  # a clear error when rcsssmj is not installed
-    argv = [sys.executable, "-m", "gaitforge.servers._rcssservermj", "--host", HOST, "--aport", str(agent_port),
+    argv = [sys.executable, "-m", "gaitforge.servers.rcssservermj_entry", "--host", HOST, "--aport", str(agent_port),
             "--mport", str(monitor_port), "--sync", "--no-realtime", "--no-render"]  # fmt: skip
     if not referee:
         argv.append("--gaitforge-no-referee")

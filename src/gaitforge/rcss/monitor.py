@@ -17,8 +17,12 @@ Without the referee (``launch(referee=False)``) rcssserver3d's trainer parser
 has no ``SoccerRuleAspect``, and ``(dropBall)``, ``(repos ...)`` and a
 ``(select)`` without a player dereference it: the server dies (seen: exit 1
 on ``(dropBall)``). A trainer made with ``referee=False`` (as
-:meth:`Server.trainer <gaitforge.servers.launcher.Server.trainer>` does for
-such a server) refuses those commands instead.
+:meth:`Trainer.for_server` does for such a server) refuses those commands
+instead.
+
+>>> with launch("rcssserver3d", ground_truth=True) as server:  # doctest: +SKIP
+...     with Trainer.for_server(server) as trainer:
+...         trainer.place_nao("Left", 1, -14.0, 0.0, heading_deg=0.0)
 
 The servers also stream to every monitor (rcssserver3d: the scene graph and
 game state; rcssservermj: its state) and a monitor that never reads would
@@ -35,10 +39,13 @@ import math
 import socket
 import threading
 from types import TracebackType
-from typing import Self
+from typing import TYPE_CHECKING, Self
 
 from gaitforge.rcss.errors import ProtocolError, ServerClosed, ServerUnavailable
 from gaitforge.rcss.framing import FrameDecoder, encode
+
+if TYPE_CHECKING:
+    from gaitforge.servers.launcher import Server
 
 _POLL_S = 0.2  # the shared socket timeout: how quickly the reader notices close()
 
@@ -92,6 +99,16 @@ class Trainer:
         self._closed = threading.Event()
         self._reader = threading.Thread(target=self._read, name=f"trainer-{port}", daemon=True)
         self._reader.start()
+
+    @classmethod
+    def for_server(cls, server: Server, timeout: float = 5.0) -> Trainer:
+        """A trainer on a launched ``server``'s monitor port (close it, or ``with`` it).
+
+        Without the referee it refuses the commands that would crash rcssserver3d
+        (see the module docstring); rcssservermj takes them either way.
+        """
+        referee = server.referee or server.kind != "rcssserver3d"
+        return cls(server.host, server.monitor_port, timeout=timeout, referee=referee)
 
     # --- commands ----------------------------------------------------------------------------
 
@@ -155,13 +172,20 @@ class Trainer:
             if not chunk:
                 self._error = "the server closed the connection"
                 break
+            self._keep(decoder, chunk)
+        self._closed.set()
+
+    def _keep(self, decoder: FrameDecoder, chunk: bytes) -> None:
+        """Count the messages ``chunk`` completes and keep the newest; a non-UTF-8 frame is dropped alone."""
+        data = chunk
+        while True:
             try:
-                for message in decoder.feed(chunk):
+                for message in decoder.feed(data):
                     self._latest = message
                     self._received += 1
+                return
             except ProtocolError:
-                continue  # a non-UTF-8 frame is dropped; the stream goes on
-        self._closed.set()
+                data = b""  # the bad frame is gone from the buffer (resync decoder): the frames after it still count
 
     def _why(self) -> str:
         return f" ({self._error})" if self._error else ""

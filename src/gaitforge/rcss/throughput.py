@@ -1,4 +1,4 @@
-"""``python -m gaitforge.servers.throughput``: sync cycles per wall second of one private server.
+"""``python -m gaitforge.rcss.throughput``: sync cycles per wall second of one private server.
 
 One trivial agent (it only answers ``(syn)``; the Nao stands still after a
 beam, K1 is dropped at its spawn point) on a freshly launched server, in sync
@@ -26,11 +26,10 @@ import sys
 import time
 from pathlib import Path
 
+from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.perception import parse_perception
 from gaitforge.servers.launcher import KINDS, launch
-
-CYCLE_S = 0.02
 
 
 def _wiggle(cycle: int) -> str:
@@ -95,7 +94,7 @@ def _cpu_seconds(pid: int) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m gaitforge.servers.throughput", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m gaitforge.rcss.throughput", description=__doc__.splitlines()[0])
     parser.add_argument("--server", choices=KINDS, default="rcssserver3d")
     parser.add_argument("--cycles", type=int, default=3000, help="timed cycles (default 3000 = 60 simulated s)")
     parser.add_argument("--warmup", type=int, default=100)

@@ -1,4 +1,4 @@
-"""``python -m gaitforge.servers._rcssservermj [--gaitforge-no-referee] <rcssservermj options>``.
+"""``python -m gaitforge.servers.rcssservermj_entry [--gaitforge-no-referee] <rcssservermj options>``.
 
 rcsssmj's own ``rcssservermj`` entry point, optionally with the referee off.
 rcsssmj 0.2.1 has no switch for that, so this wrapper swaps in a referee that

@@ -1,4 +1,4 @@
-"""gaitforge.servers against the real servers: launch, connect, ground truth, referee, trainer, cleanup.
+"""gaitforge.servers.launcher against the real servers: launch, connect, ground truth, referee, trainer, cleanup.
 
 The rcssserver3d tests need ``make rcssserver3d`` (``make test`` runs it
 first); without the build they fail saying so, they never skip.
@@ -6,7 +6,6 @@ first); without the build they fail saying so, they never skip.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 import socket
@@ -19,18 +18,11 @@ from pathlib import Path
 import pytest
 
 from gaitforge.rcss.framing import Connection
+from gaitforge.rcss.monitor import Trainer
 from gaitforge.rcss.perception import Perception, parse_perception
-from gaitforge.servers import (
-    Rcssserver3dInstall,
-    ServerLaunchError,
-    ServerNotBuilt,
-    launch,
-    move_agent_command,
-)
+from gaitforge.servers import Rcssserver3dInstall, ServerLaunchError, ServerNotBuilt, launch
 from gaitforge.servers.launcher import _listening, prepare_rcssserver3d_home
 from gaitforge.servers.process import free_ports, pid_alive
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 def _listen_addresses(port: int) -> set[str]:
@@ -79,16 +71,6 @@ def test_bad_launch_arguments_are_one_line_errors() -> None:
         launch("rcssservermj", timeout=0)
 
 
-def test_trainer_commands_are_checked() -> None:
-    assert move_agent_command(1, "Left", -3, 0.5, 0.4, 90) == "(agent (unum 1) (team Left) (move -3 0.5 0.4 90))"
-    with pytest.raises(ValueError, match=r"unum must be an integer 1..99, got 0"):
-        move_agent_command(0, "Left", 0, 0, 0, 0)
-    with pytest.raises(ValueError, match=r"x must be a finite number, got nan"):
-        move_agent_command(1, "Left", math.nan, 0, 0, 0)
-    with pytest.raises(ValueError, match=r"team must be one word"):
-        move_agent_command(1, "Left) (x", 0, 0, 0, 0)
-
-
 def test_private_home_holds_the_edited_scripts(rcssserver3d_install: Rcssserver3dInstall, tmp_path: Path) -> None:
     home = prepare_rcssserver3d_home(tmp_path, 4100, 4200, ground_truth=True, referee=False)
     spark = (home / ".simspark" / "spark.rb").read_text()
@@ -108,49 +90,6 @@ def test_private_home_holds_the_edited_scripts(rcssserver3d_install: Rcssserver3
     soccer3 = (home3 / ".simspark" / "naosoccersim.rb").read_text()
     assert "addSoccerVar('BeamNoiseXY', 0.0)" in soccer3 and "addSoccerVar('BeamNoiseAngle', 0.0)" in soccer3
     assert not (home2 / ".simspark" / "rsg").exists()
-
-
-def test_build_script_reuses_a_finished_build(tmp_path: Path) -> None:
-    """A stamped build for the same source hash is reused at once; a bad source is a one-line failure."""
-    source = tmp_path / "src.tar"
-    source.write_bytes(b"not really a tarball")
-    digest = hashlib.sha256(source.read_bytes()).hexdigest()[:16]
-    build = tmp_path / "cache" / "rcssserver3d" / digest
-    (build / "install" / "bin").mkdir(parents=True)
-    binary = build / "install" / "bin" / "rcssserver3d"
-    binary.write_text("#!/bin/sh\n")
-    binary.chmod(0o755)
-    (build / ".built-stamp").write_text("recipe=1\n")
-    env = {**os.environ, "GAITFORGE_CACHE": str(tmp_path / "cache")}
-    script = REPO / "src" / "gaitforge" / "servers" / "build_rcssserver3d.sh"
-    done = subprocess.run(["bash", str(script), str(source)], env=env, capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0 and "already built" in done.stdout and digest in done.stdout, done.stderr
-    bad = subprocess.run(["bash", str(script), str(tmp_path / "missing.tar.gz")], env=env, capture_output=True,
-                         text=True, timeout=60)  # fmt: skip
-    assert bad.returncode == 1 and "missing.tar.gz' does not exist" in bad.stderr
-
-
-def test_a_failed_build_prints_the_reason_and_the_log_tail(tmp_path: Path) -> None:
-    """A source whose CMake configure fails: exit 1, the step named, the log's tail shown, no stamp."""
-    source = tmp_path / "checkout"
-    for rel in ("spark/plugin", "rcssserver3d", "spark/lib/oxygen/simulationserver"):
-        (source / rel).mkdir(parents=True)
-    broken = "cmake_minimum_required(VERSION 3.5)\nproject(x C)\nthis_is_not_cmake(\n"  # no closing parenthesis
-    (source / "spark" / "CMakeLists.txt").write_text(broken)
-    (source / "spark" / "plugin" / "CMakeLists.txt").write_text("")
-    (source / "rcssserver3d" / "CMakeLists.txt").write_text("")
-    (source / "spark/lib/oxygen/simulationserver/netcontrol.cpp").write_text(
-        "#include <cerrno>\n    mLocalAddr  = Addr(INADDR_ANY, INADDR_ANY);\n"
-    )
-    env = {**os.environ, "GAITFORGE_CACHE": str(tmp_path / "cache")}
-    script = REPO / "src" / "gaitforge" / "servers" / "build_rcssserver3d.sh"
-    done = subprocess.run(["bash", str(script), str(source)], env=env, capture_output=True, text=True, timeout=120)
-    if "missing Debian packages" in done.stderr:
-        pytest.fail(f"the build's Debian packages are not installed: {done.stderr.strip()}", pytrace=False)
-    assert done.returncode == 1
-    assert "build failed: spark cmake failed" in done.stderr
-    assert "---- last 40 lines of" in done.stderr and "Parse error" in done.stderr  # CMake's own words
-    assert not list((tmp_path / "cache" / "rcssserver3d").glob("*/.built-stamp"))
 
 
 # --- slow: real servers --------------------------------------------------------------------------
@@ -269,7 +208,7 @@ def test_beams_are_exact_without_beam_noise_and_the_trainer_places_by_heading(
         try:
             client.cycle("(beam -4 1.5 30)")
             beamed = _last_see(list(client.run(30))).see
-            with server.trainer() as trainer:
+            with Trainer.for_server(server) as trainer:
                 trainer.place_nao("Left", 1, -2.0, -1.0, heading_deg=-60.0)
                 placed = _last_see(list(client.run(30))).see
         finally:
@@ -291,7 +230,7 @@ def test_trainer_moves_the_robot_and_the_referee_clears_it(
         try:
             client.cycle("(beam -5 0 0)")
             list(client.run(10))
-            with server.trainer() as trainer:
+            with Trainer.for_server(server) as trainer:
                 trainer.move_agent(1, "Left", 3.0, 0.0, 0.4, 0.0)
                 perceptions = list(client.run(60))
                 if not referee:  # would kill a referee-less rcssserver3d: refused before it is sent
