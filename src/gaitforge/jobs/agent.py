@@ -41,9 +41,10 @@ from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
 from gaitforge.rcss.session import run_agent
-from gaitforge.rcss.trial import REST_POSES
+from gaitforge.rcss.trial import rest_pose
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot
+from gaitforge.sim.numeric_ik import walk_angles
 
 SUMMARY_KEYS = ["time_s", "steps", "falls", "distance_m", "speed_mps", "complete", "server", "cycles"]
 
@@ -57,18 +58,11 @@ MAX_AUTO_STEPS = 1000
 
 
 def leg_angles(robot: Robot, traj: Any, method: str = "auto") -> tuple[np.ndarray, str]:
-    """The 12 leg angles of a Cartesian trajectory and the IK used (adapter over the IK modules).
+    """The 12 leg angles of a Cartesian trajectory and the IK used.
 
-    Uses :func:`gaitforge.sim.numeric_ik.walk_angles` (closed form where the
-    legs fit it, numerical otherwise); without that module, the closed-form
-    :func:`gaitforge.kinematics.ik.trajectory_ik` (Nao-family legs only).
+    :func:`gaitforge.sim.numeric_ik.walk_angles`: closed form where the legs
+    fit it, numerical otherwise (``method``: auto, analytic, numeric).
     """
-    try:
-        from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
-    except ImportError:
-        from gaitforge.kinematics.ik import trajectory_ik  # noqa: PLC0415
-
-        return trajectory_ik(robot, traj), "analytic"
     result = walk_angles(robot, traj, method)
     return result.angles, result.method
 
@@ -92,7 +86,7 @@ def walk_program(robot: Robot, params: GaitParams, ik: str = "auto") -> WalkProg
         swing_ends = [int(round(i * scale)) for i in swing_ends]
         angles = resample(t, angles)
     velocities = np.gradient(angles, CYCLE_S, axis=0) if len(angles) > 1 else np.zeros_like(angles)
-    hold = {name: value for name, value in REST_POSES.get(robot.name, {}).items()}
+    hold = rest_pose(robot)
     label = f"planned gait: {params.steps} steps of {params.step_length:.3f} m, T = {params.period:.3f} s, {method} IK"
     return WalkProgram(
         names=tuple(robot.leg_joint_names),
@@ -135,15 +129,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="start a private server on free loopback ports (ground truth on), walk, and end it")
     parser.add_argument("--seed", type=int, default=0, help="seed of --command random (default 0)")
     add_command_options(parser)
-    add_plan_options(parser)
-    parser.set_defaults(robot=None)
-    for action in parser._actions:  # the shared option's help names nao-thesis as the default
-        if action.dest == "robot":
-            action.help = "robot (default K1 for rcssservermj, nao-simspark for rcssserver3d)"
-        if action.dest == "gait_steps":
-            action.help = "number of steps (default: enough to walk --duration without stopping)"
-        if action.dest == "gait_dt":
-            action.help = "ignored: the agent samples the plan at the server's 20 ms cycle"
+    add_plan_options(
+        parser,
+        robot_default=None,  # the server's own robot: DEFAULT_ROBOT
+        robot_help="robot (default K1 for rcssservermj, nao-simspark for rcssserver3d)",
+        helps={"steps": "number of steps (default: enough to walk --duration without stopping)",
+               "dt": "ignored: the agent samples the plan at the server's 20 ms cycle"},
+    )
 
 
 def agent_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams, AgentConfig]:
@@ -185,11 +177,6 @@ def engine_motion(robot: Robot, params: GaitParams, args: argparse.Namespace):
     gains = "closed loop" if engine.stabiliser.gains.active else "open loop"
     label = f"walk engine ({gains}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
     return EngineMotion(engine, commands, hold=rest_pose(robot), label=label)
-
-
-def rest_pose(robot: Robot) -> dict[str, float]:
-    """The angles of the joints the walk does not drive (the arms hang down)."""
-    return dict(REST_POSES.get(robot.name, {}))
 
 
 def run(args: argparse.Namespace) -> int:
