@@ -40,8 +40,9 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.jobs import optimize_server, optimize_sim
-from gaitforge.jobs.options import add_plan_options, plan_inputs
-from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
+from gaitforge.jobs.explicit import resolve
+from gaitforge.jobs.options import add_plan_options
+from gaitforge.jobs.resume import checkpoint_of, robot_and_gait
 from gaitforge.optimize import Bounds, Generation, Optimizer, make_optimizer, optimizer_names, restore_optimizer
 from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
 from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
@@ -56,12 +57,11 @@ from gaitforge.optimize.hip_problem import (
     thesis_bounds,
 )
 from gaitforge.optimize.sim_objectives import SIM_OBJECTIVES
-from gaitforge.plan.params import HIP_PARAMETERS, GaitParams, params_from_dict, save_gait
+from gaitforge.plan.params import HIP_PARAMETERS, GaitParams, save_gait
 from gaitforge.plan.walk import plan_walk
 from gaitforge.results import prepare_out_dir, write_summary
-from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
-from gaitforge.stability.objective import judge_plan
+from gaitforge.stability.judge import judge_plan
 
 PICTURES = ("convergence.png", "zmp_before.png", "zmp_after.png")
 DEFAULTS: dict[str, Any] = {
@@ -147,27 +147,13 @@ def compare_config(saved: Mapping[str, Any], given: Mapping[str, Any], folder: s
 
 def _setup(args: argparse.Namespace) -> tuple[Robot, GaitParams, dict[str, Any], Optimizer, Path, float, bool]:
     """Robot, base parameters, config, optimiser (fresh or restored), out folder, earlier wall time, resumed?"""
-    saved: dict[str, Any] | None = None
-    checkpoint: dict[str, Any] | None = None
-    if args.resume:
-        checkpoint = load_checkpoint(args.resume, (*CONFIG_KEYS, "robot_source"))
-        saved = checkpoint["config"]
-    elif not args.out:
-        raise GaitforgeError("--out DIR is required (or --resume DIR)")
+    checkpoint = checkpoint_of(args, CONFIG_KEYS)
+    saved = checkpoint["config"] if checkpoint else None
 
     def pick(name: str) -> Any:
-        value = getattr(args, name, None)
-        if value is not None:
-            return value
-        return saved[name] if saved is not None else DEFAULTS[name]
+        return resolve(args, name, saved, default=DEFAULTS[name])
 
-    robot_source = args.robot if args.robot is not None else (saved["robot_source"] if saved else DEFAULTS["robot"])
-    args.robot = robot_source
-    if saved is not None and not gait_flags_given(args):
-        robot = load_robot(robot_source)
-        params = params_from_dict(saved["params"], where=f"{CHECKPOINT} params")
-    else:
-        robot, params = plan_inputs(args)
+    robot_source, robot, params = robot_and_gait(args, saved, DEFAULTS["robot"])
     objective, name, budget, seed = pick("objective"), pick("optimizer"), pick("budget"), pick("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise GaitforgeError(f"--seed must be a non-negative integer, got {seed}")

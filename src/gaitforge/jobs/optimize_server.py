@@ -36,25 +36,31 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from gaitforge.errors import GaitforgeError
+from gaitforge.jobs.explicit import resolve
 from gaitforge.jobs.options import plan_inputs
-from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
-from gaitforge.optimize import Bounds, Optimizer, Problem, make_optimizer, restore_optimizer
+from gaitforge.jobs.resume import checkpoint_of, load_checkpoint, robot_and_gait
+from gaitforge.jobs.rollout_runs import (
+    check_backend_options,
+    check_eval_duration,
+    check_seed_and_budget,
+    compare_to_checkpoint,
+    new_optimizer,
+    result_lines,
+    summary_fields,
+    write_before_after,
+)
+from gaitforge.optimize import Bounds, Optimizer, Problem, restore_optimizer
 from gaitforge.optimize.backends import Backend, BackendObjective, make_backend
-from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
-from gaitforge.optimize.cma_es import default_popsize
+from gaitforge.optimize.checkpoint import drive_with_checkpoints
 from gaitforge.optimize.param_bounds import load_param_bounds
 from gaitforge.optimize.sim_space import optional_bounds, vector_of
-from gaitforge.plan.params import GaitParams, params_from_dict
+from gaitforge.plan.params import GaitParams
 from gaitforge.results import prepare_out_dir, write_summary
-from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
 
 OBJECTIVES = ("server-speed",)
@@ -70,8 +76,6 @@ SERVER_DEFAULTS: dict[str, Any] = {
 }
 #: Settings a resumed run must share with its checkpoint (not the backend or the worker count).
 SERVER_CONFIG_KEYS = ("robot", "objective", "optimizer", "budget", "seed", "bounds", "params", "settings")
-POPSIZE = 12  # swarm / random search (CMA-ES: 4 + 3 ln d)
-CMA_SIGMA0 = 0.2  # of the box width, as for the physics objectives
 FAULT_LOG = "faults.jsonl"
 #: Options of the physics objectives that mean nothing in a server.
 _SIM_ONLY = ("push", "weights", "ignore_speed_limits")
@@ -130,48 +134,28 @@ def _setup(args: argparse.Namespace):
     from gaitforge.rcss.cycle import CYCLE_S  # noqa: PLC0415
     from gaitforge.sim.balance import with_gains  # noqa: PLC0415
 
-    saved = checkpoint = None
-    if args.resume:
-        checkpoint = load_checkpoint(args.resume, (*SERVER_CONFIG_KEYS, "robot_source"))
-        saved = checkpoint["config"]
-    elif not args.out:
-        raise GaitforgeError("--out DIR is required (or --resume DIR)")
+    checkpoint = checkpoint_of(args, SERVER_CONFIG_KEYS)
+    saved = checkpoint["config"] if checkpoint else None
 
     def pick(name: str) -> Any:
-        value = getattr(args, name, None)
-        if value is not None:
-            return value
-        if saved is not None:
-            if name in saved:
-                return saved[name]
-            if name in saved.get("settings", {}):
-                return saved["settings"][name]
-        return SERVER_DEFAULTS[name]
+        return resolve(args, name, saved, (saved or {}).get("settings"), default=SERVER_DEFAULTS[name])
 
     server = pick("server")
     closed_loop = bool(args.closed_loop) if args.closed_loop is not None else bool(saved and saved.get("closed_loop"))
-    robot_source = args.robot if args.robot is not None else (saved["robot_source"] if saved else DEFAULT_ROBOT[server])
-    args.robot = robot_source
-    if saved is not None and not gait_flags_given(args):
-        robot = load_robot(robot_source)
-        params = params_from_dict(saved["params"], where=f"{CHECKPOINT} params")
-    else:
-        shipped = SERVER_GAITS.get((server, robot_source))
+
+    def server_gait(args: argparse.Namespace) -> tuple[Robot, GaitParams]:
+        shipped = SERVER_GAITS.get((server, args.robot))
         if args.params is None and shipped:
             args.params = str(gait_path(shipped))  # as gaitforge agent does
         robot, params = plan_inputs(args)
         params = params.replace(dt=CYCLE_S)  # the agent samples at the server's cycle
-        if closed_loop:
-            params = with_gains(params, DEFAULT_GAINS, keep=True)
+        return robot, with_gains(params, DEFAULT_GAINS, keep=True) if closed_loop else params
+
+    robot_source, robot, params = robot_and_gait(args, saved, DEFAULT_ROBOT[server], server_gait)
     name, budget, seed = pick("optimizer"), pick("budget"), pick("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise GaitforgeError(f"--seed must be a non-negative integer, got {seed}")
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise GaitforgeError(f"--budget must be a positive number of roll-outs, got {budget}")
+    check_seed_and_budget(seed, budget)
     settings = ServerSettings(server=server, horizon=float(pick("horizon")), rollouts=int(pick("rollouts")))
-    eval_duration = float(pick("eval_duration"))
-    if not (math.isfinite(eval_duration) and 0 < eval_duration <= 100_000):
-        raise GaitforgeError(f"--eval-duration must be in (0, 100000] s, got {eval_duration}")
+    eval_duration = check_eval_duration(float(pick("eval_duration")))
     if args.param_bounds or saved is None:
         bounds = search_bounds(args.param_bounds, robot, params, closed_loop)
     else:
@@ -191,36 +175,14 @@ def _setup(args: argparse.Namespace):
         "closed_loop": closed_loop,
     }
     if checkpoint is not None:
-        for key in SERVER_CONFIG_KEYS:
-            diff = first_difference(saved.get(key), config.get(key), key)
-            if diff:
-                raise GaitforgeError(f"--resume {str(args.resume)!r}: this run differs from the checkpoint's ({diff})")
+        compare_to_checkpoint(saved, config, SERVER_CONFIG_KEYS, str(args.resume))
         optimizer = restore_optimizer(checkpoint["state"])
         wall_before = float(checkpoint.get("wall_s") or 0.0)
     else:
-        optimizer = _new_optimizer(name, bounds, params, seed, candidates, settings.rollouts)
+        optimizer = new_optimizer(name, bounds, params, seed, candidates, settings.rollouts)
         wall_before = 0.0
     out = prepare_out_dir(args.out or args.resume)
     return robot, params, bounds, settings, config, optimizer, out, wall_before, checkpoint is not None
-
-
-def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, candidates: int,
-                   rollouts: int) -> Optimizer:
-    options: dict[str, Any]
-    if name == "cma":
-        if bounds.dim < 2:
-            raise GaitforgeError("cma needs at least 2 searched parameters; use --optimizer pso or random")
-        x0 = np.clip(vector_of(params, bounds.names), bounds.low, bounds.high)
-        options = {"x0": x0.tolist(), "sigma0": CMA_SIGMA0}
-        popsize = default_popsize(bounds.dim)
-    elif name in ("pso", "pyswarms"):
-        popsize, options = POPSIZE, {"popsize": POPSIZE}
-    else:
-        popsize, options = POPSIZE, {"popsize": POPSIZE}
-    if candidates < popsize:
-        raise GaitforgeError(f"--budget {candidates * rollouts}: one generation of {name} needs {popsize} "
-                             f"candidates x {rollouts} roll-outs = {popsize * rollouts} roll-outs")
-    return make_optimizer(name, bounds, seed=seed, budget=candidates, **options)
 
 
 def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], None] | None = None,
@@ -228,14 +190,7 @@ def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], No
     """Set up, run (or resume) on the chosen backend, walk before/after, write every file."""
     from gaitforge.optimize.server_objectives import ServerObjective, stop_servers  # noqa: PLC0415
 
-    for flag in ("horizon", "eval_duration"):
-        value = getattr(args, flag, None)
-        if value is not None and not math.isfinite(value):
-            raise GaitforgeError(f"--{flag.replace('_', '-')} must be finite, got {value}")
-    if args.address and (args.backend or "ray") != "ray":
-        raise GaitforgeError("--address names a Ray cluster; use it with --backend ray")
-    if args.workers is not None and args.workers < 1:
-        raise GaitforgeError(f"--workers must be at least 1, got {args.workers}")
+    check_backend_options(args, ("horizon", "eval_duration"))
     robot, params, bounds, settings, config, optimizer, out, wall_before, resumed = _setup(args)
     backend_name = args.backend or ("ray" if args.address else SERVER_DEFAULTS["backend"])
     backend = make_backend(backend_name, args.workers, args.address)
@@ -281,44 +236,25 @@ def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict
 def write_outputs(out: Path, robot: Robot, params: GaitParams, score, optimizer: Optimizer, config: Mapping[str, Any],
                   backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
                   resumed_at: int | None) -> dict[str, Any]:
-    from gaitforge.jobs.optimize_sim import write_before_after  # noqa: PLC0415 - the MuJoCo job's outputs, shared
+    """Every file of the run (:func:`~gaitforge.jobs.rollout_runs.write_before_after`, ``faults.jsonl``) and its
+    summary, with the server's figures: its name, roll-outs per second, faults."""
     from gaitforge.optimize.server_objectives import read_faults  # noqa: PLC0415
 
     files, before, after, eval_s = write_before_after(out, robot, params, score, optimizer, config, plots,
                                                       evaluate_walk)  # fmt: skip
-    duration = float(config["eval_duration"])
-    best_x = optimizer.best_x
     faults = read_faults(out / FAULT_LOG)
     if faults:
         files.append(FAULT_LOG)
-    rollouts = int(config["settings"]["rollouts"])
-    bounds = optimizer.bounds
+    rollouts = optimizer.evaluations * int(config["settings"]["rollouts"])
+    extra = {
+        "objective": {"server": config["settings"]["server"]},
+        "wall_s": {"rollouts_per_s": rollouts / wall_s if wall_s > 0 else None},
+        "settings": {"closed_loop": bool(config.get("closed_loop"))},
+    }
+    fields = summary_fields(optimizer, config, backend, wall_s=wall_s, eval_s=eval_s, interrupted=interrupted,
+                            resumed_at=resumed_at, before=before, after=after, extra=extra)
     return write_summary(
-        out, "optimize", robot.name, files,
-        optimizer=config["optimizer"],
-        objective=config["objective"],
-        server=config["settings"]["server"],
-        seed=config["seed"],
-        budget=config["budget"],
-        evaluations=optimizer.evaluations * rollouts,
-        evaluations_unit="roll-outs",
-        candidates=optimizer.evaluations,
-        rollouts_per_candidate=rollouts,
-        generations=optimizer.generation,
-        popsize=optimizer.popsize,
-        wall_s=wall_s,
-        rollouts_per_s=optimizer.evaluations * rollouts / wall_s if wall_s > 0 else None,
-        eval_wall_s=eval_s,
-        backend={"name": backend.name, "workers": backend.workers},
-        interrupted=interrupted,
-        resumed_at_generation=resumed_at,
-        best_score=optimizer.best_score if best_x is not None else None,
-        before=before,
-        after=after,
-        bounds={n: [float(lo), float(hi)] for n, lo, hi in zip(bounds.names, bounds.low, bounds.high)},
-        settings=dict(config["settings"]),
-        closed_loop=bool(config.get("closed_loop")),
-        eval_duration_s=duration,
+        out, "optimize", robot.name, files, **fields,
         server_faults=len(faults),
         server_faults_failed=sum(f.get("attempt") == 2 for f in faults),
         ground_truth="rcssserver3d: mypos/myorien; rcssservermj: torso_pos/torso_quat",
@@ -326,15 +262,12 @@ def write_outputs(out: Path, robot: Robot, params: GaitParams, score, optimizer:
     )
 
 
-def _fmt(point: Mapping[str, Any] | None, key: str, digits: int = 3) -> str:
-    value = (point or {}).get(key)
-    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        return "—"
-    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+#: The before/after columns of the printed summary: key, width, decimals.
+COLUMNS = (("speed_mps", 8, 3), ("falls", 5, 0), ("steps", 5, 0), ("objective_score", 0, 4))
 
 
 def summary_text(summary: Mapping[str, Any], out: Path) -> str:
-    before, after = summary["before"], summary.get("after")
+    """What the command prints: the run and its server faults, then speed, falls, steps and score before and after."""
     state = "interrupted" if summary["interrupted"] else "done"
     lines = [
         f"{summary['optimizer']} on {summary['objective']} ({summary['server']}) for {summary['robot']}: {state} "
@@ -343,15 +276,7 @@ def summary_text(summary: Mapping[str, Any], out: Path) -> str:
         f"in {summary['wall_s']:.1f} s, {summary['server_faults']} server faults → {out}",
         f"  over {summary['eval_duration_s']:g} s:   speed (m/s)  falls  steps  objective",
     ]
-    for label, point in (("before", before), ("after ", after)):
-        lines.append(f"  {label}           {_fmt(point, 'speed_mps'):>8}  {_fmt(point, 'falls', 0):>5}  "
-                     f"{_fmt(point, 'steps', 0):>5}  {_fmt(point, 'objective_score', 4)}")
-    for point in (before, after):
-        if point and point.get("reason"):
-            lines.append(f"  note: {point['reason']}")
-    if summary["interrupted"]:
-        lines.append(f"  best so far written; continue with: gaitforge optimize --resume {out}")
-    return "\n".join(lines)
+    return "\n".join(lines + result_lines(summary, COLUMNS, out))
 
 
 __all__ = ["OBJECTIVES", "SERVER_DEFAULTS", "add_server_arguments", "evaluate_walk", "execute", "search_bounds",

@@ -36,29 +36,33 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs.options import plan_inputs
-from gaitforge.jobs.resume import gait_flags_given, load_checkpoint
-from gaitforge.optimize import Bounds, Optimizer, Problem, make_optimizer, restore_optimizer
+from gaitforge.jobs.explicit import resolve
+from gaitforge.jobs.resume import checkpoint_of, load_checkpoint, robot_and_gait
+from gaitforge.jobs.rollout_runs import (
+    check_backend_options,
+    check_eval_duration,
+    check_seed_and_budget,
+    compare_to_checkpoint,
+    new_optimizer,
+    result_lines,
+    summary_fields,
+    write_before_after,
+)
+from gaitforge.optimize import Bounds, Optimizer, Problem, restore_optimizer
 from gaitforge.optimize.backends import BACKENDS, Backend, BackendObjective, make_backend
-from gaitforge.optimize.checkpoint import CHECKPOINT, drive_with_checkpoints, first_difference
-from gaitforge.optimize.cma_es import default_popsize
-from gaitforge.optimize.convergence import write_convergence_csv, write_convergence_png
+from gaitforge.optimize.checkpoint import drive_with_checkpoints
 from gaitforge.optimize.param_bounds import load_param_bounds
 from gaitforge.optimize.rollout import DEFAULT_WEIGHTS, RolloutSettings
 from gaitforge.optimize.sim_objectives import SIM_OBJECTIVES, SimObjective
 from gaitforge.optimize.sim_space import vector_of
 from gaitforge.optimize.simulator_cache import simulator_for
-from gaitforge.plan.params import GaitParams, params_from_dict, save_gait
+from gaitforge.plan.params import GaitParams
 from gaitforge.results import prepare_out_dir, write_summary
-from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
 
 #: Defaults of a physics run (the ZMP command's defaults are ``optimize.DEFAULTS``).
@@ -75,11 +79,6 @@ SIM_DEFAULTS: dict[str, Any] = {
 }
 #: Settings a resumed run must share with its checkpoint (not the backend: every backend gives the same result).
 SIM_CONFIG_KEYS = ("robot", "objective", "optimizer", "budget", "seed", "bounds", "params", "settings")
-#: Swarm / random-search population (CMA-ES: cma's default 4 + 3 ln d, 10 for the 10 default parameters).
-POPSIZE = 12
-CMA_SIGMA0 = 0.2  # of the box width: CMA-ES starts at the base gait and looks around it
-
-
 # ---------------------------------------------------------------------------------------
 # Command line (called from gaitforge.jobs.optimize)
 # ---------------------------------------------------------------------------------------
@@ -155,37 +154,16 @@ def parse_weights(spec: str | None) -> dict[str, float]:
 
 
 def _setup(args: argparse.Namespace):
-    saved = checkpoint = None
-    if args.resume:
-        checkpoint = load_checkpoint(args.resume, (*SIM_CONFIG_KEYS, "robot_source"))
-        saved = checkpoint["config"]
-    elif not args.out:
-        raise GaitforgeError("--out DIR is required (or --resume DIR)")
+    checkpoint = checkpoint_of(args, SIM_CONFIG_KEYS)
+    saved = checkpoint["config"] if checkpoint else None
 
     def pick(name: str) -> Any:
-        value = getattr(args, name, None)
-        if value is not None:
-            return value
-        if saved is not None:
-            if name in saved:
-                return saved[name]
-            if name in saved.get("settings", {}):
-                return saved["settings"][name]
-        return SIM_DEFAULTS[name]
+        return resolve(args, name, saved, (saved or {}).get("settings"), default=SIM_DEFAULTS[name])
 
-    robot_source = args.robot if args.robot is not None else (saved["robot_source"] if saved else SIM_DEFAULTS["robot"])
-    args.robot = robot_source
-    if saved is not None and not gait_flags_given(args):
-        robot = load_robot(robot_source)
-        params = params_from_dict(saved["params"], where=f"{CHECKPOINT} params")
-    else:
-        robot, params = plan_inputs(args)
+    robot_source, robot, params = robot_and_gait(args, saved, SIM_DEFAULTS["robot"])
     objective = args.objective or saved["objective"]
     name, budget, seed = pick("optimizer"), pick("budget"), pick("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise GaitforgeError(f"--seed must be a non-negative integer, got {seed}")
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
-        raise GaitforgeError(f"--budget must be a positive number of roll-outs, got {budget}")
+    check_seed_and_budget(seed, budget)
     weights = parse_weights(args.weights) if args.weights else (saved["settings"]["weights"] if saved else
                                                                 parse_weights(None))
     if args.ignore_speed_limits:
@@ -194,16 +172,11 @@ def _setup(args: argparse.Namespace):
         speed_limits = bool(saved["settings"]["speed_limits"]) if saved else True
     settings = RolloutSettings(horizon=float(pick("horizon")), rollouts=int(pick("rollouts")), push=float(pick("push")),
                                weights=weights, speed_limits=speed_limits)
-    eval_duration = float(pick("eval_duration"))
-    if not (math.isfinite(eval_duration) and 0 < eval_duration <= 100_000):
-        raise GaitforgeError(f"--eval-duration must be in (0, 100000] s, got {eval_duration}")
+    eval_duration = check_eval_duration(float(pick("eval_duration")))
     if args.param_bounds or saved is None:
         bounds = load_param_bounds(args.param_bounds, robot, params)
     else:
         bounds = Bounds.from_dict(saved["bounds"])
-    if name not in ("cma", "pso", "pyswarms", "random"):
-        raise GaitforgeError(f"unknown optimizer {name!r}")
-    candidates = budget // settings.rollouts
     config = {
         "robot": robot.name,
         "robot_source": robot_source,
@@ -217,40 +190,14 @@ def _setup(args: argparse.Namespace):
         "eval_duration": eval_duration,
     }
     if checkpoint is not None:
-        for key in SIM_CONFIG_KEYS:
-            diff = first_difference(saved.get(key), config.get(key), key)
-            if diff:
-                raise GaitforgeError(f"--resume {str(args.resume)!r}: this run differs from the checkpoint's ({diff})")
+        compare_to_checkpoint(saved, config, SIM_CONFIG_KEYS, str(args.resume))
         optimizer = restore_optimizer(checkpoint["state"])
         wall_before = float(checkpoint.get("wall_s") or 0.0)
     else:
-        optimizer = _new_optimizer(name, bounds, params, seed, candidates, settings)
+        optimizer = new_optimizer(name, bounds, params, seed, budget // settings.rollouts, settings.rollouts)
         wall_before = 0.0
     out = prepare_out_dir(args.out or args.resume)
     return robot, params, bounds, settings, config, optimizer, out, wall_before, checkpoint is not None
-
-
-def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, candidates: int,
-                   settings: RolloutSettings) -> Optimizer:
-    options: dict[str, Any] = {}
-    if name == "cma":
-        if bounds.dim < 2:
-            raise GaitforgeError("cma needs at least 2 searched parameters; use --optimizer pso or random")
-        x0 = np.clip(vector_of(params, bounds.names), bounds.low, bounds.high)
-        options = {"x0": x0.tolist(), "sigma0": CMA_SIGMA0}
-        popsize = default_popsize(bounds.dim)
-    elif name in ("pso", "pyswarms"):
-        popsize = POPSIZE
-        options = {"popsize": popsize}
-    else:
-        popsize = POPSIZE
-        options = {"popsize": popsize}
-    if candidates < popsize:
-        raise GaitforgeError(
-            f"--budget {candidates * settings.rollouts}: one generation of {name} needs {popsize} candidates x "
-            f"{settings.rollouts} roll-outs = {popsize * settings.rollouts} roll-outs"
-        )
-    return make_optimizer(name, bounds, seed=seed, budget=candidates, **options)
 
 
 # ---------------------------------------------------------------------------------------
@@ -261,14 +208,7 @@ def _new_optimizer(name: str, bounds: Bounds, params: GaitParams, seed: int, can
 def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], None] | None = None,
             progress: bool = True) -> dict[str, Any]:
     """Set up, run (or resume) on the chosen backend, evaluate before/after, write every file."""
-    for flag in ("horizon", "push", "eval_duration"):
-        value = getattr(args, flag, None)
-        if value is not None and not math.isfinite(value):
-            raise GaitforgeError(f"--{flag.replace('_', '-')} must be finite, got {value}")
-    if args.address and (args.backend or "ray") != "ray":
-        raise GaitforgeError("--address names a Ray cluster; use it with --backend ray")
-    if args.workers is not None and args.workers < 1:
-        raise GaitforgeError(f"--workers must be at least 1, got {args.workers}")
+    check_backend_options(args, ("horizon", "push", "eval_duration"))
     robot, params, bounds, settings, config, optimizer, out, wall_before, resumed = _setup(args)
     backend_name = args.backend or ("ray" if args.address else SIM_DEFAULTS["backend"])
     backend = make_backend(backend_name, args.workers, args.address)  # an unreachable cluster fails here, at once
@@ -328,82 +268,24 @@ def evaluate_walk(score: SimObjective, params: GaitParams, duration: float, seed
     return point
 
 
-def write_before_after(out: Path, robot: Robot, params: GaitParams, score: Any, optimizer: Optimizer,
-                       config: Mapping[str, Any], plots: bool,
-                       evaluate: Callable[[Any, GaitParams, float, int], dict[str, Any]]) -> tuple[list[str], dict, dict | None, float]:  # noqa: E501
-    """The files every physics optimisation writes (MuJoCo or a server: ``evaluate`` walks a gait there):
-    gait.json, best_gait.json, the convergence CSV/PNG, and the before/after walks of
-    ``eval_duration`` s. Returns (files, before, after or None, seconds the walks took)."""
-    files = ["checkpoint.json", "gait.json", "convergence.csv"]
-    (out / "convergence.png").unlink(missing_ok=True)
-    save_gait(out / "gait.json", robot, params)
-    duration = float(config["eval_duration"])
-    eval_seed = int(config["seed"]) * 1_000_003 - 1  # not a seed the search used
-    eval_start = time.perf_counter()
-    before = evaluate(score, params, duration, eval_seed)
-    before["inside_bounds"] = bool(optimizer.bounds.contains(vector_of(params, optimizer.bounds.names))[0])
-    after = None
-    if optimizer.best_x is not None:
-        best = score.params(optimizer.best_x)
-        after = evaluate(score, best, duration, eval_seed)
-        after["search_score"] = float(optimizer.best_score)
-        save_gait(out / "best_gait.json", robot, best)
-        files.append("best_gait.json")
-    else:
-        (out / "best_gait.json").unlink(missing_ok=True)
-    eval_s = time.perf_counter() - eval_start
-    write_convergence_csv(out / "convergence.csv", optimizer.history)
-    if plots and optimizer.history:
-        write_convergence_png(out / "convergence.png", optimizer.history, config)
-        files.append("convergence.png")
-    return files, before, after, eval_s
-
-
 def write_outputs(out: Path, robot: Robot, params: GaitParams, score: SimObjective, optimizer: Optimizer,
                   config: Mapping[str, Any], backend: Backend, *, wall_s: float, interrupted: bool, plots: bool,
                   resumed_at: int | None) -> dict[str, Any]:
+    """Every file of the run (:func:`~gaitforge.jobs.rollout_runs.write_before_after`) and its summary."""
     files, before, after, eval_s = write_before_after(out, robot, params, score, optimizer, config, plots,
                                                       evaluate_walk)  # fmt: skip
-    duration = float(config["eval_duration"])
-    best_x = optimizer.best_x
-    rollouts = int(config["settings"]["rollouts"])
-    bounds = optimizer.bounds
-    return write_summary(
-        out, "optimize", robot.name, files,
-        optimizer=config["optimizer"],
-        objective=config["objective"],
-        seed=config["seed"],
-        budget=config["budget"],
-        evaluations=optimizer.evaluations * rollouts,
-        evaluations_unit="roll-outs",
-        candidates=optimizer.evaluations,
-        rollouts_per_candidate=rollouts,
-        generations=optimizer.generation,
-        popsize=optimizer.popsize,
-        wall_s=wall_s,
-        eval_wall_s=eval_s,
-        backend={"name": backend.name, "workers": backend.workers},
-        interrupted=interrupted,
-        resumed_at_generation=resumed_at,
-        best_score=optimizer.best_score if best_x is not None else None,
-        before=before,
-        after=after,
-        bounds={n: [float(lo), float(hi)] for n, lo, hi in zip(bounds.names, bounds.low, bounds.high)},
-        settings=dict(config["settings"]),
-        eval_duration_s=duration,
-        objective_definition="see gaitforge.optimize.sim_objectives (docs/physics_optimisation.md)",
-    )
+    fields = summary_fields(optimizer, config, backend, wall_s=wall_s, eval_s=eval_s, interrupted=interrupted,
+                            resumed_at=resumed_at, before=before, after=after)
+    return write_summary(out, "optimize", robot.name, files, **fields,
+                         objective_definition="see gaitforge.optimize.sim_objectives (docs/physics_optimisation.md)")
 
 
-def _fmt(point: Mapping[str, Any] | None, key: str, digits: int = 3) -> str:
-    value = (point or {}).get(key)
-    if value is None or not isinstance(value, (int, float)) or not math.isfinite(value):
-        return "—"
-    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+#: The before/after columns of the printed summary: key, width, decimals.
+COLUMNS = (("speed_mps", 8, 3), ("falls", 5, 0), ("steps", 5, 0), ("cot", 4, 2), ("objective_score", 0, 4))
 
 
 def summary_text(summary: Mapping[str, Any], out: Path) -> str:
-    before, after = summary["before"], summary.get("after")
+    """What the command prints: the run, then speed, falls, steps, CoT and score before and after."""
     state = "interrupted" if summary["interrupted"] else "done"
     lines = [
         f"{summary['optimizer']} on {summary['objective']} for {summary['robot']}: {state} after "
@@ -412,15 +294,7 @@ def summary_text(summary: Mapping[str, Any], out: Path) -> str:
         f"in {summary['wall_s']:.1f} s → {out}",
         f"  over {summary['eval_duration_s']:g} s:   speed (m/s)  falls  steps  CoT   objective",
     ]
-    for label, point in (("before", before), ("after ", after)):
-        lines.append(f"  {label}           {_fmt(point, 'speed_mps'):>8}  {_fmt(point, 'falls', 0):>5}  "
-                     f"{_fmt(point, 'steps', 0):>5}  {_fmt(point, 'cot', 2):>4}  {_fmt(point, 'objective_score', 4)}")
-    for point in (before, after):
-        if point and point.get("reason"):
-            lines.append(f"  note: {point['reason']}")
-    if summary["interrupted"]:
-        lines.append(f"  best so far written; continue with: gaitforge optimize --resume {out}")
-    return "\n".join(lines)
+    return "\n".join(lines + result_lines(summary, COLUMNS, out))
 
 
 def run(args: argparse.Namespace) -> int:
