@@ -10,7 +10,7 @@ from gaitforge.engine import STOP, WalkCommand, WalkEngine
 from gaitforge.engine.offline import run_open_loop, straight_walk, to_cartesian, walk_duration
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
-from gaitforge.stability.objective import judge_trajectory
+from gaitforge.stability.judge import judge_trajectory
 
 _WALKS: dict = {}
 

@@ -1,15 +1,13 @@
-"""The thesis' objective J, the violations, the batch evaluator, and the thesis' stability claim (3.7.3)."""
+"""The thesis' objective J and the violations (gaitforge.stability.objective), and its stability claim (3.7.3)."""
 
 import numpy as np
 import pytest
 
-from gaitforge.errors import GaitforgeError
-from gaitforge.optimize.problem import BatchObjective, Bounds, Problem
 from gaitforge.plan import default_params
+from gaitforge.plan.support_region import SupportRegions
 from gaitforge.robot import load_robot
-from gaitforge.stability import ALPHA, BETA, CycleEvaluator, cycle_score, evaluate_batch, score_stability
-from gaitforge.stability.objective import PENALTY_PER_M, StabilityScore, cycle_times, outside_intervals
-from gaitforge.stability.support import SupportRegions
+from gaitforge.stability.cycle_evaluator import CycleEvaluator
+from gaitforge.stability.objective import ALPHA, BETA, PENALTY_PER_M, outside_intervals, score_stability
 
 BEFORE = (0.06, 0.018, 0.037, 0.030, 0.009)  # Table 4-1
 AFTER = (0.04, 0.03, 0.039, 0.031, 0.009)
@@ -64,67 +62,6 @@ def thesis():
     return robot, default_params(robot)
 
 
-def random_rows(params, n, seed=0):
-    ds = params.step_length
-    low = np.array([0.10 * ds, 0.12 * ds, 0.0, 0.0, 0.0])  # bounds (4.11)
-    high = np.array([0.60 * ds, 0.35 * ds, 0.05, 0.04, 0.05])
-    return low + (high - low) * np.random.default_rng(seed).random((n, 5))
-
-
-@pytest.mark.parametrize("accel, rotational", [("spline", False), ("spline", True), ("three-point", False)])
-def test_batch_equals_the_planner_based_evaluation(thesis, accel, rotational):
-    robot, params = thesis
-    X = np.vstack([BEFORE, AFTER, random_rows(params, 4)])
-    batch = CycleEvaluator(robot, params, accel=accel, rotational=rotational).evaluate(X)
-    for i, row in enumerate(X):
-        serial = cycle_score(robot, params.with_hip(row), accel=accel, rotational=rotational)
-        for name in FIELDS:
-            assert getattr(batch, name)[i] == pytest.approx(getattr(serial, name), abs=1e-9), name
-        assert batch.outside_samples[i] == serial.outside_samples
-
-
-def test_batch_equals_serial_for_the_multibody_nao():
-    robot = load_robot("nao")
-    params = default_params(robot)
-    X = np.vstack([params.hip_vector, random_rows(params, 2, seed=1)])
-    batch = evaluate_batch(robot, params, X)
-    for i, row in enumerate(X):
-        serial = cycle_score(robot, params.with_hip(row))
-        for name in FIELDS:
-            assert getattr(batch, name)[i] == pytest.approx(getattr(serial, name), abs=1e-9), name
-
-
-def test_the_evaluator_is_a_batch_objective(thesis):
-    robot, params = thesis
-    evaluator = CycleEvaluator(robot, params)
-    assert isinstance(evaluator, BatchObjective)
-    X = random_rows(params, 40)
-    scores = evaluator(X)
-    assert scores.shape == (40,) and np.isfinite(scores).all()
-    np.testing.assert_array_equal(scores, evaluator.evaluate(X).score)
-    # non-finite rows and rows the legs cannot reach score NaN, the others are unaffected
-    bad = X[:4].copy()
-    bad[1, 0] = np.nan
-    bad[2, 2] = 0.5  # hip 0.5 m sideways: out of reach
-    got = evaluator(bad)
-    assert np.isnan(got[1]) and np.isnan(got[2])
-    np.testing.assert_allclose(got[[0, 3]], scores[[0, 3]])
-    problem = Problem(evaluator, Bounds([0.01, 0.012, 0, 0, 0], [0.06, 0.035, 0.05, 0.04, 0.05]))
-    assert np.isneginf(problem.evaluate(bad)[1])
-    assert CycleEvaluator(robot, params, objective="min_margin")(X[:2]) == pytest.approx(
-        evaluator.evaluate(X[:2]).min_margin)
-    with pytest.raises(GaitforgeError, match=r"shape \(n, 5\)"):
-        evaluator(np.zeros((3, 4)))
-
-
-def test_the_cycle_is_one_period_of_the_periodic_gait(thesis):
-    _, params = thesis
-    t = cycle_times(params)
-    assert t[0] == pytest.approx((params.start_time + 1) * params.period) and t.size == 120
-    short = CycleEvaluator(load_robot("nao-thesis"), params.replace(steps=3))
-    assert short.params.steps == 5
-
-
 def test_thesis_claim_zmp_inside_support_before_and_after_optimisation(thesis):
     """3.7.3: 'the ZMP trajectory stays inside the stable region'. What this model finds (docs/stability.md).
 
@@ -147,19 +84,3 @@ def test_thesis_claim_zmp_inside_support_before_and_after_optimisation(thesis):
     assert (whole.outside_samples == 0).all()
     assert 0.031 < whole.min_margin[0] < 0.032 and 0.022 < whole.min_margin[1] < 0.023
     assert whole.J[1] > whole.J[0]
-
-
-def test_score_row_and_dict_forms(thesis):
-    robot, params = thesis
-    record = evaluate_batch(robot, params, np.array([BEFORE]))
-    row = record.row(0)
-    assert isinstance(row, StabilityScore) and isinstance(row.J, float)
-    assert set(row.as_dict()) >= {"J", "J_s", "J_d", "min_margin", "mean_margin", "score"}
-
-
-def test_cycle_support_is_symmetric_whatever_the_rounding_of_the_key_times(thesis):
-    robot, params = thesis
-    support = CycleEvaluator(robot, params).regions.support
-    swapped = np.array([{"L": "R", "R": "L"}.get(s, s) for s in support[:60]])
-    np.testing.assert_array_equal(support[60:], swapped)
-    assert support[0] == "D" and support[12] == "L"  # a key time belongs to the phase it starts

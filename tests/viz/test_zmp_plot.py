@@ -8,7 +8,7 @@ from PIL import Image
 
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.robot import load_robot
-from gaitforge.stability.objective import judge_plan
+from gaitforge.stability.judge import judge_plan
 from gaitforge.viz.zmp_plot import footprints, write_zmp_png, zmp_figure
 
 

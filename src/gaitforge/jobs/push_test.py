@@ -10,7 +10,7 @@ forwards, 90 = to the left — the largest impulse survived in ≥ 90 % of the t
 ``pattern``, ``stabiliser``, the unpushed walk's ``speed_mps`` and ``energy_j``, the planned
 walk's minimum ZMP margin, the survival counts, every trial, and the early stop),
 ``DIR/push.png`` (a polar plot of ``survived_impulse_ns``) and ``DIR/gait.json``. The method is
-in :mod:`gaitforge.stability.push_test`. A tqdm bar at a terminal, quiet otherwise.
+in :mod:`gaitforge.sim.push_test`. A tqdm bar at a terminal, quiet otherwise.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def _window(text: str) -> tuple[float, float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from gaitforge.stability.push_test import PATTERNS, STABILISERS  # noqa: PLC0415
+    from gaitforge.sim.push_test import PATTERNS, STABILISERS  # noqa: PLC0415
 
     add_plan_options(parser)
     parser.set_defaults(robot="nao")
@@ -94,7 +94,7 @@ class _Bar:
 
 def run(args: argparse.Namespace) -> int:
     from gaitforge.plan import save_gait  # noqa: PLC0415
-    from gaitforge.stability.push_test import plot_push, run_push_test  # noqa: PLC0415
+    from gaitforge.sim.push_test import plot_push, run_push_test  # noqa: PLC0415
 
     robot, params = plan_inputs(args)
     out = prepare_out_dir(args.out)

@@ -8,10 +8,10 @@ writes them) or, with ``--trajectory``, reads a ``cartesian.csv``, then writes
 * ``zmp.png`` — ZMP and CoM over the footprints, the margin over time beneath;
 * ``summary.json`` — ``min_margin``, ``mean_margin``, ``J``, ``J_s``, ``J_d``,
   ``violations``, ``outside_intervals``, ``no_flight`` and more
-  (:meth:`gaitforge.stability.objective.WalkJudgement.summary`).
+  (:meth:`gaitforge.stability.judge.WalkJudgement.summary`).
 
 The conventions (units of J, the penalty, the periodic cycle) are in
-:mod:`gaitforge.stability.objective` and ``docs/stability.md``.
+:mod:`gaitforge.stability.judge` and ``docs/stability.md``.
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ from gaitforge.jobs.plan import plan_summary, write_plan
 from gaitforge.plan.trajectory import read_cartesian_csv
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
-from gaitforge.stability.objective import WalkJudgement, judge_plan, judge_trajectory
-from gaitforge.stability.zmp import ACCEL_MODES
+from gaitforge.stability.accelerations import ACCEL_MODES
+from gaitforge.stability.judge import WalkJudgement, judge_plan, judge_trajectory
 
 ZMP_COLUMNS = ("t", "zmp_x", "zmp_y", "com_x", "com_y", "com_z", "margin", "support")
 SUMMARY_KEYS = ["robot", "samples", "min_margin", "mean_margin", "J", "J_s", "J_d", "score", "J_window", "no_flight"]

@@ -19,7 +19,7 @@ not move a bound off the round value a gait file holds. A JSON bounds file
 bounds; low must be below high and not negative (a gait parameter is ≥ 0).
 
 Objectives (both maximised, one periodic gait cycle judged by the
-vectorised :class:`~gaitforge.stability.objective.CycleEvaluator`):
+vectorised :class:`~gaitforge.stability.cycle_evaluator.CycleEvaluator`):
 
 ``thesis-J``
     The **penalised** J, ``score = J − λ·(outside_m + handover_m) −
@@ -54,7 +54,7 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.problem import Bounds, Problem, parse_bound_pair
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams
 from gaitforge.robot.schema import Robot
-from gaitforge.stability.objective import CycleEvaluator
+from gaitforge.stability.cycle_evaluator import CycleEvaluator
 
 __all__ = [
     "OBJECTIVES",
@@ -69,7 +69,7 @@ __all__ = [
     "thesis_bounds",
 ]
 
-#: CLI objective name → :class:`~gaitforge.stability.objective.CycleEvaluator` objective.
+#: CLI objective name → :class:`~gaitforge.stability.cycle_evaluator.CycleEvaluator` objective.
 OBJECTIVES: dict[str, str] = {"thesis-J": "score", "min-margin": "min_margin"}
 
 #: Table 4-1 of the thesis (m), and its J values (units not stated there).
@@ -157,7 +157,7 @@ def hip_problem(
     ``params`` fixes everything but the five hip parameters (their values in
     ``params`` are the "before" point and do not matter to the search).
     ``bounds`` defaults to :func:`thesis_bounds`. ``evaluator_options`` go to
-    the :class:`~gaitforge.stability.objective.CycleEvaluator` (``accel``,
+    the :class:`~gaitforge.stability.cycle_evaluator.CycleEvaluator` (``accel``,
     ``rotational``, ``edge_contact``, penalty weights). ``problem.objective`` is
     the evaluator itself: ``problem.objective.evaluate(X)`` gives J, the
     margins and the penalties of each row.

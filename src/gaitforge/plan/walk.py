@@ -83,8 +83,11 @@ class GaitPlan:
         return np.arange(int(np.floor(self.duration / dt + 1e-9)) + 1) * dt
 
     # -- evaluation ------------------------------------------------------------------------
-    def _foot(self, foot: str, t: np.ndarray, nu: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Ankle (n, 3), pitch (n,) and contact codes (n,) of one foot."""
+    def foot_track(self, foot: str, t: np.ndarray, nu: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ankle (n, 3), pitch (n,) and contact codes (n,) of ``foot`` ("L" or "R") at times ``t`` (n,).
+
+        ``nu`` > 0 gives the time derivatives of ankle and pitch (the contact codes are the same).
+        """
         steps = [s for s in self.footsteps if s.foot == foot]
         ankle = np.zeros((t.size, 3))
         pitch = np.zeros(t.size)
@@ -114,8 +117,8 @@ class GaitPlan:
     def evaluate(self, t: np.ndarray, nu: int = 0) -> PlanState:
         """Hip centre, ankles and foot pitches at times ``t`` (``nu``-th derivative)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        lankle, lpitch, _ = self._foot("L", t, nu)
-        rankle, rpitch, _ = self._foot("R", t, nu)
+        lankle, lpitch, _ = self.foot_track("L", t, nu)
+        rankle, rpitch, _ = self.foot_track("R", t, nu)
         return PlanState(self.hip_track.evaluate(t, nu), lankle, rankle, lpitch, rpitch)
 
     def sample(self, t: np.ndarray | None = None) -> CartesianTrajectory:
@@ -128,8 +131,8 @@ class GaitPlan:
 
     def _sample(self, t: np.ndarray) -> CartesianTrajectory:
         hip = self.hip_track.evaluate(t)
-        lankle, lpitch, lcontact = self._foot("L", t, 0)
-        rankle, rpitch, rcontact = self._foot("R", t, 0)
+        lankle, lpitch, lcontact = self.foot_track("L", t, 0)
+        rankle, rpitch, rcontact = self.foot_track("R", t, 0)
         half = np.array([0.0, self.geometry.hip_width / 2, 0.0])
         lhip, rhip = hip + half, hip - half
         g = self.geometry

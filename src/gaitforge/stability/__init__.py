@@ -1,31 +1,12 @@
-"""Judging a gait: the ZMP from the link masses, the support region, margins and the thesis' objective J."""
+"""Judging a gait: the ZMP from the link masses, the support margin, and the thesis' objective J."""
 
-from gaitforge.stability.objective import (
-    ALPHA,
-    BETA,
-    CycleEvaluator,
-    StabilityScore,
-    WalkJudgement,
-    cycle_score,
-    cycle_times,
-    evaluate_batch,
-    judge_plan,
-    judge_trajectory,
-    outside_intervals,
-    score_stability,
-)
-from gaitforge.stability.support import SupportRegions, signed_margin, support_regions, trajectory_support
-from gaitforge.stability.zmp import (
-    G,
-    MultibodyModel,
-    SevenLinkModel,
-    ZmpResult,
-    centre_of_mass,
-    link_model,
-    plan_zmp,
-    trajectory_zmp,
-    zmp_from_masses,
-)
+from gaitforge.stability.cycle import cycle_score, cycle_times
+from gaitforge.stability.cycle_evaluator import CycleEvaluator, evaluate_batch
+from gaitforge.stability.judge import WalkJudgement, judge_plan, judge_trajectory
+from gaitforge.stability.link_models import MultibodyModel, SevenLinkModel, link_model
+from gaitforge.stability.margin import signed_margin
+from gaitforge.stability.objective import ALPHA, BETA, StabilityScore, outside_intervals, score_stability
+from gaitforge.stability.zmp import G, ZmpResult, centre_of_mass, plan_zmp, trajectory_zmp, zmp_from_masses
 
 __all__ = [
     "ALPHA",
@@ -36,7 +17,6 @@ __all__ = [
     "SevenLinkModel",
     "StabilityScore",
     "WalkJudgement",
-    "SupportRegions",
     "ZmpResult",
     "centre_of_mass",
     "cycle_score",
@@ -49,8 +29,6 @@ __all__ = [
     "plan_zmp",
     "score_stability",
     "signed_margin",
-    "support_regions",
-    "trajectory_support",
     "trajectory_zmp",
     "zmp_from_masses",
 ]

@@ -43,7 +43,7 @@ def footprints(
 
 
 def zmp_figure(judgement, title: str = "") -> Figure:
-    """The two-panel figure for a :class:`~gaitforge.stability.objective.WalkJudgement`."""
+    """The two-panel figure for a :class:`~gaitforge.stability.judge.WalkJudgement`."""
     traj, zres, margin = judgement.traj, judgement.zmp, judgement.margin
     foot = judgement.robot.foot
     t = np.asarray(traj.t)

@@ -23,7 +23,7 @@ standing height) from the start until ``survive`` (3 s) after the push.
 
 The walk is a planned straight walk long enough for the longest trial, played
 once (not looped), from the spline planner or the preview-control pattern
-generator (:mod:`gaitforge.plan.preview`); ``stabiliser`` "feedback" adds the
+generator (:mod:`gaitforge.stability.preview_walk`); ``stabiliser`` "feedback" adds the
 IMU feedback of :mod:`gaitforge.sim.balance` with its default gains (those of
 the gait's ``extra`` win). ``pattern`` "engine" walks the walk engine instead
 (:mod:`gaitforge.engine`: the splines re-planned online, its own stabiliser on the
@@ -64,11 +64,11 @@ def steps_for(params: Any, duration: float) -> int:
 
 
 def program_from_plan(robot: Any, plan: Any, *, ik: str = "auto") -> Any:
-    """A :class:`~gaitforge.sim.runner.WalkProgram` playing ``plan`` once (every dt), as
-    :func:`gaitforge.sim.runner.walk_program` does without ``loop``: the legs by
+    """A :class:`~gaitforge.sim.program.WalkProgram` playing ``plan`` once (every dt), as
+    :func:`gaitforge.sim.program.walk_program` does without ``loop``: the legs by
     :func:`gaitforge.sim.numeric_ik.walk_angles`."""
     from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
-    from gaitforge.sim.runner import JointProgram, WalkProgram  # noqa: PLC0415
+    from gaitforge.sim.program import JointProgram, WalkProgram  # noqa: PLC0415
 
     times = plan.times()
     solved = walk_angles(robot, plan.sample(times), ik)
@@ -79,10 +79,10 @@ def program_from_plan(robot: Any, plan: Any, *, ik: str = "auto") -> Any:
 def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str = "auto",
              handover: str = "deepest") -> Any:
     """The :class:`WalkProgram` of a ``pattern`` walk ("spline" or "preview") lasting past ``duration`` s
-    (``handover``: the preview reference's double-support rule, :func:`gaitforge.plan.preview.zmp_reference`)."""
+    (``handover``: the preview reference's double-support rule, :func:`gaitforge.plan.zmp_reference.zmp_reference`)."""
     import dataclasses  # noqa: PLC0415
 
-    from gaitforge.plan.preview import plan_pattern  # noqa: PLC0415
+    from gaitforge.stability.preview_walk import plan_pattern  # noqa: PLC0415
 
     if pattern not in PATTERNS:
         raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
@@ -96,7 +96,7 @@ def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str 
 # ---------------------------------------------------------------------------------------
 
 
-class _Fell(Exception):
+class RobotFell(Exception):
     """Raised from the simulator's tick hook when the robot fell (ends the trial)."""
 
 
@@ -116,7 +116,7 @@ class OnePush:
 
 
 class FallWatch:
-    """An ``on_tick`` hook that raises :class:`_Fell` at the first fall.
+    """An ``on_tick`` hook that raises :class:`RobotFell` at the first fall.
 
     The runner stands a fallen robot up again with ``mj_resetData``, which sets the simulation
     time back to 0: a tick whose time is below the previous one's follows a fall."""
@@ -129,7 +129,7 @@ class FallWatch:
         now = float(data.time)
         if now < self.last:
             self.tick = tick
-            raise _Fell()
+            raise RobotFell()
         self.last = now
 
 
@@ -210,7 +210,7 @@ class TrialRunner:
         program, controller = self._program_and_controller()
         try:
             sim.run(program, duration, control=chain(controller, push), on_tick=watch)
-        except _Fell:
+        except RobotFell:
             t = (watch.tick + 1) * cdt if watch.tick is not None else None
             return Trial(direction_deg, impulse_ns, trial, push_t, False, t)
         return Trial(direction_deg, impulse_ns, trial, push_t, True, None)
@@ -361,6 +361,74 @@ def check_inputs(directions: int, impulses: Sequence[float], trials: int, window
     return sorted(float(j) for j in impulses)
 
 
+def planned_walk_figures(robot: Any, params: Any, pattern: str, runner: TrialRunner) -> dict[str, Any]:
+    """The judged plan of the walk the trials play: its pattern, ZMP margin and planned speed (``plan``).
+
+    The walk engine's pattern is judged by its open-loop straight walk (the same splines, online)."""
+    from gaitforge.stability.judge import judge_plan, judge_trajectory  # noqa: PLC0415
+
+    if runner.walk is None:
+        from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
+
+        walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
+        judged = judge_trajectory(robot, to_cartesian(robot, walk.frame))
+        return {"pattern": pattern, "min_margin_m": float(judged.walk.min_margin),
+                "outside_samples": int(judged.walk.outside_samples),
+                "planned_speed_mps": 2 * params.step_length / params.period, "ik": "engine"}  # fmt: skip
+    plan = runner.walk.plan
+    judged = judge_plan(plan)
+    return {
+        "pattern": pattern,
+        "steps": plan.params.steps,
+        "duration_s": plan.duration,
+        "min_margin_m": float(judged.walk.min_margin),
+        "outside_samples": int(judged.walk.outside_samples),
+        "planned_speed_mps": 2 * plan.params.step_length / plan.params.period,
+        "ik": runner.walk.ik_method,
+        **({"preview": plan.summary()} if hasattr(plan, "summary") else {}),
+    }
+
+
+def run_levels(res: PushTestResult, runner: TrialRunner, pool: ProcessPoolExecutor | None,
+               progress: Callable[[int, int, str], None] | None) -> None:
+    """Run the trials impulse level by level into ``res.results``, with the early stop per direction.
+
+    Directions that fail a level (fewer than 90 % of trials survive) are not run at the larger ones;
+    their skipped trials still count towards ``progress``' done, so it reaches the total."""
+    levels, trials, angles = res.impulses_ns, res.trials, res.directions_deg
+    total = len(angles) * len(levels) * trials
+    done = 0
+    alive = list(range(len(angles)))
+    for level in levels:
+        tasks = [(angles[d], level, k, push_time(res.seed, d, k, res.window)) for d in alive for k in range(trials)]
+        if pool is None:
+            trials_out = []
+            for task in tasks:
+                trials_out.append(runner.run(*task))
+                done += 1
+                if progress:
+                    progress(done, total, f"{task[0]:g} deg, {level:g} N·s")
+        else:
+            trials_out = list(pool.map(_run_task, tasks))
+            done += len(tasks)
+            if progress:
+                progress(done, total, f"{level:g} N·s")
+        res.results.extend(trials_out)
+        keep = []
+        for d in alive:
+            ok = sum(t.survived for t in trials_out if t.direction_deg == angles[d])
+            if ok >= SURVIVAL_FRACTION * trials:
+                keep.append(d)
+            else:
+                # the early stop: the larger impulses of this direction are skipped
+                done += (len(levels) - levels.index(level) - 1) * trials
+        alive = keep
+        if not alive:
+            break
+    if progress:
+        progress(total, total, "done")
+
+
 def run_push_test(
     robot: Any,
     params: Any,
@@ -380,8 +448,6 @@ def run_push_test(
 ) -> PushTestResult:
     """Run the push test (module docstring). ``progress(done, total, label)`` after every trial;
     ``jobs`` > 1 runs the trials of one impulse level in that many processes (same results)."""
-    from gaitforge.stability import judge_plan  # noqa: PLC0415
-
     levels = check_inputs(directions, impulses, trials, window, survive)
     if pattern not in PATTERNS:
         raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
@@ -393,68 +459,17 @@ def run_push_test(
     angles = [360.0 * k / directions for k in range(directions)]
     res = PushTestResult(robot.name, pattern, stabiliser, angles, levels, trials, int(seed), tuple(window),
                          float(survive), float(push_duration))
-    if runner.walk is None:  # the walk engine: judge its open-loop straight walk (the same splines, online)
-        from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
-        from gaitforge.stability.objective import judge_trajectory  # noqa: PLC0415
-
-        walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
-        judged = judge_trajectory(robot, to_cartesian(robot, walk.frame))
-        res.plan = {"pattern": pattern, "min_margin_m": float(judged.walk.min_margin),
-                    "outside_samples": int(judged.walk.outside_samples),
-                    "planned_speed_mps": 2 * params.step_length / params.period, "ik": "engine"}  # fmt: skip
-    else:
-        plan = runner.walk.plan
-        judged = judge_plan(plan)
-        res.plan = {
-            "pattern": pattern,
-            "steps": plan.params.steps,
-            "duration_s": plan.duration,
-            "min_margin_m": float(judged.walk.min_margin),
-            "outside_samples": int(judged.walk.outside_samples),
-            "planned_speed_mps": 2 * plan.params.step_length / plan.params.period,
-            "ik": runner.walk.ik_method,
-            **({"preview": plan.summary()} if hasattr(plan, "summary") else {}),
-        }
+    res.plan = planned_walk_figures(robot, params, pattern, runner)
     res.baseline = runner.baseline()
-    total = directions * len(levels) * trials
-    done = 0
-    alive = list(range(directions))
     pool = None
     if jobs > 1:
         pool = ProcessPoolExecutor(jobs, initializer=_init_worker,
                                    initargs=((robot, params, pattern, stabiliser, options),))
     try:
-        for level in levels:
-            tasks = [(angles[d], level, k, push_time(seed, d, k, window)) for d in alive for k in range(trials)]
-            if pool is None:
-                trials_out = []
-                for task in tasks:
-                    trials_out.append(runner.run(*task))
-                    done += 1
-                    if progress:
-                        progress(done, total, f"{task[0]:g} deg, {level:g} N·s")
-            else:
-                trials_out = list(pool.map(_run_task, tasks))
-                done += len(tasks)
-                if progress:
-                    progress(done, total, f"{level:g} N·s")
-            res.results.extend(trials_out)
-            keep = []
-            for d in alive:
-                ok = sum(t.survived for t in trials_out if t.direction_deg == angles[d])
-                if ok >= SURVIVAL_FRACTION * trials:
-                    keep.append(d)
-                else:
-                    # the early stop: the larger impulses of this direction are skipped
-                    done += (len(levels) - levels.index(level) - 1) * trials
-            alive = keep
-            if not alive:
-                break
+        run_levels(res, runner, pool, progress)
     finally:
         if pool is not None:
             pool.shutdown()
-    if progress:
-        progress(total, total, "done")
     res.wall_s = time.perf_counter() - wall0
     return res
 

@@ -1,4 +1,4 @@
-"""The push test (gaitforge.stability.push_test and ``gaitforge push-test``)."""
+"""The push test (gaitforge.sim.push_test and ``gaitforge push-test``)."""
 
 from __future__ import annotations
 
@@ -10,14 +10,16 @@ import pytest
 import gaitforge as gf
 from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
-from gaitforge.stability.push_test import (
+from gaitforge.sim.push_test import (
     FallWatch,
     OnePush,
     PushTestResult,
+    RobotFell,
     Trial,
-    _Fell,
     check_inputs,
+    planned_walk_figures,
     push_time,
+    run_levels,
     run_push_test,
     steps_for,
 )
@@ -56,7 +58,7 @@ def test_fall_watch_raises_when_the_clock_restarts():
         data.time = t
         watch(k, data)
     data.time = 0.0  # mj_resetData after a fall
-    with pytest.raises(_Fell):
+    with pytest.raises(RobotFell):
         watch(3, data)
     assert watch.tick == 3
 
@@ -104,6 +106,53 @@ def test_largest_impulse_survived_uses_90_percent_and_stops_early():
     assert summary["not_run"] == {"0": [], "90": [2.0, 3.0], "180": []}
     assert summary["early_stop"] is True
     assert summary["survival"]["0"]["2"] == {"survived": 9, "trials": 10}
+
+
+class _ScriptedRunner:
+    """A trial runner whose outcome is a rule of direction and impulse (no simulator)."""
+
+    def __init__(self, survives) -> None:
+        self.survives, self.runs = survives, []
+
+    def run(self, direction_deg, impulse_ns, trial, push_t):
+        self.runs.append((direction_deg, impulse_ns, trial))
+        ok = self.survives(direction_deg, impulse_ns, trial)
+        return Trial(direction_deg, impulse_ns, trial, push_t, ok, None if ok else push_t + 0.5)
+
+
+def test_levels_stop_early_per_direction_and_progress_reaches_the_total():
+    res = PushTestResult("nao", "spline", "none", [0.0, 90.0, 180.0], [1.0, 2.0, 3.0], 4, 7, (2.0, 4.0), 3.0, 0.1)
+    # 90°: fails at 2 N·s (2 of 4 survive); 0°: one fall in 4 at 3 N·s (< 90 %); 180°: survives everything
+    def survives(d, j, k):
+        return not ((d == 90.0 and j >= 2.0 and k < 2) or (d == 0.0 and j == 3.0 and k == 0))
+
+    runner = _ScriptedRunner(survives)
+    seen = []
+    run_levels(res, runner, None, lambda done, total, label: seen.append((done, total)))
+    assert [r[:2] for r in runner.runs[::4]] == [(0.0, 1.0), (90.0, 1.0), (180.0, 1.0), (0.0, 2.0), (90.0, 2.0),
+                                                 (180.0, 2.0), (0.0, 3.0), (180.0, 3.0)]
+    assert res.survived_impulse() == {0.0: 2.0, 90.0: 1.0, 180.0: 3.0}
+    assert seen[-1] == (36, 36) and all(a <= b for (a, _), (b, _) in zip(seen, seen[1:]))
+    pushed = {t.push_t for t in res.results if t.direction_deg == 0.0 and t.trial == 1}
+    assert pushed == {push_time(7, 0, 1, (2.0, 4.0))}  # the same push phase at every impulse
+
+
+def test_the_planned_walk_is_judged_for_the_summary():
+    robot = gf.load_robot("nao-thesis")
+    params = gf.default_params(robot, steps=6)
+
+    class Walk:
+        plan = gf.plan_walk(robot, params)
+        ik_method = "analytic"
+
+    class Runner:
+        walk = Walk()
+
+    figures = planned_walk_figures(robot, params, "spline", Runner())
+    assert figures["pattern"] == "spline" and figures["steps"] == 6 and figures["ik"] == "analytic"
+    assert figures["min_margin_m"] < 0 < figures["outside_samples"]  # the thesis' splines leave the region
+    assert figures["planned_speed_mps"] == pytest.approx(2 * params.step_length / params.period)
+    assert "preview" not in figures
 
 
 @pytest.mark.slow
