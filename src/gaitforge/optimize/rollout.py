@@ -216,7 +216,9 @@ def rollout(sim, program, settings: RolloutSettings, rng: np.random.Generator | 
     sim.data.xfrc_applied[:] = 0.0
     loaded = result.foot_force > CONTACT_FRACTION * weight
     any_load = loaded.any(axis=1)
-    margin = _support_margin(sim, result.cop, loaded, sole_pos, sole_mat)[any_load]
+    # only ticks with a sole loaded: a flight tick has no support polygon (and its empty hull mid-array
+    # made the hull code raise, which scored the candidate as a failed simulation)
+    margin = _support_margin(sim, result.cop[any_load], loaded[any_load], sole_pos[any_load], sole_mat[any_load])
     if margin.size:
         q = settings.margin_quantile
         min_margin = float(margin.min())
