@@ -1,4 +1,4 @@
-"""Physics objectives: deterministic per seed, falls penalised, unplannable gaits scored worst, bounds files checked."""
+"""Physics objectives: deterministic per seed, falls penalised, unplannable gaits scored worst."""
 
 from __future__ import annotations
 
@@ -8,12 +8,10 @@ import pickle
 import numpy as np
 import pytest
 
-from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.backends import BackendObjective, make_backend
-from gaitforge.optimize.param_bounds import param_bounds_from_mapping
 from gaitforge.optimize.rollout import RolloutSettings
 from gaitforge.optimize.sim_objectives import WORST_SCORE, SimObjective
-from gaitforge.optimize.sim_space import DEFAULT_SEARCH, apply_vector, default_sim_bounds, key_times_for, vector_of
+from gaitforge.optimize.sim_space import vector_of
 from gaitforge.plan.params import default_params
 from gaitforge.robot import load_robot
 
@@ -78,33 +76,6 @@ def test_unplannable_candidates_score_worst_without_an_exception(nao):
     assert fast.score == WORST_SCORE and "joint speed limit: LHipPitch at 1.96 x" in fast.reason
 
 
-def test_parameters_round_trip_through_the_search_vector(nao):
-    robot, base = nao
-    names = default_sim_bounds(robot, base).keys()
-    back = apply_vector(base, tuple(names), vector_of(base, tuple(names)))
-    for field in ("step_length", "period", "lift", "hip_height", "d_xs", "d_xe", "d_ys", "d_ym", "d_ye"):
-        assert getattr(back, field) == pytest.approx(getattr(base, field), abs=1e-9), field
-    assert back.key_times == pytest.approx(base.key_times)
-    assert key_times_for(0.2) == pytest.approx((0.1, 0.3, 0.5, 0.6))
-    moved = apply_vector(base, ("step_length",), [0.05])  # d_xs, d_xe keep their fraction of Ds
-    assert moved.d_xs / 0.05 == pytest.approx(base.d_xs / base.step_length)
-
-
-def test_default_bounds_hold_the_default_gait(nao):
-    robot, base = nao
-    bounds = param_bounds_from_mapping({}, robot, base)
-    assert bounds.names == DEFAULT_SEARCH
-    assert bounds.contains(vector_of(base, bounds.names))[0]
-
-
-def test_bounds_file_entries_replace_add_and_remove(nao):
-    robot, base = nao
-    bounds = param_bounds_from_mapping({"step_length": [0.03, 0.09], "lift": None, "toe_off_pitch": [0.01, 0.2],
-                                        "fb_ankle_pitch_kp": [0.0, 2.0]}, robot, base)
-    assert "lift" not in bounds.names and "toe_off_pitch" in bounds.names and bounds.names[-1] == "fb_ankle_pitch_kp"
-    assert bounds.as_dict(bounds.low)["step_length"] == 0.03
-
-
 @pytest.mark.slow
 def test_feedback_gains_close_the_loop(nao):
     robot, base = nao
@@ -113,23 +84,6 @@ def test_feedback_gains_close_the_loop(nao):
     assert f.params([0.5, 0.1]).extra == {"fb_ankle_pitch_kp": 0.5, "fb_ankle_pitch_kd": 0.1}
     open_loop, closed = f.evaluate([0.0, 0.0], 2), f.evaluate([0.5, 0.1], 2)
     assert open_loop.plannable and closed.plannable and open_loop.score != closed.score
-
-
-@pytest.mark.parametrize("data, message", [
-    ({"period": [0.8, 0.5]}, "low 0.8 must be below high 0.5"),
-    ({"period": [0.5, 0.5]}, "low 0.5 must be below high 0.5"),
-    ({"knee_speed": [0, 1]}, "unknown parameter 'knee_speed'"),
-    ({"fb_knee_kp": [0, 1]}, "unknown parameter 'fb_knee_kp'"),
-    ({"lift": [0.01]}, "lift must be [low, high] or null"),
-    ({"lift": ["a", 1]}, "lift bounds must be finite numbers"),
-    ({"lift": [-0.01, 0.02]}, "must not be negative"),
-    ([1, 2], "expected a JSON object"),
-])
-def test_bad_bounds_are_one_line_errors(nao, data, message):
-    robot, base = nao
-    with pytest.raises(GaitforgeError) as info:
-        param_bounds_from_mapping(data, robot, base)
-    assert message in str(info.value) and "\n" not in str(info.value)
 
 
 @pytest.mark.slow

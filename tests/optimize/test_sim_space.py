@@ -1,0 +1,71 @@
+"""The physics objectives' search space: parameters to vectors and back, the default box."""
+
+from __future__ import annotations
+
+import pytest
+
+from gaitforge.optimize.sim_space import (
+    DEFAULT_SEARCH,
+    PARAMETERS,
+    apply_vector,
+    default_sim_bounds,
+    feedback_gain_names,
+    key_times_for,
+    optional_bounds,
+    vector_of,
+)
+from gaitforge.plan.params import default_params
+from gaitforge.robot import load_robot
+from gaitforge.sim.balance import GAIN_NAMES
+
+
+@pytest.fixture(scope="module")
+def nao():
+    robot = load_robot("nao")
+    return robot, default_params(robot)
+
+
+def test_parameters_round_trip_through_the_search_vector(nao):
+    robot, base = nao
+    names = default_sim_bounds(robot, base).keys()
+    back = apply_vector(base, tuple(names), vector_of(base, tuple(names)))
+    for field in ("step_length", "period", "lift", "hip_height", "d_xs", "d_xe", "d_ys", "d_ym", "d_ye"):
+        assert getattr(back, field) == pytest.approx(getattr(base, field), abs=1e-9), field
+    assert back.key_times == pytest.approx(base.key_times)
+    assert key_times_for(0.2) == pytest.approx((0.1, 0.3, 0.5, 0.6))
+    moved = apply_vector(base, ("step_length",), [0.05])  # d_xs, d_xe keep their fraction of Ds
+    assert moved.d_xs / 0.05 == pytest.approx(base.d_xs / base.step_length)
+
+
+def test_the_default_box_searches_the_default_parameters_around_the_base_gait(nao):
+    robot, base = nao
+    box = default_sim_bounds(robot, base)
+    assert tuple(box) == DEFAULT_SEARCH and set(DEFAULT_SEARCH) <= set(PARAMETERS)
+    lo, hi = box["step_length"]
+    assert (lo, hi) == pytest.approx((0.3 * base.step_length, 1.6 * base.step_length), abs=1e-6)
+    assert box["double_support"] == (0.04, 0.5) and box["d_xs_ratio"] == (0.1, 0.6)
+    geometry = robot.leg_geometry()
+    assert box["hip_height"][1] < geometry.standing_hip_height  # never the straight leg
+    assert box["d_ym"] == (0.0, round(geometry.foot.width / 2, 6))
+    with_optional = default_sim_bounds(robot, base, include_optional=True)
+    assert set(with_optional) == set(box) | set(optional_bounds(robot))
+
+
+def test_the_feedback_gains_are_the_balance_controllers_and_searched_only_on_request(nao):
+    robot, base = nao
+    assert feedback_gain_names() == tuple(GAIN_NAMES)
+    optional = optional_bounds(robot)
+    for name in GAIN_NAMES:  # ankle kp 0-3, kd 0-0.3; hip kp 0-1.5, kd 0-0.15
+        ankle = "_ankle_" in name
+        expected = (3.0 if ankle else 1.5) if name.endswith("_kp") else (0.3 if ankle else 0.15)
+        assert optional[name] == (0.0, expected), name
+    assert not set(GAIN_NAMES) & set(default_sim_bounds(robot, base))
+    gains = apply_vector(base, ("fb_ankle_pitch_kp",), [0.7])
+    assert gains.extra["fb_ankle_pitch_kp"] == 0.7 and gains.step_length == base.step_length
+    assert vector_of(gains, ("fb_ankle_pitch_kp", "fb_hip_roll_kd")).tolist() == [0.7, 0.0]  # a gain not set is 0
+
+
+def test_key_times_follow_the_double_support_ratio():
+    assert key_times_for(0.2) == pytest.approx((0.1, 0.3, 0.5, 0.6))  # the thesis' key times
+    t1, t2, t3, t4 = key_times_for(0.5)
+    assert (t1, t3, t4) == pytest.approx((0.25, 0.5, 0.75)) and t1 < t2 < t3
