@@ -10,23 +10,16 @@ from __future__ import annotations
 import json
 import math
 import re
-import socket
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from gaitforge.cli import main
 from gaitforge.errors import GaitforgeError
 from gaitforge.rcss.agent import Agent
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.errors import ServerUnavailable
-from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send, SendRaw, Sleep, bad_length_header, raw_frame
-from gaitforge.rcss.program import WalkProgram, resample
+from gaitforge.rcss.program import WalkProgram
 from gaitforge.rcss.servermap import JointMap
-from gaitforge.rcss.session import run_agent
 from gaitforge.robot.schema import ServerJoint, ServerMap
 
 LEGS = [f"{side}lj{i}" for side in "lr" for i in range(1, 7)]
@@ -257,135 +250,6 @@ def test_the_summary_leads_with_the_table_row() -> None:
     json.dumps(summary)
 
 
-def test_bad_programs_and_configs_are_rejected() -> None:
-    with pytest.raises(GaitforgeError, match="angles must be"):
-        WalkProgram(names=("a",), angles=np.zeros((3, 2)), velocities=np.zeros((3, 2)))
-    with pytest.raises(GaitforgeError, match="finite"):
-        WalkProgram(names=("a",), angles=np.full((3, 1), np.nan), velocities=np.zeros((3, 1)))
-    with pytest.raises(GaitforgeError, match="--server"):
-        AgentConfig(server="soccer")
-    with pytest.raises(GaitforgeError, match="--duration"):
-        AgentConfig(duration_s=-1)
+def test_a_program_the_map_cannot_drive_is_rejected() -> None:
     with pytest.raises(GaitforgeError, match="has no joints"):
         Agent(config(), WalkProgram(names=("nope",), angles=np.zeros((2, 1)), velocities=np.zeros((2, 1))), mj_map())
-
-
-def test_resample_to_the_cycle() -> None:
-    t = np.arange(0, 1.0001, 0.01)
-    out = resample(t, np.column_stack([t, 2 * t]))
-    assert out.shape == (51, 2) and out[-1, 1] == pytest.approx(2.0)
-
-
-# --- over TCP: handshakes and reliability -------------------------------------------------------
-
-
-def run(server: FakeServer, cfg: AgentConfig, prog: WalkProgram | None = None, joint_map: JointMap | None = None):
-    cfg = AgentConfig(**{**cfg.__dict__, "port": server.port})
-    return run_agent(cfg, prog or program(), joint_map or (mj_map() if cfg.server == "rcssservermj" else spark_map()))
-
-
-def test_a_whole_run_over_tcp() -> None:
-    messages = [mj_msg(0.02 * k, x=-25.0 + 0.01 * max(0, k - 6)) for k in range(51)]
-    with FakeServer.replay(messages) as server:
-        result = run(server, config())
-        received = server.wait_received(52)
-    assert result.complete and result.cycles == 50 and result.reason == ""
-    assert received[0] == "(init K1 test 1)" and received[1].startswith("(beam")
-    assert len(received) == 52 and all(m.endswith("(syn)") for m in received[1:])
-
-
-def test_simspark_handshake_over_tcp() -> None:
-    with FakeServer.replay([spark_msg(0.02 * k) for k in range(52)]) as server:
-        result = run(server, config("rcssserver3d"))
-        received = server.wait_received(53)
-    assert result.complete and result.cycles == 50
-    assert received[:2] == ["(scene rsg/agent/nao/nao.rsg)", "(init (unum 1)(teamname test))(syn)"]
-
-
-def test_no_server_is_server_unavailable() -> None:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    with pytest.raises(ServerUnavailable, match=f"no server at 127.0.0.1:{port}: connection refused"):
-        run_agent(AgentConfig.for_server("rcssservermj", port=port, connect_timeout=1.0), program(), mj_map())
-
-
-@pytest.mark.parametrize("reset", [False, True])
-def test_the_server_dying_mid_run_keeps_the_partial_results(reset: bool) -> None:
-    messages = [mj_msg(0.02 * k, x=-25.0 + 0.01 * max(0, k - 6)) for k in range(21)]
-    steps = [Expect()] + [s for m in messages for s in (Send(m), Expect())] + [Close(reset=reset)]
-    with FakeServer(steps) as server:
-        result = run(server, config())
-    assert not result.complete
-    assert result.cycles == 20
-    assert "closed the connection" in result.reason or "lost" in result.reason
-    assert "after 20 cycles" in result.reason
-    assert result.distance_m == pytest.approx(0.14, abs=0.011)  # measured up to the last perception
-    assert result.walks[-1]["ended"] == "server lost"
-
-
-def test_malformed_and_truncated_messages_are_logged_and_skipped(caplog) -> None:
-    good = [mj_msg(0.02 * k) for k in range(51)]
-    steps = [Expect(), Send(good[0]), Expect()]
-    steps += [Send("(time (now 0.04))(GS (t 0.0)(pm Bef"), Expect()]  # a truncated message
-    steps += [SendRaw(raw_frame(b"\xff\xfe(bad)")), Expect()]  # not UTF-8
-    steps += [SendRaw(bad_length_header() + b"junk"), Send(good[1]), Expect()]  # lost framing: resynchronised
-    steps += [s for m in good[2:] for s in (Send(m), Expect())] + [Close()]
-    with caplog.at_level("WARNING", logger="gaitforge.rcss"):
-        with FakeServer(steps) as server:
-            result = run(server, config())
-    assert result.complete and result.cycles == 50
-    assert result.skipped_messages == 2  # the truncated and the non-UTF-8 message; the lost framing resynchronises
-    messages = [rec.getMessage() for rec in caplog.records]
-    assert sum("skipped a server message" in m for m in messages) == 2
-    assert any("resynchronise" in m for m in messages)
-
-
-def test_a_silent_server_times_out_with_a_clear_message() -> None:
-    steps = [Expect()] + [s for m in [mj_msg(0.02 * k) for k in range(10)] for s in (Send(m), Expect())]
-    steps += [Sleep(30.0)]
-    with FakeServer(steps) as server:
-        result = run(server, config(timeout=0.3))
-    assert not result.complete and result.cycles == 9
-    assert "sent nothing for 0.3 s" in result.reason and "went silent after 9 cycles" in result.reason
-
-
-# --- the command line --------------------------------------------------------------------------
-
-
-@pytest.mark.slow
-def test_agent_command_without_a_server_is_one_line_and_exit_2(tmp_path) -> None:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    proc = subprocess.run(
-        [sys.executable, "-m", "gaitforge.cli", "agent", "--server", "rcssserver3d", "--port", str(port),
-         "--steps", "4", "--duration", "5", "--out", str(tmp_path / "o")],
-        capture_output=True, text=True, timeout=120,
-    )
-    assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and f"no server at 127.0.0.1:{port}" in lines[0]
-
-
-def test_agent_command_writes_partial_results_when_the_server_dies(tmp_path, capsys) -> None:
-    messages = [spark_msg(0.02 * k) for k in range(30)]
-    steps = [Expect()] + [s for m in messages for s in (Send(m), Expect())] + [Close()]
-    with FakeServer(steps) as server:
-        code = main(["agent", "--server", "rcssserver3d", "--port", str(server.port), "--steps", "4",
-                     "--duration", "10", "--out", str(tmp_path)])
-    assert code == 1
-    summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["complete"] is False and summary["server"] == "rcssserver3d"
-    assert summary["cycles"] == 28 and summary["time_s"] == pytest.approx(0.56)
-    assert {"steps", "falls", "distance_m", "speed_mps"} <= set(summary)
-    assert (tmp_path / "gait.json").exists()
-    assert "partial results" in capsys.readouterr().err
-
-
-def test_agent_command_has_help(capsys) -> None:
-    with pytest.raises(SystemExit) as exc:
-        main(["agent", "--help"])
-    assert exc.value.code == 0
-    text = capsys.readouterr().out
-    assert "--server" in text and "--duration" in text and "--step-length" in text

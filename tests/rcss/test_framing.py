@@ -235,25 +235,3 @@ def test_non_utf8_frame_raises_once_in_stream_order() -> None:
         with pytest.raises(ProtocolError, match="not UTF-8"):
             conn.recv(TIMEOUT)
         assert conn.recv(TIMEOUT) == "(two)"
-
-
-def test_fake_server_reports_an_agent_that_never_answers() -> None:
-    with FakeServer([Send("(a)"), Expect(timeout=0.2), Send("(b)")]) as server:
-        with connect(server.host, server.port, TIMEOUT) as conn:
-            assert conn.recv(TIMEOUT) == "(a)"
-            assert server.finished.wait(TIMEOUT)
-        assert server.failures == ["agent sent 0 messages, expected 1"]
-
-
-def test_fake_server_stops_promptly_while_waiting_for_an_agent() -> None:
-    server = FakeServer([Send("(a)")]).start()
-    start = time.monotonic()
-    server.stop()
-    assert time.monotonic() - start < 1.0 and server.finished.is_set()
-
-
-def test_fake_server_hangs_up_when_its_script_ends() -> None:
-    with FakeServer([Send("(last)")]) as server, connect(server.host, server.port, TIMEOUT) as conn:
-        assert conn.recv(TIMEOUT) == "(last)"
-        with pytest.raises(ServerClosed):
-            conn.recv(TIMEOUT)

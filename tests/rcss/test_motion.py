@@ -1,0 +1,70 @@
+"""What the agent plays: server sensors in the robot frame, a fixed program looped, the walk engine per cycle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitforge.plan import default_params
+from gaitforge.rcss.cycle import CYCLE_S
+from gaitforge.rcss.motion import EngineMotion, ProgramMotion, sensors_from, to_robot_frame
+from gaitforge.rcss.perception import FRP, Perception
+from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.trial import engine_motion
+from gaitforge.robot import load_robot
+
+
+def test_simspark_axes_turn_into_the_robot_frame_and_mujoco_axes_stay() -> None:
+    """rcssserver3d's Nao: x right, y forward → (x, y, z)_robot = (y, −x, z)_server."""
+    assert to_robot_frame((1.0, 2.0, 3.0), "rcssserver3d") == (2.0, -1.0, 3.0)
+    assert to_robot_frame((1.0, 2.0, 3.0), "rcssservermj") == (1.0, 2.0, 3.0)
+    assert to_robot_frame(None, "rcssserver3d") is None
+
+
+def test_sensors_of_a_perception() -> None:
+    p = Perception(gyro=(0.1, 0.2, 0.3), accel=(0.0, 1.0, 9.8), torso_quat=(1.0, 0.0, 0.0, 0.0),
+                   force_resistance={"lf": FRP((0.0, 0.0, 0.0), (1.0, 2.0, 20.0))})  # fmt: skip
+    spark = sensors_from(p, "rcssserver3d", {"LKneePitch": 0.5})
+    assert spark.gyro == (0.2, -0.1, 0.3) and spark.accel == (1.0, -0.0, 9.8)
+    assert spark.foot_force == (20.0, 0.0)  # the right foot sent no FRP: in the air
+    assert spark.orientation == (1.0, 0.0, 0.0, 0.0) and spark.joints == {"LKneePitch": 0.5}
+    mj = sensors_from(p, "rcssservermj")
+    assert mj.gyro == (0.1, 0.2, 0.3) and mj.foot_force is None and mj.joints == {}
+
+
+def test_a_program_is_played_row_by_row_and_loops() -> None:
+    angles = np.arange(6.0).reshape(3, 2)
+    program = WalkProgram(names=("a", "b"), angles=angles, velocities=-angles, swing_ends=(2,), step_length=0.04,
+                          hold={"arm": 1.0}, label="three rows")  # fmt: skip
+    motion = ProgramMotion(program)
+    assert motion.names == ("a", "b") and motion.hold == {"arm": 1.0} and motion.label == "three rows"
+    assert motion.step_length == 0.04 and list(motion.first_pose) == [0.0, 1.0]
+    rows = [motion.next(None, None, CYCLE_S) for _ in range(4)]  # type: ignore[arg-type]  # sensors unread
+    assert [list(q) for q, _, _ in rows] == [[0, 1], [2, 3], [4, 5], [0, 1]]
+    assert [list(v) for _, v, _ in rows][1] == [-2, -3] and [s for _, _, s in rows] == [False, False, True, False]
+    motion.reset()
+    assert list(motion.next(None, None, CYCLE_S)[0]) == [0, 1]  # type: ignore[arg-type]
+
+
+@pytest.fixture(scope="module")
+def nao_motion() -> EngineMotion:
+    robot = load_robot("nao-simspark")
+    return engine_motion(robot, default_params(robot, dt=CYCLE_S, steps=20))
+
+
+def test_the_engine_walks_one_step_a_cycle_and_reports_its_landings(nao_motion: EngineMotion) -> None:
+    motion = nao_motion
+    motion.reset()
+    assert motion.names == motion.engine.names and np.allclose(motion.first_pose, motion.engine.stand_angles())
+    period = motion.engine.params.period
+    cycles = int(round(3 * period / CYCLE_S))
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    landed = 0
+    for _ in range(cycles):
+        angles, velocities, step = motion.next(sensors, None, CYCLE_S)
+        assert angles.shape == velocities.shape == (len(motion.names),) and np.isfinite(angles).all()
+        landed += step
+    assert motion.t == pytest.approx(cycles * CYCLE_S)
+    assert 3 <= landed <= 6  # two landings per gait cycle, minus the start from standing
+    motion.reset()
+    assert motion.t == 0.0

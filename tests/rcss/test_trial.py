@@ -1,0 +1,65 @@
+"""One walk in a real server: the rest pose, the two players (engine, straight-line program), one slow trial."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitforge.plan import default_params
+from gaitforge.rcss.cycle import CYCLE_S
+from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.trial import REST_POSES, engine_motion, linear_program, rest_pose, server_trial
+from gaitforge.robot import load_robot
+
+
+@pytest.fixture(scope="module")
+def nao():
+    robot = load_robot("nao-simspark")
+    return robot, default_params(robot, dt=CYCLE_S, steps=20)
+
+
+def test_the_arms_hang_down_and_unknown_robots_hold_nothing(nao) -> None:
+    robot, _ = nao
+    pose = rest_pose(robot)
+    assert pose == {"LShoulderPitch": pytest.approx(np.pi / 2), "RShoulderPitch": pytest.approx(np.pi / 2)}
+    pose["LShoulderPitch"] = 0.0  # a copy: the table stays as it is
+    assert REST_POSES["nao-simspark"]["LShoulderPitch"] == pytest.approx(np.pi / 2)
+    assert rest_pose(load_robot("nao-thesis")) == {}
+    assert rest_pose(load_robot("K1"))["Left_Shoulder_Roll"] == -1.3
+
+
+def test_the_engine_walks_straight_at_the_gaits_own_speed(nao) -> None:
+    robot, params = nao
+    motion = engine_motion(robot, params)
+    command = motion.commands(0.0, None)
+    assert command.vx == pytest.approx(2 * params.step_length / params.period) and command.vy == command.vyaw == 0
+    assert motion.label.startswith("walk engine (open loop)") and motion.hold == rest_pose(robot)
+
+
+def test_the_straight_line_baseline_is_a_program_within_the_joint_ranges(nao) -> None:
+    robot, params = nao
+    duration = 4.0
+    program = linear_program(robot, params, duration)
+    assert isinstance(program, WalkProgram) and program.names == tuple(robot.leg_joint_names)
+    assert program.label == "straight-line baseline (fixed program)" and program.hold == rest_pose(robot)
+    lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
+    highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
+    assert (program.angles >= lows - 1e-12).all() and (program.angles <= highs + 1e-12).all()
+    assert program.duration >= duration  # enough steps planned to walk the whole trial
+    ends = program.swing_ends
+    assert list(ends) == sorted(ends) and 0 < ends[0] and ends[-1] <= len(program)
+    # one swing ends every half period, alternating feet
+    assert np.median(np.diff(ends)) * CYCLE_S == pytest.approx(params.period / 2, abs=2 * CYCLE_S)
+
+
+@pytest.mark.slow
+def test_a_trial_on_a_launched_rcssserver3d_writes_its_summary(nao, tmp_path: Path) -> None:
+    robot, params = nao
+    summary = server_trial("rcssserver3d", robot, params, 4.0, tmp_path, label="smoke")
+    on_disk = json.loads((tmp_path / "summary.json").read_text())
+    assert on_disk["complete"] is True and on_disk["cycles"] == 200 and on_disk["label"] == "smoke"
+    assert on_disk["player"] == "engine" and "engine" in on_disk and (tmp_path / "gait.json").is_file()
+    assert summary["distance_source"] == "ground truth (mypos, myorien)"
