@@ -15,6 +15,7 @@ equal to ``clamped_spline``'s to rounding (tests/engine/test_fastspline.py).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import PPoly
 
 
@@ -33,7 +34,7 @@ def _knots(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return knots, data
 
 
-def c2_spline(t, y, velocity: tuple[float, float], acceleration: tuple[float, float]) -> PPoly:
+def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceleration: tuple[float, float]) -> PPoly:
     """The C² cubic spline through (t, y) with the given end velocities and accelerations."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
