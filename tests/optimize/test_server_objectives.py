@@ -28,7 +28,7 @@ from gaitforge.optimize.sim_space import DEFAULT_SEARCH, vector_of
 from gaitforge.plan.params import resolve_params
 from gaitforge.robot import load_robot
 from gaitforge.servers import ServerNotBuilt, find_rcssserver3d
-from gaitforge.servers.launcher import _LIVE  # the launcher's registry of servers not yet stopped
+from gaitforge.servers.launcher import live_servers
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 KIND = "rcssserver3d"
@@ -55,7 +55,7 @@ def _no_server_left() -> Iterator[None]:
     """Every test ends with this process's servers stopped and none of them still running."""
     yield
     so.stop_servers()
-    left = [f"{s.kind} pid {s.pid}" for s in list(_LIVE) if s.alive()]
+    left = [f"{s.kind} pid {s.pid}" for s in live_servers() if s.alive()]
     assert not left, f"servers still running after the test: {', '.join(left)}"
 
 

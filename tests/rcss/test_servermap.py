@@ -26,7 +26,6 @@ from gaitforge.robot import load_robot
 from gaitforge.robot.schema import robot_from_dict
 
 pytest.importorskip("rcsssmj")
-pytest.importorskip("mujoco")
 
 
 def _samples_dir() -> Path:

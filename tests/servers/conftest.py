@@ -10,7 +10,7 @@ import pytest
 from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.perception import Perception, parse_perception
 from gaitforge.servers import Rcssserver3dInstall, ServerNotBuilt, find_rcssserver3d
-from gaitforge.servers.launcher import _LIVE  # the launcher's registry of servers not yet stopped
+from gaitforge.servers.launcher import live_servers
 
 
 @pytest.fixture(scope="session")
@@ -63,5 +63,5 @@ def spark_client() -> type[SparkClient]:
 def _no_server_outlives_the_session() -> Iterator[None]:
     """Every server this test process launched is stopped by the end of the session."""
     yield
-    left = [f"{s.kind} pid {s.pid}" for s in list(_LIVE) if s.alive()]
+    left = [f"{s.kind} pid {s.pid}" for s in live_servers() if s.alive()]
     assert not left, f"servers still running after the tests: {', '.join(left)}"

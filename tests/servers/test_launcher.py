@@ -21,7 +21,7 @@ from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.monitor import Trainer
 from gaitforge.rcss.perception import Perception, parse_perception
 from gaitforge.servers import Rcssserver3dInstall, ServerLaunchError, ServerNotBuilt, launch
-from gaitforge.servers.launcher import _listening, prepare_rcssserver3d_home
+from gaitforge.servers.launcher import live_servers, port_state, prepare_rcssserver3d_home
 from gaitforge.servers.process import free_ports, pid_alive
 
 
@@ -101,7 +101,7 @@ def test_rcssserver3d_launches_on_loopback_and_an_agent_joins(
 ) -> None:
     with launch("rcssserver3d") as server:
         pid, folder = server.pid, server.folder
-        assert server.alive() and pid_alive(pid)
+        assert server.alive() and pid_alive(pid) and server in live_servers()
         assert server.agent_port != server.monitor_port
         # The bind patch: both ports listen on 127.0.0.1 only, never on all interfaces (00000000).
         assert _listen_addresses(server.agent_port) == {"0100007F"}
@@ -118,7 +118,7 @@ def test_rcssserver3d_launches_on_loopback_and_an_agent_joins(
         assert perceptions[-1].play_mode == "BeforeKickOff"
         assert _last_see(perceptions).see.my_pos is None  # no ground truth unless asked
     assert _wait_gone(pid, 5.0), "rcssserver3d survived stop()"
-    assert not folder.exists()
+    assert not folder.exists() and server not in live_servers()
 
 
 def test_readiness_counts_only_the_servers_own_listening_socket() -> None:
@@ -126,13 +126,14 @@ def test_readiness_counts_only_the_servers_own_listening_socket() -> None:
         mine.bind(("127.0.0.1", 0))
         mine.listen()
         port = mine.getsockname()[1]
-        assert _listening(port, os.getpid())
+        assert port_state(port, os.getpid()) == "ours"
         other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
         try:
-            assert not _listening(port, other.pid)  # someone else's socket on the port is not readiness
+            assert port_state(port, other.pid) == "other"  # someone else's socket on the port is not readiness
         finally:
             other.kill()
             other.wait()
+    assert port_state(port, os.getpid()) == "none"  # closed: nobody listens
 
 
 @pytest.mark.slow
@@ -155,7 +156,7 @@ def test_a_port_taken_meanwhile_is_retried_on_new_ports(
     try:
         with launch("rcssserver3d") as server:
             assert len(calls) == 2 and [server.agent_port, server.monitor_port] == calls[1]
-            assert _listening(server.agent_port, server.pid)
+            assert port_state(server.agent_port, server.pid) == "ours"
     finally:
         for holder in holders:
             holder.close()

@@ -133,6 +133,12 @@ class Server:
                 self.process.kill(timeout=1.0)
 
 
+def live_servers() -> list[Server]:
+    """The servers this process launched and has not stopped yet (dead or alive)."""
+    with _LIVE_LOCK:
+        return list(_LIVE)
+
+
 @atexit.register
 def _stop_all() -> None:
     """At interpreter exit, stop every server still running (a crash or SIGKILL: PDEATHSIG does it)."""
@@ -321,7 +327,7 @@ def _wait_ready(server: Server, here: Path, timeout: float) -> str:
         if not server.alive():
             return (f"{server.kind} exited with status {server.process.returncode} before listening on "
                     f"{HOST}:{server.agent_port}; its output ends:\n{_tail(server, console)}")  # fmt: skip
-        states = [_port_state(port, server.pid) for port in ports]
+        states = [port_state(port, server.pid) for port in ports]
         # Another process listens on a chosen port: the server cannot have it (rcssserver3d does not
         # even say so; it runs on without that socket).
         if "other" in states or "failed to bind" in server.log_tail(200):
@@ -349,12 +355,7 @@ def _tail(server: Server, console: Path) -> str:
 _PORT_RACE = "could not bind its ports"
 
 
-def _listening(port: int, pid: int) -> bool:
-    """Whether process ``pid`` listens on 127.0.0.1:``port``."""
-    return _port_state(port, pid) == "ours"
-
-
-def _port_state(port: int, pid: int) -> str:
+def port_state(port: int, pid: int) -> str:
     """Who listens on 127.0.0.1:``port``: ``"ours"`` (process ``pid``), ``"other"``, or ``"none"``.
 
     On Linux: the LISTEN rows for the port in ``/proc/net/tcp``, matched by
