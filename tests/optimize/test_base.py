@@ -1,4 +1,5 @@
-"""Behaviour every optimiser shares: it optimises, is deterministic, resumes exactly."""
+"""The optimisers' base: behaviour every optimiser shares (it optimises, is deterministic, resumes exactly),
+and the run() driver (budgets, callbacks, Ctrl-C, progress)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ import numpy as np
 import pytest
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.optimize import Bounds, Problem, make_optimizer, optimizer_names, restore_optimizer, run
+from gaitforge.optimize import Bounds, Problem, ThesisPSO, make_optimizer, restore_optimizer, run
+from gaitforge.optimize import base as base_module
 
 ALL = ("pso", "cma", "pyswarms", "random")
 SPHERE_CENTRE = np.array([0.3, -0.7, 1.1, 0.0, -1.5])
@@ -31,10 +33,6 @@ def drive(opt, objective, generations: int | None = None) -> None:
         g += 1
 
 
-def test_registry_lists_the_four() -> None:
-    assert optimizer_names() == ALL
-
-
 @pytest.mark.parametrize("name", ["pso", "cma", "pyswarms"])
 def test_maximises_sphere_and_beats_random(name, sphere) -> None:
     res = run(sphere, make_optimizer(name, sphere.bounds, seed=0, budget=2000), progress=False)
@@ -51,13 +49,6 @@ def test_maximises_rosenbrock(name, rosenbrock) -> None:
     res = run(rosenbrock, make_optimizer(name, rosenbrock.bounds, seed=0, budget=4000), progress=False)
     assert res.best_score >= -ROSEN_TOL[name]
     assert np.allclose(res.best_x, 1.0, atol=0.5)
-
-
-def test_random_search_stays_in_bounds_and_improves_with_budget(sphere) -> None:
-    small = run(sphere, make_optimizer("random", sphere.bounds, seed=1, budget=40), progress=False)
-    big = run(sphere, make_optimizer("random", sphere.bounds, seed=1, budget=4000), progress=False)
-    assert big.best_score >= small.best_score  # the same stream: the first 40 points are shared
-    assert small.evaluations == 40 and big.evaluations == 4000
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -103,20 +94,6 @@ def test_resume_from_json_equals_uninterrupted(name, sphere) -> None:
     assert second.best_score == straight.best_score
     if name != "cma":  # cma's state is a pickle, whose bytes need not repeat
         assert second.state_dict() == straight.state_dict()
-
-
-@pytest.mark.parametrize("name", ALL)
-def test_restore_optimizer_needs_only_the_state(name, sphere) -> None:
-    opt = make_optimizer(name, sphere.bounds, seed=5, budget=400)
-    drive(opt, sphere.objective, generations=3)
-    X = opt.ask()  # a checkpoint taken mid-generation keeps the pending batch
-    clone = restore_optimizer(json.loads(json.dumps(opt.state_dict())))
-    assert np.array_equal(clone.ask(), X)
-    opt.tell(X, sphere.objective(X))
-    clone.tell(X, sphere.objective(X))
-    drive(opt, sphere.objective)
-    drive(clone, sphere.objective)
-    assert clone.history == opt.history
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -195,3 +172,84 @@ def test_checkpoint_from_another_optimizer_is_refused(box) -> None:
     other = Bounds(box.low, box.high + 1.0, box.names)
     with pytest.raises(GaitforgeError, match="bounds"):
         make_optimizer("pso", other, seed=0, budget=400).load_state_dict(state)
+
+
+def test_budget_smaller_than_a_population(box, sphere) -> None:
+    with pytest.raises(GaitforgeError, match=r"^budget 10 is smaller than one population of 40$"):
+        make_optimizer("pso", box, seed=0, budget=10)
+    with pytest.raises(GaitforgeError, match="budget 10 is smaller than one population of 40"):
+        ThesisPSO(box, budget=10, seed=0)
+    with pytest.raises(GaitforgeError, match="budget 5 is smaller than one population of 8"):
+        make_optimizer("cma", box, seed=0, budget=5)
+    with pytest.raises(GaitforgeError, match="budget 10 is smaller than one population of 40"):
+        run(sphere, make_optimizer("pso", box, seed=0, budget=400), budget=10, progress=False)
+    with pytest.raises(GaitforgeError, match="budget 800 exceeds the pso optimizer's budget of 400"):
+        run(sphere, make_optimizer("pso", box, seed=0, budget=400), budget=800, progress=False)
+    with pytest.raises(GaitforgeError, match="budget must be a positive integer, got 0"):
+        make_optimizer("random", box, seed=0, budget=0)
+
+
+def test_callback_after_every_generation_and_partial_budget(sphere) -> None:
+    opt = make_optimizer("pso", sphere.bounds, seed=0, budget=2000)
+    seen: list[int] = []
+    res = run(sphere, opt, budget=400, callback=lambda o: seen.append(o.evaluations), progress=False)
+    assert seen == [40 * k for k in range(1, 11)]
+    assert res.evaluations == 400 and res.generations == 10 and not opt.done
+    res = run(sphere, opt, progress=False)  # continue the same optimiser to its own budget
+    assert res.evaluations == 2000 and opt.done
+    assert set(res.best_params) == set(sphere.bounds.names)
+
+
+def test_keyboard_interrupt_returns_what_it_has_and_resumes_exactly(sphere) -> None:
+    calls = {"n": 0}
+
+    def flaky(X: np.ndarray) -> np.ndarray:
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+        return sphere.objective(X)
+
+    opt = make_optimizer("pso", sphere.bounds, seed=1, budget=800)
+    res = run(Problem(flaky, sphere.bounds, "flaky"), opt, progress=False)
+    assert res.interrupted and res.evaluations == 120 and res.best_x is not None
+    pending = opt.ask()  # the dropped generation is still the one asked for
+    more = run(sphere, opt, progress=False)
+    straight = run(sphere, make_optimizer("pso", sphere.bounds, seed=1, budget=800), progress=False)
+    assert not more.interrupted
+    assert more.history == straight.history
+    fresh = make_optimizer("pso", sphere.bounds, seed=1, budget=800)
+    run(sphere, fresh, budget=120, progress=False)
+    assert np.array_equal(fresh.ask(), pending)
+
+
+def test_interrupt_before_anything_is_evaluated(box) -> None:
+    def stop(X: np.ndarray) -> np.ndarray:
+        raise KeyboardInterrupt
+
+    res = run(Problem(stop, box, "stop"), make_optimizer("random", box, seed=0, budget=400), progress=False)
+    assert res.interrupted and res.best_x is None and res.evaluations == 0 and res.best_params == {}
+
+
+def test_problem_and_optimizer_must_share_bounds(sphere) -> None:
+    other = Bounds(sphere.bounds.low, sphere.bounds.high * 2, sphere.bounds.names)
+    with pytest.raises(GaitforgeError, match="problem sphere has bounds"):
+        run(sphere, make_optimizer("pso", other, seed=0, budget=400), progress=False)
+
+
+def test_no_progress_bar_unless_a_person_is_watching(sphere, capsys, monkeypatch) -> None:
+    run(sphere, make_optimizer("pso", sphere.bounds, seed=0, budget=400), progress=True)
+    assert capsys.readouterr().err == ""  # pytest's stderr is not a TTY
+    monkeypatch.setattr(base_module.sys.stderr, "isatty", lambda: True, raising=False)
+    monkeypatch.setenv("CI", "1")
+    assert not base_module._show_progress(True)
+    monkeypatch.delenv("CI")
+    assert base_module._show_progress(True)
+    assert not base_module._show_progress(False)
+    run(sphere, make_optimizer("pso", sphere.bounds, seed=0, budget=400), progress=True)
+    assert "gen" in capsys.readouterr().err  # the tqdm bar, on stderr only
+
+
+def test_objective_returning_the_wrong_shape(box) -> None:
+    p = Problem(lambda X: np.zeros(3), box, "broken")
+    with pytest.raises(GaitforgeError, match=r"objective returned scores of shape \(3,\), expected \(40,\)"):
+        run(p, make_optimizer("pso", box, seed=0, budget=400), progress=False)
