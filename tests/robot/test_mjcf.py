@@ -8,6 +8,7 @@ import re
 from importlib.resources import files
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -18,7 +19,6 @@ from gaitforge.robot import load_robot
 from gaitforge.robot.mjcf import DEFAULT_MAX_SPEED, robot_from_mjcf
 from gaitforge.sim.model import load_model
 
-mujoco = pytest.importorskip("mujoco")
 HAS_RCSSSMJ = importlib.util.find_spec("rcsssmj") is not None
 needs_rcsssmj = pytest.mark.skipif(not HAS_RCSSSMJ, reason="rcsssmj (Booster K1/T1 MJCF files) is not installed")
 
@@ -61,7 +61,6 @@ def write(tmp_path: Path, name: str, text: str) -> Path:
     return path
 
 
-@pytest.mark.slow
 def test_a_synthetic_biped_reads_with_legs_foot_masses_and_limits(tmp_path):
     robot = robot_from_mjcf(write(tmp_path, "mini.xml", biped()))
     assert robot.name == "mini" and robot.root == "trunk"
@@ -83,7 +82,6 @@ def test_a_synthetic_biped_reads_with_legs_foot_masses_and_limits(tmp_path):
     assert geometry.hip_offset == pytest.approx((0.0, 0.05, -0.05))  # the hip pitch joint, not the third one
 
 
-@pytest.mark.slow
 def test_body_rotations_become_axes_in_the_robot_frame(tmp_path):
     text = biped().replace('<body name="l_hr_link" pos="0 0 -0.02">',
                            '<body name="l_hr_link" pos="0 0 -0.02" quat="0.7071068 0 0 0.7071068">')
@@ -171,3 +169,10 @@ def test_k1_plans_with_default_parameters(tmp_path):
     plan_walk(robot, params)
     assert main(["plan", "--robot", str(booster("K1")), "--out", str(tmp_path)]) == 0
     assert re.search(r'"robot": "K1"', (tmp_path / "summary.json").read_text())
+
+
+def test_a_reader_states_the_foot_pitch_fit_but_does_not_plan(tmp_path):
+    robot = robot_from_mjcf(write(tmp_path, "mini.xml", biped()))
+    assert robot.fit_foot_pitch and "fit_foot_pitch" in robot.sources
+    assert not {"heel_strike_pitch", "toe_off_pitch"} & set(robot.gait_defaults)
+    assert not load_robot("nao").fit_foot_pitch  # a preset states its gait

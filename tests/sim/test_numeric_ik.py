@@ -9,6 +9,7 @@ import pytest
 
 from gaitforge.errors import GaitParamsError
 from gaitforge.kinematics import forward_kinematics
+from gaitforge.kinematics.foot_pitch import fit_foot_pitch
 from gaitforge.kinematics.ik import root_from_hip, trajectory_ik
 from gaitforge.kinematics.rotations import foot_rotation
 from gaitforge.plan import default_params, plan_walk
@@ -36,7 +37,7 @@ def fk_errors(robot, traj, angles):
 
 @needs_rcsssmj
 def test_fk_of_ik_is_the_target_on_k1_over_a_short_walk():
-    robot = load_robot("K1")  # hip pitch → roll → yaw with offsets: no closed form
+    robot = fit_foot_pitch(load_robot("K1"))  # hip pitch → roll → yaw with offsets: no closed form
     traj = plan_walk(robot, default_params(robot, steps=4)).sample()
     result = trajectory_ik_numeric(robot, traj)
     assert result.max_error < 1e-9

@@ -68,10 +68,11 @@ def add_plan_options(parser: argparse.ArgumentParser, *, robot_default: str | No
 def plan_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams]:
     """The robot and gait parameters the options describe (validated)."""
     # the planner (SciPy) only when a command runs: `gaitforge plan --help` stays fast
+    from gaitforge.kinematics.foot_pitch import fit_foot_pitch  # noqa: PLC0415
     from gaitforge.plan.params import resolve_params  # noqa: PLC0415
     from gaitforge.robot.load import load_robot  # noqa: PLC0415
 
-    robot = load_robot(args.robot)
+    robot = fit_foot_pitch(load_robot(args.robot))
     overrides = {dest: getattr(args, f"gait_{dest}", None) for _, dest, _, _ in PLAN_OPTIONS}
     overrides["smoothness"] = getattr(args, "gait_smoothness", None)
     for name, value in overrides.items():

@@ -9,17 +9,13 @@ from importlib import resources
 from pathlib import Path
 
 from gaitforge.errors import RobotDescriptionError
-from gaitforge.robot.catalog import preset_names
+from gaitforge.robot.catalog import PRESET_DIR, preset_names
 from gaitforge.robot.schema import Robot, robot_from_dict
-
-_PRESET_DIR = "presets"
-
-
 
 
 @lru_cache(maxsize=32)
 def _load_preset(name: str) -> Robot:
-    text = resources.files("gaitforge.robot").joinpath(_PRESET_DIR, f"{name}.json").read_text()
+    text = resources.files("gaitforge.robot").joinpath(PRESET_DIR, f"{name}.json").read_text()
     return robot_from_dict(json.loads(text), where=f"preset {name}")
 
 
@@ -31,7 +27,7 @@ def rcsssmj_robot_path(name: str) -> Path:
     """The MJCF file of ``K1`` or ``T1`` inside the installed ``rcsssmj`` package."""
     try:
         files = resources.files("rcsssmj")
-    except ModuleNotFoundError:
+    except ModuleNotFoundError:  # the rcss extra, optional: the user asked for a robot it ships
         raise RobotDescriptionError(
             f"robot {name!r} is read from the rcsssmj package, which is not installed (pip install rcsssmj)"
         ) from None
@@ -43,7 +39,7 @@ def rcsssmj_robot_path(name: str) -> Path:
 
 @lru_cache(maxsize=8)
 def _load_rcsssmj(name: str) -> Robot:
-    from gaitforge.robot import mjcf  # noqa: PLC0415 - optional, heavier path
+    from gaitforge.robot import mjcf  # noqa: PLC0415 - the MJCF reader only for an MJCF file
 
     return mjcf.robot_from_mjcf(rcsssmj_robot_path(name))
 
@@ -54,6 +50,11 @@ def load_robot(spec: str | Path) -> Robot:
 
     Raises :class:`RobotDescriptionError` with a one-line reason for an
     unknown name, an unreadable file or an invalid description.
+
+    The description is what the source states: an MJCF robot asks for its default
+    foot pitches to be fitted to its joint ranges (``fit_foot_pitch``), which
+    :func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch` does (the commands'
+    ``--robot`` does it for them).
     """
     text = str(spec)
     if text in preset_names():
@@ -62,7 +63,7 @@ def load_robot(spec: str | Path) -> Robot:
         return _load_rcsssmj(text)
     path = Path(text)
     if path.suffix.lower() in (".xml", ".mjcf"):
-        from gaitforge.robot import mjcf  # noqa: PLC0415 - optional, heavier path
+        from gaitforge.robot import mjcf  # noqa: PLC0415 - the MJCF reader only for an MJCF file
 
         return mjcf.robot_from_mjcf(path)
     if not path.exists():

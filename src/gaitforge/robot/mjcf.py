@@ -43,12 +43,14 @@ rule d_ym = 0.75·W_foot/2 assumes feet about as wide as the hips are apart
 apart, and the rule swings its hip beyond the support ankle (and the stop
 transition out of the legs' reach), so where 0.75·W_foot/2 is below
 0.6·W_hip/2 the description states ``gait_defaults = {"d_ym": 0.6·W_hip/2}``
-(the same fraction gives the thesis Nao its 0.03 m). And where the default
-walk would take a leg joint beyond its range (K1's ankle pitch reaches −0.90
-rad at heel strike, its limit is −0.87), the foot pitches at toe-off and
-heel strike shrink from π/20 in steps of 0.02 rad until it fits (K1: 0.117
-rad); if none fits, they stay and ``plan`` names the joint (T1's ankle pitch
-at the stop step, whatever the foot pitch).
+(the same fraction gives the thesis Nao its 0.03 m). The description also
+states ``fit_foot_pitch``: where the default walk would take a leg joint
+beyond its range (K1's ankle pitch reaches −0.90 rad at heel strike, its
+limit is −0.87), the foot pitches at toe-off and heel strike are to shrink
+from π/20 until it fits. Fitting plans a walk, which a reader does not do:
+:func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch` fits (K1: 0.137 rad;
+T1: nothing fits, its ankle pitch at the stop step whatever the foot pitch),
+and the commands fit the robot ``--robot`` names.
 
 A file that is not a biped, lacks a leg joint or cannot be read raises
 :class:`RobotDescriptionError` with one line naming the file and what is
@@ -76,8 +78,6 @@ FALLBACK_TORQUE_RULE = "total mass × 9.81 m/s² × (thigh + shank)"
 FOOT_BAND = 0.10
 #: d_ym as a fraction of half the hip width, for robots whose feet are narrow for their hip width.
 D_YM_HIP_FRACTION = 0.6
-#: Step (rad) by which the default foot pitches shrink until the default walk fits the joint ranges.
-PITCH_STEP = 0.02
 #: Collision shapes whose bottom is within this of the foot's lowest point make the sole (m).
 SOLE_BAND = 0.002
 
@@ -96,7 +96,7 @@ def robot_from_mjcf(path: str | Path) -> Robot:
 
 @lru_cache(maxsize=16)
 def _read_cached(resolved: str, mtime_ns: int) -> Robot:
-    import mujoco  # noqa: PLC0415
+    import mujoco  # noqa: PLC0415 - MuJoCo only for an MJCF file: presets load without it
 
     path = Path(resolved)
     label = f"{path.parent.name}/{path.name}" if path.parent.name else path.name
@@ -110,7 +110,7 @@ def _read_cached(resolved: str, mtime_ns: int) -> Robot:
 
 class _Reader:
     def __init__(self, model: Any, path: Path) -> None:
-        import mujoco  # noqa: PLC0415
+        import mujoco  # noqa: PLC0415 - as above
 
         self.mj = mujoco
         self.m = model
@@ -150,14 +150,63 @@ class _Reader:
         return False
 
     def robot(self) -> Robot:
+        """The description: the tree, the links' mass and shapes, the legs, the joints, the sole."""
+        self.read_tree()
+        link_data = {}
+        for link in self.links:
+            members = [b for b in self.bodies if self.link_of[b] == link]
+            link_data[link] = self.mass_properties(link, members, self.origin[link])
+            link_data[link]["geoms"] = [g for b in members for g in self.collision_geoms(b, self.origin[link])]
+        feet = self.find_feet(self.links, self.children, link_data, self.origin)
+        chains, left, right = self.leg_chains(feet)
+        leg_anchors = [self.origin[b] for b in chains[left]]
+        hip = max(range(3), key=lambda i: (abs(self.axis(self.joint_of[chains[left][i]])[1]), i))
+        leg_length = float(
+            np.linalg.norm(leg_anchors[3] - leg_anchors[hip]) + np.linalg.norm(leg_anchors[4] - leg_anchors[3])
+        )
+        total_mass = float(sum(ld["mass"] for ld in link_data.values()))
+        reader = f"MJCF compiled by MuJoCo {self.mj.__version__} and read by gaitforge.robot.mjcf"
+        sources = {
+            "robot": f"{self.path.name}: {reader}",
+            "joints.max_speed": f"default {DEFAULT_MAX_SPEED:.4f} rad/s (MJCF has no joint speed limits)",
+        }
+        joints = self.joint_entries(total_mass * 9.81 * leg_length, sources)
+        foot = self.sole(left, right, chains, link_data, self.origin)
+        sources["foot"] = (
+            f"bounding box of the lowest collision shapes of {self.body_name(left)!r} in the ankle frame"
+        )
+        sources["fit_foot_pitch"] = (
+            "an MJCF file states no gait: the default foot pitches are fitted to the joint ranges "
+            "(gaitforge.kinematics.foot_pitch)"
+        )
+        data = {
+            "gait_defaults": _gait_defaults(leg_anchors[hip], foot),
+            "fit_foot_pitch": True,
+            "schema_version": 1,
+            "name": self.model_name(),
+            "description": f"read from {self.path.name} by gaitforge.robot.mjcf",
+            "model": "multibody",
+            "root": self.body_name(self.root),
+            "control_dt": 0.02,
+            "links": [self.link_entry(link, link_data[link]) for link in self.links],
+            "joints": joints,
+            "legs": {side: [self.joint_name(self.joint_of[b]) for b in chains[foot_link]]
+                     for side, foot_link in (("left", left), ("right", right))},
+            "foot": foot,
+            "sources": sources,
+        }
+        return robot_from_dict(data, where=self.label)
+
+    def read_tree(self) -> None:
+        """The root, its bodies, and per body its link (a jointless body is welded to its parent's),
+        the link frame's origin (the joint's anchor, in the robot frame) and its hinge."""
         m, d, mj = self.m, self.d, self.mj
-        root = self.find_root()
+        root = self.root = self.find_root()
         self.p0 = d.xpos[root].copy()
         self.r0 = d.xmat[root].reshape(3, 3).copy()
-        bodies = [b for b in range(1, m.nbody) if self.is_below(b, root)]
+        bodies = self.bodies = [b for b in range(1, m.nbody) if self.is_below(b, root)]
         link_of: dict[int, int] = {}
         origin: dict[int, np.ndarray] = {}
-        joints: list[dict[str, Any]] = []
         joint_of: dict[int, int] = {}
         for b in bodies:  # parents come before children in MuJoCo's body order
             if b == root:
@@ -175,28 +224,23 @@ class _Reader:
             link_of[b] = b
             origin[b] = self.to_robot(d.xanchor[jadr])
             joint_of[b] = jadr
-        links = sorted({link_of[b] for b in bodies}, key=bodies.index)
-        children = {
-            link: [c for c in links if c != root and link_of[int(m.body_parentid[c])] == link] for link in links
+        self.link_of, self.origin, self.joint_of = link_of, origin, joint_of
+        self.links = sorted({link_of[b] for b in bodies}, key=bodies.index)
+        self.children = {
+            link: [c for c in self.links if c != root and link_of[int(m.body_parentid[c])] == link]
+            for link in self.links
         }
 
-        # mass properties and geoms per link
-        link_data = {}
-        for link in links:
-            members = [b for b in bodies if link_of[b] == link]
-            link_data[link] = self.mass_properties(link, members, origin[link])
-            link_data[link]["geoms"] = [g for b in members for g in self.collision_geoms(b, origin[link])]
-
-        # legs
-        feet = self.find_feet(links, children, link_data, origin)
+    def leg_chains(self, feet: list[int]) -> tuple[dict[int, list[int]], int, int]:
+        """Per foot the last six hinged links on its path from the root; and which foot is left (y > 0)."""
         chains = {}
         for foot in feet:
             path = []
             b = foot
-            while b != root:
-                if b in joint_of:
+            while b != self.root:
+                if b in self.joint_of:
                     path.append(b)
-                b = link_of[int(m.body_parentid[b])]
+                b = self.link_of[int(self.m.body_parentid[b])]
             path.reverse()
             if len(path) < 6:
                 raise self.fail(
@@ -204,88 +248,53 @@ class _Reader:
                     f"(missing a leg joint?)"
                 )
             chains[foot] = path[-6:]
-        y = {foot: origin[foot][1] for foot in feet}
+        y = {foot: self.origin[foot][1] for foot in feet}
         left, right = sorted(feet, key=lambda f: -y[f])
         if not (y[left] > 0 > y[right]):
             raise self.fail(
                 f"feet {self.body_name(left)!r} and {self.body_name(right)!r} are not on either side of the root "
                 f"(y = {y[left]:.4f}, {y[right]:.4f})"
             )
+        return chains, left, right
 
-        # joints
-        total_mass = float(sum(ld["mass"] for ld in link_data.values()))
-        leg_anchors = [origin[b] for b in chains[left]]
-        hip = max(range(3), key=lambda i: (abs(self.axis(joint_of[chains[left][i]])[1]), i))
-        leg_length = float(
-            np.linalg.norm(leg_anchors[3] - leg_anchors[hip]) + np.linalg.norm(leg_anchors[4] - leg_anchors[3])
-        )
-        fallback = total_mass * 9.81 * leg_length
-        sources = {
-            "robot": f"{self.path.name}: MJCF compiled by MuJoCo {mj.__version__} and read by gaitforge.robot.mjcf",
-            "joints.max_speed": f"default {DEFAULT_MAX_SPEED:.4f} rad/s (MJCF has no joint speed limits)",
-        }
-        for b in links:
-            if b == root:
+    def joint_entries(self, fallback: float, sources: dict[str, str]) -> list[dict[str, Any]]:
+        """The description's joints: frame offsets, axes, ranges from ``qpos0``, and the torque limits
+        (``fallback`` N·m where the file has none), each limit's source added to ``sources``."""
+        m = self.m
+        joints = []
+        for b in self.links:
+            if b == self.root:
                 continue
-            j = joint_of[b]
+            j = self.joint_of[b]
             torque, how = self.max_torque(j)
             if torque is None:
                 torque, how = fallback, f"fallback {FALLBACK_TORQUE_RULE}"
             sources[f"joints.{self.joint_name(j)}.max_torque"] = how
             low, high = (m.jnt_range[j] if m.jnt_limited[j] else (-math.pi, math.pi)) - m.qpos0[m.jnt_qposadr[j]]
-            parent = link_of[int(m.body_parentid[b])]
+            parent = self.link_of[int(m.body_parentid[b])]
             joints.append(
                 {
                     "name": self.joint_name(j),
                     "parent": self.body_name(parent),
                     "child": self.body_name(b),
-                    "origin": _tidy(origin[b] - origin[parent]),
+                    "origin": _tidy(self.origin[b] - self.origin[parent]),
                     "axis": self.axis(j).tolist(),
                     "range": [float(low), float(high)],
                     "max_speed": DEFAULT_MAX_SPEED,
                     "max_torque": float(torque),
                 }
             )
-        foot = self.sole(left, right, chains, link_data, origin)
-        sources["foot"] = (
-            f"bounding box of the lowest collision shapes of {self.body_name(left)!r} in the ankle frame"
-        )
-        data = {
-            "gait_defaults": _gait_defaults(leg_anchors[hip], foot),
-            "schema_version": 1,
-            "name": self.model_name(),
-            "description": f"read from {self.path.name} by gaitforge.robot.mjcf",
-            "model": "multibody",
-            "root": self.body_name(root),
-            "control_dt": 0.02,
-            "links": [
-                {
-                    "name": self.body_name(link),
-                    "mass": link_data[link]["mass"],
-                    "com": link_data[link]["com"],
-                    "inertia": link_data[link]["inertia"],
-                    "geom": _geom_field(link_data[link]["geoms"]),
-                }
-                for link in links
-            ],
-            "joints": joints,
-            "legs": {
-                "left": [self.joint_name(joint_of[b]) for b in chains[left]],
-                "right": [self.joint_name(joint_of[b]) for b in chains[right]],
-            },
-            "foot": foot,
-            "sources": sources,
+        return joints
+
+    def link_entry(self, link: int, data: dict[str, Any]) -> dict[str, Any]:
+        """A link of the description: its merged mass properties and collision shapes."""
+        return {
+            "name": self.body_name(link),
+            "mass": data["mass"],
+            "com": data["com"],
+            "inertia": data["inertia"],
+            "geom": _geom_field(data["geoms"]),
         }
-        robot = robot_from_dict(data, where=self.label)
-        fitted = _fit_foot_pitch(robot)
-        if fitted:
-            data["gait_defaults"].update(fitted)
-            data["sources"]["gait_defaults.foot_pitch"] = (
-                f"reduced from pi/20 to {fitted['heel_strike_pitch']:.2f} rad so the default walk keeps "
-                f"within the joint ranges (gaitforge.robot.mjcf)"
-            )
-            robot = robot_from_dict(data, where=self.label)
-        return robot
 
     def joint_name(self, j: int) -> str:
         return self.m.joint(j).name or f"{self.body_name(int(self.m.jnt_bodyid[j]))}_joint"
@@ -428,33 +437,6 @@ def _gait_defaults(hip: np.ndarray, foot: dict[str, float]) -> dict[str, float]:
     half_hip = float(abs(hip[1]))
     if 0.75 * foot["width"] / 2 < D_YM_HIP_FRACTION * half_hip:
         return {"d_ym": round(D_YM_HIP_FRACTION * half_hip, 6)}
-    return {}
-
-
-def _fit_foot_pitch(robot: Robot) -> dict[str, float]:
-    """Foot pitches for the default walk that keep every leg joint within its range.
-
-    The thesis' π/20 at toe-off and heel strike, reduced by :data:`PITCH_STEP`
-    until the default walk's joint angles (closed-form or Newton IK) stay in
-    range; {} when π/20 fits or nothing does (then ``plan`` names the joint).
-    """
-    try:
-        from gaitforge.kinematics import joint_trajectory  # noqa: PLC0415
-        from gaitforge.plan import default_params, plan_walk  # noqa: PLC0415
-    except ImportError:  # pragma: no cover - the kinematics module is part of gaitforge
-        return {}
-    from gaitforge.errors import GaitforgeError  # noqa: PLC0415
-
-    start = math.pi / 20
-    for k in range(int(start / PITCH_STEP) + 1):
-        pitch = round(start - k * PITCH_STEP, 6) if k else start
-        if pitch <= 0:
-            break
-        try:
-            joint_trajectory(plan_walk(robot, default_params(robot, heel_strike_pitch=pitch, toe_off_pitch=pitch)))
-        except GaitforgeError:
-            continue
-        return {} if k == 0 else {"heel_strike_pitch": pitch, "toe_off_pitch": pitch}
     return {}
 
 

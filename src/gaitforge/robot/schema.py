@@ -14,6 +14,12 @@ ankle, in kinematic order), the foot sole, when the robot counts as fallen
 per-server joint mappings (names, signs, offsets and PD gains) for the
 simulators and RoboCup servers.
 
+``gait_defaults`` are gait values the planner takes instead of its scaling
+rules. ``fit_foot_pitch`` (MJCF robots: their files state no gait) asks for
+the default foot pitches to be fitted to the joint ranges before walking
+(:func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch`; a description only
+states it, since fitting plans a walk).
+
 Every number carries a source in ``sources`` (a free-form mapping from a
 dotted field path or topic to its citation), so a reader can check it.
 
@@ -192,6 +198,7 @@ class Robot:
     sources: Mapping[str, str] = field(default_factory=dict)
     model: str = "multibody"
     fall: FallRule = FallRule()
+    fit_foot_pitch: bool = False
 
     # -- lookups -------------------------------------------------------------------------
     def link(self, name: str) -> Link:
@@ -301,6 +308,12 @@ def _number(value: Any, where: str, *, positive: bool = False, nonneg: bool = Fa
     if nonneg and number < 0:
         raise RobotDescriptionError(f"{where}: must not be negative, got {value!r}")
     return number
+
+
+def _flag(value: Any, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise RobotDescriptionError(f"{where}: expected true or false, got {value!r}")
+    return value
 
 
 def _vector(value: Any, n: int, where: str) -> tuple[float, ...]:
@@ -455,6 +468,7 @@ def robot_from_dict(data: Mapping[str, Any], where: str = "robot") -> Robot:
         sources={str(k): str(v) for k, v in data.get("sources", {}).items()},
         model=str(data.get("model", "multibody")),
         fall=_parse_fall(data.get("fall", {}), f"{where}.fall"),
+        fit_foot_pitch=_flag(data.get("fit_foot_pitch", False), f"{where}.fit_foot_pitch"),
     )
     if robot.total_mass <= 0:
         raise RobotDescriptionError(f"{where}: robot has no mass (all link masses are 0)")

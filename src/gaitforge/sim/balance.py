@@ -281,12 +281,13 @@ def tune(
     gain set is (falls summed over the seeds, then the mean RMS torso tilt). Stages search the
     (kp, kd) pairs of :data:`TUNING_GRID` one target at a time, each keeping the best so far.
     Returns the gains and every row evaluated."""
+    from gaitforge.kinematics.foot_pitch import fit_foot_pitch  # noqa: PLC0415
     from gaitforge.plan import default_params  # noqa: PLC0415
     from gaitforge.robot import load_robot  # noqa: PLC0415
     from gaitforge.sim.program import walk_program  # noqa: PLC0415
     from gaitforge.sim.runner import Simulator  # noqa: PLC0415
 
-    robot = load_robot(robot_name)
+    robot = fit_foot_pitch(load_robot(robot_name))
     sim = Simulator(robot)
     program = walk_program(robot, default_params(robot)).program
 
