@@ -3,7 +3,7 @@ r"""Objectives measured in a real RoboCup 3D server: walk a candidate gait in rc
 The server counterpart of :mod:`gaitforge.optimize.sim_objectives`: a
 picklable per-candidate function ``score(x, seed) -> float`` (maximised) for
 the evaluation backends (:mod:`gaitforge.optimize.backends`), whose roll-out
-is the project's agent (:func:`gaitforge.rcss.agent.run_agent`) driving the
+is the project's agent (:func:`gaitforge.rcss.session.run_agent`) driving the
 walk engine (:class:`gaitforge.engine.WalkEngine`) in a private server
 (:func:`gaitforge.servers.launch`, ground truth on, referee off, beam noise
 off), the way RoboCup teams tune their walks (UT Austin Villa: CMA-ES over
@@ -37,7 +37,7 @@ roll-out, never an exception.
 One roll-out (seed s, roll-out r)
 ---------------------------------
 * Start pose: the server's start beam (rcssserver3d (−14, 1, 0°),
-  rcssservermj (−25, 4, 0°); :meth:`~gaitforge.rcss.agent.AgentConfig.for_server`)
+  rcssservermj (−25, 4, 0°); :meth:`~gaitforge.rcss.config.AgentConfig.for_server`)
   plus x, y jitter uniform in ±``jitter_xy`` (3 cm) and a heading uniform in
   ±``jitter_heading_deg`` (3°), drawn from ``numpy.random.default_rng([s, r])``.
 * The agent beams, stands 1.5 s (``stand_s`` + ``settle_s``), then walks the
