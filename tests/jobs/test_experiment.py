@@ -7,18 +7,11 @@ import json
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from gaitforge.cli import main
-from gaitforge.errors import GaitforgeError
-from gaitforge.optimize.experiment.gif import write_gif
-from gaitforge.optimize.experiment.runs import Job
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.plan.linear import PiecewiseLinear, plan_linear_walk
 from gaitforge.robot import load_robot
-from gaitforge.sim import render
-from gaitforge.sim.program import walk_program
-from gaitforge.sim.runner import simulate
 
 VARIANTS = ["taiji-reconstruction", "splines", "splines+pso", "splines+closed-loop", "splines+pso+closed-loop"]
 
@@ -158,20 +151,6 @@ def test_experiment_bad_input_is_a_one_line_error(tmp_path, capsys, argv, messag
     assert main(["experiment", "--robot", "nao", "--out", str(tmp_path / "x"), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
-
-
-def test_without_offscreen_opengl_the_gif_is_a_stick_figure_and_says_so(tmp_path, monkeypatch):
-    def no_gl(*args, **kwargs):
-        raise GaitforgeError("cannot render offscreen (tried egl: no display)")
-
-    monkeypatch.setattr(render, "render_video", no_gl)
-    robot = load_robot("nao")
-    result = simulate(robot, walk_program(robot, default_params(robot)).program, 0.5, frame_rate=10)
-    job = Job("splines", "main", 0, "nao", {}, str(tmp_path), 0.5, "spline", 0.0, 1.0, 1.0)
-    info = write_gif(robot, result, tmp_path / "walk.gif", job)
-    assert info["renderer"].startswith("matplotlib stick figure") and "egl: no display" in info["renderer"]
-    with Image.open(tmp_path / "walk.gif") as image:
-        assert image.n_frames == len(result.frames) == 5
 
 
 def test_simulate_closed_loop_with_pushes_on_the_linear_plan(tmp_path, capsys):

@@ -1,0 +1,53 @@
+"""The experiment's variants and configuration: Table 5-2's rows, and one-line errors naming the field."""
+
+from __future__ import annotations
+
+import pytest
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.optimize.experiment.config import VARIANTS, ExperimentConfig, variant_params
+from gaitforge.plan import default_params
+from gaitforge.robot import load_robot
+from gaitforge.sim.balance import DEFAULT_GAINS, gains_of
+
+
+def test_the_variants_are_table_5_2s_rows_and_two_closed_loop_ones():
+    assert list(VARIANTS) == ["taiji-reconstruction", "splines", "splines+pso", "splines+closed-loop",
+                              "splines+pso+closed-loop"]
+    assert [v.thesis[1:] for v in VARIANTS.values() if v.thesis] == [(163, 25), (234, 17), (276, 12)]
+    assert {v.name for v in VARIANTS.values() if v.planner == "linear"} == {"taiji-reconstruction"}
+    assert all(v.closed_loop == v.name.endswith("closed-loop") for v in VARIANTS.values())
+
+
+def test_a_variants_gait_takes_the_pso_hip_and_the_feedback_gains_as_it_names():
+    robot = load_robot("nao")
+    base = default_params(robot)
+    tuned = base.with_hip((0.03, 0.01, 0.04, 0.01, 0.03))
+    assert variant_params("splines", base, tuned) == base
+    assert variant_params("splines+pso", base, tuned).hip_vector == tuned.hip_vector
+    closed = variant_params("splines+pso+closed-loop", base, tuned)
+    assert closed.hip_vector == tuned.hip_vector and gains_of(closed) == DEFAULT_GAINS
+    assert not gains_of(variant_params("splines", closed, None)).active  # open loop whatever the gait file says
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"duration": -5.0}, "duration must be positive, got -5.0"),
+    ({"duration": 2e5}, "duration 200000.0 s is more than 100000 s"),
+    ({"variants": ()}, "variants: name at least one variant"),
+    ({"variants": ("splines", "walk-fast")}, "unknown variant 'walk-fast' (choose from taiji-reconstruction"),
+    ({"variants": ("splines", "splines")}, "variants: a variant is named twice"),
+    ({"mass_scale": 0.0}, "mass_scale must be positive, got 0.0"),
+    ({"push_force": -1.0}, "push_force must be positive, got -1.0"),
+    ({"seeds": 0}, "seeds must be a positive whole number, got 0"),
+    ({"robustness_duration": 0.0}, "robustness_duration must be positive, got 0.0"),
+    ({"jobs": True}, "jobs must be a positive whole number, got True"),
+    ({"pso_budget": 20}, "pso_budget 20 is smaller than one swarm of 40 particles"),
+])
+def test_bad_settings_are_one_line_errors_naming_the_field(changes, message):
+    with pytest.raises(GaitforgeError) as info:
+        ExperimentConfig(**changes).check()
+    assert message in str(info.value) and "--" not in str(info.value)
+
+
+def test_a_small_pso_budget_is_fine_without_a_pso_variant():
+    ExperimentConfig(pso_budget=20, variants=("splines", "splines+closed-loop"), push_force=0.0).check()
