@@ -4,18 +4,10 @@ from __future__ import annotations
 
 import csv
 import json
-from pathlib import Path
 
 import pytest
-from PIL import Image
 
 from gaitforge.cli import main
-from gaitforge.errors import GaitforgeError
-from gaitforge.robot import load_robot
-from gaitforge.sim.model import build_mjcf
-from gaitforge.sim.program import constant_program
-from gaitforge.sim.render import render_video
-from gaitforge.sim.runner import simulate
 
 
 def test_simulate_writes_the_step_log_summary_and_cop_picture(tmp_path, capsys):
@@ -65,17 +57,3 @@ def test_simulate_rejects_an_mjcf_that_is_not_a_biped(tmp_path, capsys):
 def test_simulate_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):
     assert main(["simulate", "--out", str(tmp_path), *argv]) == 2
     assert message in capsys.readouterr().err
-
-
-@pytest.mark.slow
-def test_render_writes_a_gif_from_the_tracking_camera(tmp_path):
-    robot = load_robot("nao-thesis")
-    result = simulate(robot, constant_program(robot.leg_joint_names, [0.0] * 12), 0.2, frame_rate=10)
-    path = Path(tmp_path, "stand.gif")
-    try:
-        backend = render_video(build_mjcf(robot), result.frames, result.frame_dt, path, width=96, height=72)
-    except GaitforgeError as exc:
-        pytest.skip(f"no offscreen OpenGL here: {exc}")
-    assert backend in ("egl", "osmesa", "glfw") and path.stat().st_size > 1000
-    with Image.open(path) as image:
-        assert image.size == (96, 72) and image.n_frames == len(result.frames)

@@ -1,0 +1,81 @@
+"""Loading a robot by preset name, rcsssmj robot name, JSON file or MJCF file; bad input is one line."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from gaitforge.errors import RobotDescriptionError
+from gaitforge.robot.load import RCSSSMJ_ROBOTS, load_robot, rcsssmj_robot_path
+
+HAS_RCSSSMJ = importlib.util.find_spec("rcsssmj") is not None
+
+
+def preset_text(name: str) -> str:
+    return resources.files("gaitforge.robot").joinpath("presets", f"{name}.json").read_text()
+
+
+def test_a_preset_loads_once_and_is_the_same_object():
+    robot = load_robot("nao")
+    assert robot.name == "nao" and len(robot.leg_joint_names) == 12
+    assert load_robot("nao") is robot
+
+
+def test_a_json_file_loads_like_the_preset_it_copies(tmp_path):
+    path = tmp_path / "mine.json"
+    path.write_text(preset_text("nao-thesis"))
+    robot = load_robot(path)
+    preset = load_robot("nao-thesis")
+    assert robot is not preset and robot.name == preset.name
+    assert robot.joints == preset.joints and robot.links == preset.links and robot.foot == preset.foot
+    assert load_robot(str(path)).joints == preset.joints  # a path as text
+
+
+def test_an_unknown_name_lists_what_is_known():
+    with pytest.raises(RobotDescriptionError) as info:
+        load_robot("nao-v7")
+    message = str(info.value)
+    assert message.startswith("unknown robot 'nao-v7'") and "nao-thesis" in message and "K1" in message
+    assert "\n" not in message
+
+
+def test_a_broken_json_file_names_the_file(tmp_path):
+    path = tmp_path / "broken.json"
+    path.write_text("{ not json")
+    with pytest.raises(RobotDescriptionError, match=r"cannot read robot description .*broken\.json"):
+        load_robot(path)
+    data = json.loads(preset_text("nao-thesis"))
+    del data["foot"]
+    path.write_text(json.dumps(data))
+    with pytest.raises(RobotDescriptionError, match=r"broken\.json: missing field 'foot'"):
+        load_robot(path)
+
+
+def test_an_mjcf_path_goes_to_the_mjcf_reader(tmp_path):
+    with pytest.raises(RobotDescriptionError, match="no such MJCF file"):
+        load_robot(tmp_path / "absent.MJCF")  # by its suffix, in any case
+
+
+@pytest.mark.skipif(not HAS_RCSSSMJ, reason="rcsssmj (the rcss extra: Booster K1/T1 MJCF files) is not installed")
+def test_the_rcsssmj_robots_are_its_files():
+    for name in RCSSSMJ_ROBOTS:
+        path = rcsssmj_robot_path(name)
+        assert path.is_file() and path.name == "robot.xml" and path.parent.name == name
+    with pytest.raises(RobotDescriptionError, match=r"robot 'K9': the installed rcsssmj package has no"):
+        rcsssmj_robot_path("K9")
+
+
+@pytest.mark.skipif(HAS_RCSSSMJ, reason="rcsssmj is installed")
+def test_without_rcsssmj_asking_for_k1_names_the_package():
+    with pytest.raises(RobotDescriptionError, match=r"not installed \(pip install rcsssmj\)"):
+        load_robot("K1")
+
+
+def test_a_missing_json_file_is_an_unknown_robot(tmp_path):
+    missing = Path(tmp_path, "nothing.json")
+    with pytest.raises(RobotDescriptionError, match="not a preset .* and no such file"):
+        load_robot(missing)
