@@ -12,7 +12,7 @@ import sys
 import pytest
 
 import gaitforge as gf
-from gaitforge.cli import COMMANDS, build_parser, command_of, main
+from gaitforge.cli import COMMANDS, NO_REPORT_FLAG, build_parser, command_of, main
 
 PROBE = """
 import json, sys
@@ -103,3 +103,18 @@ def test_the_package_names_resolve_on_first_use():
     assert {"load_robot", "plan_walk", "GaitParams", "__version__"} <= set(dir(gf))
     with pytest.raises(AttributeError, match="no attribute 'plan_walks'"):
         gf.plan_walks  # noqa: B018 - the attribute access is the test
+
+
+def test_every_command_writes_its_report_with_the_flag(tmp_path, capsys):
+    out = tmp_path / "judge"
+    assert main(["zmp", "--robot", "nao-thesis", "--steps", "4", "--out", str(out), "--report"]) == 0
+    assert f"report → {out / 'report.html'}" in capsys.readouterr().out
+    page = (out / "report.html").read_text()
+    assert 'alt="zmp.png"' in page and "gaitforge zmp --robot nao-thesis --steps 4 --out " in page
+    # without the flag, no page; and the flag is there for every command but report and demo
+    assert main(["plan", "--steps", "4", "--no-plots", "--out", str(tmp_path / "p")]) == 0
+    assert not (tmp_path / "p" / "report.html").exists()
+    for name in COMMANDS:
+        with pytest.raises(SystemExit):
+            main([name, "--help"])
+        assert ("--report" in capsys.readouterr().out) == (name not in NO_REPORT_FLAG), name

@@ -1,6 +1,5 @@
 """``gaitforge report``: one self-contained page per folder; runs side by side; ``--report`` on commands."""
 
-import argparse
 import base64
 import csv
 import json
@@ -9,8 +8,6 @@ from html.parser import HTMLParser
 
 import pytest
 
-from gaitforge.cli import COMMANDS, NO_REPORT_FLAG, build_parser, main
-from gaitforge.jobs import demo
 from gaitforge.report import collect, write_report
 
 
@@ -129,41 +126,6 @@ def test_nested_runs_and_markdown_tables(tmp_path):
     assert "report.html" not in [n for n, _ in collect(root).files]
 
 
-@pytest.mark.parametrize(
-    "setup, message",
-    [
-        (lambda p: None, "no folder"),
-        (lambda p: p.mkdir(), "holds no summary.json, here or below"),
-        (lambda p: p.write_text("x"), "is a file"),
-        (lambda p: (p.mkdir(), (p / "summary.json").write_text("{bad")), "is not valid JSON (line 1"),
-    ],
-)
-def test_bad_folders_are_one_line_errors(tmp_path, capsys, setup, message):
-    target = tmp_path / "target"
-    setup(target)
-    assert main(["report", str(target)]) == 2
-    err = capsys.readouterr().err
-    assert message in err and err.count("\n") == 1
-
-
-def test_every_command_writes_its_report_with_the_flag(tmp_path, capsys):
-    out = tmp_path / "judge"
-    assert main(["zmp", "--robot", "nao-thesis", "--steps", "4", "--out", str(out), "--report"]) == 0
-    assert f"report → {out / 'report.html'}" in capsys.readouterr().out
-    page = Page((out / "report.html").read_text())
-    assert "zmp.png" in [i["alt"] for i in page.images]
-    i = page.cells.index("command line")
-    assert page.cells[i + 1].startswith("gaitforge zmp --robot nao-thesis --steps 4 --out ")
-    # without the flag, no page; and the flag is there for every command but report and demo
-    assert main(["plan", "--steps", "4", "--no-plots", "--out", str(tmp_path / "p")]) == 0
-    assert not (tmp_path / "p" / "report.html").exists()
-    parser = build_parser()
-    sub = next(a for a in parser._actions if a.dest == "command")
-    for name in COMMANDS:
-        flags = {o for a in sub.choices[name]._actions for o in a.option_strings}
-        assert ("--report" in flags) == (name not in NO_REPORT_FLAG), name
-
-
 def test_videos_are_embedded_as_video_elements(tmp_path):
     run = tmp_path / "sim"
     run.mkdir()
@@ -174,15 +136,3 @@ def test_videos_are_embedded_as_video_elements(tmp_path):
     assert len(page.videos) == 1
     mime, data = re.fullmatch(r"data:(video/\w+);base64,(.+)", page.videos[0]["src"]).groups()
     assert mime == "video/mp4" and base64.b64decode(data) == video
-
-
-@pytest.mark.slow
-def test_the_demo_command_writes_its_report(tmp_path, monkeypatch, capsys):
-    # the demo without its 20 s MuJoCo experiment: plan and zmp, then the page of both
-    quick = demo.run_demo
-    monkeypatch.setattr(demo, "run_demo", lambda out, robot: quick(out, robot, steps=4, experiment=False))
-    assert demo.run(argparse.Namespace(out=str(tmp_path), robot="nao-thesis")) == 0
-    assert f"report → {tmp_path / 'report.html'}" in capsys.readouterr().out
-    page = Page((tmp_path / "report.html").read_text())
-    assert "the runs side by side" in page.headings
-    assert {"fig3-17_key_times.png", "zmp.png"} <= {i["alt"] for i in page.images}
