@@ -22,7 +22,7 @@ from gaitforge.jobs import agent as job
 from gaitforge.plan import default_params, load_gait
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send
-from gaitforge.rcss.trial import rest_pose
+from gaitforge.rcss.motion import rest_pose
 from gaitforge.robot import load_robot
 
 LEGS = [f"{side}lj{i}" for side in "lr" for i in range(1, 7)]

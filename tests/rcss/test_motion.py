@@ -7,10 +7,17 @@ import pytest
 
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.motion import EngineMotion, ProgramMotion, sensors_from, to_robot_frame
+from gaitforge.rcss.motion import (
+    REST_POSES,
+    EngineMotion,
+    ProgramMotion,
+    engine_motion,
+    rest_pose,
+    sensors_from,
+    to_robot_frame,
+)
 from gaitforge.rcss.perception import FRP, Perception
 from gaitforge.rcss.program import WalkProgram
-from gaitforge.rcss.trial import engine_motion
 from gaitforge.robot import load_robot
 
 
@@ -68,3 +75,22 @@ def test_the_engine_walks_one_step_a_cycle_and_reports_its_landings(nao_motion: 
     assert 3 <= landed <= 6  # two landings per gait cycle, minus the start from standing
     motion.reset()
     assert motion.t == 0.0
+
+
+def test_the_arms_hang_down_and_unknown_robots_hold_nothing() -> None:
+    robot = load_robot("nao-simspark")
+    pose = rest_pose(robot)
+    assert pose == {"LShoulderPitch": pytest.approx(np.pi / 2), "RShoulderPitch": pytest.approx(np.pi / 2)}
+    pose["LShoulderPitch"] = 0.0  # a copy: the table stays as it is
+    assert REST_POSES["nao-simspark"]["LShoulderPitch"] == pytest.approx(np.pi / 2)
+    assert rest_pose(load_robot("nao-thesis")) == {}
+    assert rest_pose(load_robot("K1"))["Left_Shoulder_Roll"] == -1.3
+
+
+def test_the_engine_walks_straight_at_the_gaits_own_speed() -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S, steps=20)
+    motion = engine_motion(robot, params)
+    command = motion.commands(0.0, None)
+    assert command.vx == pytest.approx(2 * params.step_length / params.period) and command.vy == command.vyaw == 0
+    assert motion.label.startswith("walk engine (open loop)") and motion.hold == rest_pose(robot)

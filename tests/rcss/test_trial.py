@@ -10,8 +10,9 @@ import pytest
 
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
+from gaitforge.rcss.motion import rest_pose
 from gaitforge.rcss.program import WalkProgram
-from gaitforge.rcss.trial import REST_POSES, engine_motion, linear_program, rest_pose, server_trial
+from gaitforge.rcss.trial import linear_program, server_trial
 from gaitforge.robot import load_robot
 
 
@@ -19,24 +20,6 @@ from gaitforge.robot import load_robot
 def nao():
     robot = load_robot("nao-simspark")
     return robot, default_params(robot, dt=CYCLE_S, steps=20)
-
-
-def test_the_arms_hang_down_and_unknown_robots_hold_nothing(nao) -> None:
-    robot, _ = nao
-    pose = rest_pose(robot)
-    assert pose == {"LShoulderPitch": pytest.approx(np.pi / 2), "RShoulderPitch": pytest.approx(np.pi / 2)}
-    pose["LShoulderPitch"] = 0.0  # a copy: the table stays as it is
-    assert REST_POSES["nao-simspark"]["LShoulderPitch"] == pytest.approx(np.pi / 2)
-    assert rest_pose(load_robot("nao-thesis")) == {}
-    assert rest_pose(load_robot("K1"))["Left_Shoulder_Roll"] == -1.3
-
-
-def test_the_engine_walks_straight_at_the_gaits_own_speed(nao) -> None:
-    robot, params = nao
-    motion = engine_motion(robot, params)
-    command = motion.commands(0.0, None)
-    assert command.vx == pytest.approx(2 * params.step_length / params.period) and command.vy == command.vyaw == 0
-    assert motion.label.startswith("walk engine (open loop)") and motion.hold == rest_pose(robot)
 
 
 def test_the_straight_line_baseline_is_a_program_within_the_joint_ranges(nao) -> None:

@@ -37,11 +37,11 @@ from gaitforge.jobs.options import add_command_options, add_plan_options, comman
 from gaitforge.plan import GaitParams, load_gait, plan_walk, save_gait
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
+from gaitforge.rcss.motion import engine_motion, rest_pose
 from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
 from gaitforge.rcss.session import run_agent
-from gaitforge.rcss.trial import rest_pose
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot
 from gaitforge.sim.numeric_ik import walk_angles
@@ -167,18 +167,6 @@ def agent_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams, AgentConf
     return robot, params, config
 
 
-def engine_motion(robot: Robot, params: GaitParams, args: argparse.Namespace):
-    """The walk engine under the options' command source, as the agent's motion."""
-    from gaitforge.engine import WalkEngine  # noqa: PLC0415
-    from gaitforge.rcss.motion import EngineMotion  # noqa: PLC0415
-
-    commands = command_source(args, robot, params)
-    engine = WalkEngine(robot, params)
-    gains = "closed loop" if engine.stabiliser.gains.active else "open loop"
-    label = f"walk engine ({gains}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
-    return EngineMotion(engine, commands, hold=rest_pose(robot), label=label)
-
-
 def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.WARNING, format="gaitforge agent: %(message)s")
     if args.launch and args.port is not None:
@@ -192,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
 
         params = with_gains(params, DEFAULT_GAINS, keep=True)
     if args.player == "engine":
-        program = engine_motion(robot, params, args)
+        program = engine_motion(robot, params, command_source(args, robot, params))
     else:
         if args.walk_command or args.waypoints:
             raise GaitforgeError("--command and --waypoints drive the walk engine: leave out --player program")

@@ -99,11 +99,10 @@ from gaitforge.plan.params import GaitParams
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.errors import ServerError
-from gaitforge.rcss.motion import EngineMotion
+from gaitforge.rcss.motion import EngineMotion, engine_motion
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import SERVERS, JointMap, server_map
 from gaitforge.rcss.session import run_agent
-from gaitforge.rcss.trial import rest_pose
 from gaitforge.robot.schema import Robot
 from gaitforge.servers import Server, ServerLaunchError, ServerNotBuilt, launch
 
@@ -366,10 +365,7 @@ class ServerObjective:
     # -- roll-outs ----------------------------------------------------------------------
     def motion(self, params: GaitParams) -> EngineMotion:
         """A fresh walk engine under the roll-out's command, as the agent's motion."""
-        engine = WalkEngine(self.robot, params)
-        gains = "closed loop" if engine.stabiliser.gains.active else "open loop"
-        label = f"walk engine ({gains}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
-        return EngineMotion(engine, ConstantCommand(self._command(params)), hold=rest_pose(self.robot), label=label)
+        return engine_motion(self.robot, params, ConstantCommand(self._command(params)))
 
     def config(self, duration_s: float, beam: tuple[float, float, float] | None = None,
                stop_on_fall: bool = True) -> AgentConfig:

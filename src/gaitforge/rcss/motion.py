@@ -1,4 +1,4 @@
-"""What the agent plays each cycle: the :class:`Motion` protocol and its two players.
+"""What the agent plays each cycle: the :class:`Motion` protocol, its two players, and the rest pose.
 
 :class:`ProgramMotion` plays a fixed :class:`~gaitforge.rcss.program.WalkProgram`,
 looped, open loop. :class:`EngineMotion` (the agent's default) turns each :class:`~gaitforge.rcss.perception.Perception`
@@ -16,23 +16,39 @@ the robot frame already (:data:`IMU_AXES`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
 
-from gaitforge.engine import Pose2, Sensors, WalkEngine
-from gaitforge.engine.navigate import CommandSource
+from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
+from gaitforge.engine.navigate import CommandSource, ConstantCommand
+from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
 from gaitforge.rcss.program import WalkProgram
 from gaitforge.rcss.servermap import RCSSSERVER3D
+from gaitforge.robot.schema import Robot
 
 #: Per server: for each robot axis, (the server axis it reads, its sign).
 IMU_AXES: dict[str, tuple[tuple[int, float], ...]] = {
     RCSSSERVER3D: ((1, 1.0), (0, -1.0), (2, 1.0)),
 }
 _IDENTITY = ((0, 1.0), (1, 1.0), (2, 1.0))
+
+#: Resting angles (rad) of the joints the walk does not drive, by robot: the arms hang down.
+#: K1/T1: shoulder roll ±1.3 rad (Booster's standing initial state in booster_train);
+#: the Nao: shoulder pitch π/2 (NAOqi's arms-down posture).
+REST_POSES: dict[str, dict[str, float]] = {
+    "K1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
+    "T1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
+    "nao-simspark": {"LShoulderPitch": np.pi / 2, "RShoulderPitch": np.pi / 2},
+}
+
+
+def rest_pose(robot: Robot) -> dict[str, float]:
+    """The angles of the joints the walk does not drive on a server (the arms hang down; none known: {})."""
+    return dict(REST_POSES.get(robot.name, {}))
 
 
 class Motion(Protocol):
@@ -73,7 +89,7 @@ class ProgramMotion:
         return self.program.angles[i], self.program.velocities[i], i in self._ends
 
 
-def to_robot_frame(vector, server: str):
+def to_robot_frame(vector: Sequence[float] | None, server: str) -> tuple[float, ...] | None:
     """A server's body-frame vector in the robot frame (x forward, y left, z up); None stays None."""
     if vector is None:
         return None
@@ -130,3 +146,17 @@ class EngineMotion:
             landed |= self._swinging[foot] and not swinging
             self._swinging[foot] = swinging
         return targets.angles, targets.velocities, landed
+
+
+def engine_motion(robot: Robot, params: GaitParams, commands: CommandSource | None = None) -> EngineMotion:
+    """The walk engine for ``robot`` and ``params`` as the agent's motion, its arms at :func:`rest_pose`.
+
+    ``commands``: what the engine is asked each cycle (default: straight ahead at
+    the gait's own speed, v_x = 2 D_s / T: two steps of D_s per gait cycle T).
+    """
+    if commands is None:
+        commands = ConstantCommand(WalkCommand(2 * params.step_length / params.period, 0.0, 0.0))
+    engine = WalkEngine(robot, params)
+    loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
+    label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
+    return EngineMotion(engine, commands, hold=rest_pose(robot), label=label)

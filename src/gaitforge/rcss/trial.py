@@ -17,40 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.engine import WalkCommand, WalkEngine
-from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.plan import GaitParams, save_gait
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.motion import EngineMotion
+from gaitforge.rcss.motion import engine_motion, rest_pose
 from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.servermap import JointMap, server_map
 from gaitforge.rcss.session import run_agent
 from gaitforge.results import write_summary
 from gaitforge.robot.schema import Robot
-
-#: Resting angles (rad) of the joints the walk does not drive, by robot: the arms hang down.
-#: K1/T1: shoulder roll ±1.3 rad (Booster's standing initial state in booster_train);
-#: the Nao: shoulder pitch π/2 (NAOqi's arms-down posture).
-REST_POSES: dict[str, dict[str, float]] = {
-    "K1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
-    "T1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
-    "nao-simspark": {"LShoulderPitch": np.pi / 2, "RShoulderPitch": np.pi / 2},
-}
-
-
-def rest_pose(robot: Robot) -> dict[str, float]:
-    """The angles of the joints the walk does not drive on a server (the arms hang down; none known: {})."""
-    return dict(REST_POSES.get(robot.name, {}))
-
-
-def engine_motion(robot: Robot, params: GaitParams, command: WalkCommand | None = None) -> EngineMotion:
-    """The walk engine, straight at the gait's own speed unless ``command`` says otherwise."""
-    command = command or WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
-    engine = WalkEngine(robot, params)
-    loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
-    label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
-    return EngineMotion(engine, ConstantCommand(command), hold=rest_pose(robot), label=label)
 
 
 def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkProgram:
