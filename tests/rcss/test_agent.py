@@ -1,8 +1,7 @@
-"""The walking agent against scripted servers: protocol, measures, falls, re-beams and reliability.
+"""The walking agent's per-cycle logic: protocol, measures, falls, re-beams, malformed messages.
 
-The agent's logic is tested directly (:class:`Agent` takes messages and
-returns replies), and over TCP against :class:`FakeServer` for the
-handshakes and everything that can go wrong with a server.
+:class:`Agent` takes messages and returns replies, no I/O; over TCP (handshakes,
+servers that fail): ``test_session.py``; the command: ``tests/jobs/test_agent.py``.
 """
 
 from __future__ import annotations

@@ -1,19 +1,7 @@
 """Whether the robot is down: from the torso's ground-truth orientation, else from the accelerometer.
 
-rcssservermj sends the torso's orientation (``torso_quat``, w x y z) and
-position: the robot is down when the torso's up vector tilts too far,
-
-    up_z = 1 − 2 (q_x² + q_y²) < ``up_min``  (0.6: 53° of tilt),
-
-(the z component of the torso's z axis in the world) or when the torso sinks
-below ``height_ratio`` (0.6) of its standing height. rcssserver3d sends no
-orientation: the accelerometer is low-pass filtered,
-
-    a ← a + ``acc_alpha`` · (a_measured − a),
-
-and the robot is down after ``fall_confirm`` cycles in a row with
-a_z / |a| < ``up_min``. Never in the first ``beam_grace`` cycles after a beam,
-while the robot lands.
+rcssservermj sends the torso's orientation and position, rcssserver3d only an
+accelerometer; :meth:`FallDetector.fallen` says which rule applies and how.
 """
 
 from __future__ import annotations
@@ -45,7 +33,23 @@ class FallDetector:
         self.stand_z = z
 
     def fallen(self, p: Perception) -> bool:
-        """One cycle after the beam (call it once a cycle): whether the robot is down (see the module docstring)."""
+        """One cycle after the beam (call it once a cycle): whether the robot is down.
+
+        With ground truth (``torso_quat`` = (w, x, y, z)): down when the torso's
+        up vector tilts too far,
+
+            up_z = 1 − 2 (q_x² + q_y²) < ``up_min``   (0.6: 53° of tilt),
+
+        (the z component of the torso's z axis in the world), or when the torso
+        sinks below ``height_ratio`` (0.6) of its :meth:`standing_height`.
+        Else from the accelerometer, low-pass filtered,
+
+            a ← a + ``acc_alpha`` · (a_measured − a),
+
+        down after ``fall_confirm`` cycles in a row with a_z / |a| < ``up_min``
+        (|a| ≤ 1 m/s², free fall or no reading, counts as upright). Never in
+        the first ``beam_grace`` cycles after a beam, while the robot lands.
+        """
         cfg = self.config
         self.since_beam += 1
         if self.since_beam <= cfg.beam_grace:
