@@ -8,27 +8,28 @@ import time
 import pytest
 
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.throughput import _cpu_seconds, _wiggle, main, measure
+from gaitforge.rcss.throughput import cpu_seconds, main, marching_speeds, measure
 
 
 def test_the_legs_march_as_the_derivative_of_the_sine() -> None:
     """Cycle k commands dq/dt = 0.2 · 2π · cos(2π · 1 Hz · k · 20 ms) to hip pitch and knee, sides in anti-phase."""
-    assert _wiggle(0) == "(lle3 1.2566)(rle3 -1.2566)(lle4 -1.2566)(rle4 1.2566)"  # 0.4π rad/s at t = 0
-    assert _wiggle(25) == "(lle3 -1.2566)(rle3 1.2566)(lle4 1.2566)(rle4 -1.2566)"  # half a period (0.5 s) later
-    assert _wiggle(50) == _wiggle(0)  # 1 Hz: 50 cycles of 20 ms
-    assert _wiggle(10).startswith("(lle3 0.3883)")  # 0.4π · cos(2π · 0.2 s)
+    assert marching_speeds(0) == "(lle3 1.2566)(rle3 -1.2566)(lle4 -1.2566)(rle4 1.2566)"  # 0.4π rad/s at t = 0
+    assert marching_speeds(25) == "(lle3 -1.2566)(rle3 1.2566)(lle4 1.2566)(rle4 -1.2566)"  # 0.5 s later
+    assert marching_speeds(50) == marching_speeds(0)  # 1 Hz: 50 cycles of 20 ms
+    assert marching_speeds(10).startswith("(lle3 0.3883)")  # 0.4π · cos(2π · 0.2 s)
 
 
 def test_cpu_seconds_of_this_process_grow_and_of_no_process_are_negative() -> None:
-    before = _cpu_seconds(os.getpid())
+    before = cpu_seconds(os.getpid())
     end = time.process_time() + 0.05
     while time.process_time() < end:
         pass
-    assert 0 <= before < _cpu_seconds(os.getpid())
-    assert _cpu_seconds(2**22 + 12345) < 0  # above the kernel's pid limit: unreadable
+    assert 0 <= before < cpu_seconds(os.getpid())
+    assert cpu_seconds(2**22 + 12345) < 0  # above the kernel's pid limit: unreadable
 
 
-@pytest.mark.parametrize("argv", [["--cycles", "0"], ["--warmup", "-1"], ["--repeats", "0"], ["--server", "x"]])
+@pytest.mark.parametrize("argv", [["--cycles", "0"], ["--warmup", "-1"], ["--repeats", "0"], ["--server", "x"],
+                                  ["--server", "rcssservermj", "--wiggle"]])
 def test_bad_arguments_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as exc:
         main(argv)

@@ -32,7 +32,7 @@ from gaitforge.rcss.perception import parse_perception
 from gaitforge.servers.launcher import KINDS, launch
 
 
-def _wiggle(cycle: int) -> str:
+def marching_speeds(cycle: int) -> str:
     """Leg speeds (rad/s) for q = 0.2 sin(2π t), t = 20 ms · cycle: hip pitch and knee, the sides in anti-phase."""
     speed = 0.2 * 2 * math.pi * math.cos(2 * math.pi * CYCLE_S * cycle)
     return f"(lle3 {speed:.4f})(rle3 {-speed:.4f})(lle4 {-speed:.4f})(rle4 {speed:.4f})"
@@ -58,16 +58,16 @@ def measure(
                 agent.send("(init K1 T 1)")
             for i in range(warmup):
                 parse_perception(agent.recv(20.0))
-                agent.send((_wiggle(i) if wiggle else "") + "(syn)")
-            server_cpu0 = _cpu_seconds(server.pid)
+                agent.send((marching_speeds(i) if wiggle else "") + "(syn)")
+            server_cpu0 = cpu_seconds(server.pid)
             agent_cpu0 = time.process_time()
             begin = time.perf_counter()
             for i in range(warmup, warmup + cycles):
                 parse_perception(agent.recv(20.0))
-                agent.send((_wiggle(i) if wiggle else "") + "(syn)")
+                agent.send((marching_speeds(i) if wiggle else "") + "(syn)")
             wall = time.perf_counter() - begin
             agent_cpu = time.process_time() - agent_cpu0
-            server_cpu = _cpu_seconds(server.pid) - server_cpu0
+            server_cpu = cpu_seconds(server.pid) - server_cpu0
     rate = cycles / wall
     return {
         "server": kind,
@@ -84,7 +84,7 @@ def measure(
     }
 
 
-def _cpu_seconds(pid: int) -> float:
+def cpu_seconds(pid: int) -> float:
     """User + system CPU seconds of ``pid`` (Linux /proc); -1e9 where unreadable, so the difference is negative."""
     try:
         fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
@@ -105,6 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.cycles < 1 or args.warmup < 0 or args.repeats < 1:
         parser.error(f"--cycles must be >= 1, --warmup >= 0, --repeats >= 1; "
                      f"got {args.cycles}, {args.warmup}, {args.repeats}")  # fmt: skip
+    if args.wiggle and args.server != "rcssserver3d":
+        parser.error(f"--wiggle drives the Nao's effectors: rcssserver3d only, not {args.server}")
     for _ in range(args.repeats):
         print(json.dumps(measure(args.server, args.cycles, args.warmup, args.ground_truth, args.wiggle)), flush=True)
     return 0
