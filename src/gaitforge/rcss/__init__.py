@@ -4,6 +4,16 @@ Speaks to both rcssserver3d (SimSpark, Nao) and rcssservermj (MuJoCo, K1/T1):
 :func:`parse_perception` reads either server's messages into SI units,
 :class:`Connection` carries them over the 4-byte length-prefixed TCP framing,
 and the ``mj_*`` / ``spark_*`` builders write the effector commands.
+
+Above the protocol, one module per concept: the walking agent's per-cycle
+logic (:mod:`~gaitforge.rcss.agent`), its network loop
+(:mod:`~gaitforge.rcss.session`), settings (:mod:`~gaitforge.rcss.config`),
+measures (:mod:`~gaitforge.rcss.result`), fall rule
+(:mod:`~gaitforge.rcss.falls`) and step count (:mod:`~gaitforge.rcss.steps`);
+what it plays (:mod:`~gaitforge.rcss.motion`, :mod:`~gaitforge.rcss.program`);
+one walk in a launched server (:mod:`~gaitforge.rcss.trial`); the trainer on
+the monitor port (:mod:`~gaitforge.rcss.monitor`); and the servers' sync
+throughput (:mod:`~gaitforge.rcss.throughput`).
 """
 
 from gaitforge.rcss.commands import (
