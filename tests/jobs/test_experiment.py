@@ -151,19 +151,3 @@ def test_experiment_bad_input_is_a_one_line_error(tmp_path, capsys, argv, messag
     assert main(["experiment", "--robot", "nao", "--out", str(tmp_path / "x"), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
-
-
-def test_simulate_closed_loop_with_pushes_on_the_linear_plan(tmp_path, capsys):
-    out = tmp_path / "s"
-    argv = ["simulate", "--robot", "nao", "--duration", "12", "--planner", "linear", "--closed-loop", "--pushes",
-            "--push-force", "5", "--seed", "2", "--out", str(out)]
-    assert main(argv) == 0
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["closed_loop"] is True and summary["program"]["planner"] == "linear"
-    assert summary["feedback_gains"]["fb_hip_roll_kp"] > 0
-    assert len(summary["pushes"]) >= 1 and summary["push_force_n"] == 5.0
-    assert summary["over_limit"] and summary["planned_torque_peak"]["LAnkleRoll"] > 3.35
-    gait = json.loads((out / "gait.json").read_text())
-    assert gait["params"]["extra"]["fb_ankle_pitch_kp"] == summary["feedback_gains"]["fb_ankle_pitch_kp"]
-    printed = capsys.readouterr().out
-    assert "planned torques:" in printed and "over the limit:" in printed

@@ -43,8 +43,7 @@ def _window(text: str) -> tuple[float, float]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from gaitforge.sim.push_test import PATTERNS, STABILISERS  # noqa: PLC0415
 
-    add_plan_options(parser)
-    parser.set_defaults(robot="nao")
+    add_plan_options(parser, robot_default="nao")
     parser.add_argument("--pattern", choices=PATTERNS, default="spline",
                         help="hip pattern: spline (the thesis' splines, default), preview (ZMP preview control) or "
                         "engine (the walk engine: the splines online, its stabiliser on the sensors)")

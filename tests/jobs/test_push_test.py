@@ -1,0 +1,41 @@
+"""``gaitforge push-test``: its lists parsed, one-line errors, a tiny run's files."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from gaitforge.cli import build_parser, main
+
+
+def test_the_robot_defaults_to_the_mujoco_nao_and_lists_parse():
+    args = build_parser(["push-test"]).parse_args(["push-test", "--out", "x", "--impulses", "1.5,3",
+                                                   "--push-window", "1,2.5"])
+    assert args.robot == "nao" and args.impulses == [1.5, 3.0] and args.push_window == (1.0, 2.5)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--impulses", "1,two"], "expected comma-separated impulses in N·s, got '1,two'"),
+    (["--push-window", "2"], "expected START,END in s, got '2'"),
+    (["--trials", "0"], "trials must be a whole number >= 1, got 0"),
+])
+def test_bad_values_are_one_line_errors(tmp_path, capsys, argv, message):
+    try:
+        status = main(["push-test", "--out", str(tmp_path / "o"), "--no-plots", *argv])
+    except SystemExit as exc:  # argparse's own errors exit at once
+        status = exc.code
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_a_tiny_push_test_writes_its_summary_and_gait(tmp_path, capsys):
+    out = tmp_path / "push"
+    argv = ["push-test", "--directions", "1", "--impulses", "0.5", "--trials", "1", "--push-window", "0.8,0.9",
+            "--survive", "1", "--no-plots", "--out", str(out)]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["command"] == "push-test" and summary["robot"] == "nao"
+    assert set(summary["files"]) == {"gait.json", "summary.json"} and list(summary["survived_impulse_ns"]) == ["0"]
+    assert "largest impulse survived" in capsys.readouterr().out

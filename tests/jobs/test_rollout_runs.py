@@ -1,0 +1,119 @@
+"""What the roll-out optimisations share: option checks, the optimiser, the before/after files, the summary."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+import pytest
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.jobs.rollout_runs import (
+    POPSIZE,
+    check_backend_options,
+    check_eval_duration,
+    check_seed_and_budget,
+    compare_to_checkpoint,
+    new_optimizer,
+    result_lines,
+    summary_fields,
+    write_before_after,
+)
+from gaitforge.optimize import Bounds
+from gaitforge.optimize.backends import SerialBackend
+from gaitforge.optimize.sim_space import apply_vector, vector_of
+from gaitforge.plan import default_params
+from gaitforge.robot import load_robot
+
+NAMES = ("step_length", "period", "d_ys")
+
+
+@pytest.fixture(scope="module")
+def nao():
+    robot = load_robot("nao")
+    return robot, default_params(robot)
+
+
+def _box(params):
+    x = vector_of(params, NAMES)
+    return Bounds(0.5 * x, 1.5 * x, NAMES)
+
+
+def test_option_checks_are_one_line_errors():
+    args = argparse.Namespace(horizon=math.inf, address=None, backend=None, workers=None)
+    with pytest.raises(GaitforgeError, match="--horizon must be finite, got inf"):
+        check_backend_options(args, ("horizon",))
+    with pytest.raises(GaitforgeError, match="--address names a Ray cluster"):
+        check_backend_options(argparse.Namespace(address="auto", backend="process", workers=None), ())
+    with pytest.raises(GaitforgeError, match="--workers must be at least 1, got 0"):
+        check_backend_options(argparse.Namespace(address=None, backend=None, workers=0), ())
+    check_backend_options(argparse.Namespace(address="auto", backend=None, workers=2), ())  # ray by default
+    with pytest.raises(GaitforgeError, match="--seed must be a non-negative integer, got -1"):
+        check_seed_and_budget(-1, 10)
+    with pytest.raises(GaitforgeError, match="--budget must be a positive number of roll-outs, got True"):
+        check_seed_and_budget(0, True)
+    assert check_eval_duration(60.0) == 60.0
+    with pytest.raises(GaitforgeError, match=r"--eval-duration must be in \(0, 100000\] s, got 0.0"):
+        check_eval_duration(0.0)
+
+
+def test_a_resumed_run_must_match_its_checkpoint():
+    saved = {"seed": 1, "budget": 30, "settings": {"horizon": 10.0}}
+    compare_to_checkpoint(saved, dict(saved), ("seed", "budget", "settings"), "run")
+    with pytest.raises(GaitforgeError, match=r"^--resume 'run': this run differs from the checkpoint's \(.*horizon"):
+        compare_to_checkpoint(saved, {**saved, "settings": {"horizon": 5.0}}, ("seed", "settings"), "run")
+
+
+def test_cma_starts_at_the_base_gait_and_the_others_take_the_fixed_population(nao):
+    robot, params = nao
+    box = _box(params)
+    cma = new_optimizer("cma", box, params, seed=0, candidates=70, rollouts=3)
+    assert cma.state_dict()["config"]["x0"] == pytest.approx(vector_of(params, NAMES).tolist())
+    for name in ("pso", "pyswarms", "random"):
+        assert new_optimizer(name, box, params, seed=0, candidates=24, rollouts=3).popsize == POPSIZE
+    with pytest.raises(GaitforgeError, match=r"--budget 33: one generation of pso needs 12 candidates x 3 roll-outs"):
+        new_optimizer("pso", box, params, seed=0, candidates=11, rollouts=3)
+    with pytest.raises(GaitforgeError, match="unknown optimizer 'annealing'"):
+        new_optimizer("annealing", box, params, seed=0, candidates=100, rollouts=1)
+
+
+class _Score:
+    """A stand-in objective: the candidate's gait from the base, as SimObjective.params gives it."""
+
+    def __init__(self, base):
+        self.base = base
+
+    def params(self, x):
+        return apply_vector(self.base, NAMES, x)
+
+
+def test_before_after_files_and_the_summary_in_order(nao, tmp_path):
+    robot, params = nao
+    box = _box(params)
+    opt = new_optimizer("random", box, params, seed=1, candidates=24, rollouts=2)
+    while not opt.done:
+        X = opt.ask()
+        opt.tell(X, -np.abs(X[:, 0] - 0.05))
+    walked = []
+
+    def evaluate(score, gait, duration, seed):
+        walked.append((gait.step_length, duration, seed))
+        return {"speed_mps": gait.step_length, "falls": 0, "steps": 10}
+
+    config = {"seed": 2, "eval_duration": 7.0, "optimizer": "random", "objective": "sim-speed", "budget": 48,
+              "robot": "nao", "settings": {"rollouts": 2}}
+    files, before, after, _ = write_before_after(tmp_path, robot, params, _Score(params), opt, config, False, evaluate)
+    assert files == ["checkpoint.json", "gait.json", "convergence.csv", "best_gait.json"]
+    assert [w[1:] for w in walked] == [(7.0, 2 * 1_000_003 - 1)] * 2  # both walks on the same unsearched seed
+    assert before["inside_bounds"] and after["search_score"] == opt.best_score
+    best = json.loads((tmp_path / "best_gait.json").read_text())["params"]
+    assert best["step_length"] == pytest.approx(opt.best_x[0])
+    fields = summary_fields(opt, config, SerialBackend(), wall_s=2.0, eval_s=1.0, interrupted=False, resumed_at=None,
+                            before=before, after=after, extra={"objective": {"server": "rcssserver3d"}})
+    assert list(fields)[:3] == ["optimizer", "objective", "server"]
+    assert fields["evaluations"] == 48 and fields["candidates"] == 24 and fields["eval_duration_s"] == 7.0
+    lines = result_lines({**fields, "after": after}, (("speed_mps", 8, 3), ("falls", 5, 0)), tmp_path)
+    assert lines[0] == f"  before           {params.step_length:>8.3f}      0"
+    assert len(lines) == 2  # no note, not interrupted
