@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
-EXTRAS ?= dev,rcss,dist
+EXTRAS ?= dev,rcss,dist,video
 
 .PHONY: demo test bench install clean gl-libs rcssserver3d chromium
 

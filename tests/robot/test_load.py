@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import sys
 from importlib import resources
 from pathlib import Path
 
@@ -69,10 +70,10 @@ def test_the_rcsssmj_robots_are_its_files():
         rcsssmj_robot_path("K9")
 
 
-@pytest.mark.skipif(HAS_RCSSSMJ, reason="rcsssmj is installed")
-def test_without_rcsssmj_asking_for_k1_names_the_package():
+def test_without_rcsssmj_asking_for_k1_names_the_package(monkeypatch):
+    monkeypatch.setitem(sys.modules, "rcsssmj", None)  # as if the rcss extra were not installed
     with pytest.raises(RobotDescriptionError, match=r"not installed \(pip install rcsssmj\)"):
-        load_robot("K1")
+        rcsssmj_robot_path("K1")
 
 
 def test_a_missing_json_file_is_an_unknown_robot(tmp_path):

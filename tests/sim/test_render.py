@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
+import sys
 from pathlib import Path
 
 import mujoco
@@ -71,14 +71,14 @@ def test_an_unusable_backend_falls_back_to_the_next(tmp_path, standing, monkeypa
     assert backend in ("egl", "osmesa")
 
 
-@pytest.mark.skipif(importlib.util.find_spec("imageio") is not None, reason="imageio (the video extra) is installed")
-def test_an_mp4_without_the_video_extra_names_the_extra(tmp_path, standing):
+def test_an_mp4_without_the_video_extra_names_the_extra(tmp_path, standing, monkeypatch):
+    for name in ("imageio", "imageio.v2", "imageio_ffmpeg"):  # as if the video extra were not installed
+        monkeypatch.setitem(sys.modules, name, None)
     xml, poses = standing
     with pytest.raises(GaitforgeError, match=r"gaitforge\[video\]"):
         render_or_skip(xml, poses, 0.1, tmp_path / "stand.mp4", width=32, height=24)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("imageio") is None, reason="imageio (the video extra) is not installed")
 def test_an_mp4_with_the_video_extra(tmp_path, standing):
     xml, poses = standing
     render_or_skip(xml, poses, 0.1, tmp_path / "stand.mp4", width=32, height=24)

@@ -24,6 +24,17 @@ BACKENDS = ("egl", "osmesa")
 FORMATS = (".gif", ".mp4")
 
 
+def _check_video_extra() -> None:
+    """An .mp4 needs the video extra; say so before rendering, not from the child process."""
+    try:
+        import imageio.v2  # noqa: F401, PLC0415 - the optional video extra, only for an .mp4
+        import imageio_ffmpeg  # noqa: F401, PLC0415
+    except ImportError:
+        raise GaitforgeError(
+            "an .mp4 needs imageio and imageio-ffmpeg (pip install 'gaitforge[video]'); use .gif"
+        ) from None
+
+
 def render_video(
     xml: str,
     frames: list[np.ndarray] | np.ndarray,
@@ -41,6 +52,8 @@ def render_video(
         raise GaitforgeError(f"--render {str(path)!r}: the video must end in .gif or .mp4")
     if len(frames) == 0:
         raise GaitforgeError("--render: no frames to render")
+    if path.suffix.lower() == ".mp4":
+        _check_video_extra()
     if path.parent and not path.parent.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
     tried = []
