@@ -1,4 +1,4 @@
-"""Command-line start-up: ``gaitforge --help`` and ``gaitforge plan --help`` beside ``python -c pass``.
+"""Command-line start-up: ``gaitforge --help`` and every subcommand's ``--help`` beside ``python -c pass``.
 
 Goal (issue 15): each within 0.3 s of a bare interpreter start, because the CLI
 imports only the job module of the command it runs (``gaitforge.cli``) and
@@ -17,6 +17,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+from gaitforge.cli import COMMANDS
 
 GOAL_S = 0.3
 
@@ -46,8 +48,7 @@ def main() -> int:
         ("python -c pass", [sys.executable, "-c", "pass"]),
         ("python -c 'import gaitforge'", [sys.executable, "-c", "import gaitforge"]),
         ("gaitforge --help", [*gaitforge, "--help"]),
-        ("gaitforge plan --help", [*gaitforge, "plan", "--help"]),
-        ("gaitforge zmp --help", [*gaitforge, "zmp", "--help"]),
+        *((f"gaitforge {name} --help", [*gaitforge, name, "--help"]) for name in COMMANDS),
     ]
     base = median_wall(cases[0][1], args.repeats)
     worst = 0.0

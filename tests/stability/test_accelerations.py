@@ -5,7 +5,8 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params, plan_walk
-from gaitforge.plan.walk import GaitPlan, PlanState
+from gaitforge.plan.state import PlanState
+from gaitforge.plan.walk import GaitPlan
 from gaitforge.robot import load_robot
 from gaitforge.stability.accelerations import (
     ACCEL_MODES,

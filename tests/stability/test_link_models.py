@@ -5,7 +5,7 @@ import pytest
 
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.plan.knee import knee_positions
-from gaitforge.plan.walk import PlanState
+from gaitforge.plan.state import PlanState
 from gaitforge.robot import load_robot
 from gaitforge.stability.link_models import (
     DEFAULT_POSE,

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,7 +28,9 @@ from gaitforge.plan.trajectory import read_cartesian_csv
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.stability.accelerations import ACCEL_MODES
-from gaitforge.stability.judge import WalkJudgement, judge_plan, judge_trajectory
+
+if TYPE_CHECKING:
+    from gaitforge.stability.judge import WalkJudgement
 
 ZMP_COLUMNS = ("t", "zmp_x", "zmp_y", "com_x", "com_y", "com_z", "margin", "support")
 SUMMARY_KEYS = ["robot", "samples", "min_margin", "mean_margin", "J", "J_s", "J_d", "score", "J_window", "no_flight"]
@@ -76,6 +78,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from gaitforge.stability.judge import judge_plan, judge_trajectory  # noqa: PLC0415 - SciPy and shapely, not for --help
+
     if args.trajectory:
         robot = load_robot(args.robot)
         traj = read_cartesian_csv(args.trajectory)

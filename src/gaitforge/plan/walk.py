@@ -14,28 +14,16 @@ swings share one :class:`~gaitforge.plan.swing.SwingProfile`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from gaitforge.plan.footsteps import Footstep, straight_walk
 from gaitforge.plan.hip import HipTrack
 from gaitforge.plan.knee import knee_positions
 from gaitforge.plan.params import GaitParams, validate
+from gaitforge.plan.state import PlanState
 from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
 from gaitforge.plan.trajectory import CartesianTrajectory
 from gaitforge.robot.schema import LegGeometry, Robot
-
-
-@dataclass(frozen=True)
-class PlanState:
-    """Hip centre, ankles (n, 3) and foot pitches (n,) at given times, or their derivatives."""
-
-    hip: np.ndarray
-    lankle: np.ndarray
-    rankle: np.ndarray
-    lfoot_pitch: np.ndarray
-    rfoot_pitch: np.ndarray
 
 
 class GaitPlan:

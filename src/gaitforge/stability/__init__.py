@@ -1,34 +1,37 @@
-"""Judging a gait: the ZMP from the link masses, the support margin, and the thesis' objective J."""
+"""Judging a gait: the ZMP from the link masses, the support margin, and the thesis' objective J.
 
-from gaitforge.stability.cycle import cycle_score, cycle_times
-from gaitforge.stability.cycle_evaluator import CycleEvaluator, evaluate_batch
-from gaitforge.stability.judge import WalkJudgement, judge_plan, judge_trajectory
-from gaitforge.stability.link_models import MultibodyModel, SevenLinkModel, link_model
-from gaitforge.stability.margin import signed_margin
-from gaitforge.stability.objective import ALPHA, BETA, StabilityScore, outside_intervals, score_stability
-from gaitforge.stability.zmp import G, ZmpResult, centre_of_mass, plan_zmp, trajectory_zmp, zmp_from_masses
+The names below are imported from their home modules on first use, so a command that needs one
+constant (``zmp --help``: the acceleration modes) does not load SciPy and shapely.
+"""
 
-__all__ = [
-    "ALPHA",
-    "BETA",
-    "CycleEvaluator",
-    "G",
-    "MultibodyModel",
-    "SevenLinkModel",
-    "StabilityScore",
-    "WalkJudgement",
-    "ZmpResult",
-    "centre_of_mass",
-    "cycle_score",
-    "cycle_times",
-    "evaluate_batch",
-    "judge_plan",
-    "judge_trajectory",
-    "link_model",
-    "outside_intervals",
-    "plan_zmp",
-    "score_stability",
-    "signed_margin",
-    "trajectory_zmp",
-    "zmp_from_masses",
-]
+from __future__ import annotations
+
+from gaitforge.lazy import lazy_exports
+
+#: Public name → the module it lives in (imported on first use).
+_HOMES = {
+    "cycle_score": "gaitforge.stability.cycle",
+    "cycle_times": "gaitforge.stability.cycle",
+    "CycleEvaluator": "gaitforge.stability.cycle_evaluator",
+    "evaluate_batch": "gaitforge.stability.cycle_evaluator",
+    "WalkJudgement": "gaitforge.stability.judge",
+    "judge_plan": "gaitforge.stability.judge",
+    "judge_trajectory": "gaitforge.stability.judge",
+    "MultibodyModel": "gaitforge.stability.link_models",
+    "SevenLinkModel": "gaitforge.stability.link_models",
+    "link_model": "gaitforge.stability.link_models",
+    "signed_margin": "gaitforge.stability.margin",
+    "ALPHA": "gaitforge.stability.objective",
+    "BETA": "gaitforge.stability.objective",
+    "StabilityScore": "gaitforge.stability.objective",
+    "outside_intervals": "gaitforge.stability.objective",
+    "score_stability": "gaitforge.stability.objective",
+    "G": "gaitforge.stability.zmp",
+    "ZmpResult": "gaitforge.stability.zmp",
+    "centre_of_mass": "gaitforge.stability.zmp",
+    "plan_zmp": "gaitforge.stability.zmp",
+    "trajectory_zmp": "gaitforge.stability.zmp",
+    "zmp_from_masses": "gaitforge.stability.zmp",
+}
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _HOMES, globals())

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.plan.walk import PlanState
+from gaitforge.plan.state import PlanState
 from gaitforge.stability.link_models import LinkFrames
 
 #: Step of the five-point central difference along the Taylor path (s).

@@ -14,7 +14,8 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError, GaitParamsError
 from gaitforge.plan.params import GaitParams
-from gaitforge.plan.walk import GaitPlan, PlanState
+from gaitforge.plan.state import PlanState
+from gaitforge.plan.walk import GaitPlan
 from gaitforge.robot.schema import Robot
 from gaitforge.stability.accelerations import (
     JET_OFFSETS,

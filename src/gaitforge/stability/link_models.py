@@ -37,7 +37,7 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics.fk import axis_rotation, centres_of_mass, forward_kinematics
 from gaitforge.kinematics.ik import angles_by_name, legs_ik, root_from_hip
 from gaitforge.kinematics.rotations import foot_rotation
-from gaitforge.plan.walk import PlanState
+from gaitforge.plan.state import PlanState
 from gaitforge.robot.schema import Robot
 
 #: Fixed angles (rad) of the non-leg joints for multibody robots: arms hanging

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitforge.plan.state import PlanState
 from gaitforge.plan.trajectory import CartesianTrajectory
-from gaitforge.plan.walk import GaitPlan, PlanState
+from gaitforge.plan.walk import GaitPlan
 from gaitforge.robot.schema import Robot
 from gaitforge.stability.accelerations import check_accel_mode, jet_derivatives, sample_derivatives
 from gaitforge.stability.link_models import LinkFrames, SevenLinkModel, link_model
