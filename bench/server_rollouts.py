@@ -29,7 +29,6 @@ from gaitforge.optimize.server_objectives import ServerObjective, ServerSettings
 from gaitforge.optimize.sim_space import DEFAULT_SEARCH, vector_of
 from gaitforge.plan.params import resolve_params
 from gaitforge.robot import load_robot
-from gaitforge.sim.balance import with_gains
 
 
 def batch(backend, objective: ServerObjective, x: np.ndarray, n: int, first_seed: int) -> tuple[float, np.ndarray]:
@@ -47,7 +46,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=2, help="timed batches per worker count (default 2)")
     args = parser.parse_args()
     robot = load_robot("nao-simspark")
-    params = with_gains(resolve_params(robot, None, dt=0.02), DEFAULT_GAINS, keep=True)
+    params = resolve_params(robot, None, dt=0.02).with_default_feedback(DEFAULT_GAINS)
     objective = ServerObjective(robot, params, DEFAULT_SEARCH, ServerSettings(horizon=args.horizon, rollouts=1))
     x = vector_of(params, DEFAULT_SEARCH)
     cycles = int(round((args.horizon + 1.5) / 0.02))

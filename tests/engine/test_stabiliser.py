@@ -13,7 +13,6 @@ from gaitforge.engine.sensors import Sensors
 from gaitforge.engine.stabiliser import (
     ACCEL_TAU,
     DEFAULT_GAINS,
-    GAIN_NAMES,
     MAX_CORRECTION,
     BalanceGains,
     Stabiliser,
@@ -287,19 +286,6 @@ def test_summary_and_reset(nao):
     assert s["torso_roll_max_rad"] == pytest.approx(0.0, abs=1e-12)
     stab.reset()
     assert stab.summary() == {} and stab.yaw is None
-
-
-def test_gains_validation_and_extra():
-    with pytest.raises(GaitforgeError, match="fb_ankle_pitch_kp.*-1"):
-        BalanceGains(ankle_pitch_kp=-1.0)
-    with pytest.raises(GaitforgeError, match="nan"):
-        BalanceGains(hip_roll_kd=math.nan)
-    extra = DEFAULT_GAINS.to_extra()
-    assert set(extra) == set(GAIN_NAMES)
-    assert BalanceGains.from_extra(extra) == DEFAULT_GAINS
-    assert BalanceGains.from_extra({"fb_hip_roll_kp": 0.3, "lift": 0.02}).hip_roll_kp == 0.3
-    with pytest.raises(GaitforgeError, match="'fb_knee_kp'"):
-        BalanceGains.from_extra({"fb_knee_kp": 1.0})
 
 
 def test_a_leg_without_a_roll_joint_is_a_one_line_error():

@@ -57,6 +57,6 @@ def test_simulate_closed_loop_with_pushes_on_the_linear_plan(tmp_path, capsys):
     assert len(summary["pushes"]) >= 1 and summary["push_force_n"] == 5.0
     assert summary["over_limit"] and summary["planned_torque_peak"]["LAnkleRoll"] > 3.35
     gait = json.loads((out / "gait.json").read_text())
-    assert gait["params"]["extra"]["fb_ankle_pitch_kp"] == summary["feedback_gains"]["fb_ankle_pitch_kp"]
+    assert gait["params"]["feedback"]["ankle_pitch_kp"] == summary["feedback_gains"]["fb_ankle_pitch_kp"]
     printed = capsys.readouterr().out
     assert "planned torques:" in printed and "over the limit:" in printed

@@ -12,6 +12,7 @@ from gaitforge.optimize.backends import BackendObjective, make_backend
 from gaitforge.optimize.rollout import RolloutSettings
 from gaitforge.optimize.sim_objectives import WORST_SCORE, SimObjective
 from gaitforge.optimize.sim_space import vector_of
+from gaitforge.plan.feedback import BalanceGains
 from gaitforge.plan.params import default_params
 from gaitforge.robot import load_robot
 
@@ -81,7 +82,7 @@ def test_feedback_gains_close_the_loop(nao):
     robot, base = nao
     names = ("fb_ankle_pitch_kp", "fb_ankle_pitch_kd")
     f = SimObjective(robot, base, names, "sim-speed", SHORT)
-    assert f.params([0.5, 0.1]).extra == {"fb_ankle_pitch_kp": 0.5, "fb_ankle_pitch_kd": 0.1}
+    assert f.params([0.5, 0.1]).feedback == BalanceGains(ankle_pitch_kp=0.5, ankle_pitch_kd=0.1)
     open_loop, closed = f.evaluate([0.0, 0.0], 2), f.evaluate([0.5, 0.1], 2)
     assert open_loop.plannable and closed.plannable and open_loop.score != closed.score
 

@@ -14,9 +14,9 @@ from gaitforge.optimize.sim_space import (
     optional_bounds,
     vector_of,
 )
+from gaitforge.plan.feedback import GAIN_NAMES
 from gaitforge.plan.params import default_params
 from gaitforge.robot import load_robot
-from gaitforge.sim.balance import GAIN_NAMES
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_the_feedback_gains_are_the_balance_controllers_and_searched_only_on_req
         assert optional[name] == (0.0, expected), name
     assert not set(GAIN_NAMES) & set(default_sim_bounds(robot, base))
     gains = apply_vector(base, ("fb_ankle_pitch_kp",), [0.7])
-    assert gains.extra["fb_ankle_pitch_kp"] == 0.7 and gains.step_length == base.step_length
+    assert gains.feedback.ankle_pitch_kp == 0.7 and gains.step_length == base.step_length
     assert vector_of(gains, ("fb_ankle_pitch_kp", "fb_hip_roll_kd")).tolist() == [0.7, 0.0]  # a gain not set is 0
 
 

@@ -7,20 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.engine.stabiliser import DEFAULT_GAINS, feedback_joints
 from gaitforge.plan import default_params
-from gaitforge.sim.balance import (
-    DEFAULT_GAINS,
-    GAIN_NAMES,
-    BalanceController,
-    BalanceGains,
-    PushSchedule,
-    chain,
-    feedback_joints,
-    gains_of,
-    with_gains,
-    without_gains,
-)
+from gaitforge.plan.feedback import BalanceGains
+from gaitforge.sim.balance import BalanceController, PushSchedule, chain
 from gaitforge.sim.program import constant_program, walk_program
 
 
@@ -99,21 +89,6 @@ def test_the_correction_signs_turn_the_torso_back_toward_upright(nao, nao_sim):
         nao_sim.run(program, 0.5, settle=0.0, control=recorder)
         attitude = (recorder.pitch, recorder.roll)[index]
         assert attitude[-1] < -0.02, (target, attitude[-1])
-
-
-def test_gains_live_in_params_extra_and_bad_ones_are_one_line_errors(nao):
-    params = with_gains(default_params(nao), DEFAULT_GAINS)
-    assert set(GAIN_NAMES) <= set(params.extra)
-    assert gains_of(params) == DEFAULT_GAINS and DEFAULT_GAINS.active
-    assert not gains_of(default_params(nao)).active  # default: open loop
-    partial = default_params(nao, extra={"fb_hip_roll_kp": 0.7})  # a gait file that sets one gain
-    kept = with_gains(partial, DEFAULT_GAINS, keep=True)
-    assert gains_of(kept).hip_roll_kp == 0.7 and gains_of(kept).ankle_pitch_kp == DEFAULT_GAINS.ankle_pitch_kp
-    assert not gains_of(without_gains(kept)).active and "fb_hip_roll_kp" not in without_gains(kept).extra
-    with pytest.raises(GaitforgeError, match="unknown feedback gain 'fb_knee_kp'"):
-        BalanceGains.from_extra({"fb_knee_kp": 1.0})
-    with pytest.raises(GaitforgeError, match="fb_hip_roll_kd must be a finite number >= 0"):
-        BalanceGains(hip_roll_kd=-1.0)
 
 
 def test_pushes_are_documented_random_impulses_from_the_seed(nao, nao_sim):

@@ -6,14 +6,14 @@ code stabilises the walk in MuJoCo and in both RoboCup servers:
 * **Attitude** (PD on the torso's pitch θ and roll φ against upright, since
   the pattern keeps the trunk upright) onto four servo targets of each leg:
 
-  ======================  ================================  ==================
-  target                  correction (rad)                  gains (params.extra)
-  ======================  ================================  ==================
-  ankle pitch             s·w·(kp·θ + kd·ω_y)               fb_ankle_pitch_kp/kd
-  ankle roll              s·w·(kp·φ + kd·ω_x)               fb_ankle_roll_kp/kd
-  hip pitch               s·w·(kp·θ + kd·ω_y)               fb_hip_pitch_kp/kd
-  hip roll                s·w·(kp·φ + kd·ω_x)               fb_hip_roll_kp/kd
-  ======================  ================================  ==================
+  ======================  ================================  =======================
+  target                  correction (rad)                  gains (params.feedback)
+  ======================  ================================  =======================
+  ankle pitch             s·w·(kp·θ + kd·ω_y)               ankle_pitch_kp/kd
+  ankle roll              s·w·(kp·φ + kd·ω_x)               ankle_roll_kp/kd
+  hip pitch               s·w·(kp·θ + kd·ω_y)               hip_pitch_kp/kd
+  hip roll                s·w·(kp·φ + kd·ω_x)               hip_roll_kp/kd
+  ======================  ================================  =======================
 
   θ = atan2(−u_x, u_z), φ = atan2(u_y, u_z) with u the world's up vector in
   the torso frame: the third row of the torso's rotation where the body
@@ -36,67 +36,17 @@ Gains default to 0 (open loop, exactly as planned). :data:`DEFAULT_GAINS`
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
 from gaitforge.engine.sensors import Sensors
-from gaitforge.errors import GaitforgeError, GaitParamsError
+from gaitforge.errors import GaitforgeError
+from gaitforge.plan.feedback import FEEDBACK, BalanceGains
 from gaitforge.robot.schema import SIDES, Robot
 
-FEEDBACK = ("ankle_pitch", "ankle_roll", "hip_pitch", "hip_roll")
-#: The gain names in ``GaitParams.extra``, in this order.
-GAIN_NAMES = tuple(f"fb_{target}_{term}" for target in FEEDBACK for term in ("kp", "kd"))
 MAX_CORRECTION = 0.3  # rad
 LOAD_FRACTION = 0.05  # of the weight: below this total sole force no leg counts as stance
-
-
-@dataclass(frozen=True)
-class BalanceGains:
-    """PD gains of the attitude feedback (see the module table); all 0 = open loop."""
-
-    ankle_pitch_kp: float = 0.0
-    ankle_pitch_kd: float = 0.0
-    ankle_roll_kp: float = 0.0
-    ankle_roll_kd: float = 0.0
-    hip_pitch_kp: float = 0.0
-    hip_pitch_kd: float = 0.0
-    hip_roll_kp: float = 0.0
-    hip_roll_kd: float = 0.0
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise GaitParamsError(f"feedback gain fb_{f.name} must be a finite number >= 0, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
-
-    @property
-    def active(self) -> bool:
-        """True when any gain is non-zero (closed loop)."""
-        return any(getattr(self, f.name) != 0.0 for f in dataclasses.fields(self))
-
-    def to_extra(self) -> dict[str, float]:
-        """``{"fb_ankle_pitch_kp": …}``: the form ``GaitParams.extra`` holds."""
-        return {f"fb_{f.name}": getattr(self, f.name) for f in dataclasses.fields(self)}
-
-    @classmethod
-    def from_extra(cls, extra: Mapping[str, float], defaults: BalanceGains | None = None) -> BalanceGains:
-        """The gains in ``extra`` (``fb_*`` keys; others are ignored), over ``defaults`` (all 0).
-
-        An ``fb_`` key that is not a gain is a one-line error naming it."""
-        values = dataclasses.asdict(defaults or cls())
-        for key, value in extra.items():
-            if not str(key).startswith("fb_"):
-                continue
-            if key not in GAIN_NAMES:
-                known = ", ".join(GAIN_NAMES)
-                raise GaitParamsError(f"unknown feedback gain {key!r} in the gait's extra (known: {known})")
-            values[key[3:]] = value
-        return cls(**values)
 
 
 #: The ``--closed-loop`` gains, chosen by :func:`tune` (docs/experiment.md).

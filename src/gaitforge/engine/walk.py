@@ -35,8 +35,9 @@ from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
 from gaitforge.engine.leg_ik import LegIK, leg_ik_for
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
-from gaitforge.engine.stabiliser import BalanceGains, Stabiliser
+from gaitforge.engine.stabiliser import Stabiliser
 from gaitforge.errors import GaitforgeError
+from gaitforge.plan.feedback import BalanceGains
 from gaitforge.plan.params import GaitParams, validate
 from gaitforge.robot.schema import Robot
 
@@ -135,7 +136,7 @@ class WalkEngine:
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern = PatternGenerator(self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
         self.ik = ik or leg_ik_for(robot)
-        gains = gains if gains is not None else BalanceGains.from_extra(params.extra)
+        gains = gains if gains is not None else params.feedback
         extra_heading = params.extra.get("heading_kp")
         heading = heading_gain if heading_gain is not None else (1.0 if extra_heading is None else float(extra_heading))
         self.stabiliser = Stabiliser(robot, gains, heading_gain=heading)

@@ -34,14 +34,12 @@ import numpy as np
 from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import SERVER_GAITS, gait_path
 from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
-from gaitforge.plan import GaitParams, load_gait, plan_walk, save_gait
+from gaitforge.plan import GaitParams, load_gait, save_gait
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.motion import engine_motion, rest_pose
 from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
-from gaitforge.rcss.session import run_agent
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot
 from gaitforge.sim.numeric_ik import walk_angles
@@ -73,6 +71,9 @@ def walk_program(robot: Robot, params: GaitParams, ik: str = "auto") -> WalkProg
     Velocities are central differences of the angles; a step is counted
     where a planned swing ends (a foot's contact code leaves ``S``).
     """
+    from gaitforge.plan import plan_walk  # noqa: PLC0415 - the planner's SciPy splines only for --player program
+    from gaitforge.rcss.motion import rest_pose  # noqa: PLC0415 - loads the walk engine's SciPy splines
+
     plan = plan_walk(robot, params)
     traj = plan.sample()
     angles, method = leg_angles(robot, traj, ik)
@@ -124,7 +125,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="engine (default): the walk engine, online, on the server's sensors; "
                         "program: the planned straight walk as a fixed joint program")
     parser.add_argument("--closed-loop", action="store_true",
-                        help="the stabiliser's attitude feedback with the default gains (fb_* gains in the gait win)")
+                        help="the stabiliser's attitude feedback with the default gains (non-zero gains in the gait file win)")
     parser.add_argument("--launch", action="store_true",
                         help="start a private server on free loopback ports (ground truth on), walk, and end it")
     parser.add_argument("--seed", type=int, default=0, help="seed of --command random (default 0)")
@@ -173,12 +174,15 @@ def run(args: argparse.Namespace) -> int:
         raise GaitforgeError("--launch starts its own server on a free port: leave out --port")
     if args.launch and args.host != "127.0.0.1":
         raise GaitforgeError(f"--launch starts the server on 127.0.0.1, not on --host {args.host}")
+    # the walk engine (SciPy's splines) and the network loop to walk, not for --help
+    from gaitforge.rcss.motion import engine_motion  # noqa: PLC0415
+    from gaitforge.rcss.session import run_agent  # noqa: PLC0415
+
     robot, params, config = agent_inputs(args)
     if args.closed_loop:
         from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
-        from gaitforge.sim.balance import with_gains  # noqa: PLC0415
 
-        params = with_gains(params, DEFAULT_GAINS, keep=True)
+        params = params.with_default_feedback(DEFAULT_GAINS)
     if args.player == "engine":
         program = engine_motion(robot, params, command_source(args, robot, params))
     else:

@@ -132,7 +132,6 @@ def _setup(args: argparse.Namespace):
     from gaitforge.jobs.agent import DEFAULT_ROBOT  # noqa: PLC0415
     from gaitforge.optimize.server_objectives import ServerSettings  # noqa: PLC0415
     from gaitforge.rcss.cycle import CYCLE_S  # noqa: PLC0415
-    from gaitforge.sim.balance import with_gains  # noqa: PLC0415
 
     checkpoint = checkpoint_of(args, SERVER_CONFIG_KEYS)
     saved = checkpoint["config"] if checkpoint else None
@@ -149,7 +148,7 @@ def _setup(args: argparse.Namespace):
             args.params = str(gait_path(shipped))  # as gaitforge agent does
         robot, params = plan_inputs(args)
         params = params.replace(dt=CYCLE_S)  # the agent samples at the server's cycle
-        return robot, with_gains(params, DEFAULT_GAINS, keep=True) if closed_loop else params
+        return robot, params.with_default_feedback(DEFAULT_GAINS) if closed_loop else params
 
     robot_source, robot, params = robot_and_gait(args, saved, DEFAULT_ROBOT[server], server_gait)
     name, budget, seed = pick("optimizer"), pick("budget"), pick("seed")

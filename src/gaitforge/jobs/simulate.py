@@ -13,7 +13,7 @@ Options beyond the plan:
 * ``--planner linear`` plays the reconstruction of the thesis' TAIJI3D_1.0 baseline (the same key
   points joined by straight lines, :mod:`gaitforge.plan.linear`) instead of the splines;
 * ``--closed-loop`` turns on the IMU feedback (:mod:`gaitforge.sim.balance`) with its default
-  gains for every ``fb_*`` gain the gait file's ``extra`` does not set (non-zero ``fb_*`` gains in
+  gains for every ``fb_*`` gain the gait file's ``feedback`` does not set (non-zero ``fb_*`` gains in
   a gait file act without the flag); the summary then reports ``closed_loop: true`` and the gains;
 * ``--pushes`` adds random pushes on the torso (every 5–10 s, ``--push-force`` N for 0.1 s, random
   direction, from ``--seed``: :class:`~gaitforge.sim.balance.PushSchedule`), listed in the summary;
@@ -71,7 +71,7 @@ def add_physics_options(parser: argparse.ArgumentParser, *, planner: bool = True
                             "the same key points joined by straight lines)")
         parser.add_argument("--closed-loop", action="store_true",
                             help="IMU feedback to the stance ankles and hips with the default gains "
-                            "(gains in the gait file's extra, fb_*, take precedence)")
+                            "(non-zero gains in the gait file's feedback take precedence)")
     parser.add_argument("--pushes", action="store_true",
                         help="random pushes on the torso: every 5-10 s a horizontal force for 0.1 s, random direction")
     parser.add_argument("--push-force", type=float, default=None, metavar="N",
@@ -103,9 +103,9 @@ def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
     _check(args)
     robot, params = plan_inputs(args)
     if getattr(args, "closed_loop", False):
-        from gaitforge.sim.balance import DEFAULT_GAINS, with_gains  # noqa: PLC0415
+        from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
 
-        params = with_gains(params, DEFAULT_GAINS, keep=True)
+        params = params.with_default_feedback(DEFAULT_GAINS)
     options = SimOptions(
         duration=args.duration,
         planner=getattr(args, "planner", "spline"),

@@ -46,7 +46,6 @@ from gaitforge.optimize.sim_space import apply_vector
 from gaitforge.optimize.simulator_cache import simulator_for
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
-from gaitforge.sim import balance
 
 __all__ = ["IK_TOLERANCE", "SIM_OBJECTIVES", "WORST_SCORE", "CandidateResult", "SimObjective", "engine_controller"]
 
@@ -202,12 +201,10 @@ class SimObjective:
 
 def engine_controller(sim, robot: Robot, params: GaitParams):
     """A factory of fresh :class:`~gaitforge.sim.engine_driver.EngineDriver` hooks: the walk engine of
-    ``params`` (closed loop by its ``fb_*`` gains) straight at the gait's own speed. A bad ``fb_`` name
-    is a :class:`GaitforgeError` here, before any roll-out."""
+    ``params`` (closed loop by its feedback gains) straight at the gait's own speed."""
     from gaitforge.engine import WalkCommand, WalkEngine  # noqa: PLC0415
     from gaitforge.sim.engine_driver import EngineDriver  # noqa: PLC0415
 
-    balance.gains_of(params)  # GaitParamsError for an unknown fb_ name
     go = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
     return lambda: EngineDriver(sim, WalkEngine(robot, params), go)
 

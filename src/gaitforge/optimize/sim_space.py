@@ -10,7 +10,7 @@ length, ``d_xs_ratio = d_xs / Ds`` and ``d_xe_ratio = d_xe / Ds`` (so a
 candidate's step length and hip shift always agree, as in the box (4.11)) —
 the foot pitches and the step width (off by default), and the closed-loop
 feedback gains ``fb_ankle_pitch_kp`` … ``fb_hip_roll_kd`` of
-:mod:`gaitforge.sim.balance` (off by default; stored in ``GaitParams.extra``,
+the walk engine's stabiliser (off by default; stored in ``GaitParams.feedback``,
 so ``best_gait.json`` plays closed loop in ``gaitforge simulate``).
 :func:`default_sim_bounds` gives the default box for a robot and base gait; a
 JSON file ``{"step_length": [lo, hi], "lift": null, ...}`` replaces bounds
@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
+from gaitforge.plan.feedback import GAIN_NAMES, PREFIX, BalanceGains
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
-from gaitforge.sim import balance
 
 __all__ = ["DEFAULT_SEARCH", "FEEDBACK_PREFIX", "PARAMETERS", "apply_vector", "default_sim_bounds",
            "feedback_gain_names", "key_times_for", "optional_bounds", "vector_of"]
@@ -53,7 +53,7 @@ PARAMETERS: dict[str, str] = {
 DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support",
                   "d_xs_ratio", "d_xe_ratio", "d_ys", "d_ym", "d_ye")
 
-FEEDBACK_PREFIX = "fb_"
+FEEDBACK_PREFIX = PREFIX
 
 
 def key_times_for(double_support: float) -> tuple[float, float, float, float]:
@@ -70,7 +70,7 @@ def _value_of(params: GaitParams, name: str) -> float:
     if name == "d_xe_ratio":
         return round(params.d_xe / params.step_length, 9)
     if name.startswith(FEEDBACK_PREFIX):
-        return float(params.extra.get(name, 0.0))  # a gain not set is 0: open loop
+        return float(getattr(params.feedback, name.removeprefix(FEEDBACK_PREFIX)))
     return float(getattr(params, name))
 
 
@@ -99,13 +99,13 @@ def apply_vector(base: GaitParams, names: Sequence[str], x: Sequence[float]) -> 
         changes.setdefault("d_xe", base.d_xe / base.step_length * step)
     gains = {n: v for n, v in values.items() if n.startswith(FEEDBACK_PREFIX)}
     if gains:
-        changes["extra"] = {**dict(base.extra), **gains}
+        changes["feedback"] = BalanceGains.from_mapping({**base.feedback.named(), **gains}, "search vector")
     return base.replace(**changes)
 
 
 def feedback_gain_names() -> tuple[str, ...]:
-    """The ``fb_*`` gains the balance controller reads (:data:`gaitforge.sim.balance.GAIN_NAMES`)."""
-    return tuple(balance.GAIN_NAMES)
+    """The ``fb_*`` gains the stabiliser reads (:data:`gaitforge.plan.feedback.GAIN_NAMES`)."""
+    return GAIN_NAMES
 
 
 def _feedback_bounds() -> dict[str, tuple[float, float]]:

@@ -23,14 +23,13 @@ dt                 s       sampling interval
 smoothness         —       "C2" (default, accelerations continuous) or "C1"
                            (the thesis' plain joins)
 start_time         T       standing time before the first heel-off
-extra              —       named extra numbers; the ``fb_*`` entries are the
-                           closed-loop feedback gains of
-                           :mod:`gaitforge.sim.balance` (``fb_ankle_pitch_kp``,
-                           ``fb_ankle_pitch_kd``, ``fb_ankle_roll_kp/kd``,
-                           ``fb_hip_pitch_kp/kd``, ``fb_hip_roll_kp/kd``: PD on
-                           the torso's pitch/roll to the stance leg's servo
-                           targets, kp in rad/rad, kd in rad per rad/s);
-                           absent or 0 = open loop, the planner ignores them
+feedback           —       the closed-loop gains of the walk engine's
+                           stabiliser (:class:`~gaitforge.plan.feedback.BalanceGains`:
+                           PD on the torso's pitch/roll onto the stance
+                           ankles and hips); all 0 = open loop, the planner
+                           ignores them
+extra              —       named extra numbers for the engine: its walk
+                           limits ``limit_*``, ``heading_kp``, ``step_adjust``
 =================  ======  ===================================================
 
 Defaults come from the robot: a preset may state its own (``nao-thesis``
@@ -53,6 +52,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitforge.errors import GaitParamsError
+from gaitforge.plan.feedback import BalanceGains, split_legacy_extra
 from gaitforge.robot.schema import Robot
 from gaitforge.version import __version__
 
@@ -89,6 +89,7 @@ class GaitParams:
     dt: float = 0.01
     smoothness: str = "C2"
     start_time: float = 0.5
+    feedback: BalanceGains = field(default_factory=BalanceGains)
     extra: Mapping[str, float] = field(default_factory=dict)
 
     # -- derived ----------------------------------------------------------------------
@@ -104,6 +105,14 @@ class GaitParams:
     def replace(self, **changes: Any) -> GaitParams:
         """A copy with ``changes`` applied (validated)."""
         return validate(dataclasses.replace(self, **changes))
+
+    def with_default_feedback(self, defaults: BalanceGains) -> GaitParams:
+        """Closed loop: this gait's non-zero feedback gains, ``defaults`` for the others."""
+        return dataclasses.replace(self, feedback=self.feedback.over(defaults))
+
+    def open_loop(self) -> GaitParams:
+        """A copy without feedback (every gain 0): the walk exactly as planned."""
+        return dataclasses.replace(self, feedback=BalanceGains())
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
@@ -134,8 +143,17 @@ def params_from_dict(data: Mapping[str, Any], where: str = "params") -> GaitPara
             values[key] = int(value)
         elif key == "smoothness":
             values[key] = str(value)
+        elif key == "feedback" and isinstance(value, BalanceGains):
+            values[key] = value
+        elif key == "feedback":
+            if not isinstance(value, Mapping):
+                raise GaitParamsError(f"{where}.feedback: expected gains by name, got {value!r}")
+            values[key] = BalanceGains.from_mapping(value, f"{where}.feedback")
         elif key == "extra":
-            values[key] = {str(k): _as_float(v, f"{where}.extra.{k}") for k, v in dict(value).items()}
+            extra = {str(k): _as_float(v, f"{where}.extra.{k}") for k, v in dict(value).items()}
+            legacy, values[key] = split_legacy_extra(extra)
+            if legacy:  # a gait file from before the feedback record: its fb_* gains
+                values["feedback"] = BalanceGains.from_mapping(legacy, f"{where}.extra")
         else:
             values[key] = _as_float(value, f"{where}.{key}")
     return validate(GaitParams(**values))

@@ -8,14 +8,14 @@ IMU — the torso's orientation (``imu_quat``) and angular rate
 respect to upright (the planner keeps the trunk upright, so upright is the
 reference) to four servo targets of each leg:
 
-======================  ================================  ==================
-target                  correction (rad)                  gains (params.extra)
-======================  ================================  ==================
+======================  ================================  =======================
+target                  correction (rad)                  gains (params.feedback)
+======================  ================================  =======================
 ankle pitch             s·w·(kp·θ + kd·ω_y)               fb_ankle_pitch_kp/kd
 ankle roll              s·w·(kp·φ + kd·ω_x)               fb_ankle_roll_kp/kd
 hip pitch               s·w·(kp·θ + kd·ω_y)               fb_hip_pitch_kp/kd
 hip roll                s·w·(kp·φ + kd·ω_x)               fb_hip_roll_kp/kd
-======================  ================================  ==================
+======================  ================================  =======================
 
 * θ, φ: the torso's pitch (forward tilt, about its own y axis) and roll
   (about its own x axis), rad, from the gravity direction in the torso frame
@@ -55,48 +55,17 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.engine.stabiliser import (  # noqa: F401 - the gains and joints live with the stabiliser
-    DEFAULT_GAINS,
-    FEEDBACK,
-    GAIN_NAMES,
+from gaitforge.engine.stabiliser import (
     LOAD_FRACTION,
     MAX_CORRECTION,
-    BalanceGains,
     attitude_from_up,
     attitude_summary,
     feedback_joints,
     up_from_quaternion,
 )
 from gaitforge.errors import GaitforgeError
+from gaitforge.plan.feedback import FEEDBACK, BalanceGains
 from gaitforge.robot.schema import SIDES
-
-
-def gains_of(params: Any) -> BalanceGains:
-    """The feedback gains a :class:`~gaitforge.plan.params.GaitParams` holds in ``extra``."""
-    return BalanceGains.from_extra(getattr(params, "extra", {}) or {})
-
-
-def with_gains(params: Any, gains: BalanceGains, *, keep: bool = False) -> Any:
-    """``params`` with the ``fb_*`` gains set to ``gains`` (``keep``: gains already in ``params``
-    stay, ``gains`` only fills the missing ones)."""
-    extra = dict(params.extra)
-    for key, value in gains.to_extra().items():
-        if not (keep and key in extra):
-            extra[key] = value
-    BalanceGains.from_extra(extra)  # validate
-    return dataclasses.replace(params, extra=extra)
-
-
-# ---------------------------------------------------------------------------------------
-# Which joints
-# ---------------------------------------------------------------------------------------
-
-
-def without_gains(params: Any) -> Any:
-    """``params`` with every ``fb_*`` entry of ``extra`` removed: open loop."""
-    extra = {k: v for k, v in params.extra.items() if not str(k).startswith("fb_")}
-    return dataclasses.replace(params, extra=extra)
-
 
 # ---------------------------------------------------------------------------------------
 # The controller
@@ -303,7 +272,7 @@ def tune(
 
     best = BalanceGains()
     best_cost = cost(best)
-    rows = [{"gains": best.to_extra(), "falls": best_cost[0], "tilt_rms_rad": best_cost[1]}]
+    rows = [{"gains": best.named(), "falls": best_cost[0], "tilt_rms_rad": best_cost[1]}]
     if log:
         log(f"open loop: {best_cost[0]} falls, tilt RMS {best_cost[1]:.4f} rad")
     for names, pairs in TUNING_GRID:
@@ -312,13 +281,13 @@ def tune(
             if trial == best:
                 continue
             c = cost(trial)
-            rows.append({"gains": trial.to_extra(), "falls": c[0], "tilt_rms_rad": c[1]})
+            rows.append({"gains": trial.named(), "falls": c[0], "tilt_rms_rad": c[1]})
             if log:
                 log(f"{names[0]}={pair[0]:g} {names[1]}={pair[1]:g}: {c[0]} falls, tilt RMS {c[1]:.4f} rad")
             if c < best_cost:
                 best, best_cost = trial, c
         if log:
-            log(f"-> keep {best.to_extra()} ({best_cost[0]} falls, {best_cost[1]:.4f} rad)")
+            log(f"-> keep {best.named()} ({best_cost[0]} falls, {best_cost[1]:.4f} rad)")
     return best, rows
 
 
@@ -333,7 +302,7 @@ def main(argv: Sequence[str] | None = None) -> int:  # pragma: no cover - a main
         parser.print_help()
         return 2
     gains, _ = tune(args.robot, args.duration, args.force)
-    print("chosen:", gains.to_extra())
+    print("chosen:", gains.named())
     return 0
 
 

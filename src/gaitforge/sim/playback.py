@@ -114,7 +114,7 @@ def simulate_engine(robot, params, out_dir, options: SimOptions) -> tuple[dict[s
                   title=f"{robot.name}: {driver.describe_commands()}")
         files += ["cop.png", "path.png"]
     gains = engine.stabiliser.gains
-    extra.update(closed_loop=gains.active, feedback_gains=gains.to_extra(), mass_scale=options.mass_scale,
+    extra.update(closed_loop=gains.active, feedback_gains=gains.named(), mass_scale=options.mass_scale,
                  friction=options.friction, pushes=pushes.describe() if pushes else [])
     if options.render:
         _render(robot, options, result, out, files, extra)
@@ -159,7 +159,7 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
     Returns (summary, :class:`~gaitforge.sim.results.SimResult`, details) where details holds the
     walk program, the planned torques and the push schedule (None where not made)."""
     from gaitforge.plan import save_gait  # noqa: PLC0415
-    from gaitforge.sim.balance import BalanceController, chain, gains_of  # noqa: PLC0415
+    from gaitforge.sim.balance import BalanceController, chain  # noqa: PLC0415
     from gaitforge.sim.program import JointProgram  # noqa: PLC0415
 
     out = prepare_out_dir(out_dir)
@@ -167,7 +167,7 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
     extra: dict[str, Any] = {}
     walk = None
     torques = None
-    gains = gains_of(params)
+    gains = params.feedback
     if options.joints:
         from gaitforge.kinematics import read_joint_csv  # noqa: PLC0415
 
@@ -209,7 +209,7 @@ def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str
             extra["cop_zmp_error_m"] = zmp_error
     extra.update(controller.summary())
     extra["closed_loop"] = gains.active
-    extra["feedback_gains"] = gains.to_extra()
+    extra["feedback_gains"] = gains.named()
     extra["mass_scale"] = options.mass_scale
     extra["friction"] = options.friction
     extra["pushes"] = pushes.describe() if pushes else []

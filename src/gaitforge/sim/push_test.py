@@ -158,7 +158,7 @@ class TrialRunner:
     def __init__(self, robot: Any, params: Any, pattern: str, stabiliser: str, *, window: tuple[float, float] = WINDOW,
                  survive: float = SURVIVE, push_duration: float = PUSH_DURATION, ik: str = "auto",
                  handover: str = "deepest") -> None:
-        from gaitforge.sim.balance import DEFAULT_GAINS, gains_of, with_gains  # noqa: PLC0415
+        from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
         from gaitforge.sim.runner import Simulator  # noqa: PLC0415
 
         if stabiliser not in STABILISERS:
@@ -171,12 +171,12 @@ class TrialRunner:
         self.sim = Simulator(robot)
         closed = stabiliser in ("feedback", "step")
         if pattern == "engine":
-            self.params = with_gains(params, DEFAULT_GAINS, keep=True) if closed else params
+            self.params = params.with_default_feedback(DEFAULT_GAINS) if closed else params
             self.walk = None
             self.gains = None
         else:
             self.walk = walk_for(robot, params, pattern, self.duration, ik=ik, handover=handover)
-            self.gains = gains_of(with_gains(params, DEFAULT_GAINS, keep=True)) if closed else None
+            self.gains = params.with_default_feedback(DEFAULT_GAINS).feedback if closed else None
 
     def _engine_driver(self):
         from gaitforge.engine import BalanceGains, WalkCommand, WalkEngine  # noqa: PLC0415

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
+from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.experiment.config import VARIANTS, ExperimentConfig, variant_params
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
-from gaitforge.sim.balance import DEFAULT_GAINS, gains_of
 
 
 def test_the_variants_are_table_5_2s_rows_and_two_closed_loop_ones():
@@ -26,8 +26,8 @@ def test_a_variants_gait_takes_the_pso_hip_and_the_feedback_gains_as_it_names():
     assert variant_params("splines", base, tuned) == base
     assert variant_params("splines+pso", base, tuned).hip_vector == tuned.hip_vector
     closed = variant_params("splines+pso+closed-loop", base, tuned)
-    assert closed.hip_vector == tuned.hip_vector and gains_of(closed) == DEFAULT_GAINS
-    assert not gains_of(variant_params("splines", closed, None)).active  # open loop whatever the gait file says
+    assert closed.hip_vector == tuned.hip_vector and closed.feedback == DEFAULT_GAINS
+    assert not variant_params("splines", closed, None).feedback.active  # open loop whatever the gait file says
 
 
 @pytest.mark.parametrize("changes, message", [

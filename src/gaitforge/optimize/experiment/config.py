@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import GaitParams
-from gaitforge.sim.balance import DEFAULT_GAINS, with_gains, without_gains
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
 __all__ = ["THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant", "variant_params"]
@@ -100,7 +100,7 @@ def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None) -
     v = VARIANTS[name]
     params = pso_params if v.pso and pso_params is not None else base
     if v.closed_loop:
-        return with_gains(params, DEFAULT_GAINS, keep=True)
-    return without_gains(params)  # open loop, whatever the gait file says
+        return params.with_default_feedback(DEFAULT_GAINS)
+    return params.open_loop()  # open loop, whatever the gait file says
 
 

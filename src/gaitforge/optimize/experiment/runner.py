@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.optimize.experiment.config import THESIS_SECONDS, VARIANTS, ExperimentConfig, variant_params
 from gaitforge.optimize.experiment.gif import write_gif
 from gaitforge.optimize.experiment.hip_pso import optimise_hip
@@ -32,7 +33,6 @@ from gaitforge.plan.params import GaitParams
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
-from gaitforge.sim.balance import DEFAULT_GAINS
 
 __all__ = ["run_experiment"]
 
@@ -128,7 +128,7 @@ def write_experiment_summary(out: Path, robot_name: str, config: ExperimentConfi
                               "falls": VARIANTS[v].thesis[2], "time_s": THESIS_SECONDS}
                           for v in config.variants if VARIANTS[v].thesis},
         pso={k: v for k, v in pso.items() if k != "params"} if pso else None,
-        closed_loop_gains=DEFAULT_GAINS.to_extra(),
+        closed_loop_gains=DEFAULT_GAINS.named(),
         pushes={"on": config.pushes, "force_n": push_force, "duration_s": 0.1, "interval_s": [5.0, 10.0]},
         mass_scale=config.mass_scale,
         friction_scale=config.friction_scale,
