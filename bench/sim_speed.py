@@ -61,8 +61,8 @@ def main() -> None:
         table = np.tile(sim.rest, (ticks, 1))
         columns = [sim.act_index[n] for n in walk.program.names]
         table[:, columns] = walk.program.at(np.arange(ticks) * sim.control_dt)
-        if sim.coupled:
-            table[:, sim.coupled[0]] = table[:, sim.coupled[1]]
+        if sim.shared:
+            table[:, sim.shared[0]] = table[:, sim.shared[1]]
         raws, ours = [], []
         for _ in range(REPEATS):  # interleaved, so both see the same machine
             raws.append(raw_rate(sim, table, int(round(1.0 / sim.control_dt))))

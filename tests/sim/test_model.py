@@ -106,7 +106,7 @@ def test_the_soles_are_the_descriptions_foot_standing_on_the_floor(robot_model):
         assert ankle[2] - (world[2] - half[2]) == pytest.approx(foot.ankle_height, abs=1e-12)
 
 
-def test_nao_hip_yaw_pitch_joints_are_coupled():
+def test_nao_hip_yaw_pitch_joints_are_shared():
     robot = load_robot("nao")
     model = load_model(robot)
     assert model.neq == 1
@@ -121,7 +121,7 @@ def test_nao_hip_yaw_pitch_joints_are_coupled():
 
 
 @pytest.mark.skipif(not importlib.util.find_spec("rcsssmj"), reason="rcsssmj (Booster K1 MJCF) is not installed")
-def test_robots_without_the_nao_joints_have_no_coupling():
+def test_robots_without_the_nao_joints_have_no_shared_joint():
     assert load_model(load_robot("K1")).neq == 0
 
 

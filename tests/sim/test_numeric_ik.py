@@ -56,11 +56,11 @@ def test_fk_of_ik_is_the_target_on_the_simulated_nao_and_matches_the_closed_form
     np.testing.assert_allclose(result.angles, trajectory_ik(robot, traj), atol=1e-8)
 
 
-def test_coupled_hip_yaw_pitch_keeps_both_at_zero_and_the_sole_flat():
+def test_shared_hip_yaw_pitch_keeps_both_at_zero_and_the_sole_flat():
     robot = load_robot("nao")
     traj = plan_walk(robot, default_params(robot, steps=4)).sample()
-    solved = walk_angles(robot, traj, "coupled")
-    assert solved.method == "coupled" and solved.clipped == 0
+    solved = walk_angles(robot, traj, "shared")
+    assert solved.method == "shared" and solved.clipped == 0
     names = robot.leg_joint_names
     assert np.abs(solved.angles[:, [names.index("LHipYawPitch"), names.index("RHipYawPitch")]]).max() == 0.0
     poses = forward_kinematics(robot, {n: solved.angles[:, i] for i, n in enumerate(names)},

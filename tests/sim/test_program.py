@@ -22,7 +22,7 @@ def test_a_walk_program_repeats_one_gait_cycle(nao):
     targets = program.at(tau)
     np.testing.assert_allclose(targets[1], targets[0], atol=1e-9)
     np.testing.assert_allclose(targets[2], targets[0], atol=1e-9)
-    assert walk.ik_method == "coupled"  # the Nao's shared HipYawPitch motor
+    assert walk.ik_method == "shared"  # the Nao's shared HipYawPitch motor
 
 
 

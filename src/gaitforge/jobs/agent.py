@@ -125,7 +125,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="engine (default): the walk engine, online, on the server's sensors; "
                         "program: the planned straight walk as a fixed joint program")
     parser.add_argument("--closed-loop", action="store_true",
-                        help="the stabiliser's attitude feedback with the default gains (non-zero gains in the gait file win)")
+                        help="attitude feedback with the default gains (the gait file's non-zero ones win)")
     parser.add_argument("--launch", action="store_true",
                         help="start a private server on free loopback ports (ground truth on), walk, and end it")
     parser.add_argument("--seed", type=int, default=0, help="seed of --command random (default 0)")

@@ -45,8 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="play this joints.csv (t and joint columns, rad) instead of a plan")
     parser.add_argument("--no-loop", action="store_true",
                         help="play the planned walk of --steps once, then stand (default: repeat its gait cycle)")
-    parser.add_argument("--ik", choices=("auto", "analytic", "numeric", "coupled"), default="auto",
-                        help="leg IK: auto (default), the Nao closed form, numerical, or coupled HipYawPitch")
+    parser.add_argument("--ik", choices=("auto", "analytic", "numeric", "shared"), default="auto",
+                        help="leg IK: auto (default), the Nao closed form, numerical, or shared HipYawPitch")
     parser.add_argument("--control-dt", type=float, metavar="S", help="servo update interval (default: the robot's)")
     parser.add_argument("--kp", type=float, metavar="X", help="servo stiffness for every joint, N·m/rad")
     parser.add_argument("--kv", type=float, metavar="X", help="servo damping for every joint, N·m·s/rad")

@@ -39,8 +39,8 @@ class EngineDriver:
         self.sim, self.engine, self.commands = sim, engine, commands
         self.cols = np.array([sim.act_index[n] for n in engine.names])
         self.follower = None
-        if sim.coupled:
-            follower, leader = sim.coupled
+        if sim.shared:
+            follower, leader = sim.shared
             self.follower = (follower, int(np.where(self.cols == leader)[0][0]))
         adr = lambda name: int(m.sensor_adr[m.sensor(name).id])  # noqa: E731
         self._gyro, self._acc, self._quat = adr("imu_gyro"), adr("imu_acc"), adr("imu_quat")

@@ -45,7 +45,7 @@ What the model holds
   inertia (≈ 8e-8 kg·m² × gear ratio² ≈ 200²); for Booster's K1 (30–40 N·m)
   0.06–0.08 kg·m², next to the 0.03–0.1 of its own MJCF. A robot's
   ``servers["mujoco"]`` joint entries (``kp``, ``kd``) override kp and kv.
-* The two Nao HipYawPitch joints, one motor on the real robot, are coupled
+* The two Nao HipYawPitch joints, one motor on the real robot, are tied
   by ``<equality><joint joint1="RHipYawPitch" joint2="LHipYawPitch"
   polycoef="0 1 0 0 0"/>`` when both names are present.
 * A floor plane (sliding friction 1.0 by default), an IMU site ``imu`` at the
@@ -79,7 +79,7 @@ JOINT_DAMPING = 0.01  # N·m·s/rad, passive (gear friction)
 DEFAULT_SOLE_THICKNESS = 0.02  # m
 FLOOR_FRICTION = 1.0
 PRIMITIVES = ("box", "capsule", "sphere", "cylinder", "ellipsoid")
-COUPLED_JOINTS = ("LHipYawPitch", "RHipYawPitch")
+SHARED_JOINTS = ("LHipYawPitch", "RHipYawPitch")
 
 
 @dataclass(frozen=True)
@@ -120,10 +120,10 @@ def _pick(value: float | Mapping[str, float] | None, name: str, default: float) 
     return float(value)
 
 
-def coupled_joints(robot: Robot) -> tuple[str, str] | None:
+def shared_joints(robot: Robot) -> tuple[str, str] | None:
     """(follower, leader) for the Nao's shared HipYawPitch motor, or None."""
     names = {j.name for j in robot.joints}
-    if all(n in names for n in COUPLED_JOINTS):
+    if all(n in names for n in SHARED_JOINTS):
         return ("RHipYawPitch", "LHipYawPitch")
     return None
 
@@ -381,11 +381,11 @@ def _actuator_lines(robot: Robot, gains: Mapping[str, ServoGains]) -> list[str]:
 
 def _equality_xml(robot: Robot) -> str:
     """The Nao's shared HipYawPitch motor as a joint equality (q_R = q_L), or nothing."""
-    coupled = coupled_joints(robot)
-    if not coupled:
+    shared = shared_joints(robot)
+    if not shared:
         return ""
     return (
-        f'<equality><joint name="hip_yaw_pitch" joint1="{coupled[0]}" joint2="{coupled[1]}" '
+        f'<equality><joint name="hip_yaw_pitch" joint1="{shared[0]}" joint2="{shared[1]}" '
         f'polycoef="0 1 0 0 0"/></equality>'
     )
 
@@ -431,13 +431,13 @@ def load_model(robot: Robot, **options: Any):
 
 
 __all__ = [
-    "COUPLED_JOINTS",
+    "SHARED_JOINTS",
     "INERTIA_FLOOR",
     "MASS_FLOOR",
     "ServoGains",
     "TIMESTEP",
     "build_mjcf",
-    "coupled_joints",
+    "shared_joints",
     "foot_links",
     "geom_lowest_z",
     "grounded_geoms",

@@ -303,7 +303,7 @@ class WalkAngles:
     """Leg angles (n, 12) of a planned walk, the IK ``method`` used, and how far the result is
     from the plan: ``max_error`` (m or rad; 0 for the closed form within the ranges),
     ``clipped`` samples whose pose needed a joint beyond its range (the closest pose within
-    the ranges is used), and ``foot_yaw`` the largest foot yaw (rad) the coupled solution leaves."""
+    the ranges is used), and ``foot_yaw`` the largest foot yaw (rad) the shared solution leaves."""
 
     angles: np.ndarray
     method: str
@@ -312,7 +312,7 @@ class WalkAngles:
     foot_yaw: float = 0.0
 
 
-IK_METHODS = ("auto", "analytic", "numeric", "coupled")
+IK_METHODS = ("auto", "analytic", "numeric", "shared")
 
 
 def walk_angles(robot: Robot, traj, method: str = "auto") -> WalkAngles:
@@ -323,7 +323,7 @@ def walk_angles(robot: Robot, traj, method: str = "auto") -> WalkAngles:
     * ``"analytic"`` — the Nao family's closed form (:mod:`gaitforge.kinematics.ik`),
       exact; a pose beyond a joint range is clipped to it.
     * ``"numeric"`` — this module: the closest pose within the ranges.
-    * ``"coupled"`` — for the Nao's shared HipYawPitch motor. The planned
+    * ``"shared"`` — for the Nao's shared HipYawPitch motor. The planned
       feet (pitched at toe-off and heel strike while the leg rolls with the
       lateral sway) need the two HipYawPitch joints at different angles,
       up to ±0.05 rad, which one motor cannot give. Both are held at 0 and
@@ -331,17 +331,17 @@ def walk_angles(robot: Robot, traj, method: str = "auto") -> WalkAngles:
       sole's normal exactly as planned (pitch and roll); the foot's turn about
       that normal is left free (a few hundredths of a radian,
       :attr:`WalkAngles.foot_yaw`).
-    * ``"auto"`` — ``coupled`` for robots with both HipYawPitch joints,
+    * ``"auto"`` — ``shared`` for robots with both HipYawPitch joints,
       else ``analytic`` where the closed form applies, else ``numeric``.
     """
-    from gaitforge.sim.model import COUPLED_JOINTS, coupled_joints  # noqa: PLC0415
+    from gaitforge.sim.model import SHARED_JOINTS, shared_joints  # noqa: PLC0415
 
     if method not in IK_METHODS:
         raise GaitforgeError(f"IK method must be one of {', '.join(IK_METHODS)}, got {method!r}")
     if method == "auto":
-        method = "coupled" if coupled_joints(robot) else ("analytic" if has_closed_form(robot) else "numeric")
-    if method == "coupled" and not coupled_joints(robot):
-        raise GaitforgeError(f"robot {robot.name!r} has no coupled joints {' and '.join(COUPLED_JOINTS)}")
+        method = "shared" if shared_joints(robot) else ("analytic" if has_closed_form(robot) else "numeric")
+    if method == "shared" and not shared_joints(robot):
+        raise GaitforgeError(f"robot {robot.name!r} has no shared joints {' and '.join(SHARED_JOINTS)}")
     lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
     highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
     if method == "analytic":
@@ -352,10 +352,10 @@ def walk_angles(robot: Robot, traj, method: str = "auto") -> WalkAngles:
         clipped = int(outside.any(axis=1).sum())
         excess = float(np.max(np.maximum(lows - angles, angles - highs), initial=0.0))
         return WalkAngles(np.clip(angles, lows, highs), "analytic", max(excess, 0.0), clipped)
-    locked = {name: 0.0 for name in COUPLED_JOINTS} if method == "coupled" else None
-    result = trajectory_ik_numeric(robot, traj, strict=False, locked=locked, free_yaw=method == "coupled")
+    locked = {name: 0.0 for name in SHARED_JOINTS} if method == "shared" else None
+    result = trajectory_ik_numeric(robot, traj, strict=False, locked=locked, free_yaw=method == "shared")
     worst = np.maximum(result.position_error, result.rotation_error).max(axis=1)
-    yaw = _foot_yaw(robot, result.angles) if method == "coupled" else 0.0
+    yaw = _foot_yaw(robot, result.angles) if method == "shared" else 0.0
     return WalkAngles(result.angles, method, result.max_error, int((worst > FAIL).sum()), yaw)
 
 

@@ -6,7 +6,7 @@
 * Physics at the model's 2 ms step; the servo targets change at the robot's
   control rate (``robot.control_dt``, RoboCup 3D's 20 ms unless the
   description says otherwise) and are the program's targets at each control
-  tick, linearly interpolated. The Nao's coupled HipYawPitch joints both get
+  tick, linearly interpolated. The Nao's shared HipYawPitch joints both get
   the left one's target (one motor). Joints the program does not name hold
   the rest pose (:func:`~gaitforge.sim.program.rest_pose`).
 * Standing start: the robot is put down in the program's first pose, its
@@ -75,7 +75,7 @@ class Simulator:
     ) -> None:
         import mujoco  # noqa: PLC0415
 
-        from gaitforge.sim.model import coupled_joints, load_model  # noqa: PLC0415
+        from gaitforge.sim.model import load_model, shared_joints  # noqa: PLC0415
 
         self.mj = mujoco
         self.robot = robot
@@ -98,8 +98,8 @@ class Simulator:
             raise GaitforgeError("the model's floor must be its first geom")
         self.weight = float(m.body_subtreemass[self.root]) * GRAVITY
         self.limits = np.array([float(m.actuator_forcerange[i, 1]) for i in range(m.nu)])
-        coupled = coupled_joints(robot)
-        self.coupled = (self.act_index[coupled[0]], self.act_index[coupled[1]]) if coupled else None
+        shared = shared_joints(robot)
+        self.shared = (self.act_index[shared[0]], self.act_index[shared[1]]) if shared else None
         self.program_tick = -1
         self.rest = np.zeros(m.nu)
         for name, value in (rest_pose(robot) if rest is None else rest).items():
@@ -123,8 +123,8 @@ class Simulator:
         d.qpos[0:3] = (x, y, 1.0)
         d.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
         d.qpos[self.qpos_index] = pose
-        if self.coupled:
-            d.qpos[self.qpos_index[self.coupled[0]]] = d.qpos[self.qpos_index[self.coupled[1]]]
+        if self.shared:
+            d.qpos[self.qpos_index[self.shared[0]]] = d.qpos[self.qpos_index[self.shared[1]]]
         d.ctrl[:] = pose
         mj.mj_kinematics(m, d)
         lowest = min(self._lowest_corner(g) for g in self.sole)
@@ -216,12 +216,12 @@ class Simulator:
 
     def _target_table(self, program: JointProgram, ticks: int) -> np.ndarray:
         """Targets (ticks + 1, nu) for every tick since a (re)start, computed once, vectorised:
-        the program's joints, the rest pose elsewhere, the coupled joint following its leader."""
+        the program's joints, the rest pose elsewhere, the shared joint following its leader."""
         columns = self._program_columns(program)
         table = np.tile(self.rest, (ticks + 1, 1))
         table[:, columns] = program.at(np.arange(ticks + 1) * self.control_dt)
-        if self.coupled:
-            table[:, self.coupled[0]] = table[:, self.coupled[1]]
+        if self.shared:
+            table[:, self.shared[0]] = table[:, self.shared[1]]
         return table
 
 

@@ -35,7 +35,7 @@ Not modelled: whether the wrenches are feasible contact forces (CoP inside the
 sole, friction cone, no pulling) — that is the ZMP criterion's job
 (:mod:`gaitforge.stability`) — and the servo's own dynamics (its PD lag and
 damping, ``kv·q̇``, which the real actuator adds on top when it tracks
-imperfectly). The two coupled Nao HipYawPitch joints are reported
+imperfectly). The two shared Nao HipYawPitch joints are reported
 separately, each against its own actuator (the simulated model has one
 actuator per joint, tied by an equality).
 
@@ -121,7 +121,7 @@ class InverseDynamics:
     def __init__(self, robot: Robot, **model_options: Any) -> None:
         import mujoco  # noqa: PLC0415
 
-        from gaitforge.sim.model import coupled_joints, load_model  # noqa: PLC0415
+        from gaitforge.sim.model import load_model, shared_joints  # noqa: PLC0415
 
         self.mj = mujoco
         self.robot = robot
@@ -135,8 +135,8 @@ class InverseDynamics:
         self.dof_index = np.array([m.jnt_dofadr[j] for j in joints])
         self.limits = np.array([float(m.actuator_forcerange[i, 1]) for i in range(m.nu)])
         self.act_index = {n: i for i, n in enumerate(self.names)}
-        coupled = coupled_joints(robot)
-        self.coupled = (self.act_index[coupled[0]], self.act_index[coupled[1]]) if coupled else None
+        shared = shared_joints(robot)
+        self.shared = (self.act_index[shared[0]], self.act_index[shared[1]]) if shared else None
         self.sole = [m.geom(f"{side}_sole").id for side in SIDES]
         self.foot_body = [int(m.geom_bodyid[g]) for g in self.sole]
         self.length = float(robot.foot.length)
@@ -217,8 +217,8 @@ class InverseDynamics:
         qpos[:, 0:3] = root
         qpos[:, 3] = 1.0
         angles = np.array(joints, dtype=float)
-        if self.coupled:
-            angles[:, self.coupled[0]] = angles[:, self.coupled[1]]
+        if self.shared:
+            angles[:, self.shared[0]] = angles[:, self.shared[1]]
         qpos[:, self.qpos_index] = angles
         return qpos
 
