@@ -57,6 +57,26 @@ def test_a_commands_help_imports_that_job_module_and_no_other():
     assert not others & set(jobs), sorted(others & set(jobs))
 
 
+#: What a command's ``--help`` must not load (issue 15: each ``--help`` within 0.3 s of ``python -c pass``).
+NOT_FOR_HELP = ("scipy", "matplotlib", "mujoco", "shapely", "ray", "cma", "pyswarms")
+JOB_PROBE = """
+import sys
+import {module}
+from gaitforge.cli import build_parser
+build_parser([{name!r}])
+print(sorted(m for m in {heavy!r} if m in sys.modules))
+"""
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_a_job_module_and_its_options_load_no_heavy_library(name):
+    # a test of the imports' structure, not of timing: the heavy ones wait for run()
+    code = JOB_PROBE.format(module=COMMANDS[name][0], name=name, heavy=NOT_FOR_HELP)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]", f"gaitforge {name} --help loads {result.stdout.strip()}"
+
+
 @pytest.mark.parametrize("argv, command", [
     (["plan", "--steps", "4"], "plan"),
     (["--version"], None),

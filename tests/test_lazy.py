@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import subprocess
 import sys
 
 import pytest
 
+import gaitforge.engine
+import gaitforge.export
+import gaitforge.kinematics
+import gaitforge.optimize
+import gaitforge.optimize.experiment
 import gaitforge.plan
 import gaitforge.stability
 from gaitforge.lazy import lazy_exports
@@ -28,10 +34,16 @@ def test_an_unknown_name_is_an_attribute_error_naming_it():
         getattr_("nope")
 
 
-@pytest.mark.parametrize("package", [gaitforge.plan, gaitforge.stability])
+LAZY_PACKAGES = [gaitforge.engine, gaitforge.export, gaitforge.kinematics, gaitforge.optimize,
+                 gaitforge.optimize.experiment, gaitforge.plan, gaitforge.stability]
+
+
+@pytest.mark.parametrize("package", LAZY_PACKAGES, ids=lambda package: package.__name__)
 def test_every_exported_name_resolves(package):
     for name in package.__all__:
-        assert getattr(package, name) is not None
+        value = getattr(package, name)
+        # a submodule of the same name, imported first, would shadow the name (module attributes win)
+        assert value is not None and not inspect.ismodule(value), name
 
 
 def test_one_planner_module_does_not_load_scipy():

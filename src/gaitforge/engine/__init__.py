@@ -3,19 +3,40 @@
 request → :mod:`~gaitforge.engine.footsteps` → :mod:`~gaitforge.engine.pattern`
 → :mod:`~gaitforge.engine.stabiliser` → :mod:`~gaitforge.engine.leg_ik` → joint targets,
 each a small stage with one contract; :class:`WalkEngine` runs them.
+
+The names are imported from their home modules on first use, so a command that needs one
+stage (the stabiliser's gains) does not load the pattern generator's SciPy splines.
 """
 
-from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
-from gaitforge.engine.footsteps import Footstep, FootstepPlanner, Pose2
-from gaitforge.engine.leg_ik import LegIK, NaoLegIK, NewtonLegIK, leg_ik_for
-from gaitforge.engine.pattern import PatternFrame, PatternGenerator
-from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
-from gaitforge.engine.stabiliser import DEFAULT_GAINS, BalanceGains, Stabiliser
-from gaitforge.engine.walk import EngineReport, JointTargets, WalkEngine, walk_limits
+from __future__ import annotations
 
-__all__ = [
-    "STOP", "CommandClamp", "WalkCommand", "WalkLimits", "Footstep", "FootstepPlanner", "Pose2",
-    "LegIK", "NaoLegIK", "NewtonLegIK", "leg_ik_for", "PatternFrame", "PatternGenerator",
-    "NO_SENSORS", "SensorGuard", "Sensors", "DEFAULT_GAINS", "BalanceGains", "Stabiliser",
-    "EngineReport", "JointTargets", "WalkEngine", "walk_limits",
-]  # fmt: skip
+from gaitforge.lazy import lazy_exports
+
+#: Public name → the module it lives in (imported on first use).
+_HOMES = {
+    "STOP": "gaitforge.engine.command",
+    "CommandClamp": "gaitforge.engine.command",
+    "WalkCommand": "gaitforge.engine.command",
+    "WalkLimits": "gaitforge.engine.command",
+    "Footstep": "gaitforge.engine.footsteps",
+    "FootstepPlanner": "gaitforge.engine.footsteps",
+    "Pose2": "gaitforge.engine.footsteps",
+    "LegIK": "gaitforge.engine.leg_ik",
+    "NaoLegIK": "gaitforge.engine.leg_ik",
+    "NewtonLegIK": "gaitforge.engine.leg_ik",
+    "leg_ik_for": "gaitforge.engine.leg_ik",
+    "PatternFrame": "gaitforge.engine.pattern",
+    "PatternGenerator": "gaitforge.engine.pattern",
+    "NO_SENSORS": "gaitforge.engine.sensors",
+    "SensorGuard": "gaitforge.engine.sensors",
+    "Sensors": "gaitforge.engine.sensors",
+    "DEFAULT_GAINS": "gaitforge.engine.stabiliser",
+    "BalanceGains": "gaitforge.engine.stabiliser",
+    "Stabiliser": "gaitforge.engine.stabiliser",
+    "EngineReport": "gaitforge.engine.walk",
+    "JointTargets": "gaitforge.engine.walk",
+    "WalkEngine": "gaitforge.engine.walk",
+    "walk_limits": "gaitforge.engine.walk",
+}
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _HOMES, globals())

@@ -8,8 +8,19 @@
   coefficients) and the header-only C++17 reader ``cpp/gaitforge_gait.hpp``.
 
 All start from :func:`gaitforge.export.common.export_walk` (the public planner and IK).
+
+The names are imported from their home modules on first use.
 """
 
-from gaitforge.export.common import Exported, ExportError, export_walk
+from __future__ import annotations
 
-__all__ = ["ExportError", "Exported", "export_walk"]
+from gaitforge.lazy import lazy_exports
+
+#: Public name → the module it lives in (imported on first use).
+_HOMES = {
+    "Exported": "gaitforge.export.common",
+    "ExportError": "gaitforge.export.common",
+    "export_walk": "gaitforge.export.common",
+}
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _HOMES, globals())

@@ -13,11 +13,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.kinematics import JointLimitError, JointTrajectory, joint_trajectory
-from gaitforge.plan import GaitParams, GaitPlan, plan_walk
-from gaitforge.robot.schema import Robot
+
+if TYPE_CHECKING:
+    from gaitforge.kinematics import JointTrajectory
+    from gaitforge.plan import GaitParams, GaitPlan
+    from gaitforge.robot.schema import Robot
 
 #: Highest export rate accepted (Hz); a real servo loop runs at 50–1000 Hz.
 MAX_RATE_HZ = 2000.0
@@ -50,6 +53,10 @@ def check_rate(rate: float | None, params: GaitParams) -> float:
 
 def export_walk(robot: Robot, params: GaitParams, rate: float | None = None, hip_yaw_pitch: str = "auto") -> Exported:
     """Plan the walk with ``dt = 1 / rate`` and solve its joints (raises on a joint limit, see ``joint_trajectory``)."""
+    # the planner's SciPy splines and the IK when exporting, not when a format's options are read
+    from gaitforge.kinematics import JointLimitError, joint_trajectory  # noqa: PLC0415
+    from gaitforge.plan import plan_walk  # noqa: PLC0415
+
     rate = check_rate(rate, params)
     params = params.replace(dt=1.0 / rate)
     plan = plan_walk(robot, params)

@@ -26,7 +26,6 @@ from gaitforge.jobs.zmp import write_judgement
 from gaitforge.plan import default_params
 from gaitforge.results import format_summary, prepare_out_dir
 from gaitforge.robot import load_robot
-from gaitforge.stability.judge import judge_plan
 
 EXPERIMENT_ROBOT = "nao"
 EXPERIMENT_VARIANTS = ("splines", "splines+closed-loop")
@@ -43,6 +42,8 @@ def run_demo(
 ) -> dict[str, Any]:
     """Plan and judge the thesis gait for ``robot_name``, then (``experiment``) the short MuJoCo
     experiment on ``nao``; every stage's files under ``out``."""
+    from gaitforge.stability.judge import judge_plan  # noqa: PLC0415 - SciPy and shapely, not for --help
+
     out = prepare_out_dir(out)
     robot = load_robot(robot_name)
     params = default_params(robot, steps=steps)

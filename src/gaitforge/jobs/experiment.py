@@ -17,7 +17,7 @@ from pathlib import Path
 from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.options import add_plan_options, plan_inputs
 from gaitforge.jobs.simulate import add_physics_options
-from gaitforge.optimize.experiment import VARIANTS, ExperimentConfig, run_experiment
+from gaitforge.optimize.experiment import VARIANTS, ExperimentConfig
 from gaitforge.optimize.experiment.config import THESIS_SECONDS
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
@@ -69,6 +69,8 @@ def config_from_args(args: argparse.Namespace) -> ExperimentConfig:
 
 
 def run(args: argparse.Namespace) -> int:
+    from gaitforge.optimize.experiment import run_experiment  # noqa: PLC0415 - MuJoCo, the PSO, the GIF: not for --help
+
     config = config_from_args(args)
     config.check()
     robot, params = plan_inputs(args)

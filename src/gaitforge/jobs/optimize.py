@@ -58,10 +58,8 @@ from gaitforge.optimize.hip_problem import (
 )
 from gaitforge.optimize.sim_objectives import SIM_OBJECTIVES
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams, save_gait
-from gaitforge.plan.walk import plan_walk
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot
-from gaitforge.stability.judge import judge_plan
 
 PICTURES = ("convergence.png", "zmp_before.png", "zmp_after.png")
 DEFAULTS: dict[str, Any] = {
@@ -354,6 +352,8 @@ def table_4_1(before: Mapping[str, Any], after: Mapping[str, Any] | None, thesis
 def write_plots(out: Path, robot: Robot, params: GaitParams, best_x: np.ndarray | None,
                 history: Sequence[Generation], config: Mapping[str, Any], notes: list[str]) -> list[str]:
     """convergence.png, zmp_before.png, zmp_after.png (Fig. 4-4); a walk that cannot be planned is noted."""
+    from gaitforge.plan.walk import plan_walk  # noqa: PLC0415 - SciPy's splines only when drawing
+    from gaitforge.stability.judge import judge_plan  # noqa: PLC0415 - shapely only when drawing
     from gaitforge.viz.zmp_plot import write_zmp_png  # noqa: PLC0415 - matplotlib only when drawing
 
     written = []

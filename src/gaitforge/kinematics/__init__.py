@@ -1,52 +1,42 @@
-"""Kinematics of robot descriptions: forward kinematics, the Nao-leg inverse kinematics, joint trajectories."""
+"""Kinematics of robot descriptions: forward kinematics, the Nao-leg inverse kinematics, joint trajectories.
 
-from gaitforge.kinematics.fk import LinkPoses, axis_rotation, centres_of_mass, forward_kinematics, joint_order
-from gaitforge.kinematics.ik import (
-    angles_by_name,
-    ankle_poses,
-    fk_residual,
-    hip_yaw_pitch_mismatch,
-    leg_ik,
-    legs_ik,
-    root_from_hip,
-    trajectory_ik,
-)
-from gaitforge.kinematics.joints import (
-    JointLimitError,
-    JointLimitViolation,
-    JointTrajectory,
-    check_joint_limits,
-    clamp_to_limits,
-    joint_summary,
-    joint_trajectory,
-    read_joint_csv,
-)
-from gaitforge.kinematics.leg_model import LegModel, leg_model
-from gaitforge.kinematics.rotations import foot_rotation
+The names are imported from their home modules on first use, so a module that needs one
+record (a joint trajectory, a joint-limit error) does not load every solver.
+"""
 
-__all__ = [
-    "JointLimitError",
-    "JointLimitViolation",
-    "JointTrajectory",
-    "LegModel",
-    "LinkPoses",
-    "angles_by_name",
-    "ankle_poses",
-    "axis_rotation",
-    "centres_of_mass",
-    "check_joint_limits",
-    "clamp_to_limits",
-    "fk_residual",
-    "foot_rotation",
-    "forward_kinematics",
-    "hip_yaw_pitch_mismatch",
-    "joint_order",
-    "joint_summary",
-    "joint_trajectory",
-    "leg_ik",
-    "leg_model",
-    "legs_ik",
-    "read_joint_csv",
-    "root_from_hip",
-    "trajectory_ik",
-]
+from __future__ import annotations
+
+# ``leg_model`` is bound at import, not on first use: importing its module (as the IK does) binds the
+# package attribute ``leg_model`` to the module, so the function would never be looked up lazily.
+from gaitforge.kinematics.leg_model import leg_model as leg_model
+from gaitforge.lazy import lazy_exports
+
+#: Public name → the module it lives in (imported on first use).
+_HOMES = {
+    "LinkPoses": "gaitforge.kinematics.fk",
+    "axis_rotation": "gaitforge.kinematics.fk",
+    "centres_of_mass": "gaitforge.kinematics.fk",
+    "forward_kinematics": "gaitforge.kinematics.fk",
+    "joint_order": "gaitforge.kinematics.fk",
+    "angles_by_name": "gaitforge.kinematics.ik",
+    "ankle_poses": "gaitforge.kinematics.ik",
+    "fk_residual": "gaitforge.kinematics.ik",
+    "hip_yaw_pitch_mismatch": "gaitforge.kinematics.ik",
+    "leg_ik": "gaitforge.kinematics.ik",
+    "legs_ik": "gaitforge.kinematics.ik",
+    "root_from_hip": "gaitforge.kinematics.ik",
+    "trajectory_ik": "gaitforge.kinematics.ik",
+    "JointLimitError": "gaitforge.kinematics.joints",
+    "JointLimitViolation": "gaitforge.kinematics.joints",
+    "JointTrajectory": "gaitforge.kinematics.joints",
+    "check_joint_limits": "gaitforge.kinematics.joints",
+    "clamp_to_limits": "gaitforge.kinematics.joints",
+    "joint_summary": "gaitforge.kinematics.joints",
+    "joint_trajectory": "gaitforge.kinematics.joints",
+    "read_joint_csv": "gaitforge.kinematics.joints",
+    "LegModel": "gaitforge.kinematics.leg_model",
+    "leg_model": "gaitforge.kinematics.leg_model",
+    "foot_rotation": "gaitforge.kinematics.rotations",
+}
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _HOMES, globals())

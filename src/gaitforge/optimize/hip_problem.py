@@ -54,7 +54,6 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.problem import Bounds, Problem, parse_bound_pair
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams
 from gaitforge.robot.schema import Robot
-from gaitforge.stability.cycle_evaluator import CycleEvaluator
 
 __all__ = [
     "OBJECTIVES",
@@ -162,6 +161,9 @@ def hip_problem(
     the evaluator itself: ``problem.objective.evaluate(X)`` gives J, the
     margins and the penalties of each row.
     """
+    # the evaluator's SciPy and shapely when a problem is built, not when its objective names are read (--help)
+    from gaitforge.stability.cycle_evaluator import CycleEvaluator  # noqa: PLC0415
+
     inner = evaluator_objective(objective)
     box = thesis_bounds(robot, params) if bounds is None else bounds
     if box.names != HIP_PARAMETERS:

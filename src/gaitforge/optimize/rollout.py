@@ -59,8 +59,6 @@ from typing import Any
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.plan.support_region import convex_hull_rings
-from gaitforge.stability.margin import polygon_margin
 
 __all__ = ["COT_CAP", "DEFAULT_WEIGHTS", "FALL_PENALTY", "Rollout", "RolloutSettings", "rollout"]
 
@@ -148,6 +146,10 @@ class _Fell(Exception):
 
 def _support_margin(sim, cop: np.ndarray, loaded: np.ndarray, sole_pos: np.ndarray, sole_mat: np.ndarray) -> np.ndarray:
     """Per tick: the CoP's signed distance to the hull of the loaded soles' corners (floor projection)."""
+    # shapely's hulls once per roll-out, so that importing the objectives (optimize --help) does not load them
+    from gaitforge.plan.support_region import convex_hull_rings  # noqa: PLC0415
+    from gaitforge.stability.margin import polygon_margin  # noqa: PLC0415
+
     n = cop.shape[0]
     half = np.array([sim.model.geom_size[g] for g in sim.sole])  # (2, 3) half extents
     signs = np.array([[sx, sy, -1.0] for sx in (-1.0, 1.0) for sy in (-1.0, 1.0)])  # 4 bottom corners

@@ -29,15 +29,18 @@ I_w = R I Rᵀ and ω, ω̇ from Ṙ, R̈.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gaitforge.plan.state import PlanState
 from gaitforge.plan.trajectory import CartesianTrajectory
-from gaitforge.plan.walk import GaitPlan
 from gaitforge.robot.schema import Robot
 from gaitforge.stability.accelerations import check_accel_mode, jet_derivatives, sample_derivatives
 from gaitforge.stability.link_models import LinkFrames, SevenLinkModel, link_model
+
+if TYPE_CHECKING:  # a plan is only read (sampled) here; its module loads SciPy's splines
+    from gaitforge.plan.walk import GaitPlan
 
 #: Gravity (m/s²). The thesis (3.7.1) states 9.80; 9.81 is the standard value.
 G = 9.81

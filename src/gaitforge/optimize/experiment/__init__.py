@@ -40,9 +40,21 @@ Modules: :mod:`~.config` (the variants, :class:`ExperimentConfig`),
 :mod:`~.hip_pso` (the PSO of the ``+pso`` variants), :mod:`~.runs` (the
 simulations, in a process pool), :mod:`~.tables` (the CSV and Markdown
 tables), :mod:`~.gif` (the GIF), :mod:`~.runner` (:func:`run_experiment`).
+
+The names are imported from their home modules on first use, so reading the variants
+(``experiment --help``) does not load the runner's MuJoCo, PSO and GIF machinery.
 """
 
-from gaitforge.optimize.experiment.config import VARIANTS, ExperimentConfig, Variant
-from gaitforge.optimize.experiment.runner import run_experiment
+from __future__ import annotations
 
-__all__ = ["VARIANTS", "ExperimentConfig", "Variant", "run_experiment"]
+from gaitforge.lazy import lazy_exports
+
+#: Public name → the module it lives in (imported on first use).
+_HOMES = {
+    "VARIANTS": "gaitforge.optimize.experiment.config",
+    "ExperimentConfig": "gaitforge.optimize.experiment.config",
+    "Variant": "gaitforge.optimize.experiment.config",
+    "run_experiment": "gaitforge.optimize.experiment.runner",
+}
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _HOMES, globals())
