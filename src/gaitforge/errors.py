@@ -27,15 +27,16 @@ class UnknownChoiceError(GaitforgeError):
     ``unknown optimizer 'cmaes' (choose from apso, cma)``; ``what``, ``value`` and
     ``choices`` stay on the exception for callers that offer a correction."""
 
-    def __init__(self, what: str, value: object, choices) -> None:
+    def __init__(self, what: str, value: object, choices, where: str = "") -> None:
         self.what = what
         self.value = value
         self.choices = tuple(str(c) for c in choices)
-        super().__init__(f"unknown {what} {value!r} (choose from {', '.join(self.choices)})")
+        prefix = f"{where}: " if where else ""
+        super().__init__(f"{prefix}unknown {what} {value!r} (choose from {', '.join(self.choices)})")
 
 
-def check_choice(what: str, value, choices):
+def check_choice(what: str, value, choices, where: str = ""):
     """``value`` if it is one of ``choices``, else :class:`UnknownChoiceError` naming them."""
     if value not in tuple(choices):
-        raise UnknownChoiceError(what, value, choices)
+        raise UnknownChoiceError(what, value, choices, where)
     return value

@@ -88,7 +88,7 @@ def test_bounds_file_replaces_single_bounds(nao_thesis, tmp_path):
         ({"d_xs": [0.05, 0.04]}, r"bounds for d_xs: low 0\.05 must be below high 0\.04"),
         ({"d_xs": [0.05, 0.05]}, r"bounds for d_xs: low 0\.05 must be below high 0\.05"),
         ({"d_ys": [-0.01, 0.04]}, r"bounds for d_ys: low -0\.01 must not be negative"),
-        ({"d_zz": [0, 1]}, r"unknown parameter 'd_zz' \(known: d_xs, d_xe, d_ys, d_ym, d_ye\)"),
+        ({"d_zz": [0, 1]}, r"unknown parameter 'd_zz' \(choose from d_xs, d_xe, d_ys, d_ym, d_ye\)"),
         ({"d_xs": [0.05]}, r"d_xs must be \[low, high\]"),
         ({"d_xs": ["a", 1]}, r"d_xs bounds must be finite numbers"),
         ([1, 2], r"expected a JSON object"),

@@ -45,7 +45,7 @@ def test_each_name_builds_its_class_and_every_class_takes_popsize(box) -> None:
 def test_unknown_optimizer_and_option(box) -> None:
     with pytest.raises(GaitforgeError, match=r"^unknown optimizer 'foo' \(choose from pso, cma, pyswarms, random\)$"):
         make_optimizer("foo", box, seed=0, budget=400)
-    with pytest.raises(GaitforgeError, match="unknown option 'n_particles' for optimizer pso"):
+    with pytest.raises(GaitforgeError, match="optimizer pso: unknown option 'n_particles'"):
         make_optimizer("pso", box, seed=0, budget=400, n_particles=10)  # one name for the population: popsize
     with pytest.raises(GaitforgeError, match="unknown bh_strategy 'shrink'"):
         make_optimizer("pyswarms", box, seed=0, budget=400, bh_strategy="shrink")
@@ -68,5 +68,5 @@ def test_restore_optimizer_needs_only_the_state(name, sphere) -> None:
 
 def test_a_checkpoint_naming_an_unknown_optimizer_is_refused(box) -> None:
     state = make_optimizer("random", box, seed=0, budget=80).state_dict()
-    with pytest.raises(GaitforgeError, match=r"checkpoint names unknown optimizer 'annealing' \(choose from pso"):
+    with pytest.raises(GaitforgeError, match=r"checkpoint: unknown optimizer 'annealing' \(choose from pso"):
         restore_optimizer({**state, "optimizer": "annealing"})

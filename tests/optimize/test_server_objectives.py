@@ -69,7 +69,7 @@ def _objective(nao, tmp_path=None, **settings) -> so.ServerObjective:
 
 
 def test_settings_reject_bad_values_in_one_line():
-    with pytest.raises(GaitforgeError, match="--server must be one of"):
+    with pytest.raises(GaitforgeError, match="unknown server"):
         so.ServerSettings(server="robocup2d")
     with pytest.raises(GaitforgeError, match="--horizon must be at least 1 s, got 0.5"):
         so.ServerSettings(horizon=0.5)

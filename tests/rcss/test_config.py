@@ -28,7 +28,7 @@ def test_changes_win_over_the_server_defaults() -> None:
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"server": "soccer"}, r"--server must be one of rcssservermj, rcssserver3d, got 'soccer'"),
+        ({"server": "soccer"}, r"unknown server 'soccer' \(choose from rcssservermj, rcssserver3d\)"),
         ({"duration_s": -1.0}, r"--duration must be a positive number of seconds, got -1.0"),
         ({"duration_s": math.inf}, r"--duration must be a positive number of seconds, got inf"),
         ({"duration_s": math.nan}, r"--duration must be a positive number of seconds, got nan"),

@@ -98,5 +98,5 @@ def test_taylor_path_is_second_order_and_sampled_frames_differentiate_each_field
 def test_accel_modes_are_checked_by_name():
     for mode in ACCEL_MODES:
         check_accel_mode(mode)
-    with pytest.raises(GaitforgeError, match="accel must be one of spline, three-point, got 'five-point'"):
+    with pytest.raises(GaitforgeError, match=r"mode 'five-point' \(choose from spline, three-point\)"):
         check_accel_mode("five-point")

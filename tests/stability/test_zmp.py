@@ -119,7 +119,7 @@ def test_multibody_nao_zmp():
 def test_bad_accel_mode_and_massless_robot():
     robot = load_robot("nao-thesis")
     plan = plan_walk(robot, default_params(robot, steps=4))
-    with pytest.raises(GaitforgeError, match="accel must be one of"):
+    with pytest.raises(GaitforgeError, match="unknown acceleration mode"):
         plan_zmp(plan, accel="five-point")
     massless = copy.copy(robot)
     object.__setattr__(massless, "links", tuple(type(link)(link.name, 0.0) for link in robot.links))

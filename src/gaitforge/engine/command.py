@@ -20,7 +20,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 
 
 @dataclass(frozen=True)
@@ -110,7 +110,7 @@ class WalkLimits:
         for key, value in values.items():
             name = key.removeprefix("limit_")
             if name not in names:
-                raise GaitforgeError(f"{where}: unknown walk limit {key!r} (valid: {', '.join(sorted(names))})")
+                raise UnknownChoiceError("walk limit", key, sorted(names), where)
             changes[name] = value
         return replace(self, **changes)
 

@@ -25,7 +25,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 
 ScoreFn = Callable[[np.ndarray, int], float]
 BACKENDS = ("serial", "process", "ray")
@@ -141,7 +141,7 @@ def make_backend(name: str, workers: int | None = None, address: str | None = No
         return ProcessBackend(workers)
     if name == "ray":
         return RayBackend(workers, address)
-    raise GaitforgeError(f"unknown backend {name!r} (choose from {', '.join(BACKENDS)})")
+    raise UnknownChoiceError("backend", name, BACKENDS)
 
 
 class BackendObjective:

@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.optimize.problem import Bounds, Problem, parse_bound_pair
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams
 from gaitforge.robot.schema import Robot
@@ -109,7 +109,7 @@ def bounds_from_mapping(data: Mapping[str, Any], default: Bounds, where: str = "
     pairs = {n: (float(lo), float(hi)) for n, lo, hi in zip(default.names, default.low, default.high)}
     for name, value in data.items():
         if name not in pairs:
-            raise GaitforgeError(f"{where}: unknown parameter {name!r} (known: {', '.join(default.names)})")
+            raise UnknownChoiceError("parameter", name, default.names, where)
         lo, hi = _pair(value, name, where)
         if not lo < hi:
             raise GaitforgeError(f"{where}: bounds for {name}: low {lo!r} must be below high {hi!r}")
@@ -139,7 +139,7 @@ def load_bounds(path: str | Path, default: Bounds) -> Bounds:
 def evaluator_objective(objective: str) -> str:
     """The :class:`CycleEvaluator` objective for a CLI objective name (one-line error if unknown)."""
     if objective not in OBJECTIVES:
-        raise GaitforgeError(f"unknown objective {objective!r} (choose from {', '.join(OBJECTIVES)})")
+        raise UnknownChoiceError("objective", objective, OBJECTIVES)
     return OBJECTIVES[objective]
 
 

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.optimize.problem import Bounds, parse_bound_pair
 from gaitforge.optimize.sim_space import PARAMETERS, default_sim_bounds, optional_bounds
 from gaitforge.plan.params import GaitParams
@@ -41,7 +41,7 @@ def param_bounds_from_mapping(data: Any, robot: Robot, params: GaitParams, where
     known = [*PARAMETERS, *sorted(k for k in optional if k not in PARAMETERS)]
     for name, value in data.items():
         if name not in PARAMETERS and name not in optional:
-            raise GaitforgeError(f"{where}: unknown parameter {name!r} (known: {', '.join(known)})")
+            raise UnknownChoiceError("parameter", name, known, where)
         if value is None:
             box.pop(name, None)
             continue

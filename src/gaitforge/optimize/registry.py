@@ -12,7 +12,7 @@ import inspect
 from collections.abc import Mapping
 from typing import Any
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import UnknownChoiceError
 from gaitforge.optimize.base import Optimizer
 from gaitforge.optimize.cma_es import CMAES
 from gaitforge.optimize.problem import Bounds
@@ -47,12 +47,12 @@ def make_optimizer(name: str, bounds: Bounds, *, seed: int, budget: int, **optio
     """
     key = str(name).strip().lower()
     if key not in OPTIMIZERS:
-        raise GaitforgeError(f"unknown optimizer {name!r} (choose from {', '.join(OPTIMIZERS)})")
+        raise UnknownChoiceError("optimizer", name, OPTIMIZERS)
     cls = OPTIMIZERS[key]
     allowed = _options_of(cls)
     for opt in options:
         if opt not in allowed:
-            raise GaitforgeError(f"unknown option {opt!r} for optimizer {key} (choose from {', '.join(allowed)})")
+            raise UnknownChoiceError("option", opt, allowed, f"optimizer {key}")
     return cls(bounds, seed=seed, budget=budget, **options)
 
 
@@ -61,7 +61,7 @@ def restore_optimizer(state: Mapping[str, Any]) -> Optimizer:
     name = state.get("optimizer")
     cls = OPTIMIZERS.get(str(name))
     if cls is None:
-        raise GaitforgeError(f"checkpoint names unknown optimizer {name!r} (choose from {', '.join(OPTIMIZERS)})")
+        raise UnknownChoiceError("optimizer", name, OPTIMIZERS, "checkpoint")
     options = dict(state["config"])
     options["popsize"] = state["popsize"]
     bounds = Bounds.from_dict(state["bounds"])

@@ -58,7 +58,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 
 __all__ = ["COT_CAP", "DEFAULT_WEIGHTS", "FALL_PENALTY", "Rollout", "RolloutSettings", "rollout"]
 
@@ -96,7 +96,7 @@ class RolloutSettings:
             raise GaitforgeError(f"margin quantile must be in [0, 0.5), got {self.margin_quantile}")
         unknown = sorted(set(self.weights) - set(DEFAULT_WEIGHTS))
         if unknown:
-            raise GaitforgeError(f"unknown weight {unknown[0]!r} (known: {', '.join(DEFAULT_WEIGHTS)})")
+            raise UnknownChoiceError("weight", unknown[0], DEFAULT_WEIGHTS)
         for k, v in self.weights.items():
             if not math.isfinite(float(v)):
                 raise GaitforgeError(f"weight {k} must be finite, got {v}")

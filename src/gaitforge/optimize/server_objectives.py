@@ -91,7 +91,7 @@ import numpy as np
 
 from gaitforge.engine import NO_SENSORS, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import ConstantCommand
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.optimize.rollout import FALL_PENALTY
 from gaitforge.optimize.sim_objectives import WORST_SCORE
 from gaitforge.optimize.sim_space import apply_vector
@@ -147,7 +147,7 @@ class ServerSettings:
 
     def __post_init__(self) -> None:
         if self.server not in SERVERS:
-            raise GaitforgeError(f"--server must be one of {', '.join(SERVERS)}, got {self.server!r}")
+            raise UnknownChoiceError("server", self.server, SERVERS)
         if not (math.isfinite(self.horizon) and self.horizon >= 1.0):
             raise GaitforgeError(f"--horizon must be at least 1 s, got {self.horizon}")
         if isinstance(self.rollouts, bool) or not isinstance(self.rollouts, int) or self.rollouts < 1:

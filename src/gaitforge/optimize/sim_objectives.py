@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.optimize.rollout import Rollout, RolloutSettings, rollout
 from gaitforge.optimize.sim_space import apply_vector
 from gaitforge.optimize.simulator_cache import simulator_for
@@ -98,7 +98,7 @@ class SimObjective:
                  settings: RolloutSettings | None = None, sim_options: Mapping[str, Any] | None = None,
                  ik: str = "auto") -> None:
         if objective not in SIM_OBJECTIVES:
-            raise GaitforgeError(f"unknown objective {objective!r} (choose from {', '.join(SIM_OBJECTIVES)})")
+            raise UnknownChoiceError("objective", objective, SIM_OBJECTIVES)
         self.robot = robot
         self.base = base
         self.names = tuple(names)

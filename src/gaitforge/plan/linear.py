@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitforge.errors import UnknownChoiceError
 from gaitforge.plan.footsteps import Footstep
 from gaitforge.plan.hip import HipTrack
 from gaitforge.plan.params import GaitParams
@@ -201,11 +202,10 @@ def plan_linear_walk(robot: Robot, params: GaitParams) -> LinearGaitPlan:
 
 def plan_for(robot: Robot, params: GaitParams, planner: str = "spline") -> GaitPlan:
     """``planner`` "spline" (the thesis' planner) or "linear" (this reconstruction)."""
-    from gaitforge.errors import GaitforgeError  # noqa: PLC0415
     from gaitforge.plan.walk import plan_walk  # noqa: PLC0415
 
     if planner == "spline":
         return plan_walk(robot, params)
     if planner == "linear":
         return plan_linear_walk(robot, params)
-    raise GaitforgeError(f"unknown planner {planner!r} (choose from {', '.join(PLANNERS)})")
+    raise UnknownChoiceError("planner", planner, PLANNERS)

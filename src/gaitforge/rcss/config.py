@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.rcss.commands import NAO_SCENE
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS
 
@@ -48,7 +48,7 @@ class AgentConfig:
 
     def __post_init__(self) -> None:
         if self.server not in SERVERS:
-            raise GaitforgeError(f"--server must be one of {', '.join(SERVERS)}, got {self.server!r}")
+            raise UnknownChoiceError("server", self.server, SERVERS)
         if not self.duration_s > 0 or not math.isfinite(self.duration_s):
             raise GaitforgeError(f"--duration must be a positive number of seconds, got {self.duration_s}")
         if not self.timeout > 0:

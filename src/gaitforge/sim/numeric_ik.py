@@ -34,7 +34,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError, GaitParamsError
+from gaitforge.errors import GaitforgeError, GaitParamsError, UnknownChoiceError
 from gaitforge.robot.schema import SIDES, Robot
 
 DAMPING = 1e-4
@@ -337,7 +337,7 @@ def walk_angles(robot: Robot, traj, method: str = "auto") -> WalkAngles:
     from gaitforge.sim.model import SHARED_JOINTS, shared_joints  # noqa: PLC0415
 
     if method not in IK_METHODS:
-        raise GaitforgeError(f"IK method must be one of {', '.join(IK_METHODS)}, got {method!r}")
+        raise UnknownChoiceError("IK method", method, IK_METHODS)
     if method == "auto":
         method = "shared" if shared_joints(robot) else ("analytic" if has_closed_form(robot) else "numeric")
     if method == "shared" and not shared_joints(robot):

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import UnknownChoiceError
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.sim.cop_figure import cop_figure
 
@@ -132,7 +132,7 @@ def make_walk_program(robot, params, *, planner: str = "spline", ik: str = "auto
     if planner == "spline":
         return walk_program(robot, params, ik=ik, loop=loop)
     if planner != "linear":
-        raise GaitforgeError(f"unknown planner {planner!r} (choose from {', '.join(PLANNERS)})")
+        raise UnknownChoiceError("planner", planner, PLANNERS)
     from gaitforge.plan.linear import plan_linear_walk  # noqa: PLC0415
     from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
     from gaitforge.sim.program import JointProgram, WalkProgram  # noqa: PLC0415

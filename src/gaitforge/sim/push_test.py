@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 
 PATTERNS = ("spline", "preview", "engine")
 STABILISERS = ("none", "feedback", "step")
@@ -85,7 +85,7 @@ def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str 
     from gaitforge.stability.preview_walk import plan_pattern  # noqa: PLC0415
 
     if pattern not in PATTERNS:
-        raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
+        raise UnknownChoiceError("pattern", pattern, PATTERNS)
     params = dataclasses.replace(params, steps=max(params.steps, steps_for(params, duration)))
     options = {"handover": handover} if pattern == "preview" else {}
     return program_from_plan(robot, plan_pattern(robot, params, pattern, **options), ik=ik)
@@ -162,7 +162,7 @@ class TrialRunner:
         from gaitforge.sim.runner import Simulator  # noqa: PLC0415
 
         if stabiliser not in STABILISERS:
-            raise GaitforgeError(f"unknown --stabiliser {stabiliser!r} (choose from {', '.join(STABILISERS)})")
+            raise UnknownChoiceError("stabiliser", stabiliser, STABILISERS)
         if stabiliser == "step" and pattern != "engine":
             raise GaitforgeError("--stabiliser step moves footsteps online: it needs --pattern engine")
         self.robot, self.pattern, self.stabiliser = robot, pattern, stabiliser
@@ -450,7 +450,7 @@ def run_push_test(
     ``jobs`` > 1 runs the trials of one impulse level in that many processes (same results)."""
     levels = check_inputs(directions, impulses, trials, window, survive)
     if pattern not in PATTERNS:
-        raise GaitforgeError(f"unknown --pattern {pattern!r} (choose from {', '.join(PATTERNS)})")
+        raise UnknownChoiceError("pattern", pattern, PATTERNS)
     if not (isinstance(jobs, int) and jobs >= 1):
         raise GaitforgeError(f"--jobs must be a whole number >= 1, got {jobs}")
     wall0 = time.perf_counter()

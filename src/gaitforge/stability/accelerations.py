@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.state import PlanState
 from gaitforge.stability.link_models import LinkFrames
 
@@ -115,4 +115,4 @@ def sample_derivatives(frames: LinkFrames, t: np.ndarray, axis: int = 0) -> tupl
 def check_accel_mode(accel: str) -> None:
     """Raise a one-line :class:`GaitforgeError` unless ``accel`` is one of :data:`ACCEL_MODES`."""
     if accel not in ACCEL_MODES:
-        raise GaitforgeError(f"accel must be one of {', '.join(ACCEL_MODES)}, got {accel!r}")
+        raise UnknownChoiceError("acceleration mode", accel, ACCEL_MODES)

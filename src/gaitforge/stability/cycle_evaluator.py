@@ -12,7 +12,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError, GaitParamsError
+from gaitforge.errors import GaitforgeError, GaitParamsError, UnknownChoiceError
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.state import PlanState
 from gaitforge.plan.walk import GaitPlan
@@ -72,7 +72,7 @@ class CycleEvaluator:
     ) -> None:
         check_accel_mode(accel)
         if objective not in OBJECTIVES:
-            raise GaitforgeError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+            raise UnknownChoiceError("objective", objective, OBJECTIVES)
         self.robot = robot
         self.params = cycle_params(base_params)
         self.accel = accel

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.params import GaitParams
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
@@ -77,7 +77,7 @@ class ExperimentConfig:
             raise GaitforgeError("variants: name at least one variant")
         for name in self.variants:
             if name not in VARIANTS:
-                raise GaitforgeError(f"unknown variant {name!r} (choose from {', '.join(VARIANTS)})")
+                raise UnknownChoiceError("variant", name, VARIANTS)
         if len(set(self.variants)) != len(self.variants):
             raise GaitforgeError("variants: a variant is named twice")
         for name in ("push_force", "mass_scale", "friction_scale"):
