@@ -23,7 +23,7 @@ from gaitforge.version import __version__
 
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports them
     from gaitforge.plan import GaitParams, default_params, load_gait, plan_walk, resolve_params
-    from gaitforge.robot import load_robot, preset_names
+    from gaitforge.robot import preset_names
 
 #: Public name → the module it lives in.
 _HOMES: dict[str, str] = {
@@ -32,7 +32,6 @@ _HOMES: dict[str, str] = {
     "load_gait": "gaitforge.plan",
     "plan_walk": "gaitforge.plan",
     "resolve_params": "gaitforge.plan",
-    "load_robot": "gaitforge.robot",
     "preset_names": "gaitforge.robot",
 }
 
@@ -47,6 +46,16 @@ __all__ = [
     "preset_names",
     "resolve_params",
 ]
+
+
+def load_robot(spec: Any):
+    """A robot ready to walk: :func:`gaitforge.robot.load_robot` (a preset, ``K1``/``T1``, a JSON or
+    MJCF file), then the foot-pitch fit its description asks for (an MJCF robot whose default walk
+    would pass a joint range, :func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch`), as every command does."""
+    from gaitforge.kinematics.foot_pitch import fit_foot_pitch  # noqa: PLC0415 - NumPy and the planner on first use
+    from gaitforge.robot import load_robot as read_robot  # noqa: PLC0415
+
+    return fit_foot_pitch(read_robot(spec))
 
 
 def __getattr__(name: str) -> Any:

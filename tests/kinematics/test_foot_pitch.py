@@ -52,3 +52,11 @@ def test_booster_k1_walks_by_default_with_a_smaller_foot_pitch():
     assert fitted.gait_defaults["d_ym"] == k1.gait_defaults["d_ym"]  # the reader's own default kept
     assert "gaitforge.kinematics.foot_pitch" in fitted.sources["gait_defaults.foot_pitch"]
     joint_trajectory(plan_walk(fitted, default_params(fitted, steps=6)))
+
+
+def test_the_notebook_api_loads_k1_ready_to_walk_as_the_commands_do():
+    import gaitforge as gf  # noqa: PLC0415 - the top-level API under test
+    from gaitforge.plan import default_params  # noqa: PLC0415
+
+    assert default_params(gf.load_robot("K1")).toe_off_pitch == pytest.approx(0.13708)
+    assert gf.load_robot("nao").name == "nao"
