@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from tqdm import tqdm
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize.problem import Bounds, Problem, sanitize_scores
@@ -361,6 +360,8 @@ def run(
     start = time.perf_counter()
     bar = None
     if _show_progress(progress):
+        from tqdm import tqdm  # noqa: PLC0415 - the bar's import only when it is shown (not for --help)
+
         bar = tqdm(total=total // optimizer.popsize, initial=optimizer.generation, unit="gen",
                    desc=f"{optimizer.name} on {problem.name}", file=sys.stderr, dynamic_ncols=True)
     interrupted = False
