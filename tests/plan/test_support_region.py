@@ -93,3 +93,11 @@ def test_plan_regions_take_each_key_time_in_the_phase_it_starts():
     after = trajectory_support(robot.foot, plan.sample(np.array([heel_off + CONTACT_EPS])))
     np.testing.assert_array_equal(regions.vertices, after.vertices)
     assert regions.support[0] == after.support[0]
+
+
+def test_an_empty_set_between_others_keeps_every_hull_in_its_row():
+    nan = np.nan
+    points = np.array([[[0, 0], [1, 0], [0, 1]], [[nan, nan]] * 3, [[0, 0], [2, 0], [0, 2]]], dtype=float)
+    vertices, degenerate, empty = convex_hull_rings(points)
+    assert empty.tolist() == [False, True, False] and degenerate.tolist() == [False, True, False]
+    assert np.nanmax(vertices[0]) == 1.0 and np.nanmax(vertices[2]) == 2.0 and np.isnan(vertices[1]).all()

@@ -127,10 +127,11 @@ def convex_hull_rings(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     counts = valid.sum(axis=1)
     empty = counts == 0
     flat = points[valid]
-    owner = np.repeat(np.arange(n), counts)
     hulls = np.full(n, None, dtype=object)
     used = ~empty
     if used.any():
+        # one multipoint per non-empty set: shapely wants the indices 0..m-1 without gaps
+        owner = np.repeat(np.arange(int(used.sum())), counts[used])
         multipoints = shapely.multipoints(flat, indices=owner)
         hulls[np.flatnonzero(used)] = shapely.convex_hull(multipoints)
     degenerate = np.ones(n, dtype=bool)
