@@ -118,6 +118,16 @@ def test_rcssservermj_beams_stands_and_walks_with_pd_targets() -> None:
     assert q0 == pytest.approx(math.degrees(program().angles[0, 0]), abs=1e-3)
 
 
+def test_each_kind_of_malformed_part_is_warned_once_and_all_are_counted(caplog) -> None:
+    agent = Agent(config(), program(), mj_map())
+    bad = "(See (L (pol nan 1 2)))"  # rcssserver3d's nan in a seen foot, every few cycles
+    with caplog.at_level("WARNING", logger="gaitforge.rcss"):
+        drive(agent, [mj_msg(100.0 + 0.02 * k) + bad for k in range(20)])
+    warned = [r.getMessage() for r in caplog.records if "skipped malformed" in r.getMessage()]
+    assert len(warned) == 1 and "See" in warned[0]
+    assert agent.result.malformed_parts == 20
+
+
 def test_time_comes_from_counting_cycles_not_the_server_clock() -> None:
     agent = Agent(config(), program(), mj_map())
     drive(agent, [mj_msg(123456.7 + 0.5 * k) for k in range(60)])  # a coarse, jumping clock

@@ -147,20 +147,20 @@ def test_unknown_perceptors_and_extra_sensors_are_kept() -> None:
     assert p.gyro == pytest.approx(tuple(math.radians(v) for v in (1, 2, 3)))
 
 
-def test_malformed_parts_are_logged_and_skipped(caplog: pytest.LogCaptureFixture) -> None:
+def test_malformed_parts_are_logged_at_debug_level_and_skipped(caplog: pytest.LogCaptureFixture) -> None:
     text = (
         "(time (now 1.5))(HJ (n hj1) (ax abc))(HJ (n hj2) (ax 10))(HJ (ax 3))(HJ (n hj3) (ax nan))"
         "(GYR (n torso) (rt 1 2))(GS (t x) (pm PlayOn))(FRP (n lf) (c 1 2 3))() bare"
         "(See (B (pol 1 2)) (F1L (pol 1 0 0)))"
     )
-    with caplog.at_level(logging.WARNING, logger="gaitforge.rcss"):
+    with caplog.at_level(logging.DEBUG, logger="gaitforge.rcss"):
         p = parse_perception(text)
     assert p.time == 1.5 and p.play_mode == "PlayOn" and p.game_time is None
     assert list(p.joints) == ["hj2"] and p.gyro is None and p.force_resistance == {}
     assert p.see is not None and list(p.see.landmarks) == ["F1L"]
     assert len(p.malformed) == 9
     assert "HJ: hj1: not a number: 'abc'" in p.malformed
-    assert len([r for r in caplog.records if r.name == "gaitforge.rcss"]) == 9
+    assert [r.levelno for r in caplog.records if r.name == "gaitforge.rcss"] == [logging.DEBUG] * 9
 
 
 @pytest.mark.parametrize("text", ["", "hello world", "(HJ (n hj1)", "(a))"])

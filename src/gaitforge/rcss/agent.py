@@ -164,6 +164,7 @@ class Agent:
         self._target = self._pose0
         self._walk_cycle0 = 0
         self._last: Perception | None = None
+        self._malformed_kinds: set[str] = set()
         self._recent: deque[tuple[float, float, float]] = deque(maxlen=max(1, config.fall_lookback))
         self._falls = FallDetector(config)
         self._walk_start: tuple[float, float, float] | None = None  # x, y, heading
@@ -195,6 +196,15 @@ class Agent:
             return self.skipped(str(exc))
         return self.on_perception(perception)
 
+    def _warn_malformed(self, parts: list[str]) -> None:
+        """Warn of each kind of malformed part once per run: a server that sends one (rcssserver3d's
+        ``nan`` in a seen foot) sends it every few cycles; the summary counts them all."""
+        for text in parts:
+            kind = text.split(":", 1)[0]
+            if kind not in self._malformed_kinds:
+                self._malformed_kinds.add(kind)
+                log.warning("skipped malformed %s (each kind warned once; summary.json counts them)", text)
+
     def on_perception(self, p: Perception) -> str | None:
         """This cycle's reply to perception ``p``; None once the run is over."""
         if self.done:
@@ -204,6 +214,7 @@ class Agent:
             self._last = p
         if p.malformed:
             r.malformed_parts += len(p.malformed)
+            self._warn_malformed(p.malformed)
         if p.time is not None:
             if r.server_time_first is None:
                 r.server_time_first = p.time

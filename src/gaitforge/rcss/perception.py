@@ -129,10 +129,10 @@ class _Builder:
         self.malformed: list[str] = []
 
     def skip(self, what: str, reason: object) -> None:
-        """Record and log one skipped part."""
+        """Record one skipped part (logged at debug level: the agent warns once per kind)."""
         text = f"{what}: {reason}"
         self.malformed.append(text)
-        log.warning("skipped malformed %s", text)
+        log.debug("skipped malformed %s", text)
 
     def keep_extra(self, head: str, node: list[SExpr]) -> None:
         """Keep a perceptor this module does not interpret."""
