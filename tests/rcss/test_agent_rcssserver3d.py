@@ -32,6 +32,8 @@ def test_the_shipped_gait_walks_60_s_on_a_launched_rcssserver3d(tmp_path, capsys
     # The shipped gait walked 300 s with 0 falls at 0.20 m/s here, twice (docs/rcss.md); 60 s must not fall.
     assert s["falls"] == 0, s["walks"]
     assert s["distance_m"] > 8.0 and s["steps"] > 150
+    assert s["command_tracking"]["samples"] > 1000 and s["command_tracking"]["vx_rms_mps"] < 0.1
+    assert abs(s["heading_drift_deg"]) < 20 and "mean_yaw_rate_radps" in s
     launched = re.search(r"launched \(pid (\d+),", out.out)
     assert launched, out.out
     pid = int(launched.group(1))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gaitforge.engine import Pose2, WalkCommand
+from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import (
@@ -94,3 +96,20 @@ def test_the_engine_walks_straight_at_the_gaits_own_speed() -> None:
     command = motion.commands(0.0, None)
     assert command.vx == pytest.approx(2 * params.step_length / params.period) and command.vy == command.vyaw == 0
     assert motion.label.startswith("walk engine (open loop)") and motion.hold == rest_pose(robot)
+
+
+def test_tracking_comes_from_the_ground_truth_poses_walk_by_walk() -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S, steps=20)
+    motion = engine_motion(robot, params, ConstantCommand(WalkCommand(0.0, 0.0, 0.2)))
+    assert motion.tracking() == {}  # no ground truth given: nothing to report
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    for walk in range(2):  # a beam between two walks: each its own track
+        motion.reset()
+        for k in range(400):  # a "measured" pose turning at 0.15 rad/s, 0.05 rad/s short of the command
+            motion.next(sensors, Pose2(0.0, 0.01 * walk, 0.15 * k * CYCLE_S), CYCLE_S)
+    out = motion.tracking()
+    assert out["command_tracking"]["walks"] == 2 and out["command_tracking"]["samples"] > 0
+    assert out["mean_yaw_rate_radps"] == pytest.approx(0.15, rel=1e-6)
+    assert out["command_tracking"]["vyaw_rms_radps"] == pytest.approx(0.05, abs=0.01)
+    assert out["drift_walk_s"] == pytest.approx(399 * CYCLE_S)

@@ -31,7 +31,7 @@ _HOMES = {
     "SensorGuard": "gaitforge.engine.sensors",
     "Sensors": "gaitforge.engine.sensors",
     "DEFAULT_GAINS": "gaitforge.engine.stabiliser",
-    "BalanceGains": "gaitforge.engine.stabiliser",
+    "BalanceGains": "gaitforge.plan.feedback",
     "Stabiliser": "gaitforge.engine.stabiliser",
     "EngineReport": "gaitforge.engine.walk",
     "JointTargets": "gaitforge.engine.walk",

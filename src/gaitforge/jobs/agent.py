@@ -219,6 +219,7 @@ def _engine_summary(program: Any) -> dict[str, Any]:
         return {"player": "program"}
     out: dict[str, Any] = {"player": "engine", "engine": engine.report.to_dict(),
                            "closed_loop": engine.stabiliser.gains.active}  # fmt: skip
+    out.update(program.tracking())
     results = getattr(program.commands, "results", None)
     if results is not None:
         out["waypoints"] = [r.to_dict() for r in results]

@@ -16,14 +16,15 @@ the robot frame already (:data:`IMU_AXES`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
-from gaitforge.engine.navigate import CommandSource, ConstantCommand
+from gaitforge.engine.navigate import CommandSource, ConstantCommand, heading_and_drift, tracking_summary
 from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
 from gaitforge.rcss.program import WalkProgram
@@ -128,16 +129,45 @@ class EngineMotion:
         self.first_pose = self.engine.stand_angles()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
+        self._walks: list[list[tuple[float, ...]]] = [[]]  # per walk: (t, vx, vy, vyaw, x, y, yaw)
 
     def reset(self) -> None:
         """Stand again (a new walk after a beam)."""
         self.engine.reset()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
+        if self._walks[-1]:
+            self._walks.append([])
+
+    def tracking(self) -> dict[str, Any]:
+        """``command_tracking`` (RMS per axis over every walk between beams, pooled by samples),
+        and ``heading_drift_deg`` / ``lateral_drift_m`` / ``along_m`` / ``mean_yaw_rate_radps`` (the
+        unwrapped turn over its time) of the longest walk, from the server's ground truth
+        (:func:`~gaitforge.engine.navigate.tracking_summary`); {} without ground truth."""
+        walks = [np.asarray(w, dtype=float) for w in self._walks if len(w) >= 3]
+        if not walks:
+            return {}
+        period = self.engine.params.period
+        parts = [tracking_summary(w[:, 0], w[:, 1:4], w[:, 4:7], period) for w in walks]
+        samples = sum(p["samples"] for p in parts)
+        pooled: dict[str, Any] = {"samples": samples, "walks": len(walks)}
+        for key in ("vx_rms_mps", "vy_rms_mps", "vyaw_rms_radps"):
+            if samples:
+                pooled[key] = math.sqrt(sum(p.get(key, 0.0) ** 2 * p["samples"] for p in parts) / samples)
+        longest = max(walks, key=len)
+        drift = heading_and_drift(longest[:, 4:7], longest[:, 1:4], float(np.median(np.diff(longest[:, 0]))))
+        span = float(longest[-1, 0] - longest[0, 0])
+        turned = float(np.unwrap(longest[:, 6])[-1] - longest[0, 6])
+        return {"command_tracking": pooled, **drift, "drift_walk_s": span,
+                "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's (angles, velocities, a planned swing ended)."""
         targets = self.engine.step(dt, self.commands(self.t, pose), sensors)
+        if pose is not None:
+            command = self.engine.command
+            asked = (math.nan,) * 3 if command.stop else command.as_tuple()
+            self._walks[-1].append((self.t, *asked, pose.x, pose.y, pose.yaw))
         self.t += dt
         frame = self.engine.frame
         landed = False
