@@ -132,6 +132,7 @@ class WalkEngine:
         self.width = params.step_width or geometry.hip_width
         self.half_period = params.period / 2
         self.limits = limits or walk_limits(robot, params)
+        self.gait_turn_rate = WalkLimits.for_gait(params.step_length, params.period, self.width).max_vyaw
         self.clamp = CommandClamp(self.limits)
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern = PatternGenerator(self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
@@ -205,17 +206,19 @@ class WalkEngine:
 
     def _extra_turn(self) -> float:
         """The heading feedback's turn (rad) for the next step: k·(reference − heading)·T/2, at most a
-        third of the turn limit, so the feedback corrects drift but cannot drive the turn by itself.
+        third of the gait's own turn rate (0.15 rad a step, :meth:`WalkLimits.for_gait`), so the feedback
+        corrects drift but cannot drive the turn by itself — however far a gait file raises the turn limit
+        (a sharper correction made the rcssserver3d gait fall walking straight).
 
-        It holds a heading: while the command turns (|vyaw| above a tenth of its limit) there is none
+        It holds a heading: while the command turns (|vyaw| above a tenth of that rate) there is none
         to hold, the reference follows the measured heading, and it is held from where the turn ends."""
         if self.command.stop:
             return 0.0
-        if abs(self.command.vyaw) > 0.1 * self.limits.max_vyaw:
+        if abs(self.command.vyaw) > 0.1 * self.gait_turn_rate:
             self._reference = (self.time, self.stabiliser.heading, 0.0)
             return 0.0
         rate = self.stabiliser.turn_correction(self._heading_reference())
-        top = self.limits.max_vyaw / 3
+        top = min(self.limits.max_vyaw, self.gait_turn_rate) / 3
         return float(np.clip(rate, -top, top)) * self.half_period
 
     def _boundary(self) -> None:
