@@ -68,7 +68,7 @@ def test_steps_default_to_enough_for_the_duration() -> None:
     ("argv", "message"),
     [
         (["--port", "0"], r"--port must be in 1..65535, got 0"),
-        (["--duration", "-5"], r"--duration must be a positive number of seconds, got -5.0"),
+        (["--duration", "-5"], r"duration must be a positive number of seconds, got -5.0"),
     ],
 )
 def test_bad_options_are_one_line_errors(argv: list[str], message: str) -> None:

@@ -136,7 +136,7 @@ def test_held_hip_yaw_pitch_keeps_ankle_and_sole_normal_exact(name, mode):
 
 def test_simspark_walk_fits_its_hip_yaw_pitch_range_when_held_at_zero():
     robot, plan = _walk("nao-simspark")
-    with pytest.raises(JointLimitError, match="--hip-yaw-pitch zero"):
+    with pytest.raises(JointLimitError, match="hip_yaw_pitch 'zero'"):
         joint_trajectory(plan)
     joints = joint_trajectory(plan, hip_yaw_pitch="zero")
     assert not joints.violations and joints.hip_yaw_pitch == "zero"

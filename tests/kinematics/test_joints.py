@@ -85,7 +85,7 @@ def test_the_error_is_one_line_with_the_first_violation_the_count_and_the_way_ou
     assert "\n" not in text and len(error.violations) == 2
     assert text.startswith("LHipYawPitch reaches")
     assert "(and 1 more violation)" in text
-    assert "--clamp-joints" in text and "--hip-yaw-pitch zero" in text  # a HipYawPitch range violation
+    assert "clamp_joints" in text and "hip_yaw_pitch 'zero'" in text  # a HipYawPitch range violation
 
 
 def test_clamping_keeps_the_range_and_the_speed_limit(robot):

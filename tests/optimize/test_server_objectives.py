@@ -71,9 +71,9 @@ def _objective(nao, tmp_path=None, **settings) -> so.ServerObjective:
 def test_settings_reject_bad_values_in_one_line():
     with pytest.raises(GaitforgeError, match="unknown server"):
         so.ServerSettings(server="robocup2d")
-    with pytest.raises(GaitforgeError, match="--horizon must be at least 1 s, got 0.5"):
+    with pytest.raises(GaitforgeError, match="horizon must be at least 1 s, got 0.5"):
         so.ServerSettings(horizon=0.5)
-    with pytest.raises(GaitforgeError, match="--rollouts must be a positive integer, got 0"):
+    with pytest.raises(GaitforgeError, match="rollouts must be a positive integer, got 0"):
         so.ServerSettings(rollouts=0)
 
 

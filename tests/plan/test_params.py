@@ -73,10 +73,10 @@ def test_bad_gait_files_are_named(tmp_path, content, message):
 @pytest.mark.parametrize(
     "change, message",
     [
-        ({"period": -1}, "--period must be positive, got -1"),
-        ({"dt": 1.5}, "--dt 1.5 must be smaller than the period 1.2"),
-        ({"steps": 0}, "--steps must be at least 1"),
-        ({"lift": -0.01}, "--lift must not be negative"),
+        ({"period": -1}, "period must be positive, got -1"),
+        ({"dt": 1.5}, "dt 1.5 must be smaller than the period 1.2"),
+        ({"steps": 0}, "steps must be at least 1"),
+        ({"lift": -0.01}, "lift must not be negative"),
         ({"key_times": [0.1, 0.05, 0.5, 0.6]}, "key times must satisfy"),
         ({"smoothness": "C3"}, "C1 or C2"),
     ],

@@ -29,10 +29,10 @@ def test_changes_win_over_the_server_defaults() -> None:
     ("changes", "message"),
     [
         ({"server": "soccer"}, r"unknown server 'soccer' \(choose from rcssservermj, rcssserver3d\)"),
-        ({"duration_s": -1.0}, r"--duration must be a positive number of seconds, got -1.0"),
-        ({"duration_s": math.inf}, r"--duration must be a positive number of seconds, got inf"),
-        ({"duration_s": math.nan}, r"--duration must be a positive number of seconds, got nan"),
-        ({"timeout": 0.0}, r"--timeout must be positive, got 0.0"),
+        ({"duration_s": -1.0}, r"duration must be a positive number of seconds, got -1.0"),
+        ({"duration_s": math.inf}, r"duration must be a positive number of seconds, got inf"),
+        ({"duration_s": math.nan}, r"duration must be a positive number of seconds, got nan"),
+        ({"timeout": 0.0}, r"timeout must be positive, got 0.0"),
     ],
 )
 def test_bad_settings_are_one_line_errors(changes: dict, message: str) -> None:

@@ -66,13 +66,13 @@ def test_fall_watch_raises_when_the_clock_restarts():
 def test_inputs_are_checked():
     assert check_inputs(8, [3, 1, 2], 10, (2, 4), 3) == [1.0, 2.0, 3.0]
     for bad, match in (
-        (dict(directions=0), "--directions"),
-        (dict(trials=0), "--trials"),
+        (dict(directions=0), "^directions must"),
+        (dict(trials=0), "^trials must"),
         (dict(impulses=[]), "at least one"),
         (dict(impulses=[1, -1]), "positive"),
         (dict(impulses=[1, 1]), "repeated"),
-        (dict(window=(4, 2)), "--push-window"),
-        (dict(survive=0), "--survive"),
+        (dict(window=(4, 2)), "^push_window must"),
+        (dict(survive=0), "^survive must"),
     ):
         args = dict(directions=8, impulses=[1, 2], trials=10, window=(2, 4), survive=3) | bad
         with pytest.raises(GaitforgeError, match=match):

@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.options import add_plan_options, plan_inputs
 
 if TYPE_CHECKING:
@@ -72,12 +73,16 @@ def write_plan(
     """
     # the planner, IK and writers only when planning: `gaitforge plan --help` imports none of them
     from gaitforge.kinematics import fk_residual, hip_yaw_pitch_mismatch, joint_summary, joint_trajectory  # noqa: PLC0415
+    from gaitforge.kinematics.joints import JointLimitError  # noqa: PLC0415
     from gaitforge.plan import plan_walk, save_gait  # noqa: PLC0415
     from gaitforge.results import prepare_out_dir, write_summary  # noqa: PLC0415
 
     out = prepare_out_dir(out)
     plan = plan_walk(robot, params)
-    joints = joint_trajectory(plan, robot, clamp=clamp_joints, hip_yaw_pitch=hip_yaw_pitch)
+    try:
+        joints = joint_trajectory(plan, robot, clamp=clamp_joints, hip_yaw_pitch=hip_yaw_pitch)
+    except JointLimitError as exc:  # the library names its parameters; on the command line they are flags
+        raise GaitforgeError(f"{exc} (on the command line: --clamp-joints, --hip-yaw-pitch zero|shared)") from None
     traj = plan.sample()
     traj.write_csv(out / "cartesian.csv")
     joints.write_csv(out / "joints.csv")

@@ -88,9 +88,9 @@ class JointLimitError(GaitforgeError):
         first = self.violations[0].message()
         more = len(self.violations) - 1
         extra = f" (and {more} more violation{'s' if more > 1 else ''})" if more else ""
-        hint = "; --clamp-joints clamps the angles and reports the violations"
+        hint = "; clamp_joints clamps the angles and reports the violations"
         if any(v.joint.endswith("HipYawPitch") and v.kind != "speed" for v in self.violations):
-            hint += ", --hip-yaw-pitch zero (or shared) holds HipYawPitch and lets the foot yaw instead"
+            hint += ", hip_yaw_pitch 'zero' (or 'shared') holds HipYawPitch and lets the foot yaw instead"
         super().__init__(f"{first}{extra}{hint}")
 
 

@@ -149,9 +149,9 @@ class ServerSettings:
         if self.server not in SERVERS:
             raise UnknownChoiceError("server", self.server, SERVERS)
         if not (math.isfinite(self.horizon) and self.horizon >= 1.0):
-            raise GaitforgeError(f"--horizon must be at least 1 s, got {self.horizon}")
+            raise GaitforgeError(f"horizon must be at least 1 s, got {self.horizon}")
         if isinstance(self.rollouts, bool) or not isinstance(self.rollouts, int) or self.rollouts < 1:
-            raise GaitforgeError(f"--rollouts must be a positive integer, got {self.rollouts!r}")
+            raise GaitforgeError(f"rollouts must be a positive integer, got {self.rollouts!r}")
         for name in ("jitter_xy", "jitter_heading_deg"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):

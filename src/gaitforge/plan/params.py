@@ -170,24 +170,24 @@ def validate(params: GaitParams) -> GaitParams:
     for name in ("period", "dt", "hip_height", "toe_off_pitch", "heel_strike_pitch"):
         value = getattr(params, name)
         if not value > 0:
-            raise GaitParamsError(f"--{name.replace('_', '-')} must be positive, got {value}")
+            raise GaitParamsError(f"{name} must be positive, got {value}")
     for name in ("step_length", "lift", "step_width", "start_time", *HIP_PARAMETERS):
         value = getattr(params, name)
         if value < 0:
-            raise GaitParamsError(f"--{name.replace('_', '-')} must not be negative, got {value}")
+            raise GaitParamsError(f"{name} must not be negative, got {value}")
     if params.dt >= params.period:
-        raise GaitParamsError(f"--dt {params.dt} must be smaller than the period {params.period}")
+        raise GaitParamsError(f"dt {params.dt} must be smaller than the period {params.period}")
     if params.steps < 1:
-        raise GaitParamsError(f"--steps must be at least 1, got {params.steps}")
+        raise GaitParamsError(f"steps must be at least 1, got {params.steps}")
     if params.steps > 100_000:
-        raise GaitParamsError(f"--steps {params.steps} is more than 100000")
+        raise GaitParamsError(f"steps {params.steps} is more than 100000")
     k = params.key_times
     if not (0.0 < k[0] < k[1] < k[2] < k[3] <= 1.0):
         raise GaitParamsError(f"key times must satisfy 0 < t1 < t2 < t3 < t4 <= 1 (fractions of T), got {list(k)}")
     if abs(k[2] - 0.5) > 1e-12:
         raise GaitParamsError(f"key time t3 (heel strike) must be 0.5 T so the feet alternate, got {k[2]}")
     if params.smoothness not in ("C1", "C2"):
-        raise GaitParamsError(f"--smoothness must be C1 or C2, got {params.smoothness!r}")
+        raise GaitParamsError(f"smoothness must be C1 or C2, got {params.smoothness!r}")
     if max(params.toe_off_pitch, params.heel_strike_pitch) >= math.pi / 3:
         raise GaitParamsError(
             f"foot pitch must stay below 60 deg, got {max(params.toe_off_pitch, params.heel_strike_pitch):.3f} rad"

@@ -50,9 +50,9 @@ class AgentConfig:
         if self.server not in SERVERS:
             raise UnknownChoiceError("server", self.server, SERVERS)
         if not self.duration_s > 0 or not math.isfinite(self.duration_s):
-            raise GaitforgeError(f"--duration must be a positive number of seconds, got {self.duration_s}")
+            raise GaitforgeError(f"duration must be a positive number of seconds, got {self.duration_s}")
         if not self.timeout > 0:
-            raise GaitforgeError(f"--timeout must be positive, got {self.timeout}")
+            raise GaitforgeError(f"timeout must be positive, got {self.timeout}")
 
     @classmethod
     def for_server(cls, server: str, **changes: Any) -> AgentConfig:

@@ -172,7 +172,7 @@ class PushSchedule:
         push_duration: float = 0.1,
     ) -> None:
         if not (math.isfinite(force) and force >= 0):
-            raise GaitforgeError(f"--push-force must be a number >= 0, got {force}")
+            raise GaitforgeError(f"push_force must be a number >= 0, got {force}")
         if not (0 < interval[0] <= interval[1]):
             raise GaitforgeError(f"push interval must be 0 < low <= high, got {interval}")
         rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x9005]))

@@ -164,7 +164,7 @@ class TrialRunner:
         if stabiliser not in STABILISERS:
             raise UnknownChoiceError("stabiliser", stabiliser, STABILISERS)
         if stabiliser == "step" and pattern != "engine":
-            raise GaitforgeError("--stabiliser step moves footsteps online: it needs --pattern engine")
+            raise GaitforgeError("stabiliser step moves footsteps online: it needs --pattern engine")
         self.robot, self.pattern, self.stabiliser = robot, pattern, stabiliser
         self.window, self.survive, self.push_duration = window, float(survive), float(push_duration)
         self.duration = window[1] + self.survive
@@ -344,20 +344,20 @@ def check_inputs(directions: int, impulses: Sequence[float], trials: int, window
                  survive: float) -> list[float]:
     """Validate the test's inputs; the impulses sorted ascending."""
     if not (isinstance(directions, int) and directions >= 1):
-        raise GaitforgeError(f"--directions must be a whole number >= 1, got {directions}")
+        raise GaitforgeError(f"directions must be a whole number >= 1, got {directions}")
     if not (isinstance(trials, int) and trials >= 1):
-        raise GaitforgeError(f"--trials must be a whole number >= 1, got {trials}")
+        raise GaitforgeError(f"trials must be a whole number >= 1, got {trials}")
     if len(impulses) == 0:
-        raise GaitforgeError("--impulses needs at least one impulse (N·s)")
+        raise GaitforgeError("impulses needs at least one impulse (N·s)")
     for j in impulses:
         if not (math.isfinite(j) and j > 0):
-            raise GaitforgeError(f"--impulses: each impulse must be a positive number of N·s, got {j}")
+            raise GaitforgeError(f"impulses: each impulse must be a positive number of N·s, got {j}")
     if len(set(impulses)) != len(impulses):
-        raise GaitforgeError(f"--impulses: repeated impulse in {list(impulses)}")
+        raise GaitforgeError(f"impulses: repeated impulse in {list(impulses)}")
     if not (math.isfinite(window[0]) and 0 <= window[0] <= window[1] and math.isfinite(window[1])):
-        raise GaitforgeError(f"--push-window must be 0 <= start <= end (s), got {list(window)}")
+        raise GaitforgeError(f"push_window must be 0 <= start <= end (s), got {list(window)}")
     if not (math.isfinite(survive) and survive > 0):
-        raise GaitforgeError(f"--survive must be a positive number of seconds, got {survive}")
+        raise GaitforgeError(f"survive must be a positive number of seconds, got {survive}")
     return sorted(float(j) for j in impulses)
 
 
@@ -452,7 +452,7 @@ def run_push_test(
     if pattern not in PATTERNS:
         raise UnknownChoiceError("pattern", pattern, PATTERNS)
     if not (isinstance(jobs, int) and jobs >= 1):
-        raise GaitforgeError(f"--jobs must be a whole number >= 1, got {jobs}")
+        raise GaitforgeError(f"jobs must be a whole number >= 1, got {jobs}")
     wall0 = time.perf_counter()
     options = dict(window=tuple(window), survive=survive, push_duration=push_duration, handover=handover)
     runner = TrialRunner(robot, params, pattern, stabiliser, **options)

@@ -49,9 +49,9 @@ def render_video(
     to ``path``; returns the OpenGL back end used. Raises :class:`GaitforgeError` if none works."""
     path = Path(path)
     if path.suffix.lower() not in FORMATS:
-        raise GaitforgeError(f"--render {str(path)!r}: the video must end in .gif or .mp4")
+        raise GaitforgeError(f"render {str(path)!r}: the video must end in .gif or .mp4")
     if len(frames) == 0:
-        raise GaitforgeError("--render: no frames to render")
+        raise GaitforgeError("render: no frames to render")
     if path.suffix.lower() == ".mp4":
         _check_video_extra()
     if path.parent and not path.parent.exists():

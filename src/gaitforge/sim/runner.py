@@ -192,7 +192,7 @@ class Simulator:
         ``progress(fraction)`` about every simulated second.
         """
         if not duration > 0:
-            raise GaitforgeError(f"--duration must be positive, got {duration}")
+            raise GaitforgeError(f"duration must be positive, got {duration}")
         cdt = self.control_dt
         ticks = int(round(duration / cdt))
         table = self._target_table(program, ticks)

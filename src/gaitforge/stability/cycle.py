@@ -32,7 +32,7 @@ def cycle_times(params: GaitParams) -> np.ndarray:
     start = (params.start_time + 1.0) * period
     count = int(np.floor(period / dt + 1e-9))
     if count < 3:
-        raise GaitParamsError(f"--dt {dt} leaves fewer than 3 samples in the period {period}")
+        raise GaitParamsError(f"dt {dt} leaves fewer than 3 samples in the period {period}")
     return start + dt * np.arange(count)
 
 
