@@ -42,8 +42,8 @@ def test_params_file_reproduces_a_run(tmp_path):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--period", "-1"], "--period must be positive, got -1.0"),
-        (["--dt", "2"], "--dt 2.0 must be smaller than the period"),
+        (["--period", "-1"], "period must be positive, got -1.0"),
+        (["--dt", "2"], "dt 2.0 must be smaller than the period"),
         (["--step-length", "0.4"], "cannot reach"),
         (["--robot", "robby"], "unknown robot 'robby'"),
         (["--steps", "many"], "invalid int value: 'many'"),
