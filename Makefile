@@ -56,10 +56,11 @@ demo: $(STAMP)
 test: $(STAMP) rcssserver3d chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
-# Everything not marked slow (tests over ~3 s are @pytest.mark.slow): under a minute here.
+# Everything not marked slow (tests over ~3 s are @pytest.mark.slow), on two worker processes
+# (pytest-xdist): about 40 s here, 62 s on one.
 .PHONY: test-fast
 test-fast: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow" -n 2
 
 bench: $(STAMP)
 	@for b in bench/[!_]*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
