@@ -22,7 +22,6 @@ from gaitforge.jobs import agent as job
 from gaitforge.plan import default_params, load_gait
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send
-from gaitforge.rcss.motion import rest_pose
 from gaitforge.robot import load_robot
 
 LEGS = [f"{side}lj{i}" for side in "lr" for i in range(1, 7)]
@@ -98,7 +97,7 @@ def test_the_planned_program_is_one_row_a_cycle_with_its_swings() -> None:
     assert program.names == tuple(robot.leg_joint_names) and program.dt == CYCLE_S
     assert program.velocities == pytest.approx(np.gradient(program.angles, CYCLE_S, axis=0))
     assert len(program.swing_ends) == 8 and "analytic IK" in program.label  # one planned swing per step
-    assert program.hold == rest_pose(robot)
+    assert program.hold == robot.rest_pose
 
 
 def test_the_agents_help_names_its_own_defaults(capsys: pytest.CaptureFixture[str]) -> None:

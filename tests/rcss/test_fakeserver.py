@@ -56,16 +56,18 @@ def test_replay_waits_for_the_handshake_and_each_answer_then_records_them() -> N
 
 
 def test_raw_bytes_and_a_reset_reach_the_agent_as_sent() -> None:
+    # the client answers once it has both frames, so the reset cannot overtake unread data
     script = [SendRaw(raw_frame(b"(one)") + raw_frame(b"(two)")[:3]), SendRaw(raw_frame(b"(two)")[3:]),
-              Close(reset=True)]  # fmt: skip
+              Expect(), Close(reset=True)]  # fmt: skip
     with FakeServer(script) as server:
         with socket.create_connection((server.host, server.port), timeout=TIMEOUT) as sock:
             decoder, got = FrameDecoder(), []
+            while len(got) < 2 and (chunk := sock.recv(1024)):
+                got += decoder.feed(chunk)
+            sock.sendall(raw_frame(b"(got them)"))
             with pytest.raises(ConnectionResetError):
-                while chunk := sock.recv(1024):
-                    got += decoder.feed(chunk)
-                time.sleep(0.1)
-                sock.recv(1024)
+                while sock.recv(1024):
+                    time.sleep(0.01)
     assert got == ["(one)", "(two)"]
 
 

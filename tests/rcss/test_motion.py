@@ -10,11 +10,9 @@ from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import (
-    REST_POSES,
     EngineMotion,
     ProgramMotion,
     engine_motion,
-    rest_pose,
     sensors_from,
     to_robot_frame,
 )
@@ -81,12 +79,12 @@ def test_the_engine_walks_one_step_a_cycle_and_reports_its_landings(nao_motion: 
 
 def test_the_arms_hang_down_and_unknown_robots_hold_nothing() -> None:
     robot = load_robot("nao-simspark")
-    pose = rest_pose(robot)
-    assert pose == {"LShoulderPitch": pytest.approx(np.pi / 2), "RShoulderPitch": pytest.approx(np.pi / 2)}
-    pose["LShoulderPitch"] = 0.0  # a copy: the table stays as it is
-    assert REST_POSES["nao-simspark"]["LShoulderPitch"] == pytest.approx(np.pi / 2)
-    assert rest_pose(load_robot("nao-thesis")) == {}
-    assert rest_pose(load_robot("K1"))["Left_Shoulder_Roll"] == -1.3
+    motion = engine_motion(robot, default_params(robot, dt=CYCLE_S, steps=4))
+    assert motion.hold == {"LShoulderPitch": pytest.approx(np.pi / 2), "RShoulderPitch": pytest.approx(np.pi / 2)}
+    motion.hold["LShoulderPitch"] = 0.0  # a copy: the robot's description stays as it is
+    assert robot.rest_pose["LShoulderPitch"] == pytest.approx(np.pi / 2)
+    assert load_robot("nao-thesis").rest_pose == {}
+    assert load_robot("K1").rest_pose["Left_Shoulder_Roll"] == -1.3
 
 
 def test_the_engine_walks_straight_at_the_gaits_own_speed() -> None:
@@ -95,7 +93,7 @@ def test_the_engine_walks_straight_at_the_gaits_own_speed() -> None:
     motion = engine_motion(robot, params)
     command = motion.commands(0.0, None)
     assert command.vx == pytest.approx(2 * params.step_length / params.period) and command.vy == command.vyaw == 0
-    assert motion.label.startswith("walk engine (open loop)") and motion.hold == rest_pose(robot)
+    assert motion.label.startswith("walk engine (open loop)") and motion.hold == robot.rest_pose
 
 
 def test_tracking_comes_from_the_ground_truth_poses_walk_by_walk() -> None:

@@ -10,7 +10,6 @@ import pytest
 
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.motion import rest_pose
 from gaitforge.rcss.program import WalkProgram
 from gaitforge.rcss.trial import linear_program, server_trial
 from gaitforge.robot import load_robot
@@ -27,7 +26,7 @@ def test_the_straight_line_baseline_is_a_program_within_the_joint_ranges(nao) ->
     duration = 4.0
     program = linear_program(robot, params, duration)
     assert isinstance(program, WalkProgram) and program.names == tuple(robot.leg_joint_names)
-    assert program.label == "straight-line baseline (fixed program)" and program.hold == rest_pose(robot)
+    assert program.label == "straight-line baseline (fixed program)" and program.hold == robot.rest_pose
     lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
     highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
     assert (program.angles >= lows - 1e-12).all() and (program.angles <= highs + 1e-12).all()

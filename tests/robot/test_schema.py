@@ -10,6 +10,7 @@ from importlib import resources
 import pytest
 
 from gaitforge.errors import RobotDescriptionError
+from gaitforge.robot.catalog import PRESET_DIR
 from gaitforge.robot.schema import FallRule, robot_from_dict
 
 
@@ -208,3 +209,13 @@ def test_parent_joint_is_the_joint_carrying_a_link_and_none_for_the_root(thesis)
     for joint in robot.joints:
         assert robot.parent_joint(joint.child) is joint
     assert robot.parent_joint(robot.root) is None
+
+
+def test_the_rest_pose_is_checked_against_the_joints(tmp_path):
+    data = json.loads(resources.files("gaitforge.robot").joinpath(PRESET_DIR, "nao.json").read_text())
+    assert robot_from_dict(data).rest_pose["LShoulderPitch"] == pytest.approx(1.5707963267948966)
+    for pose, message in (({"LKneePitch": 0.0}, "'LKneePitch' is not a joint outside the legs"),
+                          ({"Nope": 0.0}, "'Nope' is not a joint outside the legs"),
+                          ({"LShoulderPitch": 9.0}, r"LShoulderPitch: 9.0 rad is outside the joint's range")):
+        with pytest.raises(RobotDescriptionError, match=message):
+            robot_from_dict({**data, "rest_pose": pose})

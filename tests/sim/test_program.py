@@ -10,7 +10,7 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
-from gaitforge.sim.program import JointProgram, constant_program, rest_pose, walk_program
+from gaitforge.sim.program import JointProgram, constant_program, walk_program
 
 
 def test_a_walk_program_repeats_one_gait_cycle(nao):
@@ -62,7 +62,7 @@ def test_from_trajectory_reads_any_object_with_times_names_and_angles():
 
 
 def test_the_rest_pose_hangs_the_nao_arms_and_leaves_the_legs_to_the_program(nao):
-    pose = rest_pose(nao)
+    pose = nao.rest_pose
     assert pose["LShoulderPitch"] == pytest.approx(math.pi / 2) and pose["RShoulderPitch"] == pytest.approx(math.pi / 2)
     assert not set(pose) & set(nao.leg_joint_names)
 

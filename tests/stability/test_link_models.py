@@ -8,7 +8,6 @@ from gaitforge.plan.knee import knee_positions
 from gaitforge.plan.state import PlanState
 from gaitforge.robot import load_robot
 from gaitforge.stability.link_models import (
-    DEFAULT_POSE,
     MultibodyModel,
     SevenLinkModel,
     knee_unchecked,
@@ -95,7 +94,8 @@ def test_the_description_picks_the_model():
     assert isinstance(link_model(load_robot("nao-thesis")), SevenLinkModel)
     model = link_model(load_robot("nao"))
     assert isinstance(model, MultibodyModel)
-    assert model.pose == dict(DEFAULT_POSE)  # the Nao has both shoulder pitches: arms hanging down
+    assert model.pose == dict(load_robot("nao").rest_pose)  # the robot's rest pose: arms hanging down
+    assert model.pose["LShoulderPitch"] == pytest.approx(1.5707963267948966)
     assert model.masses.sum() == pytest.approx(load_robot("nao").total_mass)
 
 

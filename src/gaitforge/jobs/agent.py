@@ -72,7 +72,6 @@ def walk_program(robot: Robot, params: GaitParams, ik: str = "auto") -> WalkProg
     where a planned swing ends (a foot's contact code leaves ``S``).
     """
     from gaitforge.plan import plan_walk  # noqa: PLC0415 - the planner's SciPy splines only for --player program
-    from gaitforge.rcss.motion import rest_pose  # noqa: PLC0415 - loads the walk engine's SciPy splines
 
     plan = plan_walk(robot, params)
     traj = plan.sample()
@@ -87,7 +86,7 @@ def walk_program(robot: Robot, params: GaitParams, ik: str = "auto") -> WalkProg
         swing_ends = [int(round(i * scale)) for i in swing_ends]
         angles = resample(t, angles)
     velocities = np.gradient(angles, CYCLE_S, axis=0) if len(angles) > 1 else np.zeros_like(angles)
-    hold = rest_pose(robot)
+    hold = dict(robot.rest_pose)
     label = f"planned gait: {params.steps} steps of {params.step_length:.3f} m, T = {params.period:.3f} s, {method} IK"
     return WalkProgram(
         names=tuple(robot.leg_joint_names),

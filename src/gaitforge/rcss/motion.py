@@ -37,21 +37,6 @@ IMU_AXES: dict[str, tuple[tuple[int, float], ...]] = {
 }
 _IDENTITY = ((0, 1.0), (1, 1.0), (2, 1.0))
 
-#: Resting angles (rad) of the joints the walk does not drive, by robot: the arms hang down.
-#: K1/T1: shoulder roll ±1.3 rad (Booster's standing initial state in booster_train);
-#: the Nao: shoulder pitch π/2 (NAOqi's arms-down posture).
-REST_POSES: dict[str, dict[str, float]] = {
-    "K1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
-    "T1": {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3},
-    "nao-simspark": {"LShoulderPitch": np.pi / 2, "RShoulderPitch": np.pi / 2},
-}
-
-
-def rest_pose(robot: Robot) -> dict[str, float]:
-    """The angles of the joints the walk does not drive on a server (the arms hang down; none known: {})."""
-    return dict(REST_POSES.get(robot.name, {}))
-
-
 class Motion(Protocol):
     """What the agent plays: joint names, the pose to stand in, and one row of targets per cycle.
 
@@ -179,7 +164,7 @@ class EngineMotion:
 
 
 def engine_motion(robot: Robot, params: GaitParams, commands: CommandSource | None = None) -> EngineMotion:
-    """The walk engine for ``robot`` and ``params`` as the agent's motion, its arms at :func:`rest_pose`.
+    """The walk engine for ``robot`` and ``params`` as the agent's motion, its arms at the robot's rest pose.
 
     ``commands``: what the engine is asked each cycle (default: straight ahead at
     the gait's own speed, v_x = 2 D_s / T: two steps of D_s per gait cycle T).
@@ -189,4 +174,4 @@ def engine_motion(robot: Robot, params: GaitParams, commands: CommandSource | No
     engine = WalkEngine(robot, params)
     loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
     label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
-    return EngineMotion(engine, commands, hold=rest_pose(robot), label=label)
+    return EngineMotion(engine, commands, hold=dict(robot.rest_pose), label=label)

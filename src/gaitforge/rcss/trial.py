@@ -20,7 +20,7 @@ import numpy as np
 from gaitforge.plan import GaitParams, save_gait
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.motion import engine_motion, rest_pose
+from gaitforge.rcss.motion import engine_motion
 from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.servermap import JointMap, server_map
 from gaitforge.rcss.session import run_agent
@@ -47,7 +47,7 @@ def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkPro
         swing_ends += [int(round(i * scale)) for i in np.flatnonzero(swinging[:-1] & ~swinging[1:]) + 1]
     return WalkProgram(names=tuple(robot.leg_joint_names), angles=angles,
                        velocities=np.gradient(angles, CYCLE_S, axis=0), swing_ends=tuple(sorted(swing_ends)),
-                       step_length=params.step_length, hold=rest_pose(robot),
+                       step_length=params.step_length, hold=dict(robot.rest_pose),
                        label="straight-line baseline (fixed program)")  # fmt: skip
 
 

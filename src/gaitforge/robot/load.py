@@ -3,6 +3,7 @@ or an MJCF file."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from functools import lru_cache
 from importlib import resources
@@ -37,11 +38,18 @@ def rcsssmj_robot_path(name: str) -> Path:
     return path
 
 
+#: The arms of rcsssmj's Booster robots hang down: shoulder roll ±1.3 rad (Booster's standing
+#: initial state in booster_train); their MJCF files state no pose.
+BOOSTER_REST_POSE = {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3}
+
+
 @lru_cache(maxsize=8)
 def _load_rcsssmj(name: str) -> Robot:
     from gaitforge.robot import mjcf  # noqa: PLC0415 - the MJCF reader only for an MJCF file
 
-    return mjcf.robot_from_mjcf(rcsssmj_robot_path(name))
+    robot = mjcf.robot_from_mjcf(rcsssmj_robot_path(name))
+    sources = {**robot.sources, "rest_pose": "Booster's standing initial state in booster_train (arms down)"}
+    return dataclasses.replace(robot, rest_pose=dict(BOOSTER_REST_POSE), sources=sources)
 
 
 def load_robot(spec: str | Path) -> Robot:

@@ -12,7 +12,8 @@ On top of the tree the description names the two six-joint leg chains (hip to
 ankle, in kinematic order), the foot sole, when the robot counts as fallen
 (``fall``: :class:`FallRule`, magmaChallenge's rule unless stated), and
 per-server joint mappings (names, signs, offsets and PD gains) for the
-simulators and RoboCup servers.
+simulators and RoboCup servers, and the ``rest_pose`` of the joints a walk does not drive (the
+arms hang down), held alike by the simulator, the ZMP model and the agents.
 
 ``gait_defaults`` are gait values the planner takes instead of its scaling
 rules. ``fit_foot_pitch`` (MJCF robots: their files state no gait) asks for
@@ -199,6 +200,7 @@ class Robot:
     model: str = "multibody"
     fall: FallRule = FallRule()
     fit_foot_pitch: bool = False
+    rest_pose: Mapping[str, float] = field(default_factory=dict)
 
     # -- lookups -------------------------------------------------------------------------
     def link(self, name: str) -> Link:
@@ -390,6 +392,24 @@ def _parse_fall(data: Mapping[str, Any], where: str) -> FallRule:
         raise RobotDescriptionError(f"{where.rsplit('.', 1)[0]}.{exc}") from None
 
 
+def _parse_rest_pose(data: Any, joints: tuple[Joint, ...], legs: Mapping[str, tuple[str, ...]], where: str) -> dict:
+    """``{joint: angle}`` of the joints a walk does not drive: robot joints outside the legs, in range."""
+    if not isinstance(data, Mapping):
+        raise RobotDescriptionError(f"{where}: expected an object of joint angles, got {type(data).__name__}")
+    by_name = {j.name: j for j in joints}
+    leg_joints = {n for chain in legs.values() for n in chain}
+    pose: dict[str, float] = {}
+    for name, value in data.items():
+        if name not in by_name or name in leg_joints:
+            raise RobotDescriptionError(f"{where}: {name!r} is not a joint outside the legs")
+        angle = _number(value, f"{where}.{name}")
+        low, high = by_name[name].range
+        if not low <= angle <= high:
+            raise RobotDescriptionError(f"{where}.{name}: {angle} rad is outside the joint's range [{low}, {high}]")
+        pose[str(name)] = angle
+    return pose
+
+
 def _parse_servers(data: Mapping[str, Any], joint_names: set[str], where: str) -> dict[str, ServerMap]:
     servers: dict[str, ServerMap] = {}
     for server, spec in data.items():
@@ -469,6 +489,7 @@ def robot_from_dict(data: Mapping[str, Any], where: str = "robot") -> Robot:
         model=str(data.get("model", "multibody")),
         fall=_parse_fall(data.get("fall", {}), f"{where}.fall"),
         fit_foot_pitch=_flag(data.get("fit_foot_pitch", False), f"{where}.fit_foot_pitch"),
+        rest_pose=_parse_rest_pose(data.get("rest_pose", {}), joints, legs, f"{where}.rest_pose"),
     )
     if robot.total_mass <= 0:
         raise RobotDescriptionError(f"{where}: robot has no mass (all link masses are 0)")

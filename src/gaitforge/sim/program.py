@@ -4,7 +4,7 @@
 window (one gait cycle) repeats after the first pass, so a walk of any
 duration is *start + cycles, forever*; :func:`walk_program` makes one from a
 planned walk (the spline planner, then the legs' IK). Joints a program does
-not name hold the rest pose (:func:`rest_pose`: the ZMP model's, arms hanging
+not name hold the robot's rest pose (``Robot.rest_pose``: arms hanging
 down). :class:`~gaitforge.sim.runner.Simulator` plays programs.
 """
 
@@ -126,14 +126,3 @@ def walk_program(robot: Robot, params: Any, *, ik: str = "auto", loop: bool = Tr
             )
     program = JointProgram(times, robot.leg_joint_names, solved.angles, window)
     return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
-
-
-def rest_pose(robot: Robot) -> dict[str, float]:
-    """Angles for the joints a walk does not move: the ZMP model's pose
-    (:data:`gaitforge.stability.link_models.DEFAULT_POSE`, the Nao's arms hanging down), so the
-    simulated and the judged robot carry their arms alike; other joints 0."""
-    # the stability package (its support polygons, Shapely) only when a simulator is built
-    from gaitforge.stability.link_models import DEFAULT_POSE  # noqa: PLC0415
-
-    names = {j.name for j in robot.joints}
-    return {k: float(v) for k, v in DEFAULT_POSE.items() if k in names and k not in robot.leg_joint_names}

@@ -8,7 +8,7 @@
   description says otherwise) and are the program's targets at each control
   tick, linearly interpolated. The Nao's shared HipYawPitch joints both get
   the left one's target (one motor). Joints the program does not name hold
-  the rest pose (:func:`~gaitforge.sim.program.rest_pose`).
+  the robot's rest pose (``Robot.rest_pose``).
 * Standing start: the robot is put down in the program's first pose, its
   lowest sole corner on the floor, and settles for ``settle`` s (1 s) before
   the clock starts.
@@ -47,7 +47,7 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.robot.schema import SIDES, FallRule, Robot
-from gaitforge.sim.program import JointProgram, rest_pose
+from gaitforge.sim.program import JointProgram
 from gaitforge.sim.results import FallEvent, SimResult, StepEvent
 from gaitforge.sim.steps import CONTACT_FRACTION, MIN_AIR, StepCounter
 
@@ -102,7 +102,7 @@ class Simulator:
         self.shared = (self.act_index[shared[0]], self.act_index[shared[1]]) if shared else None
         self.program_tick = -1
         self.rest = np.zeros(m.nu)
-        for name, value in (rest_pose(robot) if rest is None else rest).items():
+        for name, value in (robot.rest_pose if rest is None else rest).items():
             if name not in self.act_index:
                 raise GaitforgeError(f"rest pose: robot {robot.name!r} has no joint {name!r}")
             self.rest[self.act_index[name]] = value

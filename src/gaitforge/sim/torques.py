@@ -236,7 +236,6 @@ def planned_torques(robot: Robot, walk: Any, *, h: float | None = None, **model_
     one gait cycle (or the whole program when it does not loop), every ``h`` s (default the
     robot's control interval). See the module docstring for what is and is not modelled."""
     from gaitforge.kinematics.ik import root_from_hip  # noqa: PLC0415
-    from gaitforge.sim.program import rest_pose  # noqa: PLC0415
 
     inv = InverseDynamics(robot, **model_options)
     h = float(h or robot.control_dt)
@@ -245,7 +244,7 @@ def planned_torques(robot: Robot, walk: Any, *, h: float | None = None, **model_
     n = int(np.floor(end / h + 1e-9)) + 1
     times = np.arange(-1, n + 1) * h  # one sample beyond each end for the central differences
     angles = np.tile(np.zeros(len(inv.names)), (times.size, 1))
-    for name, value in rest_pose(robot).items():
+    for name, value in robot.rest_pose.items():
         angles[:, inv.act_index[name]] = value
     columns = [inv.act_index[name] for name in program.names]
     angles[:, columns] = program.at(times)

@@ -17,7 +17,7 @@ Two models turn a walk's Cartesian tracks into link CoMs (thesis 3.28–3.30):
   every link's CoM through forward kinematics of the whole tree, with the
   leg joint angles from inverse kinematics of the hip, ankle and foot-pitch
   tracks, the trunk upright over the hip centre and the other joints (arms,
-  head) held at a fixed pose (:data:`DEFAULT_POSE`: arms hanging down).
+  head) held at the robot's rest pose (``Robot.rest_pose``: arms hanging down).
 
 Both also give what the rotational ZMP terms need (:class:`LinkFrames`): the
 seven-link model planar roll and pitch angles, the multibody model each link's
@@ -26,7 +26,6 @@ world rotation.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
@@ -43,7 +42,6 @@ from gaitforge.robot.schema import Robot
 #: Fixed angles (rad) of the non-leg joints for multibody robots: arms hanging
 #: down beside the body (the Nao's shoulder pitch turns the arm from pointing
 #: forward at 0 to pointing down at π/2). Joints a robot lacks are ignored.
-DEFAULT_POSE: Mapping[str, float] = {"LShoulderPitch": math.pi / 2, "RShoulderPitch": math.pi / 2}
 
 
 @dataclass(frozen=True)
@@ -295,7 +293,7 @@ class MultibodyModel:
         self.geometry = robot.leg_geometry()
         self.leg_ik = leg_ik or plan_state_leg_angles
         joint_names = {j.name for j in robot.joints}
-        self.pose = {k: float(v) for k, v in (DEFAULT_POSE if pose is None else pose).items() if k in joint_names}
+        self.pose = {k: float(v) for k, v in (robot.rest_pose if pose is None else pose).items() if k in joint_names}
         self.names = tuple(link.name for link in robot.links if link.mass > 0)
         self.masses = np.array([robot.link(n).mass for n in self.names])
         self.inertias = np.array([_inertia_matrix(robot.link(n).inertia) for n in self.names])
