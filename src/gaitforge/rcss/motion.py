@@ -1,4 +1,4 @@
-"""What the agent plays each cycle: the :class:`Motion` protocol, its two players, and the rest pose.
+"""What the agent plays each cycle: the :class:`Motion` protocol and its two players.
 
 :class:`ProgramMotion` plays a fixed :class:`~gaitforge.rcss.program.WalkProgram`,
 looped, open loop. :class:`EngineMotion` (the agent's default) turns each :class:`~gaitforge.rcss.perception.Perception`
@@ -36,6 +36,7 @@ IMU_AXES: dict[str, tuple[tuple[int, float], ...]] = {
     RCSSSERVER3D: ((1, 1.0), (0, -1.0), (2, 1.0)),
 }
 _IDENTITY = ((0, 1.0), (1, 1.0), (2, 1.0))
+
 
 class Motion(Protocol):
     """What the agent plays: joint names, the pose to stand in, and one row of targets per cycle.
