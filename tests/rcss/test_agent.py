@@ -182,6 +182,45 @@ def test_the_end_of_the_field_rebeams_without_a_fall() -> None:
     assert r.distance_m == pytest.approx(0.52 + 0.005 * 63, abs=0.03)  # summed over both walks
 
 
+class StoppingMotion:
+    """A player that takes ``stop_cycles`` cycles to come to a stand once asked to stop."""
+
+    names, hold, first_pose, step_length, label = NAMES, {}, np.full(12, 0.3), 0.05, "stopping"
+
+    def __init__(self, stop_cycles: int) -> None:
+        self.stop_cycles, self.asked, self.left = stop_cycles, 0, None
+
+    def reset(self) -> None:
+        self.left = None
+
+    def stop(self) -> bool:
+        self.asked += 1
+        self.left = self.stop_cycles
+        return True
+
+    @property
+    def stopped(self) -> bool:
+        return self.left == 0
+
+    def next(self, sensors, pose, dt):
+        if self.left:
+            self.left -= 1
+        return self.first_pose, np.zeros(12), False
+
+
+def test_at_the_end_of_the_field_the_walk_stops_and_stands_before_the_beam() -> None:
+    motion = StoppingMotion(stop_cycles=10)
+    agent = Agent(config(duration_s=2.0, rebeam_x=-24.5, settle_s=0.1), motion, mj_map())
+    msgs = [mj_msg(0.02 * k, x=-25.0 + 0.02 * max(0, k - 6)) for k in range(33)]  # passes -24.5 at k = 32
+    msgs += [mj_msg(0.02 * k, x=-24.4 if k < 50 else -25.0) for k in range(33, 110)]
+    replies = drive(agent, msgs)
+    beams = [i for i, reply in enumerate(replies) if reply.startswith("(beam")]
+    # asked to stop once at k = 32; standing 10 cycles later; beamed after 0.1 s (5 cycles) of standing
+    assert motion.asked == 1 and beams[1] == 32 + 10 + 4
+    assert agent.result.rebeams == 1 and agent.result.falls == 0
+    assert agent.result.walks[0]["ended"] == "field end"
+
+
 def test_leaving_before_kick_off_ends_the_run() -> None:
     agent = Agent(config(), program(), mj_map())
     drive(agent, [mj_msg(0.02 * k) for k in range(10)] + [mj_msg(0.3, pm="PlayOn")] + [mj_msg(0.4)] * 5)

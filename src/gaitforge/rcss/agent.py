@@ -41,7 +41,10 @@ each): a free-running SimSpark's ``now`` can be anywhere (and is a coarse
   and walks again.
 * **End of the field** (counted in ``rebeams``, not a fall): when the torso
   (rcssservermj) or the estimated position (rcssserver3d: beam x + planned
-  distance) passes ``rebeam_x``, the agent re-beams to the start.
+  distance, or its ground truth) passes ``rebeam_x``, the walk engine stops
+  (its stop step, then ``settle_s`` standing) and the agent re-beams to the
+  start; a beam mid-stride drops the robot from one leg, which fell about once
+  in five re-beams at 0.44 m/s. A fixed program cannot stop: it is beamed at once.
 
 Measures
 --------
@@ -174,6 +177,7 @@ class Agent:
         self._x_est = config.beam[0]
         self._pending_beam = True
         self._spark_inited = False
+        self._stopping_cycles: int | None = None  # cycles standing after the field end's stop
 
     # -- public ------------------------------------------------------------------------------
     def handshake(self) -> str:
@@ -257,6 +261,7 @@ class Agent:
     def _beam(self) -> str:
         """Beam to the start and begin standing (the stand starts from the joints' angles)."""
         self._pending_beam = False
+        self._stopping_cycles = None
         x, y, theta = self.config.beam
         self.state = _STAND
         self._k = 0
@@ -297,11 +302,21 @@ class Agent:
         if self._falls.fallen(p):
             self._on_fall(p, parts)
             return
-        if self._past_field_end(p):
-            self._end_walk(p, "field end")
-            self.result.rebeams += 1
-            log.info("re-beaming at the end of the field after %d cycles", self.result.cycles)
-            parts.append(self._beam())
+        if self._stopping_cycles is None and self._past_field_end(p):
+            self._stopping_cycles = 0
+            if not self.program.stop():
+                self._rebeam_at_field_end(p, parts)
+                return
+        if self._stopping_cycles is not None and self.program.stopped:
+            self._stopping_cycles += 1
+            if self._stopping_cycles >= self._settle_cycles:
+                self._rebeam_at_field_end(p, parts)
+
+    def _rebeam_at_field_end(self, p: Perception, parts: list[str]) -> None:
+        self._end_walk(p, "field end")
+        self.result.rebeams += 1
+        log.info("re-beaming at the end of the field after %d cycles", self.result.cycles)
+        parts.append(self._beam())
 
     def _start_walk(self, p: Perception) -> None:
         self.state = _WALK

@@ -23,7 +23,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
+from gaitforge.engine import STOP, Pose2, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import CommandSource, ConstantCommand, heading_and_drift, tracking_summary
 from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
@@ -53,6 +53,15 @@ class Motion(Protocol):
 
     def reset(self) -> None: ...
 
+    def stop(self) -> bool:
+        """Walk to a stand from now on; False where the player cannot (it is then beamed mid-stride)."""
+        ...
+
+    @property
+    def stopped(self) -> bool:
+        """Standing after :meth:`stop`."""
+        ...
+
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]: ...
 
 
@@ -69,6 +78,13 @@ class ProgramMotion:
 
     def reset(self) -> None:
         self._i = 0
+
+    def stop(self) -> bool:
+        return False  # a fixed program has no stop in it
+
+    @property
+    def stopped(self) -> bool:
+        return False
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         i = self._i
@@ -115,6 +131,7 @@ class EngineMotion:
         self.first_pose = self.engine.stand_angles()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
+        self._stop = False
         self._walks: list[list[tuple[float, ...]]] = [[]]  # per walk: (t, vx, vy, vyaw, x, y, yaw)
 
     def reset(self) -> None:
@@ -122,6 +139,7 @@ class EngineMotion:
         self.engine.reset()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
+        self._stop = False
         if self._walks[-1]:
             self._walks.append([])
 
@@ -147,9 +165,19 @@ class EngineMotion:
         return {"command_tracking": pooled, **drift, "drift_walk_s": span,
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
 
+    def stop(self) -> bool:
+        """Ask the engine to stop (its stop step, then standing) whatever the commands say."""
+        self._stop = True
+        return True
+
+    @property
+    def stopped(self) -> bool:
+        return self._stop and self.engine.standing
+
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's (angles, velocities, a planned swing ended)."""
-        targets = self.engine.step(dt, self.commands(self.t, pose), sensors)
+        command = STOP if self._stop else self.commands(self.t, pose)
+        targets = self.engine.step(dt, command, sensors)
         if pose is not None:
             command = self.engine.command
             asked = (math.nan,) * 3 if command.stop else command.as_tuple()
