@@ -131,7 +131,7 @@ class EngineMotion:
         self.first_pose = self.engine.stand_angles()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
-        self._stop = False
+        self._stop_t: float | None = None
         self._walks: list[list[tuple[float, ...]]] = [[]]  # per walk: (t, vx, vy, vyaw, x, y, yaw)
 
     def reset(self) -> None:
@@ -139,7 +139,7 @@ class EngineMotion:
         self.engine.reset()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
-        self._stop = False
+        self._stop_t = None
         if self._walks[-1]:
             self._walks.append([])
 
@@ -166,18 +166,25 @@ class EngineMotion:
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
 
     def stop(self) -> bool:
-        """Ask the engine to stop (its stop step, then standing) whatever the commands say."""
-        self._stop = True
+        """Come to a stand whatever the commands say: one gait period of walking on the spot (the
+        footstep planner brings the steps down to 0 at its rate limit), then the stop step. The stop
+        step straight from a fast walk's full steps fell (nao-simspark in rcssserver3d at 0.42 m/s)."""
+        if self._stop_t is None:
+            self._stop_t = self.t
         return True
 
     @property
     def stopped(self) -> bool:
-        return self._stop and self.engine.standing
+        return self._stop_t is not None and self.engine.standing
+
+    def _command(self, pose: Pose2 | None) -> WalkCommand:
+        if self._stop_t is None:
+            return self.commands(self.t, pose)
+        return STOP if self.t - self._stop_t >= self.engine.params.period else WalkCommand(0.0, 0.0, 0.0)
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's (angles, velocities, a planned swing ended)."""
-        command = STOP if self._stop else self.commands(self.t, pose)
-        targets = self.engine.step(dt, command, sensors)
+        targets = self.engine.step(dt, self._command(pose), sensors)
         if pose is not None:
             command = self.engine.command
             asked = (math.nan,) * 3 if command.stop else command.as_tuple()
