@@ -237,3 +237,68 @@ def test_generator_alone_from_standing():
 
 def _limits(robot, params):
     return walk_limits(robot, params)
+
+
+def _side_steps(advance: float, steps: int = 5):
+    """A generator walking ``steps`` side steps to the left (the left foot opens by 2a, the right closes)."""
+    from gaitforge.engine.footsteps import Footstep  # noqa: PLC0415
+
+    robot = load_robot("nao")
+    params = default_params(robot)
+    width = robot.leg_geometry().hip_width
+    gen = PatternGenerator(params, robot.leg_geometry().foot, width)
+    t0, planned = 0.0, []
+    for k in range(steps):
+        swing, support = ("L", "R") if k % 2 == 0 else ("R", "L")
+        base = gen.feet[support].pose
+        end = base.compose(Pose2(0.0, width + 2 * advance if swing == "L" else -width, 0.0))
+        step = Footstep(swing, gen.feet[swing].pose, end, base, (0.0, advance, 0.0))
+        segment = gen.plan_step(t0, step, first=k == 0)
+        planned.append((t0, step, segment, base))
+        t0 += segment.duration
+    return params, gen, planned
+
+
+def test_side_step_sways_about_the_moving_point_between_the_feet():
+    """In a side step the sway's keys (d_ym at toe-off, d_ye at the apex) are the thesis' about the point
+    between the feet, which moves uniformly: the opening step's hip stands k·e further toward the new
+    foot at its key (k = τ/T), the closing step's (½ − k)·e; without a side step they are the thesis' own."""
+    e = 0.04
+    params, gen, planned = _side_steps(e / 2)
+    k1, k2 = params.key_times[:2]
+    for t0, step, segment, base in planned[2:]:
+        opening = step.foot == "L"
+        s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
+        for d, k in ((params.d_ym, k1), (params.d_ye, k2)):
+            local = base.relative(Pose2(*(float(v[0]) for v in segment.evaluate(np.array([t0 + k * params.period])))))
+            shift = k * e if opening else (0.5 - k) * e
+            # toward the swing side: +y when the left foot swings
+            assert local.y == pytest.approx(-s * d - s * shift, abs=1e-9)
+    _, _, still = _side_steps(0.0)
+    for t0, step, segment, base in still[2:]:
+        s = 1.0 if step.foot == "R" else -1.0
+        local = base.relative(Pose2(*(float(v[0]) for v in segment.evaluate(np.array([t0 + k2 * params.period])))))
+        assert local.y == pytest.approx(-s * params.d_ye, abs=1e-9)
+
+
+def test_side_step_limit_is_where_a_leg_reaches_its_roll_margin():
+    """walk_limits' sideways limit: at it every leg's frontal roll is within 80 % of its ranges; 10 % more
+    and one leg is beyond (the limit is the reach, not a guess); the Nao's is about twice the old one."""
+    from gaitforge.engine.pattern import side_step_legs  # noqa: PLC0415
+
+    robot = load_robot("nao")
+    params = default_params(robot)
+    geometry = robot.leg_geometry()
+    lim = walk_limits(robot, params)
+    advance = lim.max_vy * params.period / 2
+    assert advance > 1.5 * 0.00746  # the key-point model before the moving sway: 0.0138 m/s
+    hip_roll, ankle_roll = robot.joint("LHipRoll").range, robot.joint("LAnkleRoll").range
+    top, bottom = 0.8 * min(hip_roll[1], -ankle_roll[0]), 0.8 * max(hip_roll[0], -ankle_roll[1])
+
+    def worst(a):
+        legs = side_step_legs(params, geometry.foot, geometry.hip_width, geometry.hip_width, a)
+        roll_l, roll_r = legs["L"][0], -legs["R"][0]  # the right leg mirrored onto the left's ranges
+        return max(roll_l.max(), roll_r.max()) / top, max(roll_l.min() / bottom, roll_r.min() / bottom)
+
+    assert max(worst(advance)) <= 1.0 + 1e-9
+    assert max(worst(1.1 * advance)) > 1.0

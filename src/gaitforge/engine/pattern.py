@@ -185,6 +185,9 @@ class FootSwing:
     def __init__(self, step: Footstep, t0: float, profile: SwingProfile, bulge: float = 0.0) -> None:
         self.step, self.t0, self.profile = step, float(t0), profile
         self.bulge = float(bulge)  # outward (m, signed in the frame's y) at mid-air, to clear the support foot
+        # A horizontal world offset (callable t -> (n, 2)) for a swing re-planned in flight
+        # (engine.step_adjust.SwingShift, C² and held after the heel strike); None: as planned.
+        self.offset = None
         self.frame = Pose2(step.start.x, step.start.y, step.support.yaw)
         rel = self.frame.relative(step.end)
         self.lateral = rel.y
@@ -209,6 +212,8 @@ class FootSwing:
             ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
         c, s = math.cos(self.frame.yaw), math.sin(self.frame.yaw)
         ankle = np.column_stack([self.frame.x + c * x - s * ly, self.frame.y + s * x + c * ly, z])
+        if self.offset is not None:
+            ankle[:, :2] += self.offset(np.asarray(t, dtype=float))
         yaw = self.frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
         return ankle, yaw, pitch, self.profile.contact(tau)
 
@@ -305,11 +310,15 @@ class PatternGenerator:
             )  # fmt: skip
         return self._profiles[key]
 
-    def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False) -> HipSegment:
+    def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False,
+                  recover: bool = False) -> HipSegment:  # fmt: skip
         """Plan the step that starts at ``t0``: its swing and its hip segment (which it returns).
 
         ``first``: the walk's first step, whose heel-off waits ``start_time·T``;
-        ``last``: the stop step, whose hip comes to rest after it.
+        ``last``: the stop step, whose hip comes to rest after it;
+        ``recover``: the step after a landing moved in flight (:meth:`shift_swing`): the hip's toe-off
+        keys are left out, since from where the moved foot left the hip they would have to be reached in
+        τ1 (a 7 cm longer step asked 1.4 m/s of the hip); it moves to the step's end in one C² spline.
         """
         p = self.params
         delay = self.rest_time if first else 0.0
@@ -321,6 +330,9 @@ class PatternGenerator:
         profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
+        # How much wider than W the feet stand (signed toward the swing side) at the step's start and end.
+        opening0 = frame.relative(step.start).y + s * self.width
+        opening = swing_rel.y + s * self.width
         t = self.timing
         k_toe, k_apex, end = delay + t.toe_off, delay + t.apex, delay + self.half_period + rest
         if last:
@@ -330,17 +342,24 @@ class PatternGenerator:
             x_end, y_end = self._periodic_end(step.advance[0], s)
             # The end key sits d_ys inside the support foot *relative to the point between the feet*: a side
             # step that opens the feet by e moves it e/2 along, so the next step's transfer is not e longer.
-            opening = swing_rel.y + s * self.width
             y_end = (y_end[0] + opening / 2, y_end[1], y_end[2])
             if first:
                 x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
             else:
                 r = step.advance[0] / p.step_length if p.step_length > 0 else 0.0
                 x_knots, x_values = [0.0, k_toe, end], [sx[0], -p.d_xe * r, x_end[0]]
+                if recover:
+                    x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
         spline = _spline if p.smoothness == "C2" else _c1_spline
         x = spline(x_knots, x_values, (sx[1], x_end[1]), (sx[2], x_end[2]))
-        y = spline([0.0, k_toe, k_apex, end], [sy[0], -s * p.d_ym, -s * p.d_ye, y_end[0]],
-                   (sy[1], y_end[1]), (sy[2], y_end[2]))  # fmt: skip
+        # The sway keys about the point between the feet, which a side step moves uniformly through the step.
+        shift = [0.0 if last else (opening0 + (opening - opening0) * (k - delay) / self.half_period) / 2
+                 for k in (k_toe, k_apex)]  # fmt: skip
+        y_knots = [0.0, k_toe, k_apex, end]
+        y_values = [sy[0], -s * p.d_ym + shift[0], -s * p.d_ye + shift[1], y_end[0]]
+        if recover and not last:
+            y_knots, y_values = [0.0, k_apex, end], [sy[0], y_values[2], y_end[0]]
+        y = spline(y_knots, y_values, (sy[1], y_end[1]), (sy[2], y_end[2]))
         yaw = _ZERO
         self.segment = HipSegment(t0, end, frame, x, y, yaw)
         self.standing = False
@@ -376,6 +395,16 @@ class PatternGenerator:
             swing = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k)
         return swing
 
+    def shift_swing(self, foot: str, offset, landing: Pose2) -> None:
+        """Re-plan ``foot``'s swing in flight: ``offset`` (t -> (n, 2) world, C², held after the heel strike,
+        e.g. :class:`~gaitforge.engine.step_adjust.SwingShift`) is added to its path, which now lands at
+        ``landing`` (the planned landing plus the held offset; the next step starts from it)."""
+        track = self.feet[foot]
+        if track.swing is None:
+            return
+        track.swing.offset = offset
+        track.pose = landing
+
     def _periodic_end(self, advance_x: float, sign: float) -> tuple[State, State]:
         """:func:`periodic_end_state` for this gait, cached by the advance (a walk repeats a few)."""
         key = (round(advance_x, 12), sign)
@@ -409,3 +438,35 @@ class PatternGenerator:
         # the same angle, toes out, which the Nao's shared HipYawPitch motor can give exactly.
         hyaw = lyaw + 0.5 * np.arctan2(np.sin(ryaw - lyaw), np.cos(ryaw - lyaw))
         return PatternFrame(t, hip, hyaw, la, ra, lyaw, ryaw, lp, rp, lc, rc)
+
+
+def side_step_legs(params: GaitParams, foot: Foot, width: float, hip_width: float, advance: float,
+                   steps: int = 5) -> dict[str, tuple[np.ndarray, np.ndarray]]:  # fmt: skip
+    """Each leg's sideways roll (rad) and hip-to-ankle distance (m) over a side step to the left with
+    the hip advance ``advance`` (m) per step, sampled through its last opening and closing steps.
+
+    The walk starts from standing; the left foot opens the feet to W + 2a, the right closes them to W.
+    A leg's roll is the angle of its hip point → ankle line in the frontal plane, + with the ankle to the
+    left of the hip point: the hip roll of that leg (upright trunk, flat foot) and minus its ankle roll.
+    """
+    gen = PatternGenerator(params, foot, width)
+    samples = []
+    t0 = 0.0
+    for k in range(steps):
+        swing, support = ("L", "R") if k % 2 == 0 else ("R", "L")
+        base = gen.feet[support].pose
+        lateral = width + 2 * advance if swing == "L" else -width
+        end = base.compose(Pose2(0.0, lateral, 0.0))
+        step = Footstep(swing, gen.feet[swing].pose, end, base, (0.0, advance, 0.0), (0.0, advance, 0.0))
+        gen.plan_step(t0, step, first=k == 0)
+        duration = gen.segment.duration
+        if k >= steps - 2:
+            samples.append(gen.evaluate(t0 + np.linspace(0.0, duration, 41)))
+        t0 += duration
+    frame = PatternFrame.concat(samples)
+    out = {}
+    for side, ankle, sign in (("L", frame.lankle, 1.0), ("R", frame.rankle, -1.0)):
+        hip_y = frame.hip[:, 1] + sign * hip_width / 2
+        dy, dz = ankle[:, 1] - hip_y, frame.hip[:, 2] - ankle[:, 2]
+        out[side] = (np.arctan2(dy, dz), np.hypot(dy, dz))
+    return out

@@ -102,22 +102,52 @@ def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
     return limits
 
 
-def _lateral_reach(robot: Robot, params: GaitParams, width: float) -> float:
-    """The largest sideways advance per step (m) the legs reach: a step opens the feet to
-    W + 2·a, and the swing leg then spans D = W + 2·a − d_ye − W_hip/2 sideways from its hip point
-    at height h = hip height − ankle height, which must stay within 97 % of the leg's length
-    (√((0.97·L)² − h²)) and 80 % of the smaller side of its hip and ankle roll ranges
-    (h·tan(0.8·roll): the stance leg rolls the other way as far)."""
-    geometry = robot.leg_geometry()
-    h = params.hip_height - geometry.ankle_height
-    leg = 0.97 * (geometry.thigh + geometry.shank)
-    span = math.sqrt(max(leg * leg - h * h, 0.0))
+def _lateral_reach(robot: Robot, params: GaitParams, width: float, margin: float = 0.8) -> float:
+    """The largest sideways advance per step (m) the legs reach: a side step opens the feet from W to
+    W + 2·a and closes them again, the hip swaying about the point between the feet as it moves
+    (:func:`~gaitforge.engine.pattern.side_step_legs` plans it). Through such a walk each leg's
+    frontal roll φ (hip point → ankle; the hip roll is φ, the ankle roll −φ with an upright trunk and a
+    flat foot) must stay within ``margin`` (80 %: the rest is the stabiliser's) of its hip and ankle roll ranges on that side, and its hip-to-ankle
+    distance within 97 % of its length; ``a`` is found by bisection to 0.1 mm."""
+    from gaitforge.engine.pattern import side_step_legs  # noqa: PLC0415
     from gaitforge.engine.stabiliser import feedback_joints  # noqa: PLC0415
 
-    joints = feedback_joints(robot)["left"]
-    roll = min(min(abs(v) for v in robot.joint(joints[j][0]).range) for j in ("hip_roll", "ankle_roll"))
-    span = min(span, h * math.tan(0.8 * roll))
-    return max(0.0, (span - width + params.d_ye + geometry.hip_width / 2) / 2)
+    geometry = robot.leg_geometry()
+    leg = 0.97 * geometry.leg_length
+    bounds = {}
+    for side, key in (("L", "left"), ("R", "right")):
+        joints = feedback_joints(robot)[key]
+        hip, hip_sign = joints["hip_roll"]
+        ankle, ankle_sign = joints["ankle_roll"]
+        # φ ≤ hip max and −φ ≥ ankle min (and the mirror): φ within the smaller of the two on each side.
+        hip_low, hip_high = sorted(hip_sign * v for v in robot.joint(hip).range)
+        ankle_low, ankle_high = sorted(-ankle_sign * v for v in robot.joint(ankle).range)
+        bounds[side] = (margin * max(hip_low, ankle_low), margin * min(hip_high, ankle_high))
+
+    key = (repr(geometry), repr(bounds), repr(params), width, leg)
+    if key in _REACH_CACHE:  # a bisection over planned walks (~0.2 s): once per robot and gait
+        return _REACH_CACHE[key]
+
+    def fits(advance: float) -> bool:
+        legs = side_step_legs(params, geometry.foot, width, geometry.hip_width, advance)
+        return all(
+            bounds[side][0] <= roll.min() and roll.max() <= bounds[side][1] and reach.max() <= leg
+            for side, (roll, reach) in legs.items()
+        )
+
+    low, high = 0.0, max(params.step_length, width)
+    if not fits(low):
+        high = 0.0
+    while high - low > 1e-4:
+        mid = (low + high) / 2
+        low, high = (mid, high) if fits(mid) else (low, mid)
+    if len(_REACH_CACHE) > 64:
+        _REACH_CACHE.clear()
+    _REACH_CACHE[key] = low
+    return low
+
+
+_REACH_CACHE: dict[tuple, float] = {}
 
 
 class WalkEngine:
