@@ -123,6 +123,8 @@ class EngineMotion:
     commands: CommandSource
     hold: Mapping[str, float] = field(default_factory=dict)
     label: str = ""
+    #: Gait periods of walking on the spot before the stop step, when the agent asks for a stop.
+    stop_on_the_spot: float = 1.0
 
     def __post_init__(self) -> None:
         self.names = self.engine.names
@@ -166,7 +168,7 @@ class EngineMotion:
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
 
     def stop(self) -> bool:
-        """Come to a stand whatever the commands say: one gait period of walking on the spot (the
+        """Come to a stand whatever the commands say: ``stop_on_the_spot`` gait periods on the spot (the
         footstep planner brings the steps down to 0 at its rate limit), then the stop step. The stop
         step straight from a fast walk's full steps fell (nao-simspark in rcssserver3d at 0.42 m/s)."""
         if self._stop_t is None:
@@ -180,7 +182,8 @@ class EngineMotion:
     def _command(self, pose: Pose2 | None) -> WalkCommand:
         if self._stop_t is None:
             return self.commands(self.t, pose)
-        return STOP if self.t - self._stop_t >= self.engine.params.period else WalkCommand(0.0, 0.0, 0.0)
+        on_the_spot = self.t - self._stop_t < self.stop_on_the_spot * self.engine.params.period
+        return WalkCommand(0.0, 0.0, 0.0) if on_the_spot else STOP
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's (angles, velocities, a planned swing ended)."""
