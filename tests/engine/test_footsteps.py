@@ -107,11 +107,31 @@ def test_change_limits_per_step_are_respected(setup):
     half = params.period / 2
     for step in steps:
         for axis in range(3):
-            assert abs(step.planned[axis] - previous[axis]) <= change[axis] + 1e-12, (axis, step.planned, previous)
+            slowing = axis == 0 and abs(step.planned[0]) < abs(previous[0]) and step.planned[0] * previous[0] >= 0
+            allowed = max(change[0], planner.start_step) if slowing else change[axis]
+            assert abs(step.planned[axis] - previous[axis]) <= allowed + 1e-12, (axis, step.planned, previous)
         reached_top |= step.planned[0] == pytest.approx(limits.max_vx * half)
         previous = step.planned
     assert reached_top  # the limit slows the change; it does not cap the speed
     assert steps[-1].planned == pytest.approx((0.0, 0.0, 0.0))  # and zero is reached again
+
+
+def test_a_forward_walk_slows_by_the_gait_step_at_once(setup):
+    """Slowing down (the forward advance shrinking, not reversing) may change by the gait's own step Ds in
+    one step, as the thesis' stop step does; speeding up, reversing and the other axes keep their limits."""
+    _, params, foot, width, limits = setup
+    planner = FootstepPlanner(foot, width, params.period / 2, limits, start_step=params.step_length)
+    top = WalkCommand(limits.max_vx, 0.0, 0.0)
+    steps, _ = _walk(planner, [top] * 6 + [WalkCommand(0.0, 0.0, limits.max_vyaw)] * 4)
+    half = params.period / 2
+    assert steps[5].planned[0] == pytest.approx(limits.max_vx * half)
+    slowed = steps[5].planned[0] - steps[6].planned[0]
+    assert slowed == pytest.approx(min(params.step_length, limits.max_vx * half))
+    assert slowed > limits.max_step_change_x + 1e-9  # faster than speeding up may go
+    assert steps[6].planned[2] == pytest.approx(min(limits.max_step_change_yaw, steps[6].planned[2]))
+    assert all(s.planned[0] >= -1e-12 for s in steps)  # never overshoots into walking backwards
+    ups = [b.planned[0] - a.planned[0] for a, b in zip(steps[:5], steps[1:6])]
+    assert max(ups[1:]) <= limits.max_step_change_x + 1e-12
 
 
 def test_turning_opens_with_the_leading_foot_only(setup):
@@ -252,3 +272,20 @@ def test_footprints_never_overlap_at_any_instant_over_random_commands(name, sequ
         left = _sole(foot, Pose2(f.lankle[i, 0], f.lankle[i, 1], f.lyaw[i]), "L")
         right = _sole(foot, Pose2(f.rankle[i, 0], f.rankle[i, 1], f.ryaw[i]), "R")
         assert left.intersection(right).area == 0.0, (f.t[i], commands)
+
+
+def test_a_start_step_limit_ramps_the_first_steps_and_the_slowing_ones(setup):
+    _, params, foot, width, limits = setup
+    ramp = dataclasses.replace(limits, max_step_change_x=params.step_length / 4, max_start_step=params.step_length / 4)
+    fast = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    for lim, expected in ((limits, params.step_length), (ramp, params.step_length / 4)):
+        planner = FootstepPlanner(foot, width, params.period / 2, lim, params.step_length)
+        first = planner.next_step("R", Pose2(0, width / 2, 0), Pose2(0, -width / 2, 0), fast, first=True)
+        assert first.advance[0] == pytest.approx(expected)  # default: the thesis' start, the gait's own step at once
+    planner = FootstepPlanner(foot, width, params.period / 2, ramp, params.step_length)
+    advances = []
+    for k, command in enumerate([fast] * 5 + [WalkCommand(0.0, 0.0, 0.0)] * 5):
+        step = planner.next_step("RL"[k % 2], Pose2(0, 0, 0), Pose2(0, 0, 0), command, first=k == 0)
+        advances.append(step.advance[0])
+    ramp_up_and_down = [0.25, 0.5, 0.75, 1.0, 1.0, 0.75, 0.5, 0.25, 0.0, 0.0]
+    assert np.array(advances) / params.step_length == pytest.approx(ramp_up_and_down, abs=1e-9)

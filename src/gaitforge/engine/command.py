@@ -65,7 +65,10 @@ class WalkLimits:
     ``max_step_change_x/y/yaw``: how much the hip's advance per step may change
     from one step to the next (a walk accelerates over a few steps instead of
     jumping to full speed). ``min_foot_gap``: the least distance kept between
-    the two soles when turning or side-stepping (m).
+    the two soles when turning or side-stepping (m). ``max_start_step``: how far
+    a walk's first step, and a step that slows down, may change the forward
+    advance at once (m); None: the gait's own step, the thesis' start and stop
+    (a fast gait falls less when it speeds up and slows down over a few steps).
     """
 
     max_vx: float
@@ -76,10 +79,13 @@ class WalkLimits:
     max_step_change_y: float
     max_step_change_yaw: float
     min_foot_gap: float = 0.01
+    max_start_step: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
+            if value is None and f.name == "max_start_step":
+                continue
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise GaitforgeError(f"walk limit {f.name} must be a non-negative number, got {value!r}")
 

@@ -14,7 +14,8 @@ them with the other (a closing foot is never yawed inwards, so the toes
 cannot cross), and the feet keep the nominal width ``W`` on average.
 The landing position is rotated about the point between the feet, so a
 turn in place pivots about the hip. Limits (:class:`~gaitforge.engine.command.WalkLimits`):
-the advance changes by at most ``max_step_change_*`` per step, a step at
+the advance changes by at most ``max_step_change_*`` per step (a forward advance slows by up to the
+gait's own step Ds at once, as the thesis' stop step does, so a switch to turning is quick), a step at
 the fraction f of the top forward speed turns at most (1 − f/2) of the turn
 limit, a step's sideways and turning fractions add up to at most 1, and the
 landing sole keeps ``min_foot_gap`` from the support sole (checked on the
@@ -121,8 +122,10 @@ class FootstepPlanner:
         target = (command.vx * self.half_period * scale, command.vy * self.half_period * scale,
                   command.vyaw * self.half_period * scale)  # fmt: skip
         steps = (lim.max_step_change_x, lim.max_step_change_y, lim.max_step_change_yaw)
-        if first:  # the thesis' start: from standing to the gait's own step at once
-            steps = (max(steps[0], self.start_step), steps[1], steps[2])
+        slowing = abs(target[0]) < abs(self.advance[0]) and target[0] * self.advance[0] >= 0
+        if first or slowing:  # the thesis' start (and stop): from standing to the gait's own step at once
+            start = self.start_step if lim.max_start_step is None else lim.max_start_step
+            steps = (max(steps[0], start), steps[1], steps[2])
         ax, ay, ayaw = (float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))
         # Turning while walking fast: the turn per step may use 1 − ½·(forward fraction) of its limit, since a
         # full-speed step that also turns at the full rate needs more ankle roll than the Nao has.
