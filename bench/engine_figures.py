@@ -1,13 +1,15 @@
 """The walk engine's figures in MuJoCo (issue 11), written as a Markdown table.
 
-    .venv/bin/python bench/engine_figures.py [--quick] [--out docs/engine_figures.md]
+    .venv/bin/python bench/engine_figures.py [--quick] [--out docs/engine_figures.md] [--robots nao,nao:nao-omni.json]
 
 Each row is one ``gaitforge simulate`` run (closed loop, the robot's default
-gait) whose summary.json the table quotes: straight at the gait's own speed
-for 300 s, turning in place, side steps, backwards (60 s each), random
-commands for 300 s, and the waypoint square. ``--quick`` runs 20 s versions
+gait, or ``ROBOT:GAIT`` a shipped gait file) whose summary.json the table quotes:
+straight at the gait's own speed for 300 s, turning in place, side steps,
+backwards (60 s each, at the walk limits), random commands for 300 s, and the
+waypoint square; then a second table of the switch from full speed forward to
+turning in place (10 s each, ``switch_response``). ``--quick`` runs 20 s versions
 (a smoke test of the script, not the figures). Path pictures go next to the
-table (``docs/img/engine_<robot>_<case>.png``).
+table (``docs/img/engine_<robot>[_<gait>]_<case>.png``).
 """
 
 from __future__ import annotations
@@ -22,13 +24,22 @@ from pathlib import Path
 import gaitforge as gf
 from gaitforge.cli import main as gaitforge
 from gaitforge.engine import walk_limits
+from gaitforge.gaits import gait_path
+from gaitforge.plan.params import resolve_params
 
-ROBOTS = ("nao", "nao-simspark", "K1")
+ROBOTS = ("nao", "nao:nao-omni.json", "nao-simspark", "K1")
 
 
-def cases(robot: str, quick: bool) -> list[tuple[str, list[str], float]]:
+def split(spec: str) -> tuple[str, list[str]]:
+    """``ROBOT`` or ``ROBOT:GAIT`` (a shipped gait file) → the robot and its ``--params`` arguments."""
+    robot, _, gait = spec.partition(":")
+    return robot, (["--params", str(gait_path(gait))] if gait else [])
+
+
+def cases(spec: str, quick: bool) -> list[tuple[str, list[str], float]]:
+    robot, params = split(spec)
     r = gf.load_robot(robot)
-    p = gf.default_params(r)
+    p = resolve_params(r, params[1] if params else None)
     lim = walk_limits(r, p)
     v = 2 * p.step_length / p.period
     long, short = (20.0, 20.0) if quick else (300.0, 60.0)
@@ -41,18 +52,36 @@ def cases(robot: str, quick: bool) -> list[tuple[str, list[str], float]]:
         ("backwards", [f"--command={-lim.max_vx_back:.4f},0,0"], short),
         ("random", ["--command", "random"], long),
         ("waypoints", ["--waypoints", "1,0,0;1,1,90;0,1,180;0,0,270"], 60.0 if quick else 240.0),
+        ("switch left", [f"--command={lim.max_vx:.4f},0,0@0;0,0,{lim.max_vyaw:.4f}@10"], 20.0),
+        ("switch right", [f"--command={lim.max_vx:.4f},0,0@0;0,0,{-lim.max_vyaw:.4f}@10"], 20.0),
     ]
 
 
-def run_case(robot: str, name: str, argv: list[str], duration: float, work: Path) -> dict:
-    out = work / f"{robot}_{name.replace(' ', '_')}"
-    code = gaitforge(["simulate", "--robot", robot, "--closed-loop", "--duration", str(duration), "--seed", "0",
-                      "--out", str(out), *argv])  # fmt: skip
+def label(spec: str) -> str:
+    """A file-name part for ``ROBOT[:GAIT]``."""
+    robot, _, gait = spec.partition(":")
+    return robot + (f"_{gait.removesuffix('.json')}" if gait else "")
+
+
+def run_case(spec: str, name: str, argv: list[str], duration: float, work: Path) -> dict:
+    robot, params = split(spec)
+    out = work / f"{label(spec)}_{name.replace(' ', '_')}"
+    code = gaitforge(["simulate", "--robot", robot, *params, "--closed-loop", "--duration", str(duration),
+                      "--seed", "0", "--out", str(out), *argv])  # fmt: skip
     if code != 0:
         return {"error": f"exit {code}"}
     summary = json.loads((out / "summary.json").read_text())
     summary["_dir"] = str(out)
     return summary
+
+
+def switch_row(robot: str, name: str, argv: list[str], s: dict) -> str:
+    """The switch's row: falls, and how long after the change each axis came within ±20 % for good."""
+    if "error" in s:
+        return f"| {robot} | {name} | `{' '.join(argv)}` | {s['error']} ||||"
+    r = (s.get("switch_response") or [{}])[0]
+    took = [f"{r[k]:.2f}" if r.get(k) is not None else "never" for k in ("vx_s", "vy_s", "vyaw_s")]
+    return f"| {robot} | {name} | `{' '.join(argv)}` | {s['falls']} | {' | '.join(took)} |"
 
 
 def row(robot: str, name: str, argv: list[str], s: dict) -> str:
@@ -82,20 +111,25 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["| robot | case | command | time s | falls | steps | speed m/s (x) | heading drift ° "
              "| lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
-    for robot in args.robots.split(","):
-        for name, extra, duration in cases(robot, args.quick):
-            s = run_case(robot, name, extra, duration, work)
-            lines.append(row(robot, name, extra, s))
+    switches = ["| robot | case | command | falls | vx within ±20 % after s | vy | vyaw |", "|---|---|---|---|---|---|---|"]
+    for spec in args.robots.split(","):
+        for name, extra, duration in cases(spec, args.quick):
+            s = run_case(spec, name, extra, duration, work)
+            if name.startswith("switch"):
+                switches.append(switch_row(spec, name, extra, s))
+                print(switches[-1], flush=True)
+                continue
+            lines.append(row(spec, name, extra, s))
             print(lines[-1], flush=True)
             if "_dir" in s and not args.quick:
-                shutil.copy(Path(s["_dir"]) / "path.png", img / f"engine_{robot}_{name.replace(' ', '_')}.png")
+                shutil.copy(Path(s["_dir"]) / "path.png", img / f"engine_{label(spec)}_{name.replace(' ', '_')}.png")
             if name == "waypoints" and "waypoints" in s:
                 lines.append("|  |  | " + "; ".join(
                     f"({w['target'][0]:g}, {w['target'][1]:g}, {w['target'][2]:g}°): "
                     + (f"{w['error_m'] * 100:.1f} cm, {w['error_deg']:.1f}° at {w['time_s']:.1f} s"
                        if w["reached"] else "not reached")
                     for w in s["waypoints"]) + " |||||||||")  # fmt: skip
-    Path(args.out).write_text("\n".join(lines) + "\n")
+    Path(args.out).write_text("\n".join(lines) + "\n\n" + "\n".join(switches) + "\n")
     print(f"wrote {args.out}")
     return 0
 

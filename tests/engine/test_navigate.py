@@ -12,9 +12,11 @@ from gaitforge.engine.command import WalkLimits
 from gaitforge.engine.navigate import (
     ConstantCommand,
     RandomCommands,
+    ScheduledCommands,
     WaypointNavigator,
     heading_and_drift,
     parse_waypoints,
+    switch_response,
     tracking_summary,
 )
 from gaitforge.errors import GaitforgeError
@@ -292,3 +294,98 @@ def test_engine_in_the_loop_stands_within_5cm_and_5deg_of_each_waypoint(name):
     errors = [(round(r.error_m, 3), round(r.error_deg, 1)) for r in nav.results]
     assert all(r.reached for r in nav.results)
     assert all(e_m <= 0.05 and e_deg <= 5.0 for e_m, e_deg in errors), errors
+
+
+def test_scheduled_commands_parse_and_switch_at_their_times():
+    source = ScheduledCommands.parse("0.15,0,0@0; 0,0,0.5@10;stop@12.5")
+    assert source(0.0, None) == WalkCommand(0.15, 0.0, 0.0)
+    assert source(9.99, None) == WalkCommand(0.15, 0.0, 0.0)
+    assert source(10.0, None) == WalkCommand(0.0, 0.0, 0.5)
+    assert source(12.5, None).stop and source(100.0, None).stop
+    assert source.change_times == [10.0, 12.5]
+
+
+@pytest.mark.parametrize(("text", "names"), [
+    ("0.1,0,0@0;0,0,x@5", "'0,0,x@5'"),
+    ("0.1,0,0@0;0,0,0.5", "'0,0,0.5'"),
+    ("0.1,0,0@0;0,0,0.5@-1", "'0,0,0.5@-1'"),
+    ("0.1,0,0@1", "[1.0]"),
+    ("0.1,0,0@0;0,0,0.5@5;0,0,0@5", "[0.0, 5.0, 5.0]"),
+    ("0.1,0@0", "'0.1,0@0'"),
+])  # fmt: skip
+def test_scheduled_commands_errors_name_the_value(text, names):
+    with pytest.raises(GaitforgeError) as info:
+        ScheduledCommands.parse(text)
+    assert names in str(info.value) and "\n" not in str(info.value)
+
+
+def _body(t: np.ndarray, velocity) -> np.ndarray:
+    """Poses of a body moving with ``velocity(t) -> (vx, vy, vyaw)`` in its own frame (Euler-integrated)."""
+    poses = np.zeros((t.size, 3))
+    for k in range(1, t.size):
+        x, y, yaw = poses[k - 1]
+        vx, vy, vyaw = velocity(t[k - 1])
+        dt = t[k] - t[k - 1]
+        poses[k] = (x + (math.cos(yaw) * vx - math.sin(yaw) * vy) * dt,
+                    y + (math.sin(yaw) * vx + math.cos(yaw) * vy) * dt, yaw + vyaw * dt)  # fmt: skip
+    return poses
+
+
+def test_switch_response_of_a_perfect_step_is_the_windows_fill():
+    """A body that follows a switch at once: the trailing one-period mean is inside ±20 % after 0.8·T."""
+    t = np.arange(0, 8, 0.01)
+    command = lambda s: (0.2, 0.0, 0.0) if s < 4 else (0.0, 0.0, 0.5)  # noqa: E731
+    commands = np.array([command(s) for s in t])
+    out = switch_response(t, commands, _body(t, command), period=0.6)
+    assert len(out) == 1 and out[0]["t_s"] == pytest.approx(4.0) and out[0]["command"] == [0.0, 0.0, 0.5]
+    # vyaw: 0.8·T to reach 80 % (the first sample at which the mean of the window is ≥ 0.4)
+    assert out[0]["vyaw_s"] == pytest.approx(0.8 * 0.6, abs=0.015)
+    # vx falls into its ±0.02 m/s band around 0 once the window holds ≤ 10 % of the old 0.2
+    assert out[0]["vx_s"] == pytest.approx(0.9 * 0.6, abs=0.015)
+    assert out[0]["vy_s"] == 0.0 and out[0]["window_s"] == 0.6
+
+
+def test_switch_response_of_a_slow_ramp_and_a_never():
+    """A turn that ramps up over 2 s comes into the band later; one that stays at half the rate never."""
+    t = np.arange(0, 10, 0.01)
+    ramp = lambda s: (0.0, 0.0, 0.0) if s < 3 else (0.0, 0.0, 0.5 * min(1.0, (s - 3) / 2))  # noqa: E731
+    half = lambda s: (0.0, 0.0, 0.0) if s < 3 else (0.0, 0.0, 0.25)  # noqa: E731
+    asked = np.array([(0.0, 0.0, 0.0) if s < 3 else (0.0, 0.0, 0.5) for s in t])
+    late = switch_response(t, asked, _body(t, ramp), period=0.6)[0]["vyaw_s"]
+    # the ramp is at 80 % at 1.6 s, its trailing 0.6 s mean 0.3 s later
+    assert late == pytest.approx(1.9, abs=0.02)
+    assert switch_response(t, asked, _body(t, half), period=0.6)[0]["vyaw_s"] is None
+
+
+def test_switch_response_leaves_out_stops_and_scores_each_change_until_the_next():
+    t = np.arange(0, 9, 0.01)
+    plan = lambda s: (0.1, 0.0, 0.0) if s < 3 else ((0.0, 0.1, 0.0) if s < 6 else (math.nan,) * 3)  # noqa: E731
+    commands = np.array([plan(s) for s in t])
+    poses = _body(t, lambda s: (0.0, 0.0, 0.0) if s >= 6 else plan(s))
+    out = switch_response(t, commands, poses, period=0.5)
+    assert [o["t_s"] for o in out] == [pytest.approx(3.0)]  # the start (no change) and the stop: none
+    assert out[0]["vy_s"] == pytest.approx(0.4, abs=0.015) and out[0]["vx_s"] == pytest.approx(0.4, abs=0.015)
+    assert switch_response(t[:2], commands[:2], poses[:2], period=0.5) == []
+
+
+def test_a_schedule_in_mujoco_reports_its_switch_response():
+    """simulate's summary gains ``switch_response`` for a schedule: forward, then turning in place on the
+    omnidirectional gait; the turn is followed (within ±20 %) a little over a second after the switch."""
+    pytest.importorskip("mujoco")
+    from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
+    from gaitforge.robot.load import load_robot  # noqa: PLC0415
+    from gaitforge.sim.engine_driver import drive  # noqa: PLC0415
+    from gaitforge.sim.runner import Simulator  # noqa: PLC0415
+
+    robot = load_robot("nao")
+    params = resolve_params(robot, gait_path("nao-omni.json")).with_default_feedback(DEFAULT_GAINS)
+    engine = WalkEngine(robot, params)
+    result, driver = drive(Simulator(robot), engine, ScheduledCommands.parse("0.2,0,0@0;0,0,0.6@4"), 7.0)
+    summary = driver.summary()
+    assert result.summary()["falls"] == 0
+    (switch,) = summary["switch_response"]
+    assert switch["t_s"] == pytest.approx(4.0) and switch["command"] == [0.0, 0.0, 0.6]
+    assert switch["vyaw_s"] is not None and 0.5 < switch["vyaw_s"] < 2.0
+    assert switch["vx_s"] is not None and switch["vx_s"] < 2.0

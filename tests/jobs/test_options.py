@@ -55,6 +55,7 @@ def test_a_non_finite_gait_value_is_one_line_naming_the_flag():
     (["--d-xs", "-0.01"], ["--d-xs", "-0.01"]),  # a plain negative number argparse reads itself
     (["--command=-0.1,0,0"], ["--command=-0.1,0,0"]),
     (["--", "--command", "-0.1,0,0"], ["--", "--command", "-0.1,0,0"]),  # after "--" nothing is touched
+    (["--command", "-0.1,0,0@0;0,0,-0.5@10;stop@12"], ["--command=-0.1,0,0@0;0,0,-0.5@10;stop@12"]),  # a schedule
 ])
 def test_a_list_of_numbers_after_an_option_is_its_value(argv, joined):
     assert join_dash_values(argv) == joined
@@ -82,3 +83,9 @@ def test_the_command_source_the_options_describe():
     with pytest.raises(GaitforgeError, match="--command-every must be positive, got 0.0"):
         source("--command", "random", "--command-every", "0")
     assert math.isfinite(default.command.vx)
+    from gaitforge.engine.navigate import ScheduledCommands  # noqa: PLC0415
+
+    scheduled = source("--command=0.15,0,0@0;0,0,0.5@10")
+    assert isinstance(scheduled, ScheduledCommands) and scheduled.change_times == [10.0]
+    with pytest.raises(GaitforgeError, match="'0,0,x@10'"):
+        source("--command=0.15,0,0@0;0,0,x@10")

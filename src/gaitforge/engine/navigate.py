@@ -45,6 +45,51 @@ class ConstantCommand:
         return self.command
 
 
+class ScheduledCommands:
+    """A command from each start time on: ``[(t0, command0), (t1, command1), …]``, times increasing from 0."""
+
+    def __init__(self, schedule: list[tuple[float, WalkCommand]]) -> None:
+        if not schedule:
+            raise GaitforgeError("a command schedule needs at least one COMMAND@TIME")
+        times = [t for t, _ in schedule]
+        if times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
+            raise GaitforgeError(f"--command schedule times must start at 0 and increase, got {times}")
+        self.schedule = [(float(t), c) for t, c in schedule]
+
+    @classmethod
+    def parse(cls, text: str) -> ScheduledCommands:
+        """``"VX,VY,VYAW@T;…"`` (m/s, m/s, rad/s from T s on; ``stop@T`` stands), e.g.
+        ``"0.15,0,0@0;0,0,0.5@10"``; a one-line error naming the bad part."""
+        schedule = []
+        for part in (p.strip() for p in text.split(";")):
+            if not part:
+                continue
+            command, at, time = part.rpartition("@")
+            try:
+                start = float(time)
+            except ValueError:
+                start = math.nan
+            if not at or not (math.isfinite(start) and start >= 0):
+                raise GaitforgeError(f"--command schedule: {part!r} must be VX,VY,VYAW@T (T: start time, s ≥ 0)")
+            try:
+                schedule.append((start, WalkCommand.parse(command)))
+            except GaitforgeError:
+                raise GaitforgeError(f"--command schedule: {part!r} must be VX,VY,VYAW@T or stop@T") from None
+        return cls(schedule)
+
+    @property
+    def change_times(self) -> list[float]:
+        return [t for t, _ in self.schedule[1:]]
+
+    def __call__(self, t: float, pose: Pose2 | None) -> WalkCommand:
+        current = self.schedule[0][1]
+        for start, command in self.schedule:
+            if t + 1e-9 < start:
+                break
+            current = command
+        return current
+
+
 class RandomCommands:
     """A new uniformly random command within ``limits`` every ``every`` s, from ``seed``."""
 
@@ -228,3 +273,52 @@ def heading_and_drift(poses: np.ndarray, commands: np.ndarray, dt: float) -> dic
     dx, dy = poses[-1, 0] - poses[0, 0], poses[-1, 1] - poses[0, 1]
     return {"heading_drift_deg": math.degrees(drift), "lateral_drift_m": float(-s * dx + c * dy),
             "along_m": float(c * dx + s * dy)}  # fmt: skip
+
+
+#: Below these the ±20 % band of a command is this wide instead (m/s, m/s, rad/s): a zero command's band.
+SWITCH_FLOOR = (0.02, 0.02, 0.05)
+
+
+def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, period: float,
+                    tolerance: float = 0.2) -> list[dict]:  # fmt: skip
+    """For each command change: how long after it the measured velocity comes, and stays, within
+    ±``tolerance`` of the new command, per axis (s; None if it never does before the next change).
+
+    ``commands`` (n, 3): vx, vy, vyaw per cycle (NaN: a stop, left out); ``poses`` (n, 3): x, y, yaw.
+    The velocity at t is measured over the trailing gait period (t − T … t: the sway, and the two
+    steps' unequal turns under slip, average out; a perfect step response is inside the ±20 % band
+    0.8·T after the change), rotated into the heading at the window's middle; the band is
+    ±tolerance·|command|, at least :data:`SWITCH_FLOOR`. A change is a cycle whose command differs
+    from the one before.
+    """
+    n = t.size
+    if n < 3:
+        return []
+    dt = float(np.median(np.diff(t)))
+    yaw = np.unwrap(poses[:, 2])
+    lag = max(1, int(round(period / dt)))
+    measured = np.full((n, 3), np.nan)
+    i = np.arange(lag, n)
+    mid = (i + i - lag) // 2
+    d = poses[i, :2] - poses[i - lag, :2]
+    span = t[i] - t[i - lag]
+    c, s = np.cos(yaw[mid]), np.sin(yaw[mid])
+    measured[i] = np.column_stack([(c * d[:, 0] + s * d[:, 1]) / span, (-s * d[:, 0] + c * d[:, 1]) / span,
+                                   (yaw[i] - yaw[i - lag]) / span])  # fmt: skip
+    same = (commands[1:] == commands[:-1]) | (np.isnan(commands[1:]) & np.isnan(commands[:-1]))
+    changes = np.flatnonzero(~same.all(axis=1)) + 1
+    out = []
+    for k, start in enumerate(changes):
+        end = changes[k + 1] if k + 1 < len(changes) else n
+        command = commands[start]
+        if not np.isfinite(command).all():
+            continue
+        entry: dict = {"t_s": float(t[start]), "command": [float(v) for v in command], "window_s": period}
+        for axis, name in enumerate(("vx_s", "vy_s", "vyaw_s")):
+            band = max(tolerance * abs(command[axis]), SWITCH_FLOOR[axis])
+            inside = np.abs(measured[start:end, axis] - command[axis]) <= band
+            outside = np.flatnonzero(~inside)
+            first = 0 if outside.size == 0 else int(outside[-1]) + 1
+            entry[name] = None if first >= end - start else float(t[start + first] - t[start])
+        out.append(entry)
+    return out

@@ -88,9 +88,10 @@ def add_command_options(parser: argparse.ArgumentParser) -> None:
     # "--command -0.1,0,0" (walk backwards) is a value, not an option: join_dash_values() makes it
     # "--command=-0.1,0,0" before parsing, since argparse only knows plain negative numbers.
     group = parser.add_argument_group("walk commands (the walk engine)")
-    group.add_argument("--command", dest="walk_command", metavar="VX,VY,VYAW|random",
+    group.add_argument("--command", dest="walk_command", metavar="VX,VY,VYAW|random|SCHEDULE",
                        help="constant command in the robot's frame (m/s, m/s, rad/s), or 'random': a new random "
-                       "command within the limits every --command-every s, seeded by --seed "
+                       "command within the limits every --command-every s, seeded by --seed, or a schedule "
+                       "'VX,VY,VYAW@T;...' (each command from T s on, e.g. '0.15,0,0@0;0,0,0.5@10'; stop@T stands) "
                        "(default: the gait's own speed 2·Ds/T straight ahead)")  # fmt: skip
     group.add_argument("--command-every", type=float, default=2.0, metavar="S",
                        help="with --command random: seconds between commands (default 2)")
@@ -99,7 +100,7 @@ def add_command_options(parser: argparse.ArgumentParser) -> None:
 
 
 #: A value that starts with "-" but is a list of numbers ("-0.1,0,0"), not an option.
-DASH_VALUE = re.compile(r"^-[\d.]+(,-?[\d.]+)*$")
+DASH_VALUE = re.compile(r"^-[\d.]+(?:[,;@](?:-?[\d.]+|stop))*$")  # a command schedule's "…@T;…" too
 #: The negative numbers argparse itself already reads as values.
 PLAIN_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$")
 
@@ -131,7 +132,13 @@ def join_dash_values(argv: Sequence[str]) -> list[str]:
 def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
     """The command source the options describe (a one-line error for a bad one)."""
     from gaitforge.engine import WalkCommand, walk_limits  # noqa: PLC0415
-    from gaitforge.engine.navigate import ConstantCommand, RandomCommands, WaypointNavigator, parse_waypoints  # noqa: PLC0415
+    from gaitforge.engine.navigate import (  # noqa: PLC0415
+        ConstantCommand,
+        RandomCommands,
+        ScheduledCommands,
+        WaypointNavigator,
+        parse_waypoints,
+    )
     from gaitforge.errors import GaitforgeError  # noqa: PLC0415
 
     text = getattr(args, "walk_command", None)
@@ -146,6 +153,8 @@ def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
         if not (math.isfinite(every) and every > 0):
             raise GaitforgeError(f"--command-every must be positive, got {every}")
         return RandomCommands(limits, seed=getattr(args, "seed", 0), every=every)
+    if text and "@" in text:
+        return ScheduledCommands.parse(text)
     if text:
         return ConstantCommand(WalkCommand.parse(text))
     return ConstantCommand(WalkCommand(2 * params.step_length / params.period, 0.0, 0.0))

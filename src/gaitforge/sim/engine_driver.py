@@ -20,7 +20,13 @@ from typing import Any
 import numpy as np
 
 from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
-from gaitforge.engine.navigate import CommandSource, WaypointNavigator, heading_and_drift, tracking_summary
+from gaitforge.engine.navigate import (
+    CommandSource,
+    WaypointNavigator,
+    heading_and_drift,
+    switch_response,
+    tracking_summary,
+)
 from gaitforge.engine.stabiliser import yaw_from_quaternion
 from gaitforge.errors import GaitforgeError
 from gaitforge.sim.program import JointProgram, constant_program
@@ -106,6 +112,8 @@ class EngineDriver:
             return "stop" if k.stop else f"command vx {k.vx:.3g} m/s, vy {k.vy:.3g} m/s, vyaw {k.vyaw:.3g} rad/s"
         if isinstance(c, RandomCommands):
             return f"random commands every {c.every:g} s"
+        if hasattr(c, "schedule"):
+            return f"{len(c.schedule)} scheduled commands"
         if isinstance(c, WaypointNavigator):
             return f"{len(c.targets)} waypoints"
         return type(c).__name__
@@ -122,6 +130,8 @@ class EngineDriver:
             "engine_restarts": self.restarts,
         }
         out.update(self.engine.stabiliser.summary())
+        if hasattr(self.commands, "change_times"):  # a schedule: how fast each change was followed
+            out["switch_response"] = switch_response(t, commands, poses, self.engine.params.period)
         if isinstance(self.commands, WaypointNavigator):
             if poses.shape[0]:
                 self.commands.finish(float(t[-1]), Pose2(*poses[-1]))
