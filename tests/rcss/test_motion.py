@@ -111,3 +111,32 @@ def test_tracking_comes_from_the_ground_truth_poses_walk_by_walk() -> None:
     assert out["mean_yaw_rate_radps"] == pytest.approx(0.15, rel=1e-6)
     assert out["command_tracking"]["vyaw_rms_radps"] == pytest.approx(0.05, abs=0.01)
     assert out["drift_walk_s"] == pytest.approx(399 * CYCLE_S)
+
+
+@pytest.mark.parametrize("ramp", [None, 0.25])
+def test_a_stop_walks_on_the_spot_until_the_steps_are_zero_then_stands(ramp) -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S)
+    if ramp is not None:  # a gait that slows over four steps
+        limits = {"limit_max_start_step": ramp * params.step_length, "limit_max_step_change_x": ramp * params.step_length}
+        params = params.replace(extra=limits)
+    motion = engine_motion(robot, params)
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    for _ in range(int(3 * params.period / CYCLE_S)):
+        motion.next(sensors, None, CYCLE_S)
+    assert motion.engine.walking and not motion.stopped
+    assert motion.stop() and not motion.stopped
+    asked, t_stop = [], motion.t
+    while not motion.stopped and motion.t - t_stop < 5 * params.period:
+        motion.next(sensors, None, CYCLE_S)
+        asked.append(motion.engine.command)
+    assert motion.stopped and motion.engine.standing
+    stops = [c.stop for c in asked]
+    first_stop = stops.index(True)
+    assert all(stops[first_stop:]) and not any(stops[:first_stop])  # on the spot, then the stop for good
+    assert all(c.as_tuple() == (0.0, 0.0, 0.0) for c in asked[:first_stop])
+    # at least stop_on_the_spot periods on the spot; a ramp takes (at least) its three slowing steps more
+    on_the_spot = first_stop * CYCLE_S
+    assert on_the_spot >= motion.stop_on_the_spot * params.period - CYCLE_S
+    if ramp is not None:
+        assert on_the_spot >= (motion.stop_on_the_spot + 1.5) * params.period - CYCLE_S

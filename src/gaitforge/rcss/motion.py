@@ -123,8 +123,8 @@ class EngineMotion:
     commands: CommandSource
     hold: Mapping[str, float] = field(default_factory=dict)
     label: str = ""
-    #: Gait periods of walking on the spot before the stop step, when the agent asks for a stop.
-    stop_on_the_spot: float = 1.0
+    #: Gait periods of walking on the spot (steps of 0) before the stop step, when the agent asks for a stop.
+    stop_on_the_spot: float = 0.5
 
     def __post_init__(self) -> None:
         self.names = self.engine.names
@@ -168,11 +168,12 @@ class EngineMotion:
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
 
     def stop(self) -> bool:
-        """Come to a stand whatever the commands say: ``stop_on_the_spot`` gait periods on the spot (the
-        footstep planner brings the steps down to 0 at its rate limit), then the stop step. The stop
-        step straight from a fast walk's full steps fell (nao-simspark in rcssserver3d at 0.42 m/s)."""
+        """Come to a stand whatever the commands say: walk on the spot until the footstep planner has
+        brought the steps down to 0 (at its limits) and ``stop_on_the_spot`` gait periods more, then
+        the stop step. The stop step straight from a fast walk's full steps fell: nao-simspark in
+        rcssserver3d at 0.42 m/s, 15 of 16 stops; after a gait period on the spot, 2–3 of 16."""
         if self._stop_t is None:
-            self._stop_t = self.t
+            self._stop_t = math.inf
         return True
 
     @property
@@ -182,6 +183,8 @@ class EngineMotion:
     def _command(self, pose: Pose2 | None) -> WalkCommand:
         if self._stop_t is None:
             return self.commands(self.t, pose)
+        if self._stop_t == math.inf and not any(self.engine.planner.advance):
+            self._stop_t = self.t  # on the spot from here
         on_the_spot = self.t - self._stop_t < self.stop_on_the_spot * self.engine.params.period
         return WalkCommand(0.0, 0.0, 0.0) if on_the_spot else STOP
 
