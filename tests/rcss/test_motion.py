@@ -118,8 +118,8 @@ def test_a_stop_walks_on_the_spot_until_the_steps_are_zero_then_stands(ramp) -> 
     robot = load_robot("nao-simspark")
     params = default_params(robot, dt=CYCLE_S)
     if ramp is not None:  # a gait that slows over four steps
-        limits = {"limit_max_start_step": ramp * params.step_length, "limit_max_step_change_x": ramp * params.step_length}
-        params = params.replace(extra=limits)
+        step = ramp * params.step_length
+        params = params.replace(extra={"limit_max_start_step": step, "limit_max_step_change_x": step})
     motion = engine_motion(robot, params)
     sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
     for _ in range(int(3 * params.period / CYCLE_S)):
