@@ -114,10 +114,10 @@ def test_tracking_comes_from_the_ground_truth_poses_walk_by_walk() -> None:
 
 
 @pytest.mark.parametrize("ramp", [None, 0.25])
-def test_a_stop_walks_on_the_spot_until_the_steps_are_zero_then_stands(ramp) -> None:
+def test_a_stop_slows_down_walks_on_the_spot_then_stands(ramp) -> None:
     robot = load_robot("nao-simspark")
     params = default_params(robot, dt=CYCLE_S)
-    if ramp is not None:  # a gait that slows over four steps
+    if ramp is not None:  # a gait whose steps change by a quarter step at most
         step = ramp * params.step_length
         params = params.replace(extra={"limit_max_start_step": step, "limit_max_step_change_x": step})
     motion = engine_motion(robot, params)
@@ -126,17 +126,18 @@ def test_a_stop_walks_on_the_spot_until_the_steps_are_zero_then_stands(ramp) -> 
         motion.next(sensors, None, CYCLE_S)
     assert motion.engine.walking and not motion.stopped
     assert motion.stop() and not motion.stopped
-    asked, t_stop = [], motion.t
-    while not motion.stopped and motion.t - t_stop < 5 * params.period:
+    asked, advances, t_stop = [], [], motion.t
+    while not motion.stopped and motion.t - t_stop < 8 * params.period:
         motion.next(sensors, None, CYCLE_S)
         asked.append(motion.engine.command)
+        advances.append(motion.engine.planner.advance[0])
     assert motion.stopped and motion.engine.standing
     stops = [c.stop for c in asked]
     first_stop = stops.index(True)
-    assert all(stops[first_stop:]) and not any(stops[:first_stop])  # on the spot, then the stop for good
-    assert all(c.as_tuple() == (0.0, 0.0, 0.0) for c in asked[:first_stop])
-    # at least stop_on_the_spot periods on the spot; a ramp takes (at least) its three slowing steps more
-    on_the_spot = first_stop * CYCLE_S
-    assert on_the_spot >= motion.stop_on_the_spot * params.period - CYCLE_S
-    if ramp is not None:
-        assert on_the_spot >= (motion.stop_on_the_spot + 1.5) * params.period - CYCLE_S
+    assert all(stops[first_stop:]) and not any(stops[:first_stop])  # slowing, on the spot, then the stop for good
+    vx = np.array([c.vx for c in asked[:first_stop]])
+    ramp_cycles = int(round(motion.stop_ramp * params.period / CYCLE_S))
+    assert np.all(np.diff(vx) <= 1e-12) and vx[0] > 0 and np.all(vx[ramp_cycles:] == 0.0)
+    assert np.all(np.diff(advances[:first_stop]) <= 1e-12)  # the steps only shorten
+    zero = next(i for i, a in enumerate(advances) if a == 0.0)
+    assert (first_stop - zero) * CYCLE_S >= motion.stop_on_the_spot * params.period - CYCLE_S

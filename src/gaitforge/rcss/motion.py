@@ -123,7 +123,9 @@ class EngineMotion:
     commands: CommandSource
     hold: Mapping[str, float] = field(default_factory=dict)
     label: str = ""
-    #: Gait periods of walking on the spot (steps of 0) before the stop step, when the agent asks for a stop.
+    #: When the agent asks for a stop: gait periods to bring the command down to 0, then of steps of 0
+    #: on the spot before the stop step.
+    stop_ramp: float = 2.0
     stop_on_the_spot: float = 0.5
 
     def __post_init__(self) -> None:
@@ -134,6 +136,8 @@ class EngineMotion:
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
         self._stop_t: float | None = None
+        self._zero_t: float | None = None
+        self._stop_from = (0.0, 0.0, 0.0)
         self._walks: list[list[tuple[float, ...]]] = [[]]  # per walk: (t, vx, vy, vyaw, x, y, yaw)
 
     def reset(self) -> None:
@@ -168,12 +172,13 @@ class EngineMotion:
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
 
     def stop(self) -> bool:
-        """Come to a stand whatever the commands say: walk on the spot until the footstep planner has
-        brought the steps down to 0 (at its limits) and ``stop_on_the_spot`` gait periods more, then
-        the stop step. The stop step straight from a fast walk's full steps fell: nao-simspark in
-        rcssserver3d at 0.42 m/s, 15 of 16 stops; after a gait period on the spot, 2–3 of 16."""
+        """Come to a stand whatever the commands say: the last command brought down to 0 linearly over
+        ``stop_ramp`` gait periods, steps of 0 on the spot for ``stop_on_the_spot`` periods once the
+        footstep planner has reached them, then the stop step. The stop step straight from a fast
+        walk's full steps fell: nao-simspark in rcssserver3d at 0.42 m/s, 15 of 16 stops."""
         if self._stop_t is None:
-            self._stop_t = math.inf
+            self._stop_t, self._zero_t = self.t, None
+            self._stop_from = (0.0, 0.0, 0.0) if self.engine.command.stop else self.engine.command.as_tuple()
         return True
 
     @property
@@ -183,9 +188,13 @@ class EngineMotion:
     def _command(self, pose: Pose2 | None) -> WalkCommand:
         if self._stop_t is None:
             return self.commands(self.t, pose)
-        if self._stop_t == math.inf and not any(self.engine.planner.advance):
-            self._stop_t = self.t  # on the spot from here
-        on_the_spot = self.t - self._stop_t < self.stop_on_the_spot * self.engine.params.period
+        period = self.engine.params.period
+        left = 1.0 - (self.t - self._stop_t) / (self.stop_ramp * period) if self.stop_ramp > 0 else 0.0
+        if left > 0.0:
+            return WalkCommand(*(left * v for v in self._stop_from))
+        if self._zero_t is None and not any(self.engine.planner.advance):
+            self._zero_t = self.t  # on the spot from here
+        on_the_spot = self._zero_t is None or self.t - self._zero_t < self.stop_on_the_spot * period
         return WalkCommand(0.0, 0.0, 0.0) if on_the_spot else STOP
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
