@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gaitforge.engine import Pose2, WalkCommand
-from gaitforge.engine.navigate import ConstantCommand
+from gaitforge.engine.navigate import ConstantCommand, ScheduledCommands
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import (
@@ -111,6 +111,26 @@ def test_tracking_comes_from_the_ground_truth_poses_walk_by_walk() -> None:
     assert out["mean_yaw_rate_radps"] == pytest.approx(0.15, rel=1e-6)
     assert out["command_tracking"]["vyaw_rms_radps"] == pytest.approx(0.05, abs=0.01)
     assert out["drift_walk_s"] == pytest.approx(399 * CYCLE_S)
+
+
+def test_each_walks_switches_are_timed_from_the_ground_truth() -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S)
+    schedule = ScheduledCommands([(0.0, WalkCommand(0.0, 0.0, 0.0)), (4.0, WalkCommand(0.0, 0.0, 0.2))])
+    motion = engine_motion(robot, params, schedule)
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    for lag in (0.5, 1.5):  # a "measured" turn that begins 0.5 s, then 1.5 s, after the command
+        motion.reset()
+        yaw = 0.0
+        for _ in range(500):
+            yaw += 0.2 * CYCLE_S if motion.t >= 4.0 + lag else 0.0
+            motion.next(sensors, Pose2(0.0, 0.0, yaw), CYCLE_S)
+    turns = [entry for entry in motion.tracking()["switch_response"] if entry["command"][2] == 0.2]
+    assert [entry["walk"] for entry in turns] == [0, 1]
+    half = params.period / 2  # the yaw rate is measured over one step: inside ±20 % 0.8 of it after the turn began
+    for entry, lag in zip(turns, (0.5, 1.5)):
+        assert entry["t_s"] == pytest.approx(4.0, abs=CYCLE_S)
+        assert entry["vyaw_s"] == pytest.approx(lag + 0.8 * half, abs=2 * CYCLE_S)
 
 
 @pytest.mark.parametrize("ramp", [None, 0.25])

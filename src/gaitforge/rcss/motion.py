@@ -24,7 +24,13 @@ from typing import Any, Protocol
 import numpy as np
 
 from gaitforge.engine import STOP, Pose2, Sensors, WalkCommand, WalkEngine
-from gaitforge.engine.navigate import CommandSource, ConstantCommand, heading_and_drift, tracking_summary
+from gaitforge.engine.navigate import (
+    CommandSource,
+    ConstantCommand,
+    heading_and_drift,
+    switch_response,
+    tracking_summary,
+)
 from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
 from gaitforge.rcss.program import WalkProgram
@@ -151,9 +157,11 @@ class EngineMotion:
 
     def tracking(self) -> dict[str, Any]:
         """``command_tracking`` (RMS per axis over every walk between beams, pooled by samples),
-        and ``heading_drift_deg`` / ``lateral_drift_m`` / ``along_m`` / ``mean_yaw_rate_radps`` (the
-        unwrapped turn over its time) of the longest walk, from the server's ground truth
-        (:func:`~gaitforge.engine.navigate.tracking_summary`); {} without ground truth."""
+        ``heading_drift_deg`` / ``lateral_drift_m`` / ``along_m`` / ``mean_yaw_rate_radps`` (the
+        unwrapped turn over its time) of the longest walk, and ``switch_response`` (each command
+        change of every walk, :func:`~gaitforge.engine.navigate.switch_response`, with its walk's
+        index), from the server's ground truth (:func:`~gaitforge.engine.navigate.tracking_summary`);
+        {} without ground truth."""
         walks = [np.asarray(w, dtype=float) for w in self._walks if len(w) >= 3]
         if not walks:
             return {}
@@ -164,12 +172,14 @@ class EngineMotion:
         for key in ("vx_rms_mps", "vy_rms_mps", "vyaw_rms_radps"):
             if samples:
                 pooled[key] = math.sqrt(sum(p.get(key, 0.0) ** 2 * p["samples"] for p in parts) / samples)
+        switches = [dict(entry, walk=k) for k, w in enumerate(walks)
+                    for entry in switch_response(w[:, 0], w[:, 1:4], w[:, 4:7], period)]  # fmt: skip
         longest = max(walks, key=len)
         drift = heading_and_drift(longest[:, 4:7], longest[:, 1:4], float(np.median(np.diff(longest[:, 0]))))
         span = float(longest[-1, 0] - longest[0, 0])
         turned = float(np.unwrap(longest[:, 6])[-1] - longest[0, 6])
         return {"command_tracking": pooled, **drift, "drift_walk_s": span,
-                "mean_yaw_rate_radps": turned / span if span > 0 else 0.0}  # fmt: skip
+                "mean_yaw_rate_radps": turned / span if span > 0 else 0.0, "switch_response": switches}  # fmt: skip
 
     def stop(self) -> bool:
         """Come to a stand whatever the commands say: the last command brought down to 0 linearly over
