@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shutil
 import sys
 import tempfile
@@ -95,8 +96,21 @@ def row(robot: str, name: str, argv: list[str], s: dict) -> str:
     per10 = f"{10 * abs(lateral) / along:.3f}" if along > 1 else "–"
     wps = s.get("waypoints")
     reached = f"{sum(w['reached'] for w in wps)}/{len(wps)}" if wps else "–"
-    return (f"| {robot} | {name} | `{' '.join(argv)}` | {t:g} | {s['falls']} | {s['steps']} | {s['speed_mps']:.3f} | "
+    return (f"| {robot} | {name} | `{' '.join(argv)}` | {t:g} | {s['falls']} | {s['steps']} | {mean(argv, s)} | "
             f"{s['heading_drift_deg']:.1f} | {lateral:.3f} ({per10}) | {rms} | {reached} |")  # fmt: skip
+
+
+def mean(argv: list[str], s: dict) -> str:
+    """The run's mean vx / vy (along and across the start heading) / vyaw (for a constant command: the
+    commanded turn plus the heading drift), start and falls included."""
+    t = s["time_s"]
+    text = argv[-1].removeprefix("--command=")
+    try:
+        vyaw = float(text.split(",")[2]) + math.radians(s["heading_drift_deg"]) / t
+    except (IndexError, ValueError):
+        vyaw = math.nan
+    yaw = f"{vyaw:.3f}" if math.isfinite(vyaw) else "–"
+    return f"{s.get('along_m', 0.0) / t:.3f} / {s.get('lateral_drift_m', 0.0) / t:.3f} / {yaw}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -108,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
     work = Path(tempfile.mkdtemp(prefix="gaitforge-engine-figures-"))
     img = Path("docs/img")
     img.mkdir(parents=True, exist_ok=True)
-    lines = ["| robot | case | command | time s | falls | steps | speed m/s (x) | heading drift ° "
+    lines = ["| robot | case | command | time s | falls | steps | mean vx / vy / vyaw | heading drift ° "
              "| lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     switches = ["| robot | case | command | falls | vx within ±20 % after s | vy | vyaw |", "|---|---|---|---|---|---|---|"]

@@ -332,17 +332,18 @@ def _body(t: np.ndarray, velocity) -> np.ndarray:
 
 
 def test_switch_response_of_a_perfect_step_is_the_windows_fill():
-    """A body that follows a switch at once: the trailing one-period mean is inside ±20 % after 0.8·T."""
+    """A body that follows a switch at once: the trailing means (vx, vy over T, vyaw over T/2) are inside
+    ±20 % once 80 % of their window lies after the change."""
     t = np.arange(0, 8, 0.01)
     command = lambda s: (0.2, 0.0, 0.0) if s < 4 else (0.0, 0.0, 0.5)  # noqa: E731
     commands = np.array([command(s) for s in t])
     out = switch_response(t, commands, _body(t, command), period=0.6)
     assert len(out) == 1 and out[0]["t_s"] == pytest.approx(4.0) and out[0]["command"] == [0.0, 0.0, 0.5]
-    # vyaw: 0.8·T to reach 80 % (the first sample at which the mean of the window is ≥ 0.4)
-    assert out[0]["vyaw_s"] == pytest.approx(0.8 * 0.6, abs=0.015)
+    # vyaw: 0.8·T/2 to reach 80 % (the first sample at which the mean of the window is ≥ 0.4)
+    assert out[0]["vyaw_s"] == pytest.approx(0.8 * 0.3, abs=0.015)
     # vx falls into its ±0.02 m/s band around 0 once the window holds ≤ 10 % of the old 0.2
     assert out[0]["vx_s"] == pytest.approx(0.9 * 0.6, abs=0.015)
-    assert out[0]["vy_s"] == 0.0 and out[0]["window_s"] == 0.6
+    assert out[0]["vy_s"] == 0.0 and out[0]["window_s"] == [0.6, 0.6, 0.3]
 
 
 def test_switch_response_of_a_slow_ramp_and_a_never():
@@ -352,8 +353,8 @@ def test_switch_response_of_a_slow_ramp_and_a_never():
     half = lambda s: (0.0, 0.0, 0.0) if s < 3 else (0.0, 0.0, 0.25)  # noqa: E731
     asked = np.array([(0.0, 0.0, 0.0) if s < 3 else (0.0, 0.0, 0.5) for s in t])
     late = switch_response(t, asked, _body(t, ramp), period=0.6)[0]["vyaw_s"]
-    # the ramp is at 80 % at 1.6 s, its trailing 0.6 s mean 0.3 s later
-    assert late == pytest.approx(1.9, abs=0.02)
+    # the ramp is at 80 % at 1.6 s, its trailing 0.3 s mean 0.15 s later
+    assert late == pytest.approx(1.75, abs=0.02)
     assert switch_response(t, asked, _body(t, half), period=0.6)[0]["vyaw_s"] is None
 
 
@@ -387,5 +388,5 @@ def test_a_schedule_in_mujoco_reports_its_switch_response():
     assert result.summary()["falls"] == 0
     (switch,) = summary["switch_response"]
     assert switch["t_s"] == pytest.approx(4.0) and switch["command"] == [0.0, 0.0, 0.6]
-    assert switch["vyaw_s"] is not None and 0.5 < switch["vyaw_s"] < 2.0
+    assert switch["vyaw_s"] is not None and 0.3 < switch["vyaw_s"] < 2.0
     assert switch["vx_s"] is not None and switch["vx_s"] < 2.0

@@ -1,4 +1,4 @@
-"""Where the commands come from: constant, random every few seconds, or walking to waypoints.
+"""Where the commands come from: constant, a schedule, random every few seconds, or walking to waypoints.
 
 A *command source* is called once per control cycle with the walk's time
 and, where the body knows it, its pose (x, y, heading) in the start frame;
@@ -13,7 +13,10 @@ waypoint is reached, else it walks on to it again (``retries`` times at most,
 then it is recorded as not reached) and goes on to the next.
 :func:`tracking_summary` scores how well the measured torso followed the
 commands (RMS of the velocity error per axis, measured over one gait period,
-after ``settle`` s of each new command).
+after ``settle`` s of each new command). :class:`ScheduledCommands` plays
+``--command "VX,VY,VYAW@T;…"`` (each command from its start time on), and
+:func:`switch_response` says, for each change, how long the measured velocity
+took to come and stay within ±20 % of the new command.
 """
 
 from __future__ import annotations
@@ -285,9 +288,10 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
     ±``tolerance`` of the new command, per axis (s; None if it never does before the next change).
 
     ``commands`` (n, 3): vx, vy, vyaw per cycle (NaN: a stop, left out); ``poses`` (n, 3): x, y, yaw.
-    The velocity at t is measured over the trailing gait period (t − T … t: the sway, and the two
-    steps' unequal turns under slip, average out; a perfect step response is inside the ±20 % band
-    0.8·T after the change), rotated into the heading at the window's middle; the band is
+    The velocity at t is measured over a trailing window: vx and vy over the gait period T (t − T … t,
+    rotated into the heading at its middle: the sway averages out), vyaw over one step T/2 (each step of
+    a turn turns the trunk by its planned angle, so this is the step's own turn rate; a perfect step
+    response is inside the ±20 % band 0.8 of a window after the change). The band is
     ±tolerance·|command|, at least :data:`SWITCH_FLOOR`. A change is a cycle whose command differs
     from the one before.
     """
@@ -296,15 +300,17 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
         return []
     dt = float(np.median(np.diff(t)))
     yaw = np.unwrap(poses[:, 2])
-    lag = max(1, int(round(period / dt)))
     measured = np.full((n, 3), np.nan)
+    lag = max(1, int(round(period / dt)))
     i = np.arange(lag, n)
     mid = (i + i - lag) // 2
     d = poses[i, :2] - poses[i - lag, :2]
     span = t[i] - t[i - lag]
     c, s = np.cos(yaw[mid]), np.sin(yaw[mid])
-    measured[i] = np.column_stack([(c * d[:, 0] + s * d[:, 1]) / span, (-s * d[:, 0] + c * d[:, 1]) / span,
-                                   (yaw[i] - yaw[i - lag]) / span])  # fmt: skip
+    measured[i, 0] = (c * d[:, 0] + s * d[:, 1]) / span
+    measured[i, 1] = (-s * d[:, 0] + c * d[:, 1]) / span
+    step = max(1, int(round(period / 2 / dt)))
+    measured[step:, 2] = (yaw[step:] - yaw[:-step]) / (t[step:] - t[:-step])
     same = (commands[1:] == commands[:-1]) | (np.isnan(commands[1:]) & np.isnan(commands[:-1]))
     changes = np.flatnonzero(~same.all(axis=1)) + 1
     out = []
@@ -313,7 +319,8 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
         command = commands[start]
         if not np.isfinite(command).all():
             continue
-        entry: dict = {"t_s": float(t[start]), "command": [float(v) for v in command], "window_s": period}
+        entry: dict = {"t_s": float(t[start]), "command": [float(v) for v in command],
+                       "window_s": [period, period, period / 2]}  # fmt: skip
         for axis, name in enumerate(("vx_s", "vy_s", "vyaw_s")):
             band = max(tolerance * abs(command[axis]), SWITCH_FLOOR[axis])
             inside = np.abs(measured[start:end, axis] - command[axis]) <= band

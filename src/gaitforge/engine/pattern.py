@@ -277,6 +277,7 @@ class PatternGenerator:
         }
         self.segment = self._rest_segment(0.0, pose)
         self.standing = True
+        self._side_open = 0.0  # how much wider than W the last step's side step left the feet (toward its swing)
 
     def _rest_segment(self, t0: float, pose: Pose2) -> HipSegment:
         return HipSegment(t0, math.inf, pose, _ZERO, _ZERO, _ZERO)
@@ -330,9 +331,15 @@ class PatternGenerator:
         profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
-        # How much wider than W the feet stand (signed toward the swing side) at the step's start and end.
-        opening0 = frame.relative(step.start).y + s * self.width
+        # How much wider than W the feet stand (signed toward the swing side) at the step's end.
         opening = swing_rel.y + s * self.width
+        # The side step's part of it (2·a_y when this foot leads the side step, else 0) at the step's start
+        # (what the last step opened, seen from the other foot) and end: the sway follows the side step only,
+        # so a walk without one (straight, turning: their landings' mm of geometry) keeps the thesis' sway.
+        lead = -s * step.advance[1] > 0  # the swing foot is on the side the step moves to
+        side0 = 0.0 if first else -self._side_open
+        side1 = 2.0 * step.advance[1] if lead and not last else 0.0
+        self._side_open = side1
         t = self.timing
         k_toe, k_apex, end = delay + t.toe_off, delay + t.apex, delay + self.half_period + rest
         if last:
@@ -353,7 +360,7 @@ class PatternGenerator:
         spline = _spline if p.smoothness == "C2" else _c1_spline
         x = spline(x_knots, x_values, (sx[1], x_end[1]), (sx[2], x_end[2]))
         # The sway keys about the point between the feet, which a side step moves uniformly through the step.
-        shift = [0.0 if last else (opening0 + (opening - opening0) * (k - delay) / self.half_period) / 2
+        shift = [0.0 if last else (side0 + (side1 - side0) * (k - delay) / self.half_period) / 2
                  for k in (k_toe, k_apex)]  # fmt: skip
         y_knots = [0.0, k_toe, k_apex, end]
         y_values = [sy[0], -s * p.d_ym + shift[0], -s * p.d_ye + shift[1], y_end[0]]
