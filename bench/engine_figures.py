@@ -90,7 +90,8 @@ def row(robot: str, name: str, argv: list[str], s: dict) -> str:
         return f"| {robot} | {name} | `{' '.join(argv)}` | {s['error']} |||||||"
     t = s["time_s"]
     track = s.get("command_tracking", {})
-    rms = " / ".join(f"{track[k]:.3f}" for k in ("vx_rms_mps", "vy_rms_mps", "vyaw_rms_radps") if k in track) or "–"
+    keys = ("vx_rms_mps", "vy_rms_mps", "vyaw_rms_radps")
+    rms = " / ".join(f"{track[k]:.3f}" for k in keys if track.get(k) is not None) or "–"
     along = s.get("along_m", 0.0)
     lateral = s.get("lateral_drift_m", 0.0)
     per10 = f"{10 * abs(lateral) / along:.3f}" if along > 1 else "–"

@@ -390,3 +390,13 @@ def test_a_schedule_in_mujoco_reports_its_switch_response():
     assert switch["t_s"] == pytest.approx(4.0) and switch["command"] == [0.0, 0.0, 0.6]
     assert switch["vyaw_s"] is not None and 0.3 < switch["vyaw_s"] < 2.0
     assert switch["vx_s"] is not None and switch["vx_s"] < 2.0
+
+
+def test_tracking_summary_leaves_out_a_stop_inside_a_window():
+    """A lone stop cycle between two commands (its window's ends both command) is not scored: no NaN RMS."""
+    t = np.arange(0, 6, 0.01)
+    commands = np.tile([0.1, 0.0, 0.0], (t.size, 1))
+    commands[300] = np.nan
+    poses = np.column_stack([0.1 * t, np.zeros_like(t), np.zeros_like(t)])
+    out = tracking_summary(t, commands, poses, period=0.5, settle=0.0)
+    assert out["samples"] > 0 and math.isfinite(out["vx_rms_mps"])

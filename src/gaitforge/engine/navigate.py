@@ -257,6 +257,7 @@ def tracking_summary(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, per
     # A cycle counts once the change before it has settled, and while its window ends before the next change.
     ok = (t[idx] - last_change[idx] >= max(settle, period / 2) - 1e-9) & (next_change[idx] - t[idx] > period / 2 + 1e-9)
     ok &= np.isfinite(commands[idx - half]).all(axis=1) & np.isfinite(commands[idx + half]).all(axis=1)
+    ok &= np.isfinite(commands[idx]).all(axis=1)  # a stop between two commands is no command to score
     if not ok.any():
         return {"samples": 0}
     err = measured[ok] - commands[idx][ok]
