@@ -126,7 +126,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["| robot | case | command | time s | falls | steps | mean vx / vy / vyaw | heading drift ° "
              "| lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
-    switches = ["| robot | case | command | falls | vx within ±20 % after s | vy | vyaw |", "|---|---|---|---|---|---|---|"]
+    switches = ["| robot | case | command | falls | vx within ±20 % after s | vy | vyaw |",
+                "|---|---|---|---|---|---|---|"]
     for spec in args.robots.split(","):
         for name, extra, duration in cases(spec, args.quick):
             s = run_case(spec, name, extra, duration, work)

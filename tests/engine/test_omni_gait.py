@@ -1,4 +1,4 @@
-"""The shipped omnidirectional nao gait (gaits/nao-omni.json): its limits, and that it side-steps and turns in MuJoCo."""
+"""The shipped omnidirectional nao gait (gaits/nao-omni.json): its limits; it side-steps and turns in MuJoCo."""
 
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ def _gait():
 
 def test_the_omni_gait_is_the_fast_gait_with_its_measured_limits():
     robot, params = _gait()
-    assert params.period == pytest.approx(0.6) and 2 * params.step_length / params.period == pytest.approx(0.1333, abs=1e-4)
+    assert params.period == pytest.approx(0.6)
+    assert 2 * params.step_length / params.period == pytest.approx(0.1333, abs=1e-4)
     lim = walk_limits(robot, params)
     assert (lim.max_vy, lim.max_vyaw, lim.max_vx_back) == pytest.approx((0.12, 0.6, 0.1))
     # the legs' roll model alone (no gait-file limits) already allows ~0.11 m/s sideways at this gait
