@@ -82,7 +82,7 @@ def test_start_poses_follow_the_seed_within_the_jitter(nao):
     poses = np.array([objective.start_pose(seed, r) for seed in range(20) for r in range(3)])
     assert objective.start_pose(7, 1) == objective.start_pose(7, 1)
     assert objective.start_pose(7, 1) != objective.start_pose(7, 2) != objective.start_pose(8, 1)
-    assert np.all(np.abs(poses[:, 0] + 14.0) <= 0.03 + 1e-9) and np.all(np.abs(poses[:, 1] - 1.0) <= 0.03 + 1e-9)
+    assert np.all(np.abs(poses[:, 0] + 14.0) <= 0.03 + 1e-9) and np.all(np.abs(poses[:, 1] - 4.0) <= 0.03 + 1e-9)
     assert np.all(np.abs(poses[:, 2]) <= math.radians(3.0) + 1e-9)
     assert np.ptp(poses[:, 0]) > 0.03 and np.ptp(poses[:, 2]) > math.radians(3.0)  # they do spread
 

@@ -242,7 +242,7 @@ def test_simspark_scene_init_beam_and_hinge_speeds() -> None:
     assert agent.handshake() == "(scene rsg/agent/nao/nao.rsg)"
     replies = drive(agent, [spark_msg(500.0 + 0.02 * k, angle_deg=30.0) for k in range(60)])
     assert replies[0] == "(init (unum 1)(teamname test))(syn)"
-    assert replies[1].startswith("(beam -14 1 0)")
+    assert replies[1].startswith("(beam -14 4 0)")
     speeds = [float(s) for s in re.findall(r"\(lle\d (\S+)\)", replies[20])]
     # P control on the angle error: server target −(0.3 ± 0.1) rad, measured +30°: clamped at −6.14 rad/s
     assert len(speeds) == 6 and all(-6.14 <= s <= 6.14 for s in speeds)

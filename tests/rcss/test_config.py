@@ -13,7 +13,7 @@ from gaitforge.rcss.config import AgentConfig
 
 def test_each_server_has_its_port_robot_start_and_field_end() -> None:
     spark = AgentConfig.for_server("rcssserver3d")
-    assert (spark.port, spark.robot_type, spark.beam, spark.rebeam_x) == (3100, "nao", (-14.0, 1.0, 0.0), 13.0)
+    assert (spark.port, spark.robot_type, spark.beam, spark.rebeam_x) == (3100, "nao", (-14.0, 4.0, 0.0), 13.0)
     mj = AgentConfig.for_server("rcssservermj")
     assert (mj.port, mj.robot_type, mj.beam, mj.rebeam_x) == (60000, "K1", (-25.0, 4.0, 0.0), 25.0)
     assert spark.scene == NAO_SCENE and not spark.stop_on_fall

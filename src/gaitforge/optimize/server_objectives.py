@@ -36,7 +36,7 @@ roll-out, never an exception.
 
 One roll-out (seed s, roll-out r)
 ---------------------------------
-* Start pose: the server's start beam (rcssserver3d (−14, 1, 0°),
+* Start pose: the server's start beam (rcssserver3d (−14, 4, 0°),
   rcssservermj (−25, 4, 0°); :meth:`~gaitforge.rcss.config.AgentConfig.for_server`)
   plus x, y jitter uniform in ±``jitter_xy`` (3 cm) and a heading uniform in
   ±``jitter_heading_deg`` (3°), drawn from ``numpy.random.default_rng([s, r])``.

@@ -60,11 +60,14 @@ class AgentConfig:
 
         rcssservermj (SSim rules: 55 × 36 m field): beam (-25, 4, 0°),
         re-beam past x = 25 m. rcssserver3d (30 × 20 m field): beam
-        (-14, 1, 0°), re-beam past x = 13 m, as FCP's released walk does
-        (y = 1 keeps the robot clear of the ball at the centre spot).
+        (-14, 4, 0°), re-beam past x = 13 m. FCP's released walk was measured
+        from y = 1, which passes the ball on the centre spot at 1 m; a walk that
+        drifts sideways by 1–2 m over the field's length (the fast rcssserver3d
+        gait does) kicks the ball and falls over it where it rolled: 13 falls in
+        four 300 s runs from y = 1, 5 from y = 4.
         """
         if server == RCSSSERVER3D:
-            base: dict[str, Any] = {"port": 3100, "robot_type": "nao", "beam": (-14.0, 1.0, 0.0), "rebeam_x": 13.0}
+            base: dict[str, Any] = {"port": 3100, "robot_type": "nao", "beam": (-14.0, 4.0, 0.0), "rebeam_x": 13.0}
         else:
             base = {"port": 60000, "robot_type": "K1", "beam": (-25.0, 4.0, 0.0), "rebeam_x": 25.0}
         base.update(changes)
