@@ -1,53 +1,231 @@
-"""The capture-point step adjustment (``step_adjust``): a measured velocity error moves the next footstep."""
+"""Capture-point stepping (engine.step_adjust): the error estimate, the push detector, the swing re-planned
+in flight (C², within the limits), the quick step, the foot levelling, and the engine using them."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
 
 from gaitforge.engine import Sensors, WalkCommand, WalkEngine
+from gaitforge.engine.footsteps import Pose2
+from gaitforge.engine.step_adjust import (
+    CaptureError,
+    CaptureStepper,
+    PushDetector,
+    StepAdjustSettings,
+    SwingShift,
+    SwingWarp,
+    capture_landing,
+    level_correction,
+    quick_segment,
+)
+from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
+from gaitforge.stability.capture import StepLimits
 
 ROBOT = load_robot("nao")
 PARAMS = default_params(ROBOT)
 GO = WalkCommand(2 * PARAMS.step_length / PARAMS.period, 0.0, 0.0)
+Z_C = 0.25
+LIMITS = StepLimits(forward=0.15, backward=0.08, min_width=0.09, max_width=0.18, min_time=0.1, max_time=0.5)
 
 
-def _walk(push: tuple[float, float], step_adjust: bool, seconds: float = 4.0):
-    """Step an engine whose body moves exactly as planned, plus ``push`` (m/s, robot frame) from 2 s on."""
-    engine = WalkEngine(ROBOT, PARAMS, step_adjust=step_adjust)
-    dt, last = 0.02, None
+# -- the pieces on numbers -----------------------------------------------------------------
+
+
+def test_capture_error_from_tilt_and_velocity():
+    est = CaptureError(Z_C)
+    w = math.sqrt(9.81 / Z_C)
+    assert est.omega == pytest.approx(w)
+    # pitched forward by 0.1 rad, rolled by 0.05 rad (the body's y toward −z: leaning right)
+    e = est.heading_frame(0.1, 0.05, None, (0.0, 0.0), 0.0)
+    assert e == pytest.approx([Z_C * math.sin(0.1), -Z_C * math.sin(0.05)])
+    # upright, 0.3 m/s faster forwards than planned and 0.1 m/s to the left
+    e = est.heading_frame(0.0, 0.0, (0.45, 0.1, 0.0), (0.15, 0.0), 0.0)
+    assert e == pytest.approx([0.3 / w, 0.1 / w])
+    # the planned velocity is turned into the heading frame, the error back into the engine's
+    yaw = math.pi / 2
+    e = est.heading_frame(0.0, 0.0, (0.45, 0.0, 0.0), (0.0, 0.15), yaw)
+    assert e == pytest.approx([0.3 / w, 0.0], abs=1e-12)
+    assert est.world(e, yaw) == pytest.approx([0.0, 0.3 / w], abs=1e-12)
+    with pytest.raises(GaitforgeError, match="z_c"):
+        CaptureError(0.0)
+
+
+def test_push_detector_has_hysteresis_and_counts_pushes():
+    det = PushDetector((0.04, 0.02), release=0.5)
+    assert det.level(np.array([0.04, 0.0])) == pytest.approx(1.0)
+    assert det.level(np.array([0.0, 0.02])) == pytest.approx(1.0)
+    assert not det.update(np.array([0.03, 0.0]))
+    assert det.update(np.array([0.05, 0.0]))
+    assert det.update(np.array([0.03, 0.0]))  # still on inside the threshold ...
+    assert not det.update(np.array([0.01, 0.0]))  # ... off inside half of it
+    assert det.update(np.array([0.0, -0.03])) and det.pushes == 2
+
+
+def test_capture_landing_is_the_pendulums_growth():
+    w = math.sqrt(9.81 / Z_C)
+    assert capture_landing(np.array([0.02, -0.01]), 0.2, w) == pytest.approx([0.02 * math.exp(0.2 * w),
+                                                                              -0.01 * math.exp(0.2 * w)])  # fmt: skip
+    assert capture_landing(np.array([0.02, 0.0]), -1.0, w, gain=0.5) == pytest.approx([0.01, 0.0])
+
+
+def test_swing_shift_is_c2_at_a_replan_and_holds_its_target():
+    first = SwingShift(1.0, 1.4, (np.zeros(2), np.zeros(2), np.zeros(2)), np.array([0.05, -0.02]))
+    assert first(np.array([1.0]))[0] == pytest.approx([0.0, 0.0])
+    assert first(np.array([1.4, 2.0])) == pytest.approx(np.array([[0.05, -0.02], [0.05, -0.02]]))
+    p, v, a = first.state(1.4)
+    assert v == pytest.approx([0, 0], abs=1e-12) and a == pytest.approx([0, 0], abs=1e-9)
+    # re-planned in the middle toward a new target: position, rate and acceleration continue
+    start = first.state(1.2)
+    second = SwingShift(1.2, 1.4, start, np.array([0.08, 0.0]))
+    for old, new in zip(start, second.state(1.2)):
+        assert new == pytest.approx(old, abs=1e-12)
+    assert second(np.array([1.4]))[0] == pytest.approx([0.08, 0.0])
+    with pytest.raises(GaitforgeError, match="t1 > t0"):
+        SwingShift(1.0, 1.0, start, np.zeros(2))
+
+
+def test_swing_warp_lands_earlier_and_is_smooth():
+    warp = SwingWarp(1.0, 1.2, 0.15)
+    t = np.linspace(0.9, 1.4, 501)
+    phi = warp(t)
+    assert phi[0] == pytest.approx(0.9) and warp(np.array([1.0]))[0] == pytest.approx(1.0)
+    assert warp(np.array([1.2]))[0] == pytest.approx(1.35)  # the heel strike planned at 1.35 comes at 1.2
+    assert warp(np.array([1.3]))[0] == pytest.approx(1.45)
+    rate = np.gradient(phi, t)
+    assert rate.min() > 0.99 and rate.max() < 1 + 1.875 * 0.15 / 0.2 + 0.01  # monotone, bounded speed-up
+    assert rate[t < 1.0] == pytest.approx(1.0) and rate[t > 1.2 + 1e-3] == pytest.approx(1.0)
+    with pytest.raises(GaitforgeError, match="warp"):
+        SwingWarp(1.0, 0.9, 0.1)
+
+
+def test_level_correction_has_a_continuous_dead_band():
+    assert level_correction(0.04) == 0.0 and level_correction(-0.05) == 0.0
+    assert level_correction(0.2) == pytest.approx(0.15) and level_correction(-0.2) == pytest.approx(-0.15)
+    assert level_correction(0.0501) == pytest.approx(0.0001)
+
+
+def test_settings_check_their_values_and_read_the_gait_file():
+    with pytest.raises(GaitforgeError, match="threshold"):
+        StepAdjustSettings(threshold=(0.0, 0.02))
+    with pytest.raises(GaitforgeError, match="finite"):
+        StepAdjustSettings(gain=math.nan)
+    s = StepAdjustSettings.from_extra({"step_threshold_x": 0.05, "step_gain": 0.7, "step_quick_level": 3})
+    assert s.threshold[0] == 0.05 and s.gain == 0.7 and s.quick_level == 3.0
+
+
+def test_stepper_target_stays_in_the_limits_and_never_crosses():
+    stepper = CaptureStepper(Z_C, LIMITS, StepAdjustSettings(gain=1.0, axes=(1.0, 1.0), horizon=math.inf))
+    support = Pose2(0.0, -0.05, 0.0)  # the right foot supports, the left one lands 0.08 ahead
+    landing = Pose2(0.08, 0.05, 0.0)
+    stepper.error = np.array([0.5, 0.0])  # far forward: the landing goes to the forward limit
+    moved = np.array([landing.x, landing.y]) + stepper.target(0.0, 0.2, support, landing, "L")
+    assert moved[0] == pytest.approx(LIMITS.forward) and moved[1] == pytest.approx(0.05)
+    stepper.error = np.array([0.0, -0.5])  # far to the right: the left foot stops min_width left of the right
+    moved = np.array([landing.x, landing.y]) + stepper.target(0.0, 0.2, support, landing, "L")
+    assert moved[1] - support.y == pytest.approx(LIMITS.min_width)
+    stepper.error = np.array([0.01, 0.0])
+    small = stepper.target(0.0, 0.2, support, landing, "L")
+    assert small == pytest.approx([0.01 * math.exp(0.2 * stepper.estimate.omega), 0.0])
+
+
+def test_quick_segment_starts_where_the_hip_is_and_ends_as_planned():
+    engine = WalkEngine(ROBOT, PARAMS, step_adjust=True)
+    for _ in range(150):
+        engine.step(0.01, GO)
+    seg = engine.pattern.segment
+    now = engine.time
+    quick = quick_segment(seg, now, now + 0.1)
+    for nu in range(3):
+        a = np.array(seg.evaluate(np.array([now]), nu))[:2, 0]
+        b = np.array(quick.evaluate(np.array([now]), nu))[:2, 0]
+        assert b == pytest.approx(a, abs=1e-9)
+        assert np.array(quick.evaluate(np.array([now + 0.1]), nu))[:2, 0] == pytest.approx(
+            np.array(seg.evaluate(np.array([seg.t1]), nu))[:2, 0], abs=1e-9)  # fmt: skip
+    assert quick.t1 == pytest.approx(now + 0.1)
+
+
+# -- in the engine ------------------------------------------------------------------------
+
+
+def _walk(push: tuple[float, float], step_adjust: bool, seconds: float = 4.0, at: float = 2.0,
+          pitch: float = 0.0, params=PARAMS):  # fmt: skip
+    """Step an engine whose body moves exactly as planned, plus ``push`` (m/s, robot frame) and a forward
+    ``pitch`` (rad) from ``at`` s on; returns the engine and the joint targets of every cycle."""
+    engine = WalkEngine(ROBOT, params, step_adjust=step_adjust)
+    dt, last, angles = 0.01, None, []
+    quat = (math.cos(pitch / 2), 0.0, math.sin(pitch / 2), 0.0)
     for k in range(int(seconds / dt)):
         velocity = (0.0, 0.0, 0.0)
+        pushed = k * dt >= at
         if last is not None:
             hip = engine.frame.hip[0, :2]
             planned = (hip - last) / dt
-            extra = push if k * dt >= 2.0 else (0.0, 0.0)
+            extra = push if pushed else (0.0, 0.0)
             velocity = (planned[0] + extra[0], planned[1] + extra[1], 0.0)  # straight walk: robot = world axes
         if k:
             last = engine.frame.hip[0, :2].copy()
-        engine.step(dt, GO, Sensors(velocity=velocity))
-    return engine
+        orientation = quat if pushed else (1.0, 0.0, 0.0, 0.0)
+        angles.append(engine.step(dt, GO, Sensors(velocity=velocity, orientation=orientation)).angles)
+    return engine, np.array(angles)
 
 
 def _landings(engine) -> np.ndarray:
     return np.array([[s.end.x, s.end.y] for _, s in engine.step_log])
 
 
-@pytest.mark.parametrize("push, axis, sign", [((0.5, 0.0), 0, 1.0), ((-0.5, 0.0), 0, -1.0), ((0.0, 0.5), 1, 1.0)])
-def test_a_velocity_error_moves_the_next_step_its_way(push, axis, sign):
-    plain = _landings(_walk(push, step_adjust=False))
-    moved_engine = _walk(push, step_adjust=True)
-    moved = _landings(moved_engine)
-    assert moved_engine.report.steps_adjusted >= 1
-    first = int(np.flatnonzero(np.abs(moved - plain).max(axis=1) > 1e-9)[0])
-    assert sign * (moved[first, axis] - plain[first, axis]) > 0.01  # the foot goes where the body is pushed
-
-
-def test_no_error_no_adjustment_and_no_velocity_no_adjustment():
-    assert _walk((0.0, 0.0), step_adjust=True).report.steps_adjusted == 0
+def test_unpushed_the_step_stabiliser_changes_nothing():
+    plain, plain_angles = _walk((0.0, 0.0), step_adjust=False)
+    stepped, angles = _walk((0.0, 0.0), step_adjust=True)
+    assert stepped.report.pushes_detected == 0 and stepped.report.steps_adjusted == 0
+    assert _landings(stepped) == pytest.approx(_landings(plain), abs=1e-12)
+    assert angles == pytest.approx(plain_angles, abs=1e-12)
     engine = WalkEngine(ROBOT, PARAMS, step_adjust=True)
-    for _ in range(200):
-        engine.step(0.02, GO)  # no velocity sensor: nothing to adjust from
-    assert engine.report.steps_adjusted == 0
+    for _ in range(300):
+        engine.step(0.01, GO)  # no sensors at all: nothing to adjust from
+    assert engine.report.pushes_detected == 0
+
+
+@pytest.mark.parametrize("at", [2.05, 2.3])
+def test_a_forward_push_moves_the_swing_in_flight_smoothly(at):
+    plain = _landings(_walk((0.0, 0.0), step_adjust=False)[0])
+    engine, angles = _walk((0.3, 0.0), step_adjust=True, at=at, seconds=3.0)
+    moved = _landings(engine)
+    assert engine.report.pushes_detected == 1 and engine.report.steps_adjusted >= 1
+    changed = np.flatnonzero(np.abs(moved - plain[: len(moved)]).max(axis=1) > 1e-9)
+    assert moved[changed[0], 0] > plain[changed[0], 0] + 0.005  # the foot goes where the body is pushed
+    # re-planned in flight, not at a boundary: that step had begun before the push
+    t_step = engine.step_log[changed[0]][0]
+    assert t_step < at
+    # no joint jumps: the largest change per 10 ms cycle stays that of the plan's own swing
+    plain_angles = _walk((0.0, 0.0), step_adjust=False, seconds=3.0)[1]
+    assert np.abs(np.diff(angles, axis=0)).max() < 1.5 * np.abs(np.diff(plain_angles, axis=0)).max()
+
+
+def test_a_strong_push_lands_the_swing_early_and_moves_it():
+    engine, angles = _walk((1.0, 0.0), step_adjust=True, at=2.05, seconds=3.0)
+    assert engine.report.quick_steps >= 1
+    starts = np.array([t for t, _ in engine.step_log])
+    half = PARAMS.period / 2
+    assert np.diff(starts).min() < half - 0.05  # a step shorter than T/2
+    # continuous joints: the swing's rest plays at most 2.5 times faster (max_speedup) while it also moves,
+    # so a joint may turn ~3.5 times as fast as the plan's fastest, but never jumps
+    plain_angles = _walk((0.0, 0.0), step_adjust=False, seconds=3.0)[1]
+    assert np.abs(np.diff(angles, axis=0)).max() < 4.0 * np.abs(np.diff(plain_angles, axis=0)).max()
+    assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # no step in the joints' rates either
+
+
+def test_a_tipped_body_levels_the_swing_foot_only():
+    # the steps themselves left alone (no shift, no quick step), to see the levelling alone
+    params = PARAMS.replace(extra={**PARAMS.extra, "step_gain": 0.0, "step_quick_level": 1e9})
+    plain = _walk((0.0, 0.0), step_adjust=False, seconds=2.5, pitch=0.2, at=2.2, params=params)[1]
+    engine, level = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, pitch=0.2, at=2.2, params=params)
+    assert engine.report.pushes_detected == 1 and engine.report.steps_adjusted == 0
+    diff = np.abs(level - plain)[-1]  # at 2.5 s the left foot is in the air (no foot forces: planned load)
+    names = ROBOT.leg_joint_names
+    assert {names[i] for i in np.flatnonzero(diff > 1e-6)} == {"LAnklePitch"}
+    assert diff.max() == pytest.approx(0.15, abs=1e-9)  # the tilt beyond the 0.05 rad dead band

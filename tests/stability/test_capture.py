@@ -153,7 +153,10 @@ def test_limits_for_a_robot_and_bad_input():
     params = gf.default_params(robot)
     lim = StepLimits.for_robot(robot, params)
     assert 0.1 < lim.forward < 0.2 and lim.backward == pytest.approx(lim.forward / 2)
-    assert lim.min_width > robot.leg_geometry().foot.width
+    foot = robot.leg_geometry().foot
+    # at min_width the soles (each lateral_offset outward of its ankle) are 1 cm apart, not overlapping
+    assert lim.min_width - foot.width + 2 * foot.lateral_offset == pytest.approx(0.01)
+    assert lim.min_width < robot.leg_geometry().hip_width  # a narrower step than the nominal one is possible
     assert lim.min_time == pytest.approx(0.1 * params.period)
     with pytest.raises(GaitforgeError, match="min_width"):
         StepLimits(0.1, 0.1, 0.2, 0.1, 0.1, 0.2)

@@ -188,6 +188,7 @@ class FootSwing:
         # A horizontal world offset (callable t -> (n, 2)) for a swing re-planned in flight
         # (engine.step_adjust.SwingShift, C² and held after the heel strike); None: as planned.
         self.offset = None
+        self.warp = None  # real time -> the profile's time, for a quick step (engine.step_adjust.SwingWarp)
         self.frame = Pose2(step.start.x, step.start.y, step.support.yaw)
         rel = self.frame.relative(step.end)
         self.lateral = rel.y
@@ -202,7 +203,7 @@ class FootSwing:
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Ankle (n, 3), yaw (n,), pitch (n,) and contact codes (n,) at times ``t``."""
-        tau = np.asarray(t, dtype=float) - self.t0
+        tau = (np.asarray(t, dtype=float) if self.warp is None else self.warp(t)) - self.t0
         x, z, pitch = self.profile.evaluate(tau)
         blend = self._blend(tau)
         ly = self.lateral * blend

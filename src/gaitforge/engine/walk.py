@@ -42,8 +42,6 @@ from gaitforge.plan.params import GaitParams, validate
 from gaitforge.robot.schema import Robot
 
 EPS = 1e-9
-VELOCITY_TAU = 0.15  # s: the low-pass of the measured-minus-planned velocity the step adjustment reads
-CAPTURE_DEAD_ZONE = 0.05  # m of capture-point error before a step moves: an unpushed walk's sway reaches 2-3 cm
 
 
 @dataclass(frozen=True)
@@ -70,6 +68,9 @@ class EngineReport:
     sensors_held: dict[str, int] = field(default_factory=dict)
     ik_clipped_samples: int = 0
     steps_adjusted: int = 0
+    pushes_detected: int = 0
+    swing_replans: int = 0
+    quick_steps: int = 0
     ik_pulled_in: int = 0
     ik_failures: int = 0
 
@@ -82,6 +83,9 @@ class EngineReport:
             "sensors_held_total": int(sum(self.sensors_held.values())),
             "ik_clipped_samples": self.ik_clipped_samples,
             "steps_adjusted": self.steps_adjusted,
+            "pushes_detected": self.pushes_detected,
+            "swing_replans": self.swing_replans,
+            "quick_steps": self.quick_steps,
             "ik_pulled_in": self.ik_pulled_in,
             "ik_failures": self.ik_failures,
         }
@@ -175,7 +179,7 @@ class WalkEngine:
         self.guard = SensorGuard()
         # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
         self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
-        self._adjuster = None
+        self._stepper = self._capture_stepper() if self.step_adjust else None
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
         self.reset()
@@ -194,9 +198,10 @@ class WalkEngine:
         self._reference = (0.0, 0.0, 0.0)  # (step start, heading reference then, the step's planned turn)
         self.step_log: list[tuple[float, Footstep]] = []
         self._table: tuple[float, float, PatternFrame, np.ndarray, np.ndarray] | None = None
-        self._velocity_error = np.zeros(2)
-        self._velocity_seen = False
         self._last_hip: np.ndarray | None = None
+        self._landing_moved = False  # the step now landing was moved in flight: the next hip recovers
+        if self._stepper is not None:
+            self._stepper.reset()
         self._last_angles: np.ndarray | None = None
 
     @property
@@ -219,10 +224,13 @@ class WalkEngine:
             self.report.clamp_reports = list(self.clamp.reports)
         self._boundary()
         frame, angles, velocities = self._sample(dt)
+        if self._stepper is not None and self._adjust_swing(frame, sensors, dt):
+            self._table = None  # the swing was re-planned from now: its IK too
+            frame, angles, velocities = self._sample(dt)
         load = (float(frame.lcontact[0] != "S"), float(frame.rcontact[0] != "S"))
         angles = angles + self.stabiliser.corrections(sensors, load)
-        if self.step_adjust:
-            self._track_velocity_error(frame, sensors.velocity, dt)
+        if self._stepper is not None:
+            angles = angles + self._level_swing(sensors, load)
         self.time += dt
         self.frame = frame
         return JointTargets(self.names, angles, velocities)
@@ -295,9 +303,8 @@ class WalkEngine:
         extra = 0.0 if first else self._extra_turn()
         step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command,
                                       extra_turn=extra, first=first)  # fmt: skip
-        if self.step_adjust and not (first or stop):
-            step = self._capture_step(t0, step)
-        self.pattern.plan_step(t0, step, first=first, last=stop)
+        self.pattern.plan_step(t0, step, first=first, last=stop, recover=self._landing_moved)
+        self._landing_moved = False
         if self._reference[0] != self.time or first or stop:
             self._reference = (t0, reference, step.planned[2] if not stop else 0.0)
         self.stopping = stop
@@ -306,59 +313,82 @@ class WalkEngine:
         self.report.steps += 1
         self._table = None
 
-    def _track_velocity_error(self, frame: PatternFrame, velocity, dt: float) -> None:
-        """Low-pass (time constant ``VELOCITY_TAU``) the torso's measured velocity minus the plan's, in the
-        world: the raw reading swings with the trunk's sway and rotation, the mean error is the push."""
-        hip = frame.hip[0, :2]
+    def _capture_stepper(self):
+        """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
+        hip height as the pendulum's, the step limits of the legs' reach (never crossing)."""
+        from gaitforge.engine.step_adjust import CaptureStepper, StepAdjustSettings  # noqa: PLC0415
+        from gaitforge.stability.capture import StepLimits  # noqa: PLC0415
+
+        limits = StepLimits.for_robot(self.robot, self.params)
+        return CaptureStepper(self.params.hip_height, limits, StepAdjustSettings.from_extra(self.params.extra))
+
+    def _adjust_swing(self, frame: PatternFrame, sensors: Sensors, dt: float) -> bool:
+        """Capture-point stepping (:mod:`~gaitforge.engine.step_adjust`): the capture point's error from the
+        attitude and the velocity every cycle; while a push is on and the step's swing foot is in the air,
+        its remaining path is re-planned (C²) to land where it captures the error, within the step limits
+        and the soles' gap. True when the swing changed (the step's IK is then solved again from now)."""
+        hip = frame.hip[0, :2].copy()
         last, self._last_hip = self._last_hip, hip
-        if velocity is None or last is None or not self.walking:
-            return
-        planned = (hip - last) / dt
-        yaw = float(frame.hip_yaw[0])
-        c, s = math.cos(yaw), math.sin(yaw)
-        measured = np.array([c * velocity[0] - s * velocity[1], s * velocity[0] + c * velocity[1]])
-        k = dt / (VELOCITY_TAU + dt)
-        self._velocity_error = self._velocity_error + k * (measured - planned - self._velocity_error)
-        self._velocity_seen = True
+        stepper = self._stepper
+        if last is None or not self.walking or stepper is None:
+            return False
+        pushed = stepper.observe(self.stabiliser.pitch, self.stabiliser.roll, sensors.velocity, (hip - last) / dt,
+                                 float(frame.hip_yaw[0]))  # fmt: skip
+        self.report.pushes_detected = stepper.detector.pushes
+        if not pushed or self.stopping or not self.step_log:
+            return False
+        t0, step = self.step_log[-1]
+        swing = self.pattern.feet[step.foot].swing
+        contact = frame.lcontact[0] if step.foot == "L" else frame.rcontact[0]
+        if swing is None or contact != "S":  # only a foot in the air moves (a toe on the floor would drag)
+            return False
+        planned, t_strike = swing.step.end, swing.t0 + self.pattern.timing.heel_strike
+        quick = stepper.quick_strike(self.time, t_strike) if swing.warp is None else None
+        if quick is not None:  # land early: the swing's rest played faster, the step's hip ends then too
+            from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415
 
-    def _capture_step(self, t0: float, step: Footstep) -> Footstep:
-        """Move the landing by the capture point's error (Pratt 2006; the ``StepAdjuster`` of stability.capture).
-
-        In the support foot's frame: the planned hip (≈ the CoM) with the *measured* velocity (the plan's
-        plus the low-passed error, :meth:`_track_velocity_error`) gives the measured capture point
-        ξ = x + ẋ/ω, the planned velocity the nominal one; when they differ by
-        more than the dead zone the swing lands where it captures the difference at heel strike, within
-        the step limits. Needs the body's velocity (MuJoCo's velocimeter); without it, no change.
-        """
-        if not self._velocity_seen:
-            return step
-        from gaitforge.stability.capture import StepAdjuster, StepLimits  # noqa: PLC0415 - only with --stabiliser step
-
-        if self._adjuster is None:
-            self._adjuster = StepAdjuster(self.params.hip_height, StepLimits.for_robot(self.robot, self.params),
-                                          tolerance=CAPTURE_DEAD_ZONE, adjust_timing=False)  # fmt: skip
-        (x, vx, _), (y, vy, _), (yaw, _, _) = self.pattern.hip_state(t0)
-        frame = step.support
-        cf, sf = math.cos(frame.yaw), math.sin(frame.yaw)
-        planned = (cf * vx + sf * vy, -sf * vx + cf * vy)
-        ex, ey = self._velocity_error
-        measured = (planned[0] + cf * ex + sf * ey, planned[1] - sf * ex + cf * ey)  # world → support frame
-        hip = frame.relative(Pose2(x, y, yaw))
-        landing = frame.relative(step.end)
-        time_to_touchdown = self.params.key_times[2] * self.params.period
-        try:
-            result = self._adjuster.adjust((hip.x, hip.y), measured, (0.0, 0.0), (landing.x, landing.y),
-                                           time_to_touchdown, step.foot, nominal_com=(hip.x, hip.y),
-                                           nominal_velocity=planned)  # fmt: skip
-        except GaitforgeError:  # a reading the adjuster cannot use: keep the planned step
-            return step
-        if not result.adjusted:
-            return step
-        self.report.steps_adjusted += 1
-        end = frame.compose(Pose2(result.place[0], result.place[1], landing.yaw))
+            swing.warp = SwingWarp(self.time, quick, t_strike - quick)
+            self.pattern.segment = quick_segment(self.pattern.segment, self.time, quick)
+            self.report.quick_steps += 1
+            self._landing_moved = stepper.settings.recover
+        if swing.warp is not None:
+            t_strike = swing.warp.t1
+        target = stepper.target(self.time, t_strike, step.support, planned, step.foot)
         side = 1.0 if step.foot == "L" else -1.0
-        end = self.planner.keep_apart(step.foot, frame, end, side)
-        return dataclasses.replace(step, end=end)
+        landing = Pose2(planned.x + float(target[0]), planned.y + float(target[1]), planned.yaw)
+        landing = self.planner.keep_apart(step.foot, step.support, landing, side)
+        first = stepper.owner is not swing
+        offset = np.array([landing.x - planned.x, landing.y - planned.y])
+        shift = stepper.replan(self.time, t_strike, swing, offset, force=quick is not None)
+        if shift is None:
+            return quick is not None
+        self.pattern.shift_swing(step.foot, shift, landing)
+        self._landing_moved = stepper.settings.recover
+        self.step_log[-1] = (t0, dataclasses.replace(step, end=landing))
+        self.report.steps_adjusted += int(first)
+        self.report.swing_replans = stepper.replans
+        return True
+
+    def _level_swing(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
+        """Offsets (n_leg_joints,) that land a swing foot flat on a tipped body
+        (:func:`~gaitforge.engine.step_adjust.level_correction`): each ankle turns back by the torso's tilt
+        beyond its dead band, weighted by how unloaded its foot is (measured, else planned), so the
+        correction fades in as a foot lifts and out as it takes the weight."""
+        from gaitforge.engine.step_adjust import level_correction  # noqa: PLC0415
+
+        st, settings = self.stabiliser, self._stepper.settings
+        pitch, roll = (settings.level_gain * level_correction(v, settings.level_deadband) for v in (st.pitch, st.roll))
+        out = np.zeros(len(self.names))
+        if pitch == 0.0 and roll == 0.0:
+            return out
+        force = sensors.foot_force
+        loads = np.array([max(0.0, float(f)) for f in force] if force is not None else planned_load)
+        if loads.sum() <= 1e-6:
+            return out
+        free = 1.0 - loads / loads.sum()
+        for target, tilt in (("ankle_pitch", pitch), ("ankle_roll", roll)):
+            out[st.index[target]] -= st.sign[target] * free * tilt
+        return out
 
     # -- sampling ------------------------------------------------------------------------
     def _sample(self, dt: float) -> tuple[PatternFrame, np.ndarray, np.ndarray]:

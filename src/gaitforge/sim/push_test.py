@@ -21,14 +21,13 @@ standing height) from the start until ``survive`` (3 s) after the push.
 * A trial ends as soon as the robot falls (the runner restarts its clock on a
   fall, which the hook notices), so failed trials cost little.
 
-The walk is a planned straight walk long enough for the longest trial, played
-once (not looped), from the spline planner or the preview-control pattern
-generator (:mod:`gaitforge.stability.preview_walk`); ``stabiliser`` "feedback" adds the
-IMU feedback of :mod:`gaitforge.sim.balance` with its default gains (those of
-the gait's ``extra`` win). ``pattern`` "engine" walks the walk engine instead
-(:mod:`gaitforge.engine`: the splines re-planned online, its own stabiliser on the
-simulated sensors), the only pattern with the ``stabiliser`` "step": feedback
-plus the capture-point step adjustment (``WalkEngine(step_adjust=True)``).
+The walk is a planned straight walk long enough for the longest trial, played once (not looped),
+from the spline planner or the preview-control pattern generator (:mod:`gaitforge.stability.preview_walk`);
+``stabiliser`` "feedback" adds the IMU feedback of :mod:`gaitforge.sim.balance` with its default gains
+(those of the gait's ``extra`` win). ``pattern`` "engine" walks the walk engine instead
+(:mod:`gaitforge.engine`: the splines re-planned online, its own stabiliser on the simulated sensors),
+the only pattern with the ``stabiliser`` "step": feedback plus capture-point stepping (``WalkEngine(
+step_adjust=True)``, :mod:`gaitforge.engine.step_adjust`; the unpushed ``baseline`` has the engine's report).
 """
 
 from __future__ import annotations
@@ -236,6 +235,7 @@ class TrialRunner:
             "falls": result.falls,
             "fall_times_s": [f.t for f in result.fall_log],
             "steps": result.steps,
+            **({"engine": controller.engine.report.to_dict()} if hasattr(controller, "engine") else {}),
         }
 
 

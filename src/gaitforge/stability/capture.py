@@ -131,12 +131,12 @@ class StepLimits:
         """Limits from the legs and the gait: the ankle's sagittal reach r from below the hip at
         the gait's hip height, r = √(l² − (h − a)²) (l thigh + shank, a ankle height), times
         ``reach_fraction``; forward 2r (the hip midway), backward r; laterally from the soles
-        touching plus 1 cm (foot width + twice the sole's outward offset + 0.01 m) to the hip width
-        plus r; touch-down from 0.1 T to 0.5 T from now (T the gait period; a swing lasts 0.4 T)."""
+        touching plus 1 cm (foot width − twice the sole's outward offset + 0.01 m: each sole sits
+        ``lateral_offset`` outward of its ankle) to the hip width plus r; touch-down from 0.1 T to 0.5 T from now (T the gait period; a swing lasts 0.4 T)."""
         g = robot.leg_geometry()
         drop = params.hip_height - g.ankle_height
         r = reach_fraction * math.sqrt(max(g.leg_length**2 - drop**2, 0.0))
-        narrow = g.foot.width + 2.0 * g.foot.lateral_offset + 0.01
+        narrow = g.foot.width - 2.0 * g.foot.lateral_offset + 0.01
         return cls(
             forward=2.0 * r,
             backward=r,
