@@ -4,7 +4,7 @@ Run ``python tests/test_architecture.py`` for a report of everything that breaks
 
 Layers, lowest first; a module may import only from its own package or a lower layer::
 
-    version, errors, lazy  <  csvfiles, results  <  robot  <  plan  <  kinematics  <  stability  <  viz
+    version, errors, lazy  <  csvfiles, jsonfiles, results  <  robot  <  plan  <  kinematics  <  stability  <  viz
     <  engine  <  sim, servers  <  rcss  <  optimize  <  report, export  <  jobs  <  cli, gaitforge
 """
 
@@ -20,7 +20,7 @@ MAX_FILE_LINES = 500
 MAX_FUNCTION_LINES = 80
 
 LAYERS: dict[str, int] = {
-    "version": 0, "errors": 0, "lazy": 0, "csvfiles": 1, "results": 1, "gaits": 1,
+    "version": 0, "errors": 0, "lazy": 0, "csvfiles": 1, "jsonfiles": 1, "results": 1, "gaits": 1,
     "robot": 2, "plan": 3, "kinematics": 4, "stability": 5, "viz": 6,
     "engine": 7, "sim": 8, "servers": 8, "rcss": 9, "optimize": 10,
     "report": 11, "export": 11, "jobs": 12, "cli": 13, "": 13,

@@ -42,7 +42,6 @@ Rows the legs cannot reach score NaN, which the optimisers treat as worst.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -51,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
+from gaitforge.jsonfiles import read_json
 from gaitforge.optimize.problem import Bounds, Problem, parse_bound_pair
 from gaitforge.plan.params import HIP_PARAMETERS, GaitParams
 from gaitforge.robot.schema import Robot
@@ -125,15 +125,8 @@ def bounds_from_mapping(data: Mapping[str, Any], default: Bounds, where: str = "
 
 def load_bounds(path: str | Path, default: Bounds) -> Bounds:
     """Read a JSON bounds file over ``default`` (:func:`bounds_from_mapping`); one-line errors."""
-    path = Path(path)
     where = f"bounds file {str(path)!r}"
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise GaitforgeError(f"cannot read {where}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise GaitforgeError(f"{where} is not valid JSON: {exc.msg} at line {exc.lineno}") from None
-    return bounds_from_mapping(data, default, where)
+    return bounds_from_mapping(read_json(path, where), default, where)
 
 
 def evaluator_objective(objective: str) -> str:

@@ -9,12 +9,12 @@ and non-numbers are one-line errors naming the file.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
+from gaitforge.jsonfiles import read_json
 from gaitforge.optimize.problem import Bounds, parse_bound_pair
 from gaitforge.optimize.sim_space import PARAMETERS, default_sim_bounds, optional_bounds
 from gaitforge.plan.params import GaitParams
@@ -62,14 +62,7 @@ def load_param_bounds(path: str | Path | None, robot: Robot, params: GaitParams)
     """The search box from a JSON bounds file over the defaults (``None``: the defaults)."""
     if path is None:
         return param_bounds_from_mapping({}, robot, params)
-    path = Path(path)
     where = f"param bounds file {str(path)!r}"
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise GaitforgeError(f"cannot read {where}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise GaitforgeError(f"{where} is not valid JSON: {exc.msg} at line {exc.lineno}") from None
-    return param_bounds_from_mapping(data, robot, params, where)
+    return param_bounds_from_mapping(read_json(path, where), robot, params, where)
 
 

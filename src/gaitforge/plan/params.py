@@ -52,6 +52,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitforge.errors import GaitParamsError
+from gaitforge.jsonfiles import read_json
 from gaitforge.plan.feedback import BalanceGains, split_legacy_extra
 from gaitforge.robot.schema import Robot
 from gaitforge.version import __version__
@@ -261,12 +262,7 @@ def load_gait(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     (:func:`resolve_params`), so a file may hold only the values it changes.
     """
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise GaitParamsError(f"cannot read gait file {str(path)!r}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise GaitParamsError(f"gait file {str(path)!r} is not valid JSON: {exc.msg} at line {exc.lineno}") from None
+    data = read_json(path, f"gait file {str(path)!r}", GaitParamsError)
     if not isinstance(data, dict):
         raise GaitParamsError(f"gait file {str(path)!r}: expected a JSON object")
     if data.get("format") != GAIT_FORMAT:

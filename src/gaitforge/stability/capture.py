@@ -132,7 +132,8 @@ class StepLimits:
         the gait's hip height, r = √(l² − (h − a)²) (l thigh + shank, a ankle height), times
         ``reach_fraction``; forward 2r (the hip midway), backward r; laterally from the soles
         touching plus 1 cm (foot width − twice the sole's outward offset + 0.01 m: each sole sits
-        ``lateral_offset`` outward of its ankle) to the hip width plus r; touch-down from 0.1 T to 0.5 T from now (T the gait period; a swing lasts 0.4 T)."""
+        ``lateral_offset`` outward of its ankle) to the hip width plus r; touch-down from 0.1 T to
+        0.5 T from now (T the gait period; a swing lasts 0.4 T)."""
         g = robot.leg_geometry()
         drop = params.hip_height - g.ankle_height
         r = reach_fraction * math.sqrt(max(g.leg_length**2 - drop**2, 0.0))
