@@ -400,3 +400,15 @@ def test_tracking_summary_leaves_out_a_stop_inside_a_window():
     poses = np.column_stack([0.1 * t, np.zeros_like(t), np.zeros_like(t)])
     out = tracking_summary(t, commands, poses, period=0.5, settle=0.0)
     assert out["samples"] > 0 and math.isfinite(out["vx_rms_mps"])
+
+
+def test_switch_response_leaves_out_commands_held_shorter_than_a_period():
+    dt, period = 0.02, 0.5
+    t = np.arange(0, 6, dt)
+    commands = np.zeros((t.size, 3))
+    commands[:, 0] = np.where(t < 2.0, 0.1, 0.2)
+    nav = (t >= 3.0) & (t < 4.0)  # a navigator's: a new command every cycle for 1 s
+    commands[nav, 0] = 0.2 + 0.001 * np.arange(nav.sum())
+    poses = np.column_stack([np.cumsum(commands[:, 0]) * dt, np.zeros(t.size), np.zeros(t.size)])
+    out = switch_response(t, commands, poses, period)
+    assert [round(e["t_s"], 2) for e in out] == [2.0, 4.0]  # the 50 one-cycle commands are not switches

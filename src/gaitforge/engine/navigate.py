@@ -293,7 +293,8 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
     rotated into the heading at its middle: the sway averages out), vyaw over one step T/2 (each step of
     a turn turns the trunk by its planned angle, so this is the step's own turn rate; a perfect step
     response is inside the ±20 % band 0.8 of a window after the change). The band is
-    ±tolerance·|command|, at least :data:`SWITCH_FLOOR`. A change is a cycle whose command differs
+    ±tolerance·|command|, at least :data:`SWITCH_FLOOR`. Commands held for less than T (a waypoint
+    navigator changes its command every cycle) are left out. A change is a cycle whose command differs
     from the one before.
     """
     n = t.size
@@ -318,8 +319,8 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
     for k, start in enumerate(changes):
         end = changes[k + 1] if k + 1 < len(changes) else n
         command = commands[start]
-        if not np.isfinite(command).all():
-            continue
+        if not np.isfinite(command).all() or t[end - 1] - t[start] < period:
+            continue  # a stop, or a command held shorter than the measuring window (a navigator's)
         entry: dict = {"t_s": float(t[start]), "command": [float(v) for v in command],
                        "window_s": [period, period, period / 2]}  # fmt: skip
         for axis, name in enumerate(("vx_s", "vy_s", "vyaw_s")):
