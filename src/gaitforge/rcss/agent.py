@@ -41,10 +41,11 @@ each): a free-running SimSpark's ``now`` can be anywhere (and is a coarse
   and walks again.
 * **End of the field** (counted in ``rebeams``, not a fall): when the torso
   (rcssservermj) or the estimated position (rcssserver3d: beam x + planned
-  distance, or its ground truth) passes ``rebeam_x``, the walk engine stops
-  (its stop step, then ``settle_s`` standing) and the agent re-beams to the
-  start; a beam mid-stride drops the robot from one leg, which fell about once
-  in five re-beams at 0.44 m/s. A fixed program cannot stop: it is beamed at once.
+  distance, or its ground truth) passes ``rebeam_x``, the walk engine slows
+  down and stops (:meth:`~gaitforge.rcss.motion.EngineMotion.stop`), stands
+  ``settle_s``, and the agent re-beams to the start; a beam mid-stride drops
+  the robot from one leg, which fell after about one beam in six at
+  0.40–0.44 m/s. A fixed program cannot stop: it is beamed at once.
 
 Measures
 --------
