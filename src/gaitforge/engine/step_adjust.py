@@ -57,8 +57,8 @@ import numpy as np
 from numpy.polynomial import polynomial as P
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.stability.capture import G, lipm_omega
 
-G = 9.81
 #: Default push threshold: semi-axes (m) of the capture-point error ellipse, heading frame (forward, sideways).
 THRESHOLD = (0.04, 0.025)
 #: The push is over when the error is back inside this fraction of the threshold.
@@ -136,10 +136,8 @@ class CaptureError:
     """The capture point's deviation from the plan's, from the attitude and the velocity (module docstring, 1)."""
 
     def __init__(self, z_c: float, g: float = G) -> None:
-        if not (isinstance(z_c, (int, float)) and math.isfinite(z_c) and z_c > 0):
-            raise GaitforgeError(f"step adjustment: the CoM height z_c must be a positive number, got {z_c!r}")
+        self.omega = lipm_omega(z_c, g)  # checks z_c (a one-line error)
         self.z_c = float(z_c)
-        self.omega = math.sqrt(g / self.z_c)
 
     def heading_frame(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float) -> np.ndarray:
         """e (forward, sideways) in the heading frame; ``velocity`` (3,) in the torso frame, ``planned_velocity``
