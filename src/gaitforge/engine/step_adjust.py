@@ -56,6 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import polynomial as P
 
+from gaitforge.engine.footsteps import Pose2
 from gaitforge.errors import GaitforgeError
 from gaitforge.stability.capture import G, lipm_omega
 
@@ -283,12 +284,10 @@ class CaptureStepper:
         ``support`` / ``landing``: the stance foot's and the planned landing's :class:`Pose2`."""
         t_left = min(t_strike - now, self.settings.horizon)
         want = capture_landing(self.error, t_left, self.estimate.omega, self.settings.gain)
-        c, s = math.cos(support.yaw), math.sin(support.yaw)
-        local = landing.x - support.x + want[0], landing.y - support.y + want[1]
-        local = (c * local[0] + s * local[1], -s * local[0] + c * local[1])  # into the support frame
-        x, y = self.limits.clamp((0.0, 0.0), local, foot)
-        moved = np.array([support.x + c * x - s * y, support.y + s * x + c * y])
-        return moved - np.array([landing.x, landing.y])
+        local = support.relative(Pose2(landing.x + want[0], landing.y + want[1], support.yaw))
+        x, y = self.limits.clamp((0.0, 0.0), (local.x, local.y), foot)
+        moved = support.compose(Pose2(x, y, 0.0))
+        return np.array([moved.x - landing.x, moved.y - landing.y])
 
     def replan(self, now: float, t_strike: float, owner: object, target: np.ndarray,
                force: bool = False) -> SwingShift | None:  # fmt: skip
