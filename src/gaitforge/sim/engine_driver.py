@@ -22,6 +22,7 @@ import numpy as np
 from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import (
     CommandSource,
+    ScheduledCommands,
     WaypointNavigator,
     heading_and_drift,
     switch_response,
@@ -104,7 +105,7 @@ class EngineDriver:
 
     def describe_commands(self) -> str:
         """The command source in words, for titles."""
-        from gaitforge.engine.navigate import ConstantCommand, RandomCommands  # noqa: PLC0415
+        from gaitforge.engine.navigate import ConstantCommand, RandomCommands  # noqa: PLC0415 - titles only
 
         c = self.commands
         if isinstance(c, ConstantCommand):
@@ -112,7 +113,7 @@ class EngineDriver:
             return "stop" if k.stop else f"command vx {k.vx:.3g} m/s, vy {k.vy:.3g} m/s, vyaw {k.vyaw:.3g} rad/s"
         if isinstance(c, RandomCommands):
             return f"random commands every {c.every:g} s"
-        if hasattr(c, "schedule"):
+        if isinstance(c, ScheduledCommands):
             return f"{len(c.schedule)} scheduled commands"
         if isinstance(c, WaypointNavigator):
             return f"{len(c.targets)} waypoints"
@@ -130,7 +131,7 @@ class EngineDriver:
             "engine_restarts": self.restarts,
         }
         out.update(self.engine.stabiliser.summary())
-        if hasattr(self.commands, "change_times"):  # a schedule: how fast each change was followed
+        if isinstance(self.commands, ScheduledCommands):  # how fast each change was followed
             out["switch_response"] = switch_response(t, commands, poses, self.engine.params.period)
         if isinstance(self.commands, WaypointNavigator):
             if poses.shape[0]:
