@@ -14,8 +14,9 @@ them with the other (a closing foot is never yawed inwards, so the toes
 cannot cross), and the feet keep the nominal width ``W`` on average.
 The landing position is rotated about the point between the feet, so a
 turn in place pivots about the hip. Limits (:class:`~gaitforge.engine.command.WalkLimits`):
-the advance changes by at most ``max_step_change_*`` per step (a forward advance slows by up to the
-gait's own step Ds at once, as the thesis' stop step does, so a switch to turning is quick), a step at
+the advance changes by at most ``max_step_change_*`` per step (a walk's first step, and a forward
+advance that slows, change by up to ``max_start_step``, by default the gait's own step Ds at once as
+the thesis' start and stop do, so a switch to turning is quick), a step at
 the fraction f of the top forward speed turns at most (1 − f/2) of the turn
 limit, a step's sideways and turning fractions add up to at most 1, and the
 landing sole keeps ``min_foot_gap`` from the support sole (checked on the
