@@ -7,8 +7,12 @@ end velocities and accelerations is one small linear system: on the knots of
 ``clamped_spline`` (the data knots plus one free knot in the first and the
 last interval), unknowns four coefficients per piece, equations the values
 at the data knots, C⁰, C¹, C² at every inner knot, and the two end
-velocities and accelerations — 4m equations for m pieces. The result is a
-:class:`scipy.interpolate.PPoly` (evaluation with derivatives, ``__call__(t, nu)``),
+velocities and accelerations — 4m equations for m pieces. The matrix depends
+on the knots only, so it is built once per knot vector (a walk re-plans on a
+handful: the gait's key times) and each spline is one ``solve`` with a new
+right-hand side. The result is a :class:`Cubic`, a
+:class:`scipy.interpolate.PPoly` (evaluation with derivatives, ``__call__(t, nu)``)
+that evaluates as ``PPoly`` does, term by term, without its per-call overhead,
 equal to ``clamped_spline``'s to rounding (tests/engine/test_fastspline.py).
 """
 
@@ -17,6 +21,58 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import PPoly
+
+
+class Cubic(PPoly):
+    """A piecewise cubic in ``PPoly``'s layout (``c`` (4, m), highest power first; breakpoints ``x``),
+    extrapolated from its end pieces. :meth:`__call__` evaluates as ``PPoly`` does (on piece i, s = t − x_i,
+    y = c₃ + c₂s + c₁s² + c₀s³ summed in that order, and the derivatives likewise), in NumPy without
+    ``PPoly``'s checks; :meth:`state` gives (y, y', y'') at one time in plain floats."""
+
+    @classmethod
+    def of(cls, c: np.ndarray, x: np.ndarray) -> Cubic:
+        self = cls.construct_fast(np.ascontiguousarray(c), np.ascontiguousarray(x, dtype=float), True)
+        self._rows = self._c.T.tolist()  # per piece (c0, c1, c2, c3), for :meth:`state`
+        self._breaks = self._x.tolist()
+        return self
+
+    def _piece(self, t):
+        i = np.searchsorted(self._x, t, side="right") - 1
+        return np.minimum(np.maximum(i, 0), self._c.shape[1] - 1)
+
+    def __call__(self, t, nu: int = 0, extrapolate=None):
+        if extrapolate is not None and extrapolate is not True:
+            return PPoly.__call__(self, t, nu, extrapolate)
+        t = np.asarray(t, dtype=float)
+        i = self._piece(t)
+        s = t - self._x[i]
+        c = self._c[:, i]
+        if nu == 0:
+            s2 = s * s
+            return ((c[3] + c[2] * s) + c[1] * s2) + c[0] * (s2 * s)
+        if nu == 1:
+            return (c[2] + (c[1] * s) * 2.0) + (c[0] * (s * s)) * 3.0
+        if nu == 2:
+            return c[1] * 2.0 + (c[0] * s) * 6.0
+        if nu == 3:
+            return c[0] * 6.0 + 0.0 * s
+        if nu > 3:
+            return np.zeros_like(s)
+        return PPoly.__call__(self, t, nu)
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        """(y, y', y'') at one time ``t``, as ``__call__`` gives them, in plain floats."""
+        breaks = self._breaks
+        i = len(breaks) - 2
+        if t < breaks[i]:
+            i = 0
+            while i < len(breaks) - 2 and breaks[i + 1] <= t:
+                i += 1
+        c0, c1, c2, c3 = self._rows[i]
+        s = t - breaks[i]
+        s2 = s * s
+        return (((c3 + c2 * s) + c1 * s2) + c0 * (s2 * s), (c2 + (c1 * s) * 2.0) + (c0 * s2) * 3.0,
+                c1 * 2.0 + (c0 * s) * 6.0)  # fmt: skip
 
 
 def _knots(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -34,22 +90,21 @@ def _knots(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return knots, data
 
 
-def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceleration: tuple[float, float]) -> PPoly:
-    """The C² cubic spline through (t, y) with the given end velocities and accelerations."""
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
+def _system(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The refined knots, the system matrix (4m, 4m), and which rows take which data value."""
     knots, data = _knots(t)
     m = knots.size - 1
     h = np.diff(knots)
     a = np.zeros((4 * m, 4 * m))
-    b = np.zeros(4 * m)
+    rows, values = [], []
     row = 0
     # piece i: c0 + c1 s + c2 s² + c3 s³, s = t − knot_i, columns 4i … 4i+3
     for i in range(m):
         for end, k in ((0, i), (1, i + 1)):
             if data[k] >= 0 and (end == 0 or k == m):  # each data value once: at a piece's start, or the last end
                 a[row, 4 * i : 4 * i + 4] = [1.0, h[i], h[i] ** 2, h[i] ** 3] if end else [1.0, 0.0, 0.0, 0.0]
-                b[row] = y[data[k]]
+                rows.append(row)
+                values.append(data[k])
                 row += 1
     for i in range(m - 1):  # continuity of value, slope and curvature at knot i + 1
         hi = h[i]
@@ -61,13 +116,28 @@ def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceler
         a[row + 2, 4 * i + 6] = -2.0
         row += 3
     hl = h[-1]
-    a[row, 1] = 1.0
-    b[row] = velocity[0]
+    a[row, 1] = 1.0  # the last four rows: the end velocities, then the end accelerations
     a[row + 1, 4 * (m - 1) + 1 : 4 * m] = [1.0, 2 * hl, 3 * hl * hl]
-    b[row + 1] = velocity[1]
     a[row + 2, 2] = 2.0
-    b[row + 2] = acceleration[0]
     a[row + 3, 4 * (m - 1) + 2 : 4 * m] = [2.0, 6 * hl]
-    b[row + 3] = acceleration[1]
+    return knots, a, np.array(rows), np.array(values)
+
+
+_SYSTEMS: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceleration: tuple[float, float]) -> Cubic:
+    """The C² cubic spline through (t, y) with the given end velocities and accelerations."""
+    key = tuple(np.asarray(t, dtype=float).tolist())
+    system = _SYSTEMS.get(key)
+    if system is None:
+        if len(_SYSTEMS) > 256:
+            _SYSTEMS.clear()
+        system = _SYSTEMS[key] = _system(np.array(key))
+    knots, a, rows, values = system
+    b = np.zeros(a.shape[0])
+    b[rows] = np.asarray(y, dtype=float)[values]
+    b[-4:] = (velocity[0], velocity[1], acceleration[0], acceleration[1])
+    m = knots.size - 1
     coefficients = np.linalg.solve(a, b).reshape(m, 4)[:, ::-1].T  # PPoly: highest power first
-    return PPoly(np.ascontiguousarray(coefficients), knots, extrapolate=True)
+    return Cubic.of(coefficients, knots)

@@ -81,24 +81,41 @@ class Footstep:
 
 def sole_corners(foot: Foot, pose: Pose2, side: str) -> np.ndarray:
     """The sole rectangle's four corners (4, 2) in the world, for the ``side`` ('L'/'R') foot at ``pose``."""
+    return np.array(corner_list(foot, pose, side))
+
+
+def corner_list(foot: Foot, pose: Pose2, side: str) -> list[tuple[float, float]]:
+    """:func:`sole_corners` as four (x, y) float pairs: heel-inner, heel-outer, toe-outer, toe-inner
+    for the left foot (mirrored on the right); plain floats, since the engine checks a few hundred soles
+    a turning step and NumPy's overhead on a 4 × 2 array is most of the work."""
     out = foot.lateral_offset if side == "L" else -foot.lateral_offset
-    xs = (-foot.heel, foot.toe)
-    ys = (out - foot.width / 2, out + foot.width / 2)
-    local = np.array([(x, y) for x in xs for y in ys])[[0, 1, 3, 2]]
+    heel, toe = -foot.heel, foot.toe
+    inner, outer = out - foot.width / 2, out + foot.width / 2
     c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    return local @ np.array([[c, s], [-s, c]]) + (pose.x, pose.y)
+    x, y = pose.x, pose.y
+    return [(lx * c - ly * s + x, lx * s + ly * c + y) for lx, ly in ((heel, inner), (heel, outer), (toe, outer),
+                                                                      (toe, inner))]  # fmt: skip
 
 
-def sole_gap(a: np.ndarray, b: np.ndarray) -> float:
-    """Signed separation of two convex quadrilaterals (separating-axis test): > 0 apart, ≤ 0 overlapping."""
+def sole_gap(a, b) -> float:
+    """Signed separation of two convex quadrilaterals (separating-axis test): > 0 apart, ≤ 0 overlapping.
+
+    ``a``, ``b``: four corners each, in order ((4, 2) arrays or (x, y) pairs). For each edge's unit
+    normal n the gap along n is min(b·n) − max(a·n) (or the other way round); the largest over the
+    eight edges is the separation (negative: the smallest overlap)."""
+    a = a.tolist() if isinstance(a, np.ndarray) else a
+    b = b.tolist() if isinstance(b, np.ndarray) else b
     best = -math.inf
     for poly in (a, b):
         for i in range(4):
-            edge = poly[(i + 1) % 4] - poly[i]
-            axis = np.array([-edge[1], edge[0]]) / math.hypot(*edge)
-            pa, pb = a @ axis, b @ axis
-            best = max(best, pb.min() - pa.max(), pa.min() - pb.max())
-    return float(best)
+            (x0, y0), (x1, y1) = poly[i], poly[(i + 1) % 4]
+            ex, ey = x1 - x0, y1 - y0
+            norm = math.hypot(ex, ey)
+            nx, ny = -ey / norm, ex / norm
+            pa = [x * nx + y * ny for x, y in a]
+            pb = [x * nx + y * ny for x, y in b]
+            best = max(best, min(pb) - max(pa), min(pa) - max(pb))
+    return best
 
 
 class FootstepPlanner:
@@ -171,13 +188,13 @@ class FootstepPlanner:
     def keep_apart(self, swing: str, support: Pose2, end: Pose2, side: float) -> Pose2:
         """Move the landing outwards (in the support frame) until the soles are ``min_foot_gap`` apart."""
         other = "R" if swing == "L" else "L"
-        support_sole = sole_corners(self.foot, support, other)
+        support_sole = corner_list(self.foot, support, other)
         c, s = math.cos(support.yaw), math.sin(support.yaw)
-        outward = np.array([-s, c]) * side
+        ox, oy = -s * side, c * side
         for _ in range(50):
-            gap = sole_gap(support_sole, sole_corners(self.foot, end, swing))
+            gap = sole_gap(support_sole, corner_list(self.foot, end, swing))
             if gap >= self.limits.min_foot_gap - 1e-9:
                 return end
             push = self.limits.min_foot_gap - gap + 1e-4
-            end = Pose2(end.x + outward[0] * push, end.y + outward[1] * push, end.yaw)
+            end = Pose2(end.x + ox * push, end.y + oy * push, end.yaw)
         return end  # pragma: no cover - 50 pushes always separate two rectangles

@@ -34,7 +34,7 @@ import numpy as np
 
 from gaitforge.engine.pattern import PatternFrame
 from gaitforge.errors import GaitforgeError
-from gaitforge.kinematics.ik import leg_ik, root_from_hip
+from gaitforge.kinematics.ik import leg_ik
 from gaitforge.kinematics.ik_closed_form import held_leg_ik
 from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.kinematics.rotations import foot_rotation, rot_z
@@ -76,7 +76,8 @@ def _within_reach(robot: Robot, side: str, ankle: np.ndarray, rot: np.ndarray, r
 
 def _targets(robot: Robot, frame: PatternFrame, counter: _Ranges):
     root_rot = rot_z(frame.hip_yaw)
-    root = root_from_hip(robot, frame.hip, root_rot)
+    # root_from_hip with the hip offset computed once per solver (it derives the legs' geometry each call)
+    root = frame.hip - np.einsum("nij,j->ni", root_rot, counter.hip_offset)
     lrot = foot_rotation(frame.lpitch, 0.0, frame.lyaw)
     rrot = foot_rotation(frame.rpitch, 0.0, frame.ryaw)
     lankle, nl = _within_reach(robot, "left", frame.lankle, lrot, root, root_rot)
@@ -92,6 +93,8 @@ class _Ranges:
         self.high = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
         self.clipped = 0  # samples that needed a joint beyond its range
         self.pulled_in = 0  # foot targets beyond the leg's reach, pulled toward the hip
+        hx, _, hz = robot.leg_geometry().hip_offset
+        self.hip_offset = np.array([hx, 0.0, hz])  # the hip centre in the root frame (kinematics.ik.root_from_hip)
 
     def clip(self, angles: np.ndarray) -> np.ndarray:
         outside = (angles < self.low - 1e-9) | (angles > self.high + 1e-9)

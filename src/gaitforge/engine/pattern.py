@@ -53,8 +53,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from gaitforge.engine.fastspline import c2_spline
-from gaitforge.engine.footsteps import ORIGIN, Footstep, Pose2, sole_corners, sole_gap
+from gaitforge.engine.fastspline import Cubic, c2_spline
+from gaitforge.engine.footsteps import ORIGIN, Footstep, Pose2, corner_list, sole_gap
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.splines import clamped_spline, periodic_spline, smoothstep5
 from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
@@ -85,7 +85,10 @@ class PatternFrame:
 
     def row(self, i: int) -> PatternFrame:
         """Sample ``i`` as a one-sample frame."""
-        return PatternFrame(*(getattr(self, f)[i : i + 1] for f in self.__dataclass_fields__))
+        j = i + 1
+        return PatternFrame(self.t[i:j], self.hip[i:j], self.hip_yaw[i:j], self.lankle[i:j], self.rankle[i:j],
+                            self.lyaw[i:j], self.ryaw[i:j], self.lpitch[i:j], self.rpitch[i:j], self.lcontact[i:j],
+                            self.rcontact[i:j])  # fmt: skip
 
     @staticmethod
     def concat(frames: list[PatternFrame]) -> PatternFrame:
@@ -162,9 +165,20 @@ class HipSegment:
 
     def end_state(self) -> tuple[State, State, State]:
         """World (x, y, yaw) states (position, velocity, acceleration) at the segment's end."""
-        t = np.array([self.t1])
-        values = [self.evaluate(t, nu) for nu in range(3)]
-        return tuple(tuple(float(values[nu][axis][0]) for nu in range(3)) for axis in range(3))  # type: ignore[return-value]
+        return self.state(self.t1)
+
+    def state(self, t: float) -> tuple[State, State, State]:
+        """World (x, y, yaw) states (position, velocity, acceleration) at one time ``t``: what
+        :meth:`evaluate` gives for ``nu`` = 0, 1, 2, in plain floats (one step's start needs nine numbers)."""
+        tau = min(max(float(t) - self.t0, 0.0), self.duration)
+        local = [sp.state(tau) if isinstance(sp, Cubic) else tuple(float(sp(tau, nu)) for nu in range(3))
+                 for sp in (self.x, self.y, self.yaw)]  # fmt: skip
+        c, s = self._c, self._s
+        x = [c * a - s * b for a, b in zip(local[0], local[1])]
+        y = [s * a + c * b for a, b in zip(local[0], local[1])]
+        yaw = local[2]
+        frame = self.frame
+        return ((x[0] + frame.x, x[1], x[2]), (y[0] + frame.y, y[1], y[2]), (yaw[0] + frame.yaw, yaw[1], yaw[2]))
 
 
 def _to_frame(states: tuple[State, State, State], frame: Pose2) -> tuple[State, State, State]:
@@ -177,6 +191,43 @@ def _to_frame(states: tuple[State, State, State], frame: Pose2) -> tuple[State, 
         local.append((c * dx + s * dy, -s * dx + c * dy))
     yaw_local = (yaw[0] - frame.yaw, yaw[1], yaw[2])
     return (tuple(v[0] for v in local), tuple(v[1] for v in local), yaw_local)  # type: ignore[return-value]
+
+
+class FastSwingProfile(SwingProfile):
+    """:class:`~gaitforge.plan.swing.SwingProfile` (C²) with its three splines — the pitch (3.5, 3.6) and the
+    air phase's x and z (3.11) — solved by :func:`~gaitforge.engine.fastspline.c2_spline` on the same knots,
+    data, end velocities and end accelerations: the same functions to rounding (≈ 1e-15), built in a
+    tenth of the time, since a walk under changing commands plans a new profile almost every step."""
+
+    def __init__(self, foot: Foot, timing: SwingTiming, travel: float, lift: float, toe_off_pitch: float,
+                 heel_strike_pitch: float, c2: bool = True) -> None:  # fmt: skip
+        if not c2:
+            raise ValueError("FastSwingProfile is the C² profile; use SwingProfile for C¹")
+        self.foot = foot
+        self.timing = timing
+        self.travel = float(travel)
+        self.c2 = True
+        self._l1 = math.hypot(foot.ankle_height, foot.toe)
+        self._theta1 = math.atan2(foot.ankle_height, foot.toe)
+        self._l2 = math.hypot(foot.ankle_height, foot.heel)
+        self._theta2 = math.atan2(foot.ankle_height, foot.heel)
+        self.pitch = c2_spline([0.0, timing.toe_off, timing.apex, timing.heel_strike, timing.flat],
+                               [0.0, toe_off_pitch, 0.0, -heel_strike_pitch, 0.0], (0.0, 0.0), (0.0, 0.0))  # fmt: skip
+        self.x_air, self.z_air = self._air_splines(lift)
+
+    def _air_splines(self, lift: float) -> tuple[Cubic, Cubic]:
+        timing = self.timing
+        start, end = np.array([timing.toe_off]), np.array([timing.heel_strike])
+        toe = [self._toe_phase(start, nu) for nu in range(3)]
+        heel = [self._heel_phase(end, nu) for nu in range(3)]
+        knots = [timing.toe_off, timing.apex, timing.heel_strike]
+        apex = (self.travel / 2, self.foot.ankle_height + lift)
+        return tuple(  # type: ignore[return-value]
+            c2_spline(knots, [float(toe[0][axis][0]), apex[axis], float(heel[0][axis][0])],
+                      (float(toe[1][axis][0]), float(heel[1][axis][0])),
+                      (float(toe[2][axis][0]), float(heel[2][axis][0])))
+            for axis in range(2)
+        )  # fmt: skip
 
 
 class FootSwing:
@@ -294,8 +345,7 @@ class PatternGenerator:
 
     def hip_state(self, t: float) -> tuple[State, State, State]:
         """World (x, y, yaw) states of the hip at time ``t``."""
-        values = [self.segment.evaluate(np.array([t]), nu) for nu in range(3)]
-        return tuple(tuple(float(values[nu][axis][0]) for nu in range(3)) for axis in range(3))  # type: ignore[return-value]
+        return self.segment.state(t)
 
     # -- planning ------------------------------------------------------------------------
     def profile(self, travel: float) -> SwingProfile:
@@ -306,7 +356,8 @@ class PatternGenerator:
         if key not in self._profiles:
             if len(self._profiles) > 256:
                 self._profiles.clear()
-            self._profiles[key] = SwingProfile(
+            kind = FastSwingProfile if p.smoothness == "C2" else SwingProfile
+            self._profiles[key] = kind(
                 self.foot, self.timing, travel, p.lift, gain * p.toe_off_pitch, gain * p.heel_strike_pitch,
                 c2=p.smoothness == "C2",
             )  # fmt: skip
@@ -383,14 +434,15 @@ class PatternGenerator:
             # soles are never closer in between than at its ends (where the footsteps put them).
             return plain
         other = "R" if step.foot == "L" else "L"
-        support = sole_corners(self.foot, step.support, other)
+        support = corner_list(self.foot, step.support, other)
         outward = 1.0 if step.foot == "L" else -1.0
         timing = profile.timing
         tau = t0 + np.linspace(timing.toe_off, timing.heel_strike, 13)
 
         def gaps(swing: FootSwing) -> list[float]:
             ankle, yaw, _, _ = swing.evaluate(tau)
-            soles = (sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot) for a, w in zip(ankle, yaw))
+            poses = (Pose2(x, y, w) for (x, y, _), w in zip(ankle.tolist(), yaw.tolist()))
+            soles = (corner_list(self.foot, pose, step.foot) for pose in poses)
             return [sole_gap(support, sole) for sole in soles]
 
         ends = gaps(plain)

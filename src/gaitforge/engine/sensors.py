@@ -41,7 +41,12 @@ NO_SENSORS = Sensors()
 
 
 def _finite(values) -> bool:
-    return values is not None and all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
+    if values is None:
+        return False
+    for v in values:
+        if not (isinstance(v, (int, float)) and math.isfinite(v)):
+            return False
+    return True
 
 
 class SensorGuard:
@@ -51,22 +56,27 @@ class SensorGuard:
         self._last: dict[str, object] = {}
         self._joints: dict[str, float] = {}
         self.held: dict[str, int] = {}
+        self.holds = 0  # readings replaced so far (the sum of ``held``), so a caller sees a change cheaply
 
     def _hold(self, name: str) -> None:
         self.held[name] = self.held.get(name, 0) + 1
+        self.holds += 1
 
     def __call__(self, sensors: Sensors) -> Sensors:
         changes: dict[str, object] = {}
+        last = self._last
         for name in _VECTOR_FIELDS:
             value = getattr(sensors, name)
             if _finite(value):
-                self._last[name] = value
-            elif name in self._last:
-                changes[name] = self._last[name]
+                last[name] = value
+            elif name in last:
+                changes[name] = last[name]
                 self._hold(name)
             elif value is not None:
                 changes[name] = None  # a bad first reading: as if the body had no such sensor
                 self._hold(name)
+        if not sensors.joints and not self._joints:  # no joint readings, now or before: nothing to hold
+            return replace(sensors, **changes) if changes else sensors
         joints = dict(sensors.joints)
         for name, value in list(joints.items()):
             if isinstance(value, (int, float)) and math.isfinite(value):

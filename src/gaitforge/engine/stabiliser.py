@@ -62,7 +62,6 @@ DEFAULT_GAINS = BalanceGains(
 )
 
 
-
 def feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
     """{side: {"ankle_pitch": (joint name, sign), …}}: the leg's pitch and roll joints among its
     first three (hip) and last two (ankle), found by their axes; sign = the axis' y (pitch) or x
@@ -88,7 +87,6 @@ def feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
                 found[f"{group}_{kind}"] = best
         out[side] = found
     return out
-
 
 
 HEADING_GAIN = 1.0  # (rad/s) per rad of heading error
@@ -128,6 +126,12 @@ class Stabiliser:
         self.kp = {t: getattr(gains, f"{t}_kp") for t in FEEDBACK}
         self.kd = {t: getattr(gains, f"{t}_kd") for t in FEEDBACK}
         self.n = len(names)
+        # Per target with a non-zero gain: (pitch?, kp, kd, (left index, sign), (right index, sign)), so a
+        # cycle's correction is a few float operations (NumPy's overhead on 2-vectors was most of its cost).
+        self._terms = [(t.endswith("pitch"), self.kp[t], self.kd[t],
+                        *((int(i), float(g)) for i, g in zip(self.index[t], self.sign[t])))
+                       for t in FEEDBACK if self.kp[t] != 0.0 or self.kd[t] != 0.0]  # fmt: skip
+        self._active = gains.active
         self.reset()
 
     def reset(self) -> None:
@@ -201,21 +205,20 @@ class Stabiliser:
 
     def corrections(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) to add to the leg targets: the attitude PD on the stance legs."""
-        out = np.zeros(self.n)
-        if not self.gains.active:
-            return out
+        out = [0.0] * self.n
+        if not self._active:
+            return np.array(out)
         weights = _load_shares(sensors, planned_load)
         if weights is None:
-            return out
+            return np.array(out)
         wx, wy = (sensors.gyro[0], sensors.gyro[1]) if sensors.gyro is not None else (0.0, 0.0)
         limit = self.max_correction
-        for target in FEEDBACK:
-            kp, kd = self.kp[target], self.kd[target]
-            if kp == 0.0 and kd == 0.0:
-                continue
-            u = kp * self.pitch + kd * wy if target.endswith("pitch") else kp * self.roll + kd * wx
-            out[self.index[target]] += np.clip(self.sign[target] * weights * u, -limit, limit)
-        return out
+        pitch, roll = self.pitch, self.roll
+        for is_pitch, kp, kd, (il, sl), (ir, sr) in self._terms:
+            u = kp * pitch + kd * wy if is_pitch else kp * roll + kd * wx
+            out[il] += min(max(sl * weights[0] * u, -limit), limit)
+            out[ir] += min(max(sr * weights[1] * u, -limit), limit)
+        return np.array(out)
 
     def summary(self) -> dict[str, float]:
         """RMS and largest |pitch|, |roll| of the torso over the cycles observed (rad)."""
@@ -235,7 +238,7 @@ def attitude_summary(pitch, roll) -> dict[str, float]:
     }
 
 
-def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> np.ndarray | None:
+def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> tuple[float, float] | None:
     """Each leg's share of the load: measured where the feet report forces, else as planned; None when
     neither foot carries load (a flight, a fall)."""
     if sensors.foot_force is not None:
@@ -243,6 +246,6 @@ def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> np.ndarray |
         total = fl + fr
         if total <= 1e-6:
             return None
-        return np.array([fl / total, fr / total])
+        return (fl / total, fr / total)
     total = planned[0] + planned[1]
-    return None if total <= 0 else np.array([planned[0] / total, planned[1] / total])
+    return None if total <= 0 else (planned[0] / total, planned[1] / total)

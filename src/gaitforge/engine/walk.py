@@ -182,6 +182,7 @@ class WalkEngine:
         self._stepper = self._capture_stepper() if self.step_adjust else None
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
+        self._holds_seen = -1  # the guard's hold count the report last copied
         self.reset()
 
     # -- state ---------------------------------------------------------------------------
@@ -215,13 +216,18 @@ class WalkEngine:
     # -- the cycle -----------------------------------------------------------------------
     def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
         """The joint targets now, then advance the engine's time by ``dt`` (s)."""
-        sensors = self.guard(sensors)
-        self.report.sensors_held = dict(self.guard.held)
+        guard, report = self.guard, self.report
+        sensors = guard(sensors)
+        if guard.holds != self._holds_seen:  # the report's copy only when a reading was held
+            report.sensors_held = dict(guard.held)
+            self._holds_seen = guard.holds
         self.stabiliser.observe(sensors, dt)
         if command is not None:
-            self.command = self.clamp(command)
-            self.report.clamped_commands = self.clamp.clamped
-            self.report.clamp_reports = list(self.clamp.reports)
+            clamp = self.clamp
+            self.command = clamp(command)
+            report.clamped_commands = clamp.clamped
+            if len(clamp.reports) != len(report.clamp_reports):
+                report.clamp_reports = list(clamp.reports)
         self._boundary()
         frame, angles, velocities = self._sample(dt)
         if self._stepper is not None and self._adjust_swing(frame, sensors, dt):

@@ -1,0 +1,91 @@
+"""The engine's fast paths (plain floats, cached systems, PPoly without its checks) against the slow originals."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.interpolate import PPoly
+
+import gaitforge as gf
+from gaitforge.engine.command import CommandClamp, WalkCommand, WalkLimits
+from gaitforge.engine.fastspline import Cubic, c2_spline
+from gaitforge.engine.footsteps import Pose2, corner_list, sole_corners, sole_gap
+from gaitforge.engine.pattern import FastSwingProfile, HipSegment
+from gaitforge.plan.swing import SwingProfile, SwingTiming
+
+
+def test_cubic_evaluates_exactly_as_ppoly_does():
+    rng = np.random.default_rng(3)
+    for knots in (2, 3, 5):
+        t = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.5, knots - 1)])
+        fast = c2_spline(t, rng.normal(size=knots), tuple(rng.normal(size=2)), tuple(rng.normal(size=2)))
+        assert isinstance(fast, Cubic) and isinstance(fast, PPoly)
+        slow = PPoly(fast.c, fast.x)
+        samples = np.r_[np.linspace(t[0] - 0.2, t[-1] + 0.2, 41), fast.x]  # outside, inside, on the breakpoints
+        for nu in range(5):
+            np.testing.assert_array_equal(fast(samples, nu), slow(samples, nu))
+        for x in samples.tolist():
+            assert fast.state(x) == tuple(float(slow(x, nu)) for nu in range(3))
+        assert np.ndim(fast(0.1)) == 0 and float(fast(0.1)) == float(slow(0.1))
+
+
+def test_hip_segment_state_is_its_evaluation():
+    rng = np.random.default_rng(4)
+    x = c2_spline([0.0, 0.1, 0.5], rng.normal(size=3) * 0.02, (0.1, 0.2), (0.5, -1.0))
+    y = c2_spline([0.0, 0.1, 0.3, 0.5], rng.normal(size=4) * 0.02, (0.0, 0.1), (0.2, 0.3))
+    yaw = c2_spline([0.0, 0.5], [0.0, 0.1], (0.0, 0.0), (0.0, 0.0))
+    seg = HipSegment(2.0, 0.5, Pose2(0.3, -0.1, 0.7), x, y, yaw)
+    for t in (1.9, 2.0, 2.13, 2.5, 2.6):
+        got = seg.state(t)
+        for nu in range(3):
+            want = seg.evaluate(np.array([t]), nu)
+            assert [got[axis][nu] for axis in range(3)] == [float(v[0]) for v in want]
+
+
+@pytest.mark.parametrize("travel", [-0.04, 0.0, 0.02, 0.08])
+def test_fast_swing_profile_is_the_planner_s(travel):
+    foot = gf.load_robot("nao").leg_geometry().foot
+    timing = SwingTiming.from_fractions(1.08, (0.1, 0.3, 0.5, 0.6))
+    fast = FastSwingProfile(foot, timing, travel, 0.02, 0.1, 0.15)
+    slow = SwingProfile(foot, timing, travel, 0.02, 0.1, 0.15, c2=True)
+    tau = np.linspace(-0.05, 0.7, 301)
+    for nu in range(3):
+        for a, b in zip(fast.evaluate(tau, nu), slow.evaluate(tau, nu)):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(fast.contact(tau), slow.contact(tau))
+    with pytest.raises(ValueError, match="C²"):
+        FastSwingProfile(foot, timing, travel, 0.02, 0.1, 0.15, c2=False)
+
+
+def _numpy_gap(a: np.ndarray, b: np.ndarray) -> float:
+    best = -math.inf
+    for poly in (a, b):
+        for i in range(4):
+            edge = poly[(i + 1) % 4] - poly[i]
+            axis = np.array([-edge[1], edge[0]]) / math.hypot(*edge)
+            pa, pb = a @ axis, b @ axis
+            best = max(best, pb.min() - pa.max(), pa.min() - pb.max())
+    return float(best)
+
+
+def test_float_sole_gap_and_corners_equal_the_numpy_ones():
+    foot = gf.load_robot("nao").leg_geometry().foot
+    rng = np.random.default_rng(5)
+    support = Pose2(0.0, 0.05, 0.0)
+    for _ in range(200):
+        pose = Pose2(*rng.uniform(-0.12, 0.12, 2), float(rng.uniform(-1.0, 1.0)))
+        a, b = sole_corners(foot, support, "L"), sole_corners(foot, pose, "R")
+        np.testing.assert_allclose(np.array(corner_list(foot, pose, "R")), b, rtol=0, atol=1e-15)
+        want = _numpy_gap(a, b)
+        assert sole_gap(a, b) == pytest.approx(want, abs=1e-15)
+        assert sole_gap(corner_list(foot, support, "L"), corner_list(foot, pose, "R")) == pytest.approx(want, abs=1e-15)
+
+
+def test_a_repeated_command_is_clamped_and_counted_every_time_but_reported_once():
+    limits = WalkLimits.for_gait(0.04, 1.0, 0.1)
+    clamp = CommandClamp(limits)
+    fast = WalkCommand(10.0, 0.0, 0.0)
+    outs = [clamp(fast) for _ in range(3)]
+    assert outs[0] == outs[2] == WalkCommand(limits.max_vx, 0.0, 0.0)
+    assert clamp.clamped == 3 and len(clamp.reports) == 1
+    assert clamp(WalkCommand(0.01, 0.0, 0.0)) == WalkCommand(0.01, 0.0, 0.0) and clamp.clamped == 3
