@@ -52,6 +52,17 @@ def test_each_server_walks_its_own_robot_with_its_shipped_gait() -> None:
     assert params.step_length == shipped["step_length"]
 
 
+def test_a_launched_rcssserver3d_gets_its_beam_noise_from_the_seed_instead() -> None:
+    _, _, launched = job.agent_inputs(options("--server", "rcssserver3d", "--launch", "--seed", "7"))
+    assert launched.beam_jitter == pytest.approx((0.05, np.radians(10.0))) and launched.beam_seed == 7
+    _, _, joined = job.agent_inputs(options("--server", "rcssserver3d"))  # a server with its own noise
+    assert joined.beam_jitter == (0.0, 0.0)
+    _, _, mj = job.agent_inputs(options("--launch"))  # rcssservermj has no beam noise
+    assert mj.beam_jitter == (0.0, 0.0)
+    _, _, given = job.agent_inputs(options("--server", "rcssserver3d", "--beam-jitter", "0.02,5"))
+    assert given.beam_jitter == pytest.approx((0.02, np.radians(5.0)))
+
+
 def test_steps_default_to_enough_for_the_duration() -> None:
     robot = load_robot("nao-simspark")
     params = default_params(robot)
@@ -68,6 +79,9 @@ def test_steps_default_to_enough_for_the_duration() -> None:
     [
         (["--port", "0"], r"--port must be in 1..65535, got 0"),
         (["--duration", "-5"], r"duration must be a positive number of seconds, got -5.0"),
+        (["--beam-jitter", "0.05"], r"--beam-jitter must be XY,DEG \(metres, degrees\), got '0.05'"),
+        (["--beam-jitter", "0.05,x"], r"--beam-jitter must be XY,DEG \(metres, degrees\), got '0.05,x'"),
+        (["--beam-jitter", "0.05,-1"], r"--beam-jitter must be two finite numbers >= 0, got '0.05,-1'"),
     ],
 )
 def test_bad_options_are_one_line_errors(argv: list[str], message: str) -> None:

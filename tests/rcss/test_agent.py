@@ -301,3 +301,32 @@ def test_the_summary_leads_with_the_table_row() -> None:
 def test_a_program_the_map_cannot_drive_is_rejected() -> None:
     with pytest.raises(GaitforgeError, match="has no joints"):
         Agent(config(), WalkProgram(names=("nope",), angles=np.zeros((2, 1)), velocities=np.zeros((2, 1))), mj_map())
+
+
+def _beams(replies: list[str]) -> list[tuple[float, float, float]]:
+    found = [re.match(r"\(beam (\S+) (\S+) (\S+)\)", r) for r in replies]
+    return [tuple(float(v) for v in m.groups()) for m in found if m]  # type: ignore[misc]
+
+
+def _spark_beams_after_falls(seed: int, jitter=(0.05, math.radians(10.0))) -> list[tuple[float, float, float]]:
+    agent = Agent(config("rcssserver3d", duration_s=3.0, beam_jitter=jitter, beam_seed=seed), program(), spark_map())
+    upright = [spark_msg(0.02 * k) for k in range(30)]
+    fallen = [spark_msg(0.6 + 0.02 * k, acc=(0.0, 9.81, 0.0)) for k in range(20)]
+    return _beams(drive(agent, upright + fallen + upright + fallen + upright))
+
+
+def test_every_beam_draws_its_own_jitter_from_the_seed() -> None:
+    beams = _spark_beams_after_falls(seed=3)
+    assert len(beams) >= 3  # the start and at least one after each fall
+    assert len(set(beams)) == len(beams), beams  # each beam lands elsewhere
+    for x, y, deg in beams:
+        assert abs(x + 14.0) <= 0.05 + 1e-6 and abs(y - 4.0) <= 0.05 + 1e-6 and abs(deg) <= 10.0 + 1e-6
+    assert _spark_beams_after_falls(seed=3) == beams  # the same seed, the same beams
+    assert _spark_beams_after_falls(seed=4) != beams
+    assert set(_spark_beams_after_falls(seed=3, jitter=(0.0, 0.0))) == {(-14.0, 4.0, 0.0)}
+
+
+@pytest.mark.parametrize("jitter", [(-0.01, 0.0), (0.0, float("nan")), (0.1,)])
+def test_a_bad_beam_jitter_is_one_clear_error(jitter) -> None:
+    with pytest.raises(GaitforgeError, match="beam jitter"):
+        config("rcssserver3d", beam_jitter=jitter)

@@ -35,7 +35,7 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import SERVER_GAITS, gait_path
 from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
 from gaitforge.plan import GaitParams, load_gait, save_gait
-from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.config import LAUNCHED_BEAM_JITTER, AgentConfig, beam_fields
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.program import WalkProgram, resample
 from gaitforge.rcss.result import AgentResult
@@ -127,7 +127,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="attitude feedback with the default gains (the gait file's non-zero ones win)")
     parser.add_argument("--launch", action="store_true",
                         help="start a private server on free loopback ports (ground truth on), walk, and end it")
-    parser.add_argument("--seed", type=int, default=0, help="seed of --command random (default 0)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of --command random and of the beam jitter (default 0)")
+    parser.add_argument("--beam-jitter", metavar="XY,DEG",
+                        help="every beam lands within +-XY m and +-DEG degrees of the start pose, uniform, "
+                        "drawn from --seed (default with --launch: 0.05,10, rcssserver3d's own beam noise, "
+                        "which a launched server has off so that a run repeats; otherwise 0,0)")
     add_command_options(parser)
     add_plan_options(
         parser,
@@ -163,8 +168,25 @@ def agent_inputs(args: argparse.Namespace) -> tuple[Robot, GaitParams, AgentConf
         robot_type=map_.robot_type or robot.name,
         duration_s=args.duration,
         timeout=args.timeout,
+        beam_jitter=beam_jitter(args),
+        beam_seed=args.seed,
     )
     return robot, params, config
+
+
+
+def beam_jitter(args: argparse.Namespace) -> tuple[float, float]:
+    """``--beam-jitter XY,DEG`` as (m, rad); its default: the server's own beam noise with ``--launch``, else 0."""
+    if args.beam_jitter is None:
+        return LAUNCHED_BEAM_JITTER[args.server] if args.launch else (0.0, 0.0)
+    parts = args.beam_jitter.split(",")
+    try:
+        xy, deg = (float(v) for v in parts)
+    except ValueError:
+        raise GaitforgeError(f"--beam-jitter must be XY,DEG (metres, degrees), got {args.beam_jitter!r}") from None
+    if not (math.isfinite(xy) and math.isfinite(deg) and xy >= 0 and deg >= 0):
+        raise GaitforgeError(f"--beam-jitter must be two finite numbers >= 0, got {args.beam_jitter!r}")
+    return xy, math.radians(deg)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -194,7 +216,9 @@ def run(args: argparse.Namespace) -> int:
     if args.launch:
         from gaitforge.servers import launch  # noqa: PLC0415
 
-        with launch(config.server, ground_truth=True, referee=False) as server:
+        # the server's own beam noise is not seeded by anything the agent controls: off, and
+        # config.beam_jitter draws the same spread from --seed, so the same command repeats
+        with launch(config.server, ground_truth=True, referee=False, beam_noise=False) as server:
             config = dataclasses.replace(config, port=server.agent_port)
             print(f"{config.server} launched (pid {server.pid}, port {server.agent_port}): "
                   f"{robot.name} walks {program.label}")
@@ -202,7 +226,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"{config.server} at {config.host}:{config.port}: {robot.name} walks {program.label}")
         result = run_agent(config, program, joint_map)  # ServerUnavailable: one line, exit 2
-    extra = _engine_summary(program)
+    extra = {**_engine_summary(program), **beam_fields(config)}
     summary = write_result(out, robot, result, **extra)
     print(format_summary(summary, SUMMARY_KEYS))
     if not result.complete:

@@ -176,6 +176,7 @@ class Agent:
         self._walk_steps = 0
         self._steps = StepCounter(config.min_swing_cycles)
         self._x_est = config.beam[0]
+        self._beam_rng = np.random.default_rng(config.beam_seed)
         self._pending_beam = True
         self._spark_inited = False
         self._stopping_cycles: int | None = None  # cycles standing after the field end's stop
@@ -263,7 +264,7 @@ class Agent:
         """Beam to the start and begin standing (the stand starts from the joints' angles)."""
         self._pending_beam = False
         self._stopping_cycles = None
-        x, y, theta = self.config.beam
+        x, y, theta = self._beam_pose()
         self.state = _STAND
         self._k = 0
         self._falls.beamed()
@@ -273,6 +274,15 @@ class Agent:
         self._target = current
         self._x_est = x
         return mj_beam(x, y, theta) if self.mj else spark_beam(x, y, theta)
+
+    def _beam_pose(self) -> tuple[float, float, float]:
+        """The start pose, with this beam's draw of the seeded jitter (none when ``beam_jitter`` is 0)."""
+        x, y, theta = self.config.beam
+        xy, heading = self.config.beam_jitter
+        if xy == 0 and heading == 0:
+            return x, y, theta
+        dx, dy, dh = self._beam_rng.uniform(-1.0, 1.0, 3)
+        return x + xy * dx, y + xy * dy, theta + heading * dh
 
     def _advance(self, p: Perception, parts: list[str]) -> None:
         """One cycle of the stand or the walk, with the fall and field-end checks."""

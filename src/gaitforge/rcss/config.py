@@ -16,6 +16,17 @@ from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.rcss.commands import NAO_SCENE
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS
 
+#: The beam jitter (m, rad) that stands in for a server's own beam noise where gaitforge launched
+#: the server with that noise off (:func:`gaitforge.servers.launch`, ``beam_noise=False``):
+#: rcssserver3d adds uniform ±0.05 m and ±10° to every beam (``BeamNoiseXY``, ``BeamNoiseAngle``
+#: in naosoccersim.rb) from an RNG shared with its vision noise, so two runs of the same walk
+#: differ (measured: 5.33° against 3.89° of heading drift in 20 s); drawn by the agent from its
+#: seed, the same spread repeats. rcssservermj has no beam noise.
+LAUNCHED_BEAM_JITTER: dict[str, tuple[float, float]] = {
+    RCSSSERVER3D: (0.05, math.radians(10.0)),
+    RCSSSERVERMJ: (0.0, 0.0),
+}
+
 
 @dataclass(frozen=True)
 class AgentConfig:
@@ -45,6 +56,11 @@ class AgentConfig:
     scene: str = NAO_SCENE
     #: End the run at the first fall (complete, reason "fell") instead of re-beaming: one roll-out of an optimiser.
     stop_on_fall: bool = False
+    #: Every beam lands within ±``beam_jitter[0]`` m in x and y and ±``beam_jitter[1]`` rad of
+    #: heading of ``beam``, uniform, drawn from ``beam_seed``: the server's own beam noise
+    #: (rcssserver3d: ±0.05 m, ±10°), but repeatable; a launched server's own noise is off.
+    beam_jitter: tuple[float, float] = (0.0, 0.0)
+    beam_seed: int = 0
 
     def __post_init__(self) -> None:
         if self.server not in SERVERS:
@@ -53,6 +69,8 @@ class AgentConfig:
             raise GaitforgeError(f"duration must be a positive number of seconds, got {self.duration_s}")
         if not self.timeout > 0:
             raise GaitforgeError(f"timeout must be positive, got {self.timeout}")
+        if len(self.beam_jitter) != 2 or not all(math.isfinite(v) and v >= 0 for v in self.beam_jitter):
+            raise GaitforgeError(f"beam jitter must be two finite numbers >= 0 (m, rad), got {self.beam_jitter!r}")
 
     @classmethod
     def for_server(cls, server: str, **changes: Any) -> AgentConfig:
@@ -72,3 +90,9 @@ class AgentConfig:
             base = {"port": 60000, "robot_type": "K1", "beam": (-25.0, 4.0, 0.0), "rebeam_x": 25.0}
         base.update(changes)
         return cls(server=server, **base)
+
+
+def beam_fields(config: AgentConfig) -> dict[str, Any]:
+    """``summary.json``'s record of where the beams land: the jitter (m, degrees) and its seed."""
+    xy, heading = config.beam_jitter
+    return {"beam_jitter": {"xy_m": xy, "heading_deg": round(math.degrees(heading), 9), "seed": config.beam_seed}}

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from gaitforge.plan import GaitParams, save_gait
-from gaitforge.rcss.config import AgentConfig
+from gaitforge.rcss.config import LAUNCHED_BEAM_JITTER, AgentConfig, beam_fields
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import engine_motion
 from gaitforge.rcss.program import WalkProgram, resample
@@ -52,8 +52,12 @@ def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkPro
 
 
 def server_trial(server: str, robot: Robot, params: GaitParams, duration: float, out: str | Path, *,
-                 planner: str = "spline", label: str = "") -> dict[str, Any]:  # fmt: skip
-    """Walk one gait in a freshly launched ``server`` for ``duration`` s; write and return ``summary.json``."""
+                 planner: str = "spline", label: str = "", seed: int = 0) -> dict[str, Any]:  # fmt: skip
+    """Walk one gait in a freshly launched ``server`` for ``duration`` s; write and return ``summary.json``.
+
+    The server's own beam noise is off and the agent draws the same spread from ``seed``
+    (:data:`~gaitforge.rcss.config.LAUNCHED_BEAM_JITTER`), so a trial repeats.
+    """
     from gaitforge.servers import launch  # noqa: PLC0415
 
     out = Path(out)
@@ -62,14 +66,16 @@ def server_trial(server: str, robot: Robot, params: GaitParams, duration: float,
     smap = server_map(robot, server)
     joint_map = JointMap.from_server_map(smap, motion.names)
     save_gait(out / "gait.json", robot, params)
-    with launch(server, ground_truth=True, referee=False) as running:
+    with launch(server, ground_truth=True, referee=False, beam_noise=False) as running:
         config = AgentConfig.for_server(server, port=running.agent_port, duration_s=duration,
-                                        robot_type=smap.robot_type or robot.name)  # fmt: skip
+                                        robot_type=smap.robot_type or robot.name,
+                                        beam_jitter=LAUNCHED_BEAM_JITTER[server], beam_seed=seed)  # fmt: skip
         result = run_agent(config, motion, joint_map)
     fields = result.summary()
     fields.pop("robot", None)
     engine = getattr(motion, "engine", None)
     extra: dict[str, Any] = {"player": "engine" if engine else "program", "label": label or motion.label,
+                             **beam_fields(config),
                              "closed_loop": bool(engine and engine.stabiliser.gains.active)}  # fmt: skip
     if engine is not None:
         extra["engine"] = engine.report.to_dict()

@@ -73,8 +73,10 @@ if [ "${#missing[@]}" -gt 0 ]; then
   elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     say "installing Debian packages: ${missing[*]}"
     export DEBIAN_FRONTEND=noninteractive
-    apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null 2>&1 || {
-      apt-get update -q >/dev/null 2>&1 && apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
+    # Another apt-get (make's gl-libs or chromium, run beside this one) may hold dpkg's lock: wait for it.
+    apt_get() { apt-get -o DPkg::Lock::Timeout=600 "$@"; }
+    apt_get install -y -q --no-install-recommends "${missing[@]}" >/dev/null 2>&1 || {
+      apt_get update -q >/dev/null 2>&1 && apt_get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
     } || die "apt-get could not install: ${missing[*]}"
   else
     die "missing Debian packages (install them as root): apt-get install ${missing[*]}"

@@ -81,7 +81,8 @@ def execute_in_server(job: Job, server: str) -> dict[str, Any]:
 
     robot = load_robot(job.robot)
     params = params_from_dict(job.params)
-    return server_trial(server, robot, params, job.duration, job.out, planner=job.planner, label=job.variant)
+    return server_trial(server, robot, params, job.duration, job.out, planner=job.planner, label=job.variant,
+                        seed=job.seed)
 
 
 def job_summary(job: Job) -> dict[str, Any]:
