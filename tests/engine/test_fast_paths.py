@@ -10,7 +10,10 @@ import gaitforge as gf
 from gaitforge.engine.command import CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import Pose2, corner_list, sole_corners, sole_gap
-from gaitforge.engine.pattern import FastSwingProfile, HipSegment
+from gaitforge.engine.leg_ik import _NewtonChain, _targets
+from gaitforge.engine.pattern import FastSwingProfile, HipSegment, PatternGenerator, periodic_end_state
+from gaitforge.engine.walk import WalkEngine
+from gaitforge.kinematics.ik_newton import newton_leg_ik
 from gaitforge.plan.swing import SwingProfile, SwingTiming
 
 
@@ -89,3 +92,25 @@ def test_a_repeated_command_is_clamped_and_counted_every_time_but_reported_once(
     assert outs[0] == outs[2] == WalkCommand(limits.max_vx, 0.0, 0.0)
     assert clamp.clamped == 3 and len(clamp.reports) == 1
     assert clamp(WalkCommand(0.01, 0.0, 0.0)) == WalkCommand(0.01, 0.0, 0.0) and clamp.clamped == 3
+
+
+def test_the_engine_s_newton_chain_is_kinematics_newton_to_the_bit():
+    robot = gf.load_robot("K1")
+    engine = WalkEngine(robot, gf.default_params(robot))
+    frame = engine.pattern.evaluate(np.linspace(0.0, 0.3, 7))
+    root, root_rot, lankle, lrot, _, _ = _targets(robot, frame, engine.ik)
+    chain = _NewtonChain(robot, "left")
+    for initial in (None, np.full((7, 6), 0.05)):
+        got = chain.solve(lankle, lrot, root, root_rot, frame.t, initial)
+        want = newton_leg_ik(robot, "left", lankle, lrot, root, root_rot, times=frame.t, initial=initial)
+        np.testing.assert_array_equal(got, want)
+
+
+def test_the_linear_periodic_end_state_is_the_spline_s():
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    gen = PatternGenerator(params, robot.leg_geometry().foot, 0.1)
+    for advance in (-0.03, 0.0, 0.02, 0.045):
+        for sign in (1.0, -1.0):
+            got, want = gen._periodic_end_linear(advance, sign), periodic_end_state(params, advance, 0.1, sign)
+            np.testing.assert_allclose(np.array(got), np.array(want), rtol=0, atol=1e-12)

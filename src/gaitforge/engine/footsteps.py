@@ -105,6 +105,8 @@ def sole_gap(a, b) -> float:
     eight edges is the separation (negative: the smallest overlap)."""
     a = a.tolist() if isinstance(a, np.ndarray) else a
     b = b.tolist() if isinstance(b, np.ndarray) else b
+    (a0x, a0y), (a1x, a1y), (a2x, a2y), (a3x, a3y) = a
+    (b0x, b0y), (b1x, b1y), (b2x, b2y), (b3x, b3y) = b
     best = -math.inf
     for poly in (a, b):
         for i in range(4):
@@ -112,9 +114,10 @@ def sole_gap(a, b) -> float:
             ex, ey = x1 - x0, y1 - y0
             norm = math.hypot(ex, ey)
             nx, ny = -ey / norm, ex / norm
-            pa = [x * nx + y * ny for x, y in a]
-            pb = [x * nx + y * ny for x, y in b]
-            best = max(best, min(pb) - max(pa), min(pa) - max(pb))
+            pa0, pa1, pa2, pa3 = a0x * nx + a0y * ny, a1x * nx + a1y * ny, a2x * nx + a2y * ny, a3x * nx + a3y * ny
+            pb0, pb1, pb2, pb3 = b0x * nx + b0y * ny, b1x * nx + b1y * ny, b2x * nx + b2y * ny, b3x * nx + b3y * ny
+            best = max(best, min(pb0, pb1, pb2, pb3) - max(pa0, pa1, pa2, pa3),
+                       min(pa0, pa1, pa2, pa3) - max(pb0, pb1, pb2, pb3))  # fmt: skip
     return best
 
 

@@ -130,27 +130,127 @@ class NaoLegIK(_Ranges):
         return self.clip(np.hstack([left, right]))
 
 
+class _NewtonChain:
+    """One leg for Newton: :func:`~gaitforge.kinematics.ik_newton.newton_leg_ik`'s iteration with its set-up
+    done once — the chain's base pose (a whole-robot FK per call there) and each joint axis' cross-product
+    matrices K and K² (Rodrigues, :func:`~gaitforge.kinematics.fk.axis_rotation`: I + sin q·K + (1 − cos q)·K²)
+    — the same operations in the same order, so the same angles to the last bit from the same start."""
+
+    def __init__(self, robot: Robot, side: str) -> None:
+        from gaitforge.kinematics.ik_newton import _chain_base  # noqa: PLC0415
+
+        self.robot, self.side = robot, side
+        self.model = leg_model(robot, side)
+        self.rel_p, self.rel_r = _chain_base(robot, self.model)
+        self.eye = np.eye(3)
+        self.k = []
+        for axis in self.model.axes:
+            x, y, z = axis
+            k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+            self.k.append((k, k @ k))
+
+    def _fk(self, base_p: np.ndarray, base_r: np.ndarray, q: np.ndarray):
+        model, p, r = self.model, base_p, base_r
+        anchors, axes = [], []
+        for i in range(6):
+            p = p + np.einsum("nij,j->ni", r, model.origins[i])
+            anchors.append(p)
+            axes.append(np.einsum("nij,j->ni", r, model.axes[i]))
+            k, k2 = self.k[i]
+            angle = q[:, i]
+            r = r @ (self.eye + np.sin(angle)[:, None, None] * k + (1.0 - np.cos(angle)[:, None, None]) * k2)
+        point = p + np.einsum("nij,j->ni", r, model.ankle_point)
+        return point, r, np.stack(anchors, axis=1), np.stack(axes, axis=1)
+
+    def solve(self, ankle, foot_rot, root_position, root_rotation, times, initial) -> np.ndarray:
+        from gaitforge.errors import GaitParamsError  # noqa: PLC0415
+        from gaitforge.kinematics.ik_newton import NEWTON_MAX_ITER, NEWTON_TOL, _initial_guess  # noqa: PLC0415
+        from gaitforge.kinematics.rotations import rotation_vector_between, transposed, wrap_angle  # noqa: PLC0415
+
+        n = ankle.shape[0]
+        base_p = root_position + np.einsum("nij,j->ni", root_rotation, self.rel_p)
+        base_r = root_rotation @ self.rel_r
+        q = _initial_guess(self.model, n) if initial is None else np.array(initial, dtype=float)
+        damping = 1e-12 * np.eye(6)
+        for _ in range(NEWTON_MAX_ITER):
+            point, rot, anchors, axes = self._fk(base_p, base_r, q)
+            error = np.hstack([ankle - point, rotation_vector_between(foot_rot, rot)])
+            worst = np.abs(error).max(axis=1)
+            if worst.max() < NEWTON_TOL:
+                break
+            jac = np.empty((n, 6, 6))
+            jac[:, :3, :] = np.swapaxes(np.cross(axes, point[:, None, :] - anchors), 1, 2)
+            jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
+            jt = transposed(jac)
+            step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
+            largest = np.abs(step).max(axis=1, keepdims=True)
+            q = q + step * np.minimum(1.0, 0.5 / np.maximum(largest, 1e-300))
+        else:
+            i = int(np.argmax(worst))
+            raise GaitParamsError(
+                f"{self.robot.name}: the {self.side} leg's IK did not converge at t = {times[i]:.3f} s "
+                f"(error {worst[i]:.2e}): the foot target is probably out of reach"
+            )
+        return wrap_angle(q)
+
+
 class NewtonLegIK(_Ranges):
-    """Newton IK for any six-joint legs, warm-started from the last solution."""
+    """Newton IK for any six-joint legs (:class:`_NewtonChain`), warm-started sample by sample from the
+    last table solved at the same phase of a step (the same feet's contacts; two steps ago, the same
+    swing foot), interpolated to this table's times since its step began (``start``, when the engine gives
+    it), else from the last solution. A walk repeats its steps, so the same phase's angles are close to
+    the new ones (within ~0.01 rad: the table's first sample, before its step began, differs most) and
+    Newton needs fewer steps to its 1e-13 tolerance (K1: 4 instead of 7 under a constant command, 6
+    instead of 11 under random ones); it converges to the same angles from either start."""
+
+    PHASES = 16  # tables remembered by their phase
 
     def __init__(self, robot: Robot) -> None:
         super().__init__(robot)
+        self._chains = {side: _NewtonChain(robot, side) for side in SIDES}
         self._last: dict[str, np.ndarray] = {}
+        self._phases: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def solve(self, frame: PatternFrame) -> np.ndarray:
-        from gaitforge.kinematics.ik_newton import newton_leg_ik  # noqa: PLC0415
-
+    def solve(self, frame: PatternFrame, start: float | None = None) -> np.ndarray:
         robot = self.robot
         root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)
-        out = []
         n = len(frame)
-        for side, ankle, rot in (("left", lankle, lrot), ("right", rankle, rrot)):
+        guesses = self._guesses(frame, start)
+        out = []
+        for k, (side, ankle, rot) in enumerate((("left", lankle, lrot), ("right", rankle, rrot))):
             last = self._last.get(side)
-            initial = None if last is None else np.tile(last, (n, 1))
-            q = newton_leg_ik(robot, side, ankle, rot, root, root_rot, times=frame.t, initial=initial)
+            initial = guesses[k] if guesses is not None else (None if last is None else np.tile(last, (n, 1)))
+            root_b = np.broadcast_to(root, (n, 3))
+            q = self._chains[side].solve(np.atleast_2d(ankle), rot.reshape(n, 3, 3), root_b,
+                                         np.broadcast_to(root_rot, (n, 3, 3)), frame.t, initial)  # fmt: skip
             self._last[side] = q[-1]
             out.append(q)
+        if start is not None:
+            self._remember(frame, start, out)
         return self.clip(np.hstack(out))
+
+    @staticmethod
+    def _phase(frame: PatternFrame) -> str:
+        """Both feet's contacts at the table's first sample after now and at its middle."""
+        n = len(frame)
+        i, j = min(1, n - 1), n // 2
+        return frame.lcontact[i] + frame.rcontact[i] + frame.lcontact[j] + frame.rcontact[j]
+
+    def _guesses(self, frame: PatternFrame, start: float | None) -> list[np.ndarray] | None:
+        if start is None:
+            return None
+        same = self._phases.get(self._phase(frame))
+        if same is None:
+            return None
+        tau, left, right = same
+        now = frame.t - start
+        return [np.column_stack([np.interp(now, tau, q[:, j]) for j in range(q.shape[1])]) for q in (left, right)]
+
+    def _remember(self, frame: PatternFrame, start: float, out: list[np.ndarray]) -> None:
+        phase = self._phase(frame)
+        if len(self._phases) >= self.PHASES and phase not in self._phases:
+            self._phases.pop(next(iter(self._phases)))
+        self._phases[phase] = (frame.t - start, out[0], out[1])
 
 
 def leg_ik_for(robot: Robot) -> LegIK:

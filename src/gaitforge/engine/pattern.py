@@ -317,6 +317,7 @@ class PatternGenerator:
         self.min_gap = min_gap
         self._profiles: dict[tuple[float, float], SwingProfile] = {}
         self._ends: dict[tuple[float, float], tuple[State, State]] = {}
+        self._end_basis: tuple | None = None  # for _periodic_end_linear, built on first use
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -445,14 +446,16 @@ class PatternGenerator:
             soles = (corner_list(self.foot, pose, step.foot) for pose in poses)
             return [sole_gap(support, sole) for sole in soles]
 
-        ends = gaps(plain)
+        current = gaps(plain)
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
-        need = min(self.min_gap, ends[0], ends[-1]) - 1e-9
+        need = min(self.min_gap, current[0], current[-1]) - 1e-9
         swing = plain
         for k in range(1, 17):
-            if min(gaps(swing)[1:-1]) >= need:
+            if current is None:
+                current = gaps(swing)
+            if min(current[1:-1]) >= need:
                 return swing
-            swing = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k)
+            swing, current = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k), None
         return swing
 
     def shift_swing(self, foot: str, offset, landing: Pose2) -> None:
@@ -472,8 +475,28 @@ class PatternGenerator:
         if cached is None:
             if len(self._ends) > 1024:
                 self._ends.clear()
-            cached = self._ends[key] = periodic_end_state(self.params, advance_x, self.width, sign)
+            cached = self._ends[key] = self._periodic_end_linear(advance_x, sign)
         return cached
+
+    def _periodic_end_linear(self, advance_x: float, sign: float) -> tuple[State, State]:
+        """:func:`periodic_end_state` without a spline per advance: the periodic spline is linear in its
+        values, so x's rate and curvature at T/2 are v₀·B₀ + v₁·B₁ with B the splines of the values
+        (1, 0, 1) and (0, 1, 0) (built once); y's do not depend on the advance. Equal to rounding."""
+        p = self.params
+        if self._end_basis is None:
+            k1, half = p.key_times[0], p.period / 2
+            knots = [0.0, k1 * p.period, half]
+            b0, b1 = periodic_spline(knots, [1.0, 0.0, 1.0]), periodic_spline(knots, [0.0, 1.0, 0.0])
+            hy = _lateral_spline(p, self.width)
+            self._end_basis = ([float(b0(half, nu)) for nu in (1, 2)], [float(b1(half, nu)) for nu in (1, 2)],
+                               float(hy(half, 1)), float(hy(half, 2)))  # fmt: skip
+        (d0, dd0), (d1, dd1), y1, y2 = self._end_basis
+        ds = p.step_length
+        r = advance_x / ds if ds > 0 else 0.0
+        xs, xe = p.d_xs * r, p.d_xe * r
+        v0, v1 = xs - advance_x, -xe - 2 * p.key_times[0] * advance_x
+        x_state = (xs, v0 * d0 + v1 * d1 + 2 * advance_x / p.period, v0 * dd0 + v1 * dd1)
+        return x_state, (-sign * p.d_ys, sign * y1, sign * y2)
 
     def _rest_state(self, landing: Pose2) -> tuple[State, State]:
         """Rest over the middle of the two ankles (support at 0, swing at ``landing``), support frame."""

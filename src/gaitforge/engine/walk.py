@@ -32,7 +32,7 @@ import numpy as np
 
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
-from gaitforge.engine.leg_ik import LegIK, leg_ik_for
+from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import Stabiliser
@@ -418,7 +418,10 @@ class WalkEngine:
         times = self.time + dt * np.arange(-1, n + 1)
         frame = self.pattern.evaluate(times)
         try:
-            angles = self.ik.solve(frame)
+            if isinstance(self.ik, NewtonLegIK):  # its warm start follows the step's phase
+                angles = self.ik.solve(frame, start=self.pattern.segment.t0)
+            else:
+                angles = self.ik.solve(frame)
             self._last_angles = angles[-1]
         except GaitforgeError:  # never an exception mid-walk: hold the last pose, and count it
             self.report.ik_failures += 1
