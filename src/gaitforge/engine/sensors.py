@@ -67,7 +67,7 @@ class SensorGuard:
         last = self._last
         for name in _VECTOR_FIELDS:
             value = getattr(sensors, name)
-            if _finite(value):
+            if value is not None and _finite(value):
                 last[name] = value
             elif name in last:
                 changes[name] = last[name]

@@ -214,10 +214,12 @@ class Stabiliser:
         wx, wy = (sensors.gyro[0], sensors.gyro[1]) if sensors.gyro is not None else (0.0, 0.0)
         limit = self.max_correction
         pitch, roll = self.pitch, self.roll
+        wl, wr = weights
         for is_pitch, kp, kd, (il, sl), (ir, sr) in self._terms:
             u = kp * pitch + kd * wy if is_pitch else kp * roll + kd * wx
-            out[il] += min(max(sl * weights[0] * u, -limit), limit)
-            out[ir] += min(max(sr * weights[1] * u, -limit), limit)
+            left, right = sl * wl * u, sr * wr * u
+            out[il] += limit if left > limit else (-limit if left < -limit else left)  # clipped to ±limit
+            out[ir] += limit if right > limit else (-limit if right < -limit else right)
         return np.array(out)
 
     def summary(self) -> dict[str, float]:

@@ -69,8 +69,10 @@ class EngineDriver:
 
     def pose(self, data: Any) -> Pose2:
         """The torso's ground-truth pose in the frame of the first start (waypoints are given in it)."""
-        p, r = data.xpos[self.sim.root], data.xmat[self.sim.root]
-        world = Pose2(float(p[0]), float(p[1]), math.atan2(r[3], r[0]))
+        root = self.sim.root
+        x, y, _ = data.xpos[root].tolist()
+        r = data.xmat[root]
+        world = Pose2(x, y, math.atan2(float(r[3]), float(r[0])))
         return world if self.first_origin is None else self.first_origin.relative(world)
 
     def __call__(self, tick: int, data: Any) -> None:
@@ -82,13 +84,14 @@ class EngineDriver:
             if self.first_origin is None:
                 self.first_origin = self.pose(data)
             self.restarts += 1
-        s = data.sensordata
+        s = data.sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
+        g, a, q, v = self._gyro, self._acc, self._quat, self._vel
         sensors = Sensors(
-            gyro=(float(s[self._gyro]), float(s[self._gyro + 1]), float(s[self._gyro + 2])),
-            accel=(float(s[self._acc]), float(s[self._acc + 1]), float(s[self._acc + 2])),
-            orientation=tuple(float(v) for v in s[self._quat : self._quat + 4]),  # type: ignore[arg-type]
-            foot_force=(float(s[self._touch[0]]), float(s[self._touch[1]])),
-            velocity=(float(s[self._vel]), float(s[self._vel + 1]), float(s[self._vel + 2])),
+            gyro=(s[g], s[g + 1], s[g + 2]),
+            accel=(s[a], s[a + 1], s[a + 2]),
+            orientation=(s[q], s[q + 1], s[q + 2], s[q + 3]),
+            foot_force=(s[self._touch[0]], s[self._touch[1]]),
+            velocity=(s[v], s[v + 1], s[v + 2]),
         )
         pose = self.pose(data)
         command = self.commands(tick * self.dt, pose)  # the run's clock: a restart does not replay the commands
