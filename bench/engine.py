@@ -1,19 +1,34 @@
 """The walk engine's cost per control cycle, and the MuJoCo loop with the engine against raw ``mj_step``.
 
-    .venv/bin/python bench/engine.py
+    .venv/bin/python bench/engine.py [--repeats 3] [--seconds 30]
 
-Prints, for each robot: the mean and the 99th-percentile wall time of one
-``WalkEngine.step`` (20 ms cycle) over a 60 s straight walk and over 60 s of
-random commands (every 2 s), with closed-loop sensors; then the simulated
-seconds per wall second of the MuJoCo loop three ways in the same process —
-raw ``mj_step`` (the simulator playing a constant pose, no controller), the
-fixed-program player, and the walk engine — and the engine's ratio to raw.
-Goals (issue 11): engine step ≤ 0.2 ms mean; MuJoCo loop with the engine
-≥ 80 % of raw ``mj_step``.
+Prints, for each robot (nao, nao-simspark, K1): the mean wall and CPU time
+(``time.process_time``: this box is shared, so the CPU time is the steadier
+figure) of one ``WalkEngine.step`` (20 ms cycle) over a 60 s straight walk and
+over 60 s of random commands (every 2 s), with closed-loop sensors, and the
+99th percentile of the wall times (the step boundaries); best of
+``--repeats`` runs. Then, in the same process and interleaved with the plain
+engine's runs: the extra cost per cycle of the capture-point step stabiliser
+(``step_adjust``, ``--stabiliser step``: its check every cycle on an unpushed
+walk) and of one 20 ms cycle of the ZMP preview controller
+(:class:`~gaitforge.plan.preview.PreviewController`, the online step of the
+preview pattern: the engine itself plans the thesis' splines and cannot run
+that pattern, which is planned offline by :mod:`gaitforge.plan.preview_plan`).
+Last, the simulated seconds per CPU second of the MuJoCo loop, each best of
+``--repeats`` interleaved runs: a bare ``mj_step`` loop (no Python per
+physics step), the simulator playing a constant pose (``raw``: the runner's
+per-step bookkeeping, no controller), the fixed-program player, and the walk
+engine, and the engine's ratio to raw (and to the bare loop).
+Goals (issues 11, 13): engine step ≤ 0.2 ms mean; the step stabiliser and the
+preview step ≤ 0.1 ms extra per cycle; MuJoCo loop with the engine ≥ 80 % of
+raw ``mj_step``.
 """
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
+import math
 import time
 
 import numpy as np
@@ -26,54 +41,144 @@ from gaitforge.sim.program import constant_program, walk_program
 from gaitforge.sim.runner import Simulator
 
 SENSORS = Sensors(
-    gyro=(0.01, -0.02, 0.0), accel=(0.1, 0.0, 9.8), orientation=(1.0, 0.0, 0.0, 0.0), foot_force=(20.0, 25.0)
+    gyro=(0.01, -0.02, 0.0),
+    accel=(0.1, 0.0, 9.8),
+    orientation=(1.0, 0.0, 0.0, 0.0),
+    foot_force=(20.0, 25.0),
+    velocity=(0.1, 0.0, 0.0),
 )
+CYCLES = 3000  # 60 s at 20 ms
 
 
-def engine_cost(robot_name: str, random: bool) -> tuple[float, float]:
+def engine_cost(robot_name: str, random: bool, step_adjust: bool = False) -> tuple[float, float, float, int]:
+    """(mean wall ms, mean CPU ms, p99 wall ms, pushes detected) of one 20 ms ``WalkEngine.step`` over a
+    60 s walk. The sensors are :data:`SENSORS` with the torso's velocity as planned (the pattern's hip
+    velocity of the last cycle, in the hip's heading): an unpushed walk, for the step stabiliser's check."""
     robot = gf.load_robot(robot_name)
     params = gf.default_params(robot)
-    engine = WalkEngine(robot, params, gains=DEFAULT_GAINS)
+    engine = WalkEngine(robot, params, gains=DEFAULT_GAINS, step_adjust=step_adjust)
     source = RandomCommands(walk_limits(robot, params), seed=0) if random else None
     straight = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
-    times = np.zeros(3000)
-    for k in range(times.size):
-        command = source(k * 0.02, None) if source else straight
-        t0 = time.perf_counter()
-        engine.step(0.02, command, SENSORS)
-        times[k] = time.perf_counter() - t0
-    return float(times.mean() * 1e3), float(np.quantile(times, 0.99) * 1e3)
+    commands = [source(k * 0.02, None) if source else straight for k in range(CYCLES)]
+    wall, cpu = np.zeros(CYCLES), np.zeros(CYCLES)
+    clock, process = time.perf_counter, time.process_time
+    sensors, last = SENSORS, None
+    for k, command in enumerate(commands):
+        t0, c0 = clock(), process()
+        engine.step(0.02, command, sensors)
+        wall[k], cpu[k] = clock() - t0, process() - c0
+        hip, yaw = engine.frame.hip[0], float(engine.frame.hip_yaw[0])
+        if last is not None:
+            vx, vy = (hip[0] - last[0]) / 0.02, (hip[1] - last[1]) / 0.02
+            c, s = math.cos(yaw), math.sin(yaw)
+            sensors = dataclasses.replace(SENSORS, velocity=(c * vx + s * vy, -s * vx + c * vy, 0.0))
+        last = hip.copy()
+    pushes = engine.report.pushes_detected
+    return float(wall.mean() * 1e3), float(cpu.mean() * 1e3), float(np.quantile(wall, 0.99) * 1e3), pushes
 
 
-def mujoco_rates(robot_name: str, seconds: float = 30.0) -> tuple[float, float, float]:
+def preview_cost(robot_name: str, cycles: int = CYCLES) -> float:
+    """CPU ms of the preview controller's online steps per 20 ms cycle (two axes, the gait's dt, 1.6 s horizon;
+    the hip height as the cart's, which the cost does not depend on)."""
+    from gaitforge.plan.preview import PreviewController, preview_gains  # noqa: PLC0415
+
+    robot = gf.load_robot(robot_name)
+    params = gf.default_params(robot)
+    gains = preview_gains(params.hip_height, params.dt)
+    per_cycle = max(1, int(round(0.02 / params.dt)))
+    rng = np.random.default_rng(0)
+    window = rng.normal(scale=0.02, size=(gains.n_preview + 1, 2))
+    controller = PreviewController(gains)
+    t0 = time.process_time()
+    for _ in range(cycles * per_cycle):
+        controller.step(window)
+    return (time.process_time() - t0) / cycles * 1e3
+
+
+def best(runs: list[tuple[float, ...]]) -> tuple[float, ...]:
+    return tuple(min(r[i] for r in runs) for i in range(len(runs[0])))
+
+
+def bare_rate(sim: Simulator, pose: np.ndarray, seconds: float) -> float:
+    """Simulated s per CPU s of ``mj_step`` alone, ``substeps`` at a time, targets set once per tick."""
+    import mujoco  # noqa: PLC0415
+
+    m, d = sim.model, sim.data
+    sim.put_down(pose)
+    ticks = int(round(seconds / sim.control_dt))
+    t0 = time.process_time()
+    for _ in range(ticks):
+        d.ctrl[:] = pose
+        mujoco.mj_step(m, d, nstep=sim.substeps)
+    return seconds / (time.process_time() - t0)
+
+
+def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> tuple[float, float, float, float]:
+    """(bare mj_step, raw, program, engine) simulated s per CPU s, each the best of ``repeats`` interleaved runs."""
     robot = gf.load_robot(robot_name)
     params = gf.default_params(robot)
     sim = Simulator(robot)
     stand = WalkEngine(robot, params).stand_angles()
-    rates = []
-    for player in ("raw", "program", "engine"):
-        t0 = time.perf_counter()
-        if player == "raw":
-            sim.run(constant_program(robot.leg_joint_names, stand), seconds)
-        elif player == "program":
-            sim.run(walk_program(robot, params).program, seconds)
-        else:
-            engine = WalkEngine(robot, params, gains=DEFAULT_GAINS)
-            drive(sim, engine, WalkCommand(2 * params.step_length / params.period), seconds)
-        rates.append(seconds / (time.perf_counter() - t0))
-    return tuple(rates)  # type: ignore[return-value]
+    raw_program = constant_program(robot.leg_joint_names, stand)
+    pose = sim._target_table(raw_program, 0)[0]
+    program = walk_program(robot, params).program
+    command = WalkCommand(2 * params.step_length / params.period)
+    rates: dict[str, list[float]] = {k: [] for k in ("bare", "raw", "program", "engine")}
+    for _ in range(repeats):
+        rates["bare"].append(bare_rate(sim, pose, seconds + 1.0))  # the runs below settle 1 s first
+        for player in ("raw", "program", "engine"):
+            t0 = time.process_time()
+            if player == "raw":
+                sim.run(raw_program, seconds)
+            elif player == "program":
+                sim.run(program, seconds)
+            else:
+                drive(sim, WalkEngine(robot, params, gains=DEFAULT_GAINS), command, seconds)
+            rates[player].append((seconds + 1.0) / (time.process_time() - t0))
+    return tuple(max(rates[k]) for k in ("bare", "raw", "program", "engine"))  # type: ignore[return-value]
 
 
 def main() -> None:
-    print("walk engine, one 20 ms cycle (ms):  mean  p99   [goal: mean <= 0.2]")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3, help="runs of each case; the best is printed (3)")
+    parser.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per MuJoCo run (30)")
+    args = parser.parse_args()
+    print("walk engine, one 20 ms cycle (ms), best of", args.repeats, "[goal: mean <= 0.2]")
+    print("  robot         commands          wall mean  CPU mean  p99 wall")
     for name in ("nao", "nao-simspark", "K1"):
         for random in (False, True):
-            mean, p99 = engine_cost(name, random)
-            print(f"  {name:13s} {'random commands' if random else 'straight       '}  {mean:.3f} {p99:.3f}")
-    print("MuJoCo loop, simulated s per wall s:  raw mj_step  program  engine  engine/raw   [goal: >= 0.80]")
+            mean, cpu, p99, _ = best([engine_cost(name, random) for _ in range(args.repeats)])
+            label = "random commands" if random else "straight"
+            print(f"  {name:13s} {label:16s} {mean:9.3f} {cpu:9.3f} {p99:9.3f}")
+    print("extra CPU ms per 20 ms cycle over the plain engine, same process, interleaved [goal: <= 0.1]")
     for name in ("nao", "nao-simspark"):
-        raw, program, engine = mujoco_rates(name)
-        print(f"  {name:13s} {raw:10.1f} {program:8.1f} {engine:7.1f}  {engine / raw:9.2f}")
+        plain, stepper, pushes = [], [], 0
+        for _ in range(args.repeats):
+            plain.append(engine_cost(name, False)[1])
+            *_, cpu, _, pushes = engine_cost(name, False, step_adjust=True)
+            stepper.append(cpu)
+        extra = [s - p for s, p in zip(stepper, plain)]
+        print(
+            f"  {name:13s} step stabiliser (unpushed, straight, {pushes} pushes seen): +{np.median(extra):.3f} ms "
+            f"median (runs {min(extra):+.3f} .. {max(extra):+.3f}; plain {min(plain):.3f}, with it "
+            f"{min(stepper):.3f})"
+        )
+        preview = [preview_cost(name) for _ in range(args.repeats)]
+        print(
+            f"  {name:13s} preview controller step: {min(preview):.3f} ms per cycle (best; the engine cannot run "
+            f"the preview pattern, this is its online law alone)"
+        )
+    print(
+        f"MuJoCo loop, simulated s per CPU s, best of {args.repeats} interleaved {args.seconds:g} s runs "
+        "[goal: engine/raw >= 0.80]"
+    )
+    print("  robot          bare mj_step  raw   program  engine  engine/raw  engine/bare")
+    for name in ("nao", "nao-simspark"):
+        bare, raw, program, engine = mujoco_rates(name, args.seconds, args.repeats)
+        print(
+            f"  {name:13s} {bare:10.1f} {raw:7.1f} {program:8.1f} {engine:7.1f} {engine / raw:10.2f} "
+            f"{engine / bare:11.2f}"
+        )
 
 
 if __name__ == "__main__":
