@@ -19,6 +19,7 @@ from pathlib import Path
 from gaitforge.plan.walk import GaitPlan
 from gaitforge.viz.animate import write_gif
 from gaitforge.viz.stick import key_times_figure, skeleton
+from gaitforge.viz.top_view import sole_outline, top_view_figure
 from gaitforge.viz.tracks import (
     ankle_figure,
     foot_pitch_figure,
@@ -78,6 +79,8 @@ __all__ = [
     "periodic_cycle",
     "save_png",
     "skeleton",
+    "sole_outline",
+    "top_view_figure",
     "write_gif",
     "write_plots",
 ]
