@@ -6,10 +6,13 @@ import subprocess
 import sys
 from importlib import resources
 
+import numpy as np
 import pytest
 
 from gaitforge.cli import main
-from gaitforge.plan import CSV_COLUMNS
+from gaitforge.kinematics.joints import read_joint_csv
+from gaitforge.plan import CSV_COLUMNS, default_params
+from gaitforge.plan.trajectory import read_cartesian_csv
 from gaitforge.robot import load_robot, preset_names
 from gaitforge.viz import PLOT_FILES
 
@@ -144,3 +147,106 @@ def test_every_preset_plans_with_default_options(tmp_path):
         summary = json.loads((out / "summary.json").read_text())
         assert summary["joint_limit_violations"] == []
         assert summary["hip_yaw_pitch"] in ("free", "shared", "zero")
+
+
+# -- plan --command: the walk engine's plan (issue 11) ------------------------------------------------
+
+
+def _engine_plan(tmp_path, *argv, name="engine"):
+    """Run ``plan`` with ``argv`` (no pictures unless asked) and return (its folder, its summary)."""
+    out = tmp_path / name
+    assert main(["plan", *argv, "--out", str(out)]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_a_turning_plan_turns_by_about_vyaw_times_t_on_the_spot(tmp_path):
+    _, summary = _engine_plan(tmp_path, "--command", "0,0,0.2", "--duration", "8", "--no-plots")
+    assert summary["planner"] == "engine" and summary["commands"] == "0,0,0.2"
+    assert summary["clamped"] == [] and summary["engine"]["clamped_commands"] == 0
+    assert summary["heading_turned_rad"] == pytest.approx(0.2 * 8, rel=0.1)
+    assert summary["distance_m"] < 0.01  # on the spot: the feet end together where they began
+    assert summary["steps"] >= 12
+
+
+def test_a_side_step_plan_moves_sideways_without_turning(tmp_path):
+    out, summary = _engine_plan(tmp_path, "--command", "0,-0.05,0", "--duration", "6", "--no-plots")
+    dx, dy = summary["displacement_m"]
+    assert dy == pytest.approx(-0.05 * 6, rel=0.15)
+    assert abs(dx) < 0.01 and abs(summary["heading_turned_rad"]) < 1e-9
+    traj = read_cartesian_csv(out / "cartesian.csv")
+    assert traj.hip[-1, 1] == pytest.approx(dy, abs=0.01)  # the hip came along, centred between the feet
+
+
+def test_the_straight_engine_plan_is_todays_plan_until_the_stop(tmp_path):
+    """`plan --command 2·Ds/T,0,0` = `plan` (the thesis planner) to the CSV's 9 digits, start and periodic
+    steps; only the stop step is the engine's own (tests/engine/test_offline.py)."""
+    robot = load_robot("nao-thesis")
+    params = default_params(robot, steps=6)
+    speed = repr(2 * params.step_length / params.period)
+    thesis, _ = _engine_plan(tmp_path, "--steps", "6", "--no-plots", name="thesis")
+    engine, summary = _engine_plan(tmp_path, "--steps", "6", "--no-plots", "--command", f"{speed},0,0")
+    a, b = read_cartesian_csv(thesis / "cartesian.csv"), read_cartesian_csv(engine / "cartesian.csv")
+    stop_heel_off = params.start_time * params.period + (params.steps - 1) * params.period / 2
+    n = int(np.searchsorted(a.t, stop_heel_off))
+    assert n > 0.6 * len(a) and len(b) >= n
+    assert np.array_equal(a.t[:n], b.t[:n])
+    for track in ("hip", "lhip", "rhip", "lknee", "rknee", "lankle", "rankle", "lfoot_pitch", "rfoot_pitch"):
+        assert np.abs(getattr(a, track)[:n] - getattr(b, track)[:n]).max() < 1e-7, track
+    for ca, cb in ((a.lcontact[:n], b.lcontact[:n]), (a.rcontact[:n], b.rcontact[:n])):
+        # a sample exactly on a key time may fall either side (the engine's clock adds dt, the planner's
+        # multiplies): the labels differ only there
+        changes = np.flatnonzero(ca[1:] != ca[:-1])
+        assert set(np.flatnonzero(ca != cb)) <= set(changes) | set(changes + 1)
+    assert summary["steps"] == 6 and summary["distance_m"] == pytest.approx(5 * params.step_length, abs=1e-9)
+
+
+def test_the_engine_plan_writes_files_that_parse(tmp_path):
+    out, summary = _engine_plan(tmp_path, "--robot", "nao", "--command", "0.1,0,0.15", "--duration", "4")
+    assert set(summary["files"]) == {"cartesian.csv", "joints.csv", "gait.json", "summary.json", "top_view.png"}
+    traj = read_cartesian_csv(out / "cartesian.csv")
+    joints = read_joint_csv(out / "joints.csv", load_robot("nao"))
+    with (out / "joints.csv").open() as handle:
+        header = next(csv.reader(handle))
+    assert header == ["t", *load_robot("nao").leg_joint_names]
+    assert len(joints) == len(traj) == summary["samples"] and np.isfinite(joints.angles).all()
+    assert np.array_equal(joints.t, traj.t)
+    gait = json.loads((out / "gait.json").read_text())
+    assert gait["format"] == "gaitforge.gait" and gait["robot"] == "nao"
+    assert (out / "top_view.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert summary["joint_limit_violations"] == [] and summary["hip_yaw_pitch"] == "engine"
+    assert summary["heading_turned_rad"] > 0.3 and summary["displacement_m"][1] > 0.05  # turned left on the way
+
+
+def test_a_command_beyond_the_limits_is_clamped_and_reported_once(tmp_path, capsys):
+    _, summary = _engine_plan(tmp_path, "--command", "0,0,5", "--duration", "3", "--no-plots")
+    assert len(summary["clamped"]) == 1
+    assert summary["clamped"][0].startswith("command vyaw=5 rad/s is beyond the limit; clamped to 0.25")
+    assert summary["heading_turned_rad"] == pytest.approx(0.25 * 3, rel=0.2)
+    assert capsys.readouterr().out.count("beyond the limit") == 1
+
+
+def test_a_schedule_and_waypoints_plan_too(tmp_path):
+    _, summary = _engine_plan(tmp_path, "--command", "0.1,0,0@0;0,0,0.2@3;stop@6", "--no-plots", name="s")
+    assert summary["duration_s"] < 10 and summary["heading_turned_rad"] > 0.3 and summary["distance_m"] > 0.2
+    _, summary = _engine_plan(tmp_path, "--robot", "nao", "--waypoints", "0.3,0,0;0.3,0.2,90", "--no-plots",
+                              name="w")  # fmt: skip
+    assert [w["reached"] for w in summary["waypoints"]] == [True, True]
+    assert summary["duration_s"] < 60  # the standing after the last waypoint is left out
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--command", "0.1,0"], "--command must be VX,VY,VYAW (three finite numbers: m/s, m/s, rad/s), got '0.1,0'"),
+        (["--command", "0.1,0,0", "--duration", "-1"], "--duration must be a time in s within (0, 3600], got -1.0"),
+        (["--command", "0.1,0,0", "--duration", "nan"], "got nan"),
+        (["--duration", "5"], "--duration 5.0 needs --command or --waypoints"),
+        (["--command", "0.1,0,0", "--waypoints", "1,0,0"], "--command and --waypoints exclude each other"),
+        (["--command", "0.1,0,0", "--clamp-joints"], "--clamp-joints is for the thesis planner"),
+        (["--command", "0.1,0,0@1"], "schedule times must start at 0"),
+    ],
+)
+def test_bad_engine_plan_options_are_one_line(tmp_path, capsys, argv, message):
+    assert main(["plan", "--no-plots", "--out", str(tmp_path / "o"), *argv]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], lines

@@ -3,22 +3,42 @@
 Files: ``cartesian.csv``, ``joints.csv`` (the 12 leg joint angles from the
 IK), ``gait.json``, ``summary.json`` and, unless ``--no-plots``, the PNG
 figures and the GIF of :data:`gaitforge.viz.PLOT_FILES`.
+
+With ``--command`` (or ``--waypoints``) the walk is the walk engine's instead of the
+thesis planner's: :func:`write_engine_plan` plays the commands open loop at the
+gait's ``dt`` (:func:`gaitforge.engine.offline.run_open_loop`), exactly as
+``simulate`` and ``agent`` send them, and writes ``cartesian.csv``
+(:func:`~gaitforge.engine.offline.to_cartesian`), ``joints.csv`` (the engine's
+leg angles), ``gait.json``, ``summary.json`` and ``top_view.png``
+(:func:`gaitforge.viz.top_view_figure`). Under the gait's own straight command
+its periodic part is the thesis planner's (``tests/engine/test_offline.py``).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.jobs.options import add_plan_options, plan_inputs
+from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
 
 if TYPE_CHECKING:
+    from gaitforge.engine.offline import OfflineWalk
+    from gaitforge.engine.pattern import PatternFrame
     from gaitforge.plan import GaitParams, GaitPlan
     from gaitforge.robot.schema import Robot
 
 SUMMARY_KEYS = ["robot", "steps", "duration_s", "distance_m", "speed_mps", "samples"]
+ENGINE_SUMMARY_KEYS = ["robot", "planner", "commands", "steps", "duration_s", "distance_m", "heading_turned_deg",
+                       "samples"]  # fmt: skip
+TOP_VIEW_FILE = "top_view.png"
+#: The longest ``--duration`` (s): an hour of samples at 10 ms is 360 000 rows.
+MAX_DURATION_S = 3600.0
+#: Extra half-periods a stop may take beyond the thesis' one stop step (slowing from speed, closing a turn).
+MAX_STOP_STEPS = 20
 
 
 def joints_line(summary: dict[str, Any]) -> str:
@@ -107,6 +127,191 @@ def write_plan(
     return plan, summary
 
 
+# -- the walk engine's plan (--command, --waypoints) ---------------------------------------
+
+
+def default_duration(params: GaitParams, source: Any) -> float:
+    """How long the commands play when ``--duration`` is not given (s).
+
+    As long as the thesis' walk of ``--steps`` steps walks before its stop,
+    ``start_time·T + (steps − 1.5)·T/2`` (so ``--command 2·Ds/T,0,0`` takes the steps ``plan`` takes);
+    a schedule at least one period T beyond its last change; waypoints 120 s.
+    """
+    from gaitforge.engine.navigate import ScheduledCommands, WaypointNavigator  # noqa: PLC0415
+
+    steps = params.start_time * params.period + (params.steps - 1.5) * params.period / 2
+    if isinstance(source, WaypointNavigator):
+        return 120.0
+    if isinstance(source, ScheduledCommands):
+        return max(steps, source.schedule[-1][0] + params.period)
+    return steps
+
+
+def play_engine(robot: Robot, params: GaitParams, source: Any, duration: float) -> OfflineWalk:
+    """The engine open loop at ``params.dt``: ``source(t, pose)`` for ``duration`` s, then a stop, until it stands.
+
+    ``pose`` is the engine's own (planned) hip pose in the start frame, what ``--waypoints`` steer by offline.
+    The run lasts ``duration + start_time·T + 1.25·T`` (the thesis' stop, as
+    :func:`~gaitforge.engine.offline.straight_walk` runs it), then half-periods of stop while the engine
+    still walks (a fast walk may slow over several steps), then trailing standing samples beyond
+    ``start_time·T`` are left out.
+    """
+    from gaitforge.engine import STOP, WalkEngine  # noqa: PLC0415
+    from gaitforge.engine.footsteps import ORIGIN, Pose2  # noqa: PLC0415
+    from gaitforge.engine.offline import run_open_loop  # noqa: PLC0415
+
+    engine = WalkEngine(robot, params)
+
+    def pose() -> Pose2:
+        frame = getattr(engine, "frame", None)  # set by the first step
+        if frame is None:
+            return ORIGIN
+        return Pose2(float(frame.hip[-1, 0]), float(frame.hip[-1, 1]), float(frame.hip_yaw[-1]))
+
+    def schedule(t: float):
+        return STOP if t >= duration - 1e-9 else source(t, pose())
+
+    tail = params.start_time * params.period + 1.25 * params.period
+    walks = [run_open_loop(engine, schedule, duration + tail, params.dt)]
+    for _ in range(MAX_STOP_STEPS):
+        if not engine.walking:
+            break
+        walks.append(run_open_loop(engine, lambda t: STOP, params.period / 2, params.dt))
+    return _trim_standing(_join(walks), params.start_time * params.period)
+
+
+def _join(walks: list[OfflineWalk]) -> OfflineWalk:
+    import numpy as np  # noqa: PLC0415
+
+    from gaitforge.engine.offline import OfflineWalk  # noqa: PLC0415
+    from gaitforge.engine.pattern import PatternFrame  # noqa: PLC0415
+
+    if len(walks) == 1:
+        return walks[0]
+    frame = PatternFrame.concat([w.frame for w in walks])
+    angles = np.vstack([w.angles for w in walks])
+    velocities = np.vstack([w.velocities for w in walks])
+    return OfflineWalk(frame, angles, velocities, walks[0].names, walks[0].engine)
+
+
+def _trim_standing(walk: OfflineWalk, hold: float) -> OfflineWalk:
+    """``walk`` without the samples after it has stood still for ``hold`` s (a waypoint walk done early)."""
+    import numpy as np  # noqa: PLC0415
+
+    f = walk.frame
+    track = np.column_stack([f.hip, f.hip_yaw, f.lankle, f.rankle, f.lyaw, f.ryaw, f.lpitch, f.rpitch])
+    moving = np.flatnonzero(np.abs(np.diff(track, axis=0)).max(axis=1) > 1e-12)
+    last = (moving[-1] + 1) if moving.size else 0
+    end = min(len(f), int(np.searchsorted(f.t, f.t[last] + hold - 1e-9)) + 1)
+    if end >= len(f):
+        return walk
+    frame = type(f)(*(getattr(f, name)[:end] for name in f.__dataclass_fields__))
+    return dataclasses.replace(walk, frame=frame, angles=walk.angles[:end], velocities=walk.velocities[:end])
+
+
+def engine_footprints(frame: PatternFrame, heel: float) -> list[tuple[str, float, float, float]]:
+    """Where each foot stands flat, in order: (foot, ankle x, y, yaw) at the start of each flat contact,
+    in the thesis' frame (x shifted by the heel, as :func:`~gaitforge.engine.offline.to_cartesian` does)."""
+    import numpy as np  # noqa: PLC0415
+
+    prints = []
+    for side, contact, ankle, yaw in (("L", frame.lcontact, frame.lankle, frame.lyaw),
+                                      ("R", frame.rcontact, frame.rankle, frame.ryaw)):  # fmt: skip
+        flat = np.asarray(contact) == "F"
+        starts = np.flatnonzero(flat & ~np.concatenate([[False], flat[:-1]]))
+        prints += [(float(frame.t[k]), side, float(ankle[k, 0] + heel), float(ankle[k, 1]), float(yaw[k]))
+                   for k in starts]  # fmt: skip
+    return [p[1:] for p in sorted(prints, key=lambda p: (p[0], p[1]))]
+
+
+def engine_summary(walk: OfflineWalk, params: GaitParams, duration: float) -> dict[str, Any]:
+    """The engine plan's figures: time, steps, distance and heading turned (from the pattern), its report.
+
+    Distance: how far the point between the ankles moved, start to end (the feet's travel, as ``plan``
+    measures it: for a straight walk (N − 1)·Ds); heading: the hip's yaw, end minus start.
+    """
+    import numpy as np  # noqa: PLC0415
+
+    f = walk.frame
+    middle = (f.lankle[:, :2] + f.rankle[:, :2]) / 2
+    shift = middle[-1] - middle[0]
+    turned = float(np.unwrap(f.hip_yaw)[-1] - f.hip_yaw[0])
+    total = float(f.t[-1] - f.t[0]) + params.dt
+    report = walk.engine.report.to_dict()
+    return {
+        "planner": "engine",
+        "command_duration_s": duration,
+        "duration_s": total,
+        "steps": len(walk.engine.step_log),
+        "distance_m": float(np.hypot(*shift)),
+        "displacement_m": [float(shift[0]), float(shift[1])],
+        "heading_turned_rad": turned,
+        "heading_turned_deg": float(np.degrees(turned)),
+        "speed_mps": float(np.hypot(*shift)) / total,
+        "samples": len(f),
+        "dt": params.dt,
+        "period_s": params.period,
+        "step_length_m": params.step_length,
+        "limits": dataclasses.asdict(walk.engine.limits),
+        "clamped": report["clamp_reports"],
+        "engine": report,
+    }
+
+
+def write_engine_plan(robot: Robot, params: GaitParams, source: Any, out: str | Path, *,
+                      duration: float | None = None, commands: str = "", plots: bool = True,
+                      ) -> tuple[OfflineWalk, dict[str, Any]]:  # fmt: skip
+    """Play ``source`` (a command source, :mod:`gaitforge.engine.navigate`) on the walk engine offline and
+    write its files into ``out`` (see the module docstring); returns the walk and the summary.
+
+    A command beyond the limits is clamped and reported once (``summary.json`` → ``clamped``), as the
+    engine does online; a joint beyond its speed limit is listed (``joint_limit_violations``), not an
+    error: this is what the engine will send.
+    """
+    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415
+    from gaitforge.kinematics import JointTrajectory, joint_summary  # noqa: PLC0415
+    from gaitforge.kinematics.joints import check_joint_limits  # noqa: PLC0415
+    from gaitforge.plan import save_gait  # noqa: PLC0415
+    from gaitforge.results import prepare_out_dir, write_summary  # noqa: PLC0415
+
+    duration = default_duration(params, source) if duration is None else check_duration(duration)
+    out = prepare_out_dir(out)
+    walk = play_engine(robot, params, source, duration)
+    traj = to_cartesian(robot, walk.frame)
+    t = walk.frame.t
+    violations = check_joint_limits(robot, t, walk.angles, walk.velocities, walk.names)
+    joints = JointTrajectory(t.copy(), walk.names, walk.angles, walk.velocities, tuple(violations), False, "engine")
+    traj.write_csv(out / "cartesian.csv")
+    joints.write_csv(out / "joints.csv")
+    save_gait(out / "gait.json", robot, params)
+    files = ["cartesian.csv", "joints.csv", "gait.json"]
+    fields = {"commands": commands, **engine_summary(walk, params, duration)}
+    if hasattr(source, "results"):  # waypoints
+        fields["waypoints"] = [r.to_dict() for r in source.results]
+    if plots:
+        files.append(_write_top_view(robot, walk, traj, out, fields))
+    summary = write_summary(out, "plan", robot.name, files, **fields, **joint_summary(robot, joints))
+    return walk, summary
+
+
+def _write_top_view(robot: Robot, walk: OfflineWalk, traj: Any, out: Path, fields: dict[str, Any]) -> str:
+    from gaitforge.viz import save_png, top_view_figure  # noqa: PLC0415 - matplotlib only when drawing
+
+    foot = robot.leg_geometry().foot
+    prints = engine_footprints(walk.frame, foot.heel)
+    title = (f"{robot.name}, the walk engine: --command {fields['commands']}\n{fields['steps']} steps in "
+             f"{fields['duration_s']:.3g} s, {fields['distance_m']:.3f} m, turned {fields['heading_turned_deg']:.1f}°")
+    save_png(top_view_figure(traj.t, traj.hip, walk.frame.hip_yaw, prints, foot, title=title), out / TOP_VIEW_FILE)
+    return TOP_VIEW_FILE
+
+
+def check_duration(duration: float) -> float:
+    """``--duration`` as given, or a one-line error naming it."""
+    if not (math.isfinite(duration) and 0 < duration <= MAX_DURATION_S):
+        raise GaitforgeError(f"--duration must be a time in s within (0, {MAX_DURATION_S:g}], got {duration}")
+    return float(duration)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_plan_options(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -126,12 +331,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "HipYawPitch joints at one angle (the real Nao's single motor); zero: held at 0. Held joints "
         "keep the ankle and the sole's normal exact and let the foot yaw slightly",
     )
+    add_command_options(parser)  # --command, --command-every, --waypoints: the walk engine's plan
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help="with --command/--waypoints: seconds the commands play before the engine stops "
+                        "(default: as long as the thesis' walk of --steps steps walks before its stop; a schedule "
+                        "one period past its last change; waypoints 120 s)")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of --command random (default 0)")
 
 
 def run(args: argparse.Namespace) -> int:
     from gaitforge.results import format_summary  # noqa: PLC0415
 
     robot, params = plan_inputs(args)
+    if getattr(args, "walk_command", None) or getattr(args, "waypoints", None):
+        return run_engine(args, robot, params)
+    if getattr(args, "duration", None) is not None:
+        raise GaitforgeError(f"--duration {args.duration} needs --command or --waypoints (the thesis' walk lasts "
+                             "--steps steps)")  # fmt: skip
     _, summary = write_plan(
         robot,
         params,
@@ -143,4 +359,26 @@ def run(args: argparse.Namespace) -> int:
     print(f"planned {params.steps} steps for {robot.name} → {args.out}")
     print(format_summary(summary, SUMMARY_KEYS))
     print(joints_line(summary))
+    return 0
+
+
+def run_engine(args: argparse.Namespace, robot: Robot, params: GaitParams) -> int:
+    """``plan --command …`` / ``--waypoints …``: the walk engine's plan (:func:`write_engine_plan`)."""
+    from gaitforge.results import format_summary  # noqa: PLC0415
+
+    if args.clamp_joints or args.hip_yaw_pitch != "auto":
+        flag = "--clamp-joints" if args.clamp_joints else f"--hip-yaw-pitch {args.hip_yaw_pitch}"
+        raise GaitforgeError(f"{flag} is for the thesis planner; with --command the engine's leg IK keeps the "
+                             "joints in range and holds HipYawPitch itself")  # fmt: skip
+    source = command_source(args, robot, params)
+    commands = args.walk_command or f"waypoints {args.waypoints}"
+    _, summary = write_engine_plan(robot, params, source, args.out, duration=args.duration, commands=commands,
+                                   plots=not args.no_plots)  # fmt: skip
+    print(f"planned {summary['steps']} steps for {robot.name} with the walk engine → {args.out}")
+    print(format_summary(summary, ENGINE_SUMMARY_KEYS))
+    for line in summary["clamped"]:
+        print(f"  note           {line}")
+    violations = summary["joint_limit_violations"]
+    if violations:
+        print(f"  joints         {len(violations)} limit violation(s), first: {violations[0]['message']}")
     return 0
