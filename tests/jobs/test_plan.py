@@ -250,3 +250,39 @@ def test_bad_engine_plan_options_are_one_line(tmp_path, capsys, argv, message):
     assert main(["plan", "--no-plots", "--out", str(tmp_path / "o"), *argv]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], lines
+
+
+def test_zmp_judges_the_engine_plan_as_its_cartesian_csv(tmp_path, capsys):
+    """`zmp --command` = `zmp --trajectory` of `plan --command`'s cartesian.csv (both from the samples)."""
+    argv = ["--command", "0,0.05,0", "--duration", "4"]
+    plan_out, _ = _engine_plan(tmp_path, *argv, "--no-plots", name="plan")
+    judged = tmp_path / "zmp"
+    assert main(["zmp", *argv, "--out", str(judged)]) == 0
+    summary = json.loads((judged / "summary.json").read_text())
+    assert summary["source"] == "engine" and summary["plan"]["planner"] == "engine"
+    assert {"cartesian.csv", "joints.csv", "zmp.csv", "zmp.png"} <= set(summary["files"])
+    assert summary["max_heading_rad"] < 1e-9 and summary["turned_soles_judged"] is False
+    again = tmp_path / "again"
+    assert main(["zmp", "--trajectory", str(plan_out / "cartesian.csv"), "--out", str(again)]) == 0
+    other = json.loads((again / "summary.json").read_text())
+    assert other["samples"] == summary["samples"]
+    assert other["min_margin"] == pytest.approx(summary["min_margin"], abs=1e-6)
+    assert "warning" not in capsys.readouterr().out
+
+
+def test_zmp_warns_that_a_turning_plan_is_not_judged_right(tmp_path, capsys):
+    assert main(["zmp", "--command", "0,0,0.2", "--duration", "4", "--out", str(tmp_path / "z")]) == 0
+    summary = json.loads((tmp_path / "z" / "summary.json").read_text())
+    assert summary["turned_soles_judged"] is True and summary["max_heading_rad"] > 0.5
+    assert "support regions take the soles as facing +x" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--command", "0.1,0,0", "--trajectory", "x.csv"], "--trajectory and --command/--waypoints exclude each other"),
+    (["--duration", "3"], "--duration 3.0 needs --command or --waypoints"),
+    (["--command", "0.1,0,0", "--duration", "0"], "--duration must be a time in s within (0, 3600], got 0.0"),
+])  # fmt: skip
+def test_bad_zmp_engine_options_are_one_line(tmp_path, capsys, argv, message):
+    assert main(["zmp", "--out", str(tmp_path / "o"), *argv]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], lines

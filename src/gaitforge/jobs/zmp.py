@@ -1,7 +1,9 @@
 """``gaitforge zmp``: judge a gait — ZMP, CoM, support region, margins and the thesis' J.
 
 Plans the walk the options describe (the plan's files as ``gaitforge plan``
-writes them) or, with ``--trajectory``, reads a ``cartesian.csv``, then writes
+writes them), with ``--command``/``--waypoints`` the walk engine's plan (as
+``gaitforge plan --command`` writes it, judged from its samples), or, with
+``--trajectory``, reads a ``cartesian.csv``, then writes
 
 * ``zmp.csv`` — ``t, zmp_x, zmp_y, com_x, com_y, com_z, margin, support`` (SI units;
   margin in m, positive inside; support L, R, D or N);
@@ -12,6 +14,13 @@ writes them) or, with ``--trajectory``, reads a ``cartesian.csv``, then writes
 
 The conventions (units of J, the penalty, the periodic cycle) are in
 :mod:`gaitforge.stability.judge` and ``docs/stability.md``.
+
+The support regions take the soles as facing +x (``plan/support_region.py``), as
+the thesis planner plans them: straight, backwards and side-stepping walks are
+judged as they are, a turning one is not. The hip's heading, ψ = atan2(−Δx, Δy)
+of the hip joints' difference Δ = lhip − rhip, tells them apart in any
+``cartesian.csv``; ``summary.json`` → ``max_heading_rad``, and beyond
+:data:`HEADING_TOLERANCE_RAD` a warning says the margins are not valid.
 """
 
 from __future__ import annotations
@@ -22,8 +31,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gaitforge.jobs.options import add_plan_options, plan_inputs
-from gaitforge.jobs.plan import plan_summary, write_plan
+from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
+from gaitforge.jobs.plan import plan_summary, write_engine_plan, write_plan
 from gaitforge.plan.trajectory import read_cartesian_csv
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
@@ -34,6 +43,8 @@ if TYPE_CHECKING:
 
 ZMP_COLUMNS = ("t", "zmp_x", "zmp_y", "com_x", "com_y", "com_z", "margin", "support")
 SUMMARY_KEYS = ["robot", "samples", "min_margin", "mean_margin", "J", "J_s", "J_d", "score", "J_window", "no_flight"]
+#: A heading beyond this (rad, ≈ 3°: a sole's corner moves ≤ 3 mm) makes the un-turned support regions wrong.
+HEADING_TOLERANCE_RAD = 0.05
 
 
 def write_zmp_csv(judgement: WalkJudgement, path: str | Path) -> Path:
@@ -48,13 +59,21 @@ def write_zmp_csv(judgement: WalkJudgement, path: str | Path) -> Path:
     return path
 
 
+def max_heading(traj: Any) -> float:
+    """The largest |heading| (rad) of the hip over ``traj``, from its hip joints (module docstring)."""
+    d = traj.lhip - traj.rhip
+    return float(np.abs(np.arctan2(-d[:, 0], d[:, 1])).max()) if len(d) else 0.0
+
+
 def write_judgement(judgement: WalkJudgement, out: Path, files: list[str], **extra: Any) -> dict[str, Any]:
     """Write ``zmp.csv``, ``zmp.png`` and ``summary.json`` into ``out``; returns the summary."""
     from gaitforge.viz.zmp_plot import write_zmp_png  # noqa: PLC0415 - matplotlib only when drawing
 
     write_zmp_csv(judgement, out / "zmp.csv")
     write_zmp_png(judgement, out / "zmp.png")
-    fields = {**extra, **judgement.summary()}
+    heading = max_heading(judgement.traj)
+    fields = {**extra, "max_heading_rad": heading, "turned_soles_judged": heading > HEADING_TOLERANCE_RAD,
+              **judgement.summary()}  # fmt: skip
     return write_summary(out, "zmp", judgement.robot.name, [*files, "zmp.csv", "zmp.png"], **fields)
 
 
@@ -75,12 +94,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="as for `plan`: clamp the plan's joints.csv to the joint limits instead of stopping at a violation "
         "(the ZMP is always that of the planned Cartesian tracks)",
     )
+    add_command_options(parser)  # the walk engine's plan, judged from its samples (three-point accelerations)
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help="with --command/--waypoints: seconds the commands play before the engine stops "
+                        "(as for `plan`)")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of --command random (default 0)")
 
 
 def run(args: argparse.Namespace) -> int:
     from gaitforge.stability.judge import judge_plan, judge_trajectory  # noqa: PLC0415 - SciPy and shapely, not for --help
 
-    if args.trajectory:
+    engine = bool(getattr(args, "walk_command", None) or getattr(args, "waypoints", None))
+    if engine:
+        summary = _judge_engine(args)
+    elif getattr(args, "duration", None) is not None:
+        from gaitforge.errors import GaitforgeError  # noqa: PLC0415
+
+        raise GaitforgeError(f"--duration {args.duration} needs --command or --waypoints")
+    elif args.trajectory:
         robot = load_robot(args.robot)
         traj = read_cartesian_csv(args.trajectory)
         out = prepare_out_dir(args.out)
@@ -105,4 +136,32 @@ def run(args: argparse.Namespace) -> int:
            if intervals else "")
     )
     print(f"  {'hand-over':<14} {violations['handover_m']:.4g} m against the direction")
+    if summary["turned_soles_judged"]:
+        print(f"  warning        the walk turns up to {summary['max_heading_rad']:.3g} rad, but the support regions "
+              "take the soles as facing +x: its margins and J are not valid")  # fmt: skip
     return 0
+
+
+def _judge_engine(args: argparse.Namespace) -> dict[str, Any]:
+    """``zmp --command …``: the engine's plan (``plan --command --no-plots``), judged from its samples."""
+    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415
+    from gaitforge.errors import GaitforgeError  # noqa: PLC0415
+    from gaitforge.stability.judge import judge_trajectory  # noqa: PLC0415
+
+    if args.trajectory or args.clamp_joints:
+        raise GaitforgeError(f"{'--trajectory' if args.trajectory else '--clamp-joints'} and --command/--waypoints "
+                             "exclude each other")  # fmt: skip
+    robot, params = plan_inputs(args)
+    commands = args.walk_command or f"waypoints {args.waypoints}"
+    walk, written = write_engine_plan(robot, params, command_source(args, robot, params), args.out,
+                                      duration=args.duration, commands=commands, plots=False)  # fmt: skip
+    judgement = judge_trajectory(robot, to_cartesian(robot, walk.frame), rotational=args.rotational)
+    keys = ("planner", "commands", "command_duration_s", "duration_s", "steps", "distance_m", "displacement_m",
+            "heading_turned_rad", "clamped")  # fmt: skip
+    files = [f for f in written.get("files", []) if f != "summary.json"]
+    summary = write_judgement(judgement, Path(args.out), files, source="engine", accel="three-point",
+                              plan={k: written[k] for k in keys})  # fmt: skip
+    print(f"judged {written['steps']} steps of the walk engine under {commands} for {robot.name} → {args.out}")
+    for line in written["clamped"]:
+        print(f"  note           {line}")
+    return summary
