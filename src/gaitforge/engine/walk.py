@@ -183,6 +183,8 @@ class WalkEngine:
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
         self._holds_seen = -1  # the guard's hold count the report last copied
+        self._frame: PatternFrame | None = None  # the last cycle's row of the table, once made (frame)
+        self._frame_at: tuple[PatternFrame, int] | None = None
         self.reset()
 
     # -- state ---------------------------------------------------------------------------
@@ -229,17 +231,36 @@ class WalkEngine:
             if len(clamp.reports) != len(report.clamp_reports):
                 report.clamp_reports = list(clamp.reports)
         self._boundary()
-        frame, angles, velocities = self._sample(dt)
-        if self._stepper is not None and self._adjust_swing(frame, sensors, dt):
+        table, i, angles, velocities = self._sample(dt)
+        self._frame, self._frame_at = None, (table, i)
+        if self._stepper is not None and self._adjust_swing(self.frame, sensors, dt):
             self._table = None  # the swing was re-planned from now: its IK too
-            frame, angles, velocities = self._sample(dt)
-        load = (float(frame.lcontact[0] != "S"), float(frame.rcontact[0] != "S"))
+            table, i, angles, velocities = self._sample(dt)
+            self._frame, self._frame_at = None, (table, i)
+        load = (float(table.lcontact[i] != "S"), float(table.rcontact[i] != "S"))
         angles = angles + self.stabiliser.corrections(sensors, load)
         if self._stepper is not None:
             angles = angles + self._level_swing(sensors, load)
         self.time += dt
-        self.frame = frame
         return JointTargets(self.names, angles, velocities)
+
+    @property
+    def frame(self) -> PatternFrame:
+        """The pattern of the last cycle (a one-sample frame), made from the step's table when first asked for
+        (a control loop that does not look at it does not pay for it)."""
+        if self._frame is None:
+            if self._frame_at is None:
+                raise AttributeError("the engine has no frame before its first step")
+            table, i = self._frame_at
+            self._frame = table.row(i)
+        return self._frame
+
+    @property
+    def frame_at(self) -> tuple[PatternFrame, int]:
+        """(the step's table, the row of the last cycle): :attr:`frame` without making it."""
+        if self._frame_at is None:
+            raise AttributeError("the engine has no frame before its first step")
+        return self._frame_at
 
     def _heading_reference(self) -> float:
         """The heading the planned steps (without feedback) have turned by now, since the walk began."""
@@ -397,8 +418,9 @@ class WalkEngine:
         return out
 
     # -- sampling ------------------------------------------------------------------------
-    def _sample(self, dt: float) -> tuple[PatternFrame, np.ndarray, np.ndarray]:
-        """The pattern, angles and velocities now: from the step's table when on its grid."""
+    def _sample(self, dt: float) -> tuple[PatternFrame, int, np.ndarray, np.ndarray]:
+        """The step's table frame and the row of now, and the angles and velocities now: from the step's
+        table when on its grid."""
         table = self._table
         if table is None or abs(table[1] - dt) > EPS:
             table = self._tabulate(dt)
@@ -408,7 +430,7 @@ class WalkEngine:
             table = self._tabulate(dt)
             t0, _, frame, angles, velocities = table
             i = 0
-        return frame.row(i), angles[i], velocities[i]
+        return frame, i, angles[i], velocities[i]
 
     def _tabulate(self, dt: float) -> tuple[float, float, PatternFrame, np.ndarray, np.ndarray]:
         """Sample the current step from now to its end (one sample past) and solve its IK in one batch."""

@@ -57,7 +57,7 @@ class EngineDriver:
         self.first_origin: Pose2 | None = None
         self.t: list[float] = []
         self.ticks: list[int] = []
-        self.frames: list = []  # the engine's pattern at each tick it ran (PatternFrame rows)
+        self._frames: list = []  # (the engine's table, row) at each tick it ran: see frames
         self.command_log: list[tuple[float, float, float]] = []
         self.pose_log: list[tuple[float, float, float]] = []
         self.restarts = 0
@@ -102,9 +102,14 @@ class EngineDriver:
         clamped = self.engine.command
         self.t.append(tick * self.dt)
         self.ticks.append(tick)
-        self.frames.append(self.engine.frame)
+        self._frames.append(self.engine.frame_at)
         self.command_log.append((math.nan,) * 3 if clamped.stop else clamped.as_tuple())
         self.pose_log.append((pose.x, pose.y, pose.yaw))
+
+    @property
+    def frames(self) -> list:
+        """The engine's pattern at each tick it ran (one-sample PatternFrame rows), made when asked for."""
+        return [table.row(i) for table, i in self._frames]
 
     def describe_commands(self) -> str:
         """The command source in words, for titles."""
@@ -157,10 +162,11 @@ def planned_zmp_in_heading(robot, driver: EngineDriver, n_ticks: int):
     if ticks.size < 5:
         return out
     breaks = np.flatnonzero(np.diff(ticks) != 1) + 1
+    frames = driver.frames
     for part in np.split(np.arange(ticks.size), breaks):
         if part.size < 5:
             continue
-        frame = PatternFrame.concat([driver.frames[i] for i in part])
+        frame = PatternFrame.concat([frames[i] for i in part])
         fields = list(PatternFrame.__dataclass_fields__)[1:]
         frame = PatternFrame(np.arange(part.size) * driver.dt, *(getattr(frame, f) for f in fields))
         if np.ptp(frame.hip_yaw) > 0.05:  # the judge's model walks straight: no planned ZMP for a turning walk
