@@ -56,6 +56,8 @@ def test_fast_swing_profile_is_the_planner_s(travel):
         for a, b in zip(fast.evaluate(tau, nu), slow.evaluate(tau, nu)):
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(fast.contact(tau), slow.contact(tau))
+    for a, b in zip(fast.evaluate(tau), SwingProfile.evaluate(fast, tau)):  # its own evaluation, to the bit
+        np.testing.assert_array_equal(a, b)
     with pytest.raises(ValueError, match="C²"):
         FastSwingProfile(foot, timing, travel, 0.02, 0.1, 0.15, c2=False)
 

@@ -34,11 +34,12 @@ class Cubic(PPoly):
         self = cls.construct_fast(np.ascontiguousarray(c), np.ascontiguousarray(x, dtype=float), True)
         self._rows = self._c.T.tolist()  # per piece (c0, c1, c2, c3), for :meth:`state`
         self._breaks = self._x.tolist()
+        self._inner = np.ascontiguousarray(self._x[1:-1])
         return self
 
     def _piece(self, t):
-        i = np.searchsorted(self._x, t, side="right") - 1
-        return np.minimum(np.maximum(i, 0), self._c.shape[1] - 1)
+        # the inner breakpoints at or before t: the piece, the end pieces extended (PPoly's intervals)
+        return self._inner.searchsorted(t, side="right")
 
     def __call__(self, t, nu: int = 0, extrapolate=None):
         if extrapolate is not None and extrapolate is not True:

@@ -215,6 +215,33 @@ class FastSwingProfile(SwingProfile):
                                [0.0, toe_off_pitch, 0.0, -heel_strike_pitch, 0.0], (0.0, 0.0), (0.0, 0.0))  # fmt: skip
         self.x_air, self.z_air = self._air_splines(lift)
 
+    def evaluate(self, tau: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, z, pitch) at local times ``tau`` as :meth:`SwingProfile.evaluate` gives them, the pitch evaluated
+        once for both rotation phases (there: three times per phase, with its rates); derivatives as there."""
+        if nu != 0:
+            return super().evaluate(tau, nu)
+        tau = np.asarray(tau, dtype=float)
+        timing, foot = self.timing, self.foot
+        x = np.zeros_like(tau)
+        z = np.full_like(tau, foot.ankle_height)
+        q = np.zeros_like(tau)
+        x[tau >= timing.flat] = self.travel
+        moving = (tau > 0) & (tau < timing.flat)
+        if moving.any():
+            q[moving] = self.pitch(tau[moving])
+            toe = moving & (tau < timing.toe_off)
+            if toe.any():  # about the toe (3.7, 3.8)
+                angle = self._theta1 + q[toe]
+                x[toe], z[toe] = foot.toe - self._l1 * np.cos(angle), self._l1 * np.sin(angle)
+            heel = (tau >= timing.heel_strike) & (tau < timing.flat)
+            if heel.any():  # about the heel (3.9, 3.10)
+                angle = self._theta2 - q[heel]
+                x[heel], z[heel] = (self.travel - foot.heel) + self._l2 * np.cos(angle), self._l2 * np.sin(angle)
+        air = (tau >= timing.toe_off) & (tau < timing.heel_strike)
+        if air.any():
+            x[air], z[air] = self.x_air(tau[air]), self.z_air(tau[air])
+        return x, z, q
+
     def _air_splines(self, lift: float) -> tuple[Cubic, Cubic]:
         timing = self.timing
         start, end = np.array([timing.toe_off]), np.array([timing.heel_strike])
