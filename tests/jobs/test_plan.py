@@ -262,6 +262,7 @@ def test_zmp_judges_the_engine_plan_as_its_cartesian_csv(tmp_path, capsys):
     assert summary["source"] == "engine" and summary["plan"]["planner"] == "engine"
     assert {"cartesian.csv", "joints.csv", "zmp.csv", "zmp.png"} <= set(summary["files"])
     assert summary["max_heading_rad"] < 1e-9 and summary["turned_soles_judged"] is False
+    assert summary["plan"]["joint_limit_violations"] == 0 and 0 < summary["plan"]["max_joint_speed_fraction"] < 1
     again = tmp_path / "again"
     assert main(["zmp", "--trajectory", str(plan_out / "cartesian.csv"), "--out", str(again)]) == 0
     other = json.loads((again / "summary.json").read_text())

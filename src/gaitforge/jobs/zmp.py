@@ -159,8 +159,10 @@ def _judge_engine(args: argparse.Namespace) -> dict[str, Any]:
     keys = ("planner", "commands", "command_duration_s", "duration_s", "steps", "distance_m", "displacement_m",
             "heading_turned_rad", "clamped")  # fmt: skip
     files = [f for f in written.get("files", []) if f != "summary.json"]
-    summary = write_judgement(judgement, Path(args.out), files, source="engine", accel="three-point",
-                              plan={k: written[k] for k in keys})  # fmt: skip
+    plan = {k: written[k] for k in keys}
+    plan["joint_limit_violations"] = len(written["joint_limit_violations"])  # plan --command lists them
+    plan["max_joint_speed_fraction"] = written["max_joint_speed_fraction"]
+    summary = write_judgement(judgement, Path(args.out), files, source="engine", accel="three-point", plan=plan)
     print(f"judged {written['steps']} steps of the walk engine under {commands} for {robot.name} → {args.out}")
     for line in written["clamped"]:
         print(f"  note           {line}")
