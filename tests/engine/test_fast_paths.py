@@ -7,10 +7,12 @@ import pytest
 from scipy.interpolate import PPoly
 
 import gaitforge as gf
+from gaitforge.engine import DEFAULT_GAINS, walk_limits
 from gaitforge.engine.command import CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import Pose2, corner_list, sole_corners, sole_gap
 from gaitforge.engine.leg_ik import _NewtonChain, _targets
+from gaitforge.engine.navigate import RandomCommands
 from gaitforge.engine.pattern import FastSwingProfile, HipSegment, PatternGenerator, periodic_end_state
 from gaitforge.engine.walk import WalkEngine
 from gaitforge.kinematics.ik_newton import newton_leg_ik
@@ -116,3 +118,29 @@ def test_the_linear_periodic_end_state_is_the_spline_s():
         for sign in (1.0, -1.0):
             got, want = gen._periodic_end_linear(advance, sign), periodic_end_state(params, advance, 0.1, sign)
             np.testing.assert_allclose(np.array(got), np.array(want), rtol=0, atol=1e-12)
+
+
+def test_the_sideways_bound_skips_only_swings_the_full_clearance_test_passes(monkeypatch):
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    engine = WalkEngine(robot, params, gains=DEFAULT_GAINS)
+    bound = PatternGenerator._apart_sideways
+    checked = []
+
+    def checking(self, swing, tau, step, need):
+        apart = bound(self, swing, tau, step, need)
+        if apart:
+            ankle, yaw, _, _ = swing.evaluate(tau)
+            support = sole_corners(self.foot, step.support, "R" if step.foot == "L" else "L")
+            gaps = [
+                sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)
+            ]
+            assert min(gaps) >= need
+        checked.append(apart)
+        return apart
+
+    monkeypatch.setattr(PatternGenerator, "_apart_sideways", checking)
+    source = RandomCommands(walk_limits(robot, params), seed=3, every=1.0)
+    for k in range(1500):
+        engine.step(0.02, source(k * 0.02, None))
+    assert sum(checked) > 20 and not all(checked)  # it skipped many turning steps' tests, not all

@@ -467,12 +467,15 @@ class PatternGenerator:
         timing = profile.timing
         tau = t0 + np.linspace(timing.toe_off, timing.heel_strike, 13)
 
-        def gaps(swing: FootSwing) -> list[float]:
-            ankle, yaw, _, _ = swing.evaluate(tau)
+        def gaps(swing: FootSwing, samples: slice = slice(None)) -> list[float]:
+            ankle, yaw, _, _ = swing.evaluate(tau[samples])
             poses = (Pose2(x, y, w) for (x, y, _), w in zip(ankle.tolist(), yaw.tolist()))
             soles = (corner_list(self.foot, pose, step.foot) for pose in poses)
             return [sole_gap(support, sole) for sole in soles]
 
+        ends = gaps(plain, slice(0, 13, 12))
+        if self._apart_sideways(plain, tau[1:-1], step, min(self.min_gap, *ends) - 1e-9):
+            return plain
         current = gaps(plain)
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
         need = min(self.min_gap, current[0], current[-1]) - 1e-9
@@ -484,6 +487,24 @@ class PatternGenerator:
                 return swing
             swing, current = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k), None
         return swing
+
+    def _apart_sideways(self, swing: FootSwing, tau: np.ndarray, step: Footstep, need: float) -> bool:
+        """Whether the swing's sole keeps at least ``need`` (+1e-12) from the support sole at ``tau`` along the
+        support foot's sideways axis alone. That axis is one of the separating-axis test's edge normals, so
+        the separation along it is a lower bound of :func:`~gaitforge.engine.footsteps.sole_gap`: when it
+        holds, the full test (13 soles) would pass too, and is skipped."""
+        foot, side = self.foot, 1.0 if step.foot == "L" else -1.0  # the swing is on the support's +y side if left
+        sy, cy = math.sin(step.support.yaw), math.cos(step.support.yaw)
+        nx, ny = -sy * side, cy * side  # outward from the support foot, toward the swing
+        support = corner_list(foot, step.support, "R" if step.foot == "L" else "L")
+        reach = max(x * nx + y * ny for x, y in support)
+        ankle, yaw, _, _ = swing.evaluate(tau)
+        out = foot.lateral_offset if step.foot == "L" else -foot.lateral_offset
+        xs = np.array([-foot.heel, -foot.heel, foot.toe, foot.toe])
+        ys = np.array([out - foot.width / 2, out + foot.width / 2] * 2)
+        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        proj = (xs * c - ys * s + ankle[:, :1]) * nx + (xs * s + ys * c + ankle[:, 1:2]) * ny
+        return bool((proj.min(axis=1) - reach).min() >= need + 1e-12)
 
     def shift_swing(self, foot: str, offset, landing: Pose2) -> None:
         """Re-plan ``foot``'s swing in flight: ``offset`` (t -> (n, 2) world, C², held after the heel strike,
