@@ -8,7 +8,7 @@ import numpy as np
 from PIL import Image
 
 from gaitforge.optimize import Generation
-from gaitforge.optimize.convergence import CONVERGENCE_COLUMNS, write_convergence_csv, write_convergence_png
+from gaitforge.optimize.convergence import CONVERGENCE_COLUMNS, write_convergence_csv, write_convergence_png, y_range
 
 HISTORY = [Generation(10, -np.inf, -np.inf), Generation(20, -0.1234567890123, -3.0), Generation(30, -0.01, -0.5)]
 CONFIG = {"optimizer": "pso", "objective": "thesis-J", "robot": "nao-thesis", "seed": 0}
@@ -30,3 +30,14 @@ def test_the_picture_is_drawn_even_with_a_generation_of_nothing_finite(tmp_path)
     with Image.open(path) as image:
         assert image.size == (800, 450)
         assert len(np.unique(np.asarray(image.convert("L")))) > 10  # lines and text, not a blank page
+
+
+def test_a_generation_with_an_unwalkable_candidate_does_not_flatten_the_best_curve(tmp_path):
+    # server-speed: best 0.42 → 0.56 m/s, while a generation holding one −1000 candidate has a mean near −90
+    best = np.array([-0.11, 0.42, 0.49, 0.52, 0.53, 0.55, 0.556])
+    mean = np.array([-0.8, -0.7, -0.5, -91.0, -0.2, -182.0, -0.1])
+    bottom, top = y_range(best, mean)
+    assert top > 0.556 and -1.0 < bottom < -0.11  # the best curve spans most of the axis
+    assert y_range(np.array([-np.inf]), np.array([-np.inf])) is None
+    history = [Generation(10 * (k + 1), b, m) for k, (b, m) in enumerate(zip(best, mean))]
+    write_convergence_png(tmp_path / "c.png", history, CONFIG)

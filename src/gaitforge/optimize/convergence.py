@@ -29,11 +29,28 @@ def write_convergence_csv(path: Path, history: Sequence[Generation]) -> Path:
     return path
 
 
+def y_range(best: np.ndarray, mean: np.ndarray) -> tuple[float, float] | None:
+    """The plot's y range (see :func:`write_convergence_png`); None before anything finite."""
+    finite = best[np.isfinite(best)]
+    if not finite.size:
+        return None
+    lo, hi = float(finite.min()), float(finite.max())
+    pad = 0.15 * (hi - lo) if hi > lo else max(abs(hi), 1e-6) * 0.1
+    tail = mean[np.isfinite(mean)][len(mean) // 2:]
+    low = min(lo, float(tail.min())) if tail.size else lo
+    low = max(low, lo - max(hi - lo, pad))
+    return low - pad, hi + pad
+
+
 def write_convergence_png(path: Path, history: Sequence[Generation], config: Mapping[str, Any]) -> Path:
     """Best-so-far and generation-mean score over evaluations; ``config`` names the optimiser, objective, robot, seed.
 
     The y range is that of the best-so-far curve and the second half of the
-    means, padded by 15 %, so the early, far worse generations do not flatten the plot.
+    means, padded by 15 %, so the early, far worse generations do not flatten the plot;
+    but it reaches below the best curve's own range by at most that range again: a
+    generation with a candidate that cannot be walked (−1000) has a mean far below every
+    walk, which would flatten the best curve to a line. Such means are drawn as ▼ on the
+    lower edge.
     """
     # matplotlib only when drawing: an optimisation with --no-plots never loads it
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
@@ -48,13 +65,14 @@ def write_convergence_png(path: Path, history: Sequence[Generation], config: Map
     ax.plot(evals, np.where(np.isfinite(best), best, np.nan), color="tab:blue", linewidth=1.8, label="best so far")
     ax.plot(evals, np.where(np.isfinite(mean), mean, np.nan), color="tab:orange", linewidth=0.9, marker=".",
             markersize=3, label="generation mean (finite scores)")
-    finite = best[np.isfinite(best)]
-    if finite.size:
-        lo, hi = float(finite.min()), float(finite.max())
-        pad = 0.15 * (hi - lo) if hi > lo else max(abs(hi), 1e-6) * 0.1
-        tail = mean[np.isfinite(mean)][len(mean) // 2:]
-        low = min(lo, float(tail.min())) if tail.size else lo
-        ax.set_ylim(low - pad, hi + pad)
+    limits = y_range(best, mean)
+    if limits is not None:
+        bottom = limits[0]
+        ax.set_ylim(*limits)
+        below = np.isfinite(mean) & (mean < bottom)
+        if below.any():
+            ax.plot(evals[below], np.full(int(below.sum()), bottom), linestyle="none", marker="v", color="tab:orange",
+                    clip_on=False, label="generation mean below the axis")
     ax.set_xlabel("objective evaluations")
     ax.set_ylabel(f"{config['objective']} score")
     ax.set_title(f"{config['optimizer']} on {config['objective']} ({config['robot']}, seed {config['seed']})")
