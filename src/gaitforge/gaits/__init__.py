@@ -14,6 +14,13 @@ SERVER_GAITS = {
     ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d.json",
 }
 
+#: (server, robot) → the project's best walk there: the fastest shipped gait file that walked 300 s
+#: straight with 0 falls in that server (``experiment --server``'s ``best`` row; docs/rcss.md).
+BEST_SERVER_GAITS = {
+    ("rcssservermj", "K1"): "K1-rcssservermj.json",
+    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-fast.json",
+}
+
 
 def gait_path(name: str) -> Path:
     """Path of the shipped gait file ``name``."""

@@ -28,8 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="simulated seconds per variant (default 300, the thesis')")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the PSO and the pushes (default 0)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    parser.add_argument("--variants", default=",".join(VARIANTS), metavar="LIST",
-                        help=f"comma-separated variants (default all: {', '.join(VARIANTS)})")
+    parser.add_argument("--variants", metavar="LIST",
+                        help=f"comma-separated variants of {', '.join(VARIANTS)} (default: all; best, the server's "
+                        "best shipped gait, only with --server)")
     add_physics_options(parser, planner=False, seed=False)  # --seed above: the PSO's and the pushes'
     parser.add_argument("--friction-scale", type=float, default=1.0, metavar="X",
                         help="scale the floor friction (default 1)")
@@ -50,7 +51,7 @@ def config_from_args(args: argparse.Namespace) -> ExperimentConfig:
     """The :class:`ExperimentConfig` the options describe."""
     if args.push_force is not None and not (args.pushes or args.robustness):
         raise GaitforgeError("--push-force needs --pushes or --robustness")
-    variants = tuple(v.strip() for v in str(args.variants).split(",") if v.strip())
+    variants = None if args.variants is None else tuple(v.strip() for v in str(args.variants).split(",") if v.strip())
     return ExperimentConfig(
         duration=args.duration,
         seed=args.seed,

@@ -6,14 +6,16 @@ import pytest
 
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError
-from gaitforge.optimize.experiment.config import VARIANTS, ExperimentConfig, variant_params
+from gaitforge.gaits import BEST_SERVER_GAITS
+from gaitforge.optimize.experiment.config import MUJOCO_VARIANTS, VARIANTS, ExperimentConfig, variant_params
+from gaitforge.optimize.experiment.runner import best_server_gait
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
 
 
 def test_the_variants_are_table_5_2s_rows_and_two_closed_loop_ones():
     assert list(VARIANTS) == ["taiji-reconstruction", "splines", "splines+pso", "splines+closed-loop",
-                              "splines+pso+closed-loop"]
+                              "splines+pso+closed-loop", "best"]
     assert [v.thesis[1:] for v in VARIANTS.values() if v.thesis] == [(163, 25), (234, 17), (276, 12)]
     assert {v.name for v in VARIANTS.values() if v.planner == "linear"} == {"taiji-reconstruction"}
     assert all(v.closed_loop == v.name.endswith("closed-loop") for v in VARIANTS.values())
@@ -51,3 +53,17 @@ def test_bad_settings_are_one_line_errors_naming_the_field(changes, message):
 
 def test_a_small_pso_budget_is_fine_without_a_pso_variant():
     ExperimentConfig(pso_budget=20, variants=("splines", "splines+closed-loop"), push_force=0.0).check()
+
+
+def test_the_best_row_is_a_servers_shipped_gait_and_runs_only_with_a_server():
+    assert "best" not in MUJOCO_VARIANTS and ExperimentConfig().variants == MUJOCO_VARIANTS
+    assert ExperimentConfig(server="rcssserver3d").variants == tuple(VARIANTS)
+    with pytest.raises(GaitforgeError, match=r"variant best is the best shipped gait of a RoboCup 3D server"):
+        ExperimentConfig(variants=("splines", "best")).check()
+    fast = best_server_gait("rcssserver3d", "nao-simspark")
+    assert BEST_SERVER_GAITS["rcssserver3d", "nao-simspark"] == "nao-simspark-rcssserver3d-fast.json"
+    assert fast.feedback.ankle_pitch_kd > 0 and fast.period < 0.6  # the file's own gait and damping
+    base = default_params(load_robot("nao-simspark"))
+    assert variant_params("best", base, None, fast) is fast
+    with pytest.raises(GaitforgeError, match=r"variant best: no shipped gait for nao on rcssserver3d"):
+        best_server_gait("rcssserver3d", "nao")

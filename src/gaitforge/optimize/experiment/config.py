@@ -10,7 +10,7 @@ from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.params import GaitParams
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
-__all__ = ["THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant", "variant_params"]
+__all__ = ["MUJOCO_VARIANTS", "THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant", "variant_params"]
 
 
 @dataclass(frozen=True)
@@ -23,6 +23,7 @@ class Variant:
     closed_loop: bool
     what: str
     thesis: tuple[str, int, int] | None  # (thesis' row, steps, falls in 300 s)
+    shipped: bool = False  # the server's best shipped gait file instead of the base gait (--server only)
 
 
 VARIANTS: dict[str, Variant] = {
@@ -38,8 +39,14 @@ VARIANTS: dict[str, Variant] = {
         Variant("splines+closed-loop", "spline", False, True, "splines with IMU feedback to the stance ankles and hips",
                 None),
         Variant("splines+pso+closed-loop", "spline", True, True, "splines + PSO with IMU feedback", None),
+        Variant("best", "spline", False, False,
+                "the project's best walk in this server: its shipped gait file (gaitforge.gaits.BEST_SERVER_GAITS), "
+                "the file's own feedback and limits", None, shipped=True),
     )
 }
+
+#: The variants run when none are named: all but ``best`` in MuJoCo (it is a server's gait), all with a server.
+MUJOCO_VARIANTS = tuple(name for name, v in VARIANTS.items() if not v.shipped)
 
 
 THESIS_SECONDS = 300.0
@@ -51,7 +58,7 @@ class ExperimentConfig:
 
     duration: float = 300.0
     seed: int = 0
-    variants: tuple[str, ...] = tuple(VARIANTS)
+    variants: tuple[str, ...] | None = None  # None: MUJOCO_VARIANTS, or every variant with a server
     pushes: bool = False
     push_force: float = DEFAULT_PUSH_FORCE
     mass_scale: float = 1.0
@@ -67,6 +74,10 @@ class ExperimentConfig:
     gif_seconds: float = 10.0
     progress: bool = True
 
+    def __post_init__(self) -> None:
+        if self.variants is None:
+            self.variants = tuple(VARIANTS) if self.server else MUJOCO_VARIANTS
+
     def check(self) -> None:
         """One-line :class:`GaitforgeError` for a value out of range (naming the field and the value)."""
         if not (math.isfinite(self.duration) and self.duration > 0):
@@ -80,6 +91,10 @@ class ExperimentConfig:
                 raise UnknownChoiceError("variant", name, VARIANTS)
         if len(set(self.variants)) != len(self.variants):
             raise GaitforgeError("variants: a variant is named twice")
+        shipped = [v for v in self.variants if VARIANTS[v].shipped]
+        if shipped and not self.server:
+            raise GaitforgeError(f"variant {shipped[0]} is the best shipped gait of a RoboCup 3D server: "
+                                 "name the server (--server rcssserver3d|rcssservermj)")
         for name in ("push_force", "mass_scale", "friction_scale"):
             value = getattr(self, name)
             if not math.isfinite(value) or value < 0 or (value == 0 and name != "push_force"):
@@ -95,9 +110,15 @@ class ExperimentConfig:
             raise GaitforgeError(f"pso_budget {self.pso_budget} is smaller than one swarm of 40 particles")
 
 
-def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None) -> GaitParams:
-    """The gait of variant ``name``: ``base``, with the PSO's hip parameters and/or the feedback gains."""
+def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None,
+                   shipped: GaitParams | None = None) -> GaitParams:  # fmt: skip
+    """The gait of variant ``name``: ``base``, with the PSO's hip parameters and/or the feedback gains;
+    for ``best``, the server's ``shipped`` gait as its file has it."""
     v = VARIANTS[name]
+    if v.shipped:
+        if shipped is None:
+            raise GaitforgeError(f"variant {name} needs the server's shipped gait")
+        return shipped
     params = pso_params if v.pso and pso_params is not None else base
     if v.closed_loop:
         return params.with_default_feedback(DEFAULT_GAINS)

@@ -7,6 +7,8 @@ from pathlib import Path
 from typing import Any
 
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
+from gaitforge.errors import GaitforgeError
+from gaitforge.gaits import BEST_SERVER_GAITS, gait_path
 from gaitforge.optimize.experiment.config import THESIS_SECONDS, VARIANTS, ExperimentConfig, variant_params
 from gaitforge.optimize.experiment.gif import write_gif
 from gaitforge.optimize.experiment.hip_pso import optimise_hip
@@ -29,12 +31,22 @@ from gaitforge.optimize.experiment.tables import (
     robustness_totals,
     write_csv,
 )
-from gaitforge.plan.params import GaitParams
+from gaitforge.plan.params import GaitParams, load_gait, params_from_dict
 from gaitforge.results import prepare_out_dir, write_summary
 from gaitforge.robot import load_robot
 from gaitforge.robot.schema import Robot
 
 __all__ = ["run_experiment"]
+
+
+def best_server_gait(server: str | None, robot_name: str) -> GaitParams:
+    """The ``best`` variant's gait: the shipped file of :data:`~gaitforge.gaits.BEST_SERVER_GAITS` for the pair."""
+    name = BEST_SERVER_GAITS.get((str(server), robot_name))
+    if name is None:
+        pairs = ", ".join(f"{r} on {s}" for s, r in BEST_SERVER_GAITS)
+        raise GaitforgeError(f"variant best: no shipped gait for {robot_name} on {server} (there are: {pairs})")
+    _, data = load_gait(gait_path(name))
+    return params_from_dict(data, name)
 
 
 def run_experiment(robot_name: str, params: GaitParams, out: str | Path, config: ExperimentConfig) -> dict[str, Any]:
@@ -46,7 +58,8 @@ def run_experiment(robot_name: str, params: GaitParams, out: str | Path, config:
     pso = None
     if any(VARIANTS[v].pso for v in config.variants):
         pso = optimise_hip(robot, params, config.seed, config.pso_budget, out / "pso")
-    gaits = {v: variant_params(v, params, pso["params"] if pso else None) for v in config.variants}
+    shipped = best_server_gait(config.server, robot.name) if any(VARIANTS[v].shipped for v in config.variants) else None
+    gaits = {v: variant_params(v, params, pso["params"] if pso else None, shipped) for v in config.variants}
     runs = main_jobs(robot_name, gaits, out, config)
     robust_jobs = robustness_jobs(robot_name, gaits, out, config) if config.robustness else []
     summaries, robust, gif_info = play(robot, runs, robust_jobs, config)
