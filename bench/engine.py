@@ -14,7 +14,7 @@ walk) and of one 20 ms cycle of the ZMP preview controller
 (:class:`~gaitforge.plan.preview.PreviewController`, the online step of the
 preview pattern: the engine itself plans the thesis' splines and cannot run
 that pattern, which is planned offline by :mod:`gaitforge.plan.preview_plan`).
-Last, the simulated seconds per CPU second of the MuJoCo loop, each best of
+Last, the simulated seconds per CPU second (and per wall second) of the MuJoCo loop, each best of
 ``--repeats`` interleaved runs: a bare ``mj_step`` loop (no Python per
 physics step), the simulator playing a constant pose (``raw``: the runner's
 per-step bookkeeping, no controller), the fixed-program player, and the walk
@@ -99,22 +99,20 @@ def best(runs: list[tuple[float, ...]]) -> tuple[float, ...]:
     return tuple(min(r[i] for r in runs) for i in range(len(runs[0])))
 
 
-def bare_rate(sim: Simulator, pose: np.ndarray, seconds: float) -> float:
-    """Simulated s per CPU s of ``mj_step`` alone, ``substeps`` at a time, targets set once per tick."""
+def bare_run(sim: Simulator, pose: np.ndarray, seconds: float) -> None:
+    """``mj_step`` alone for ``seconds``, ``substeps`` at a time, the targets set once per tick."""
     import mujoco  # noqa: PLC0415
 
     m, d = sim.model, sim.data
     sim.put_down(pose)
-    ticks = int(round(seconds / sim.control_dt))
-    t0 = time.process_time()
-    for _ in range(ticks):
+    for _ in range(int(round(seconds / sim.control_dt))):
         d.ctrl[:] = pose
         mujoco.mj_step(m, d, nstep=sim.substeps)
-    return seconds / (time.process_time() - t0)
 
 
-def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> tuple[float, float, float, float]:
-    """(bare mj_step, raw, program, engine) simulated s per CPU s, each the best of ``repeats`` interleaved runs."""
+def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> dict[str, tuple[float, float]]:
+    """{bare mj_step, raw, program, engine: (simulated s per CPU s, per wall s)}, each the best of ``repeats``
+    interleaved runs."""
     robot = gf.load_robot(robot_name)
     params = gf.default_params(robot)
     sim = Simulator(robot)
@@ -123,19 +121,21 @@ def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> tuple[float, 
     pose = sim._target_table(raw_program, 0)[0]
     program = walk_program(robot, params).program
     command = WalkCommand(2 * params.step_length / params.period)
-    rates: dict[str, list[float]] = {k: [] for k in ("bare", "raw", "program", "engine")}
+    rates: dict[str, list[tuple[float, float]]] = {k: [] for k in ("bare", "raw", "program", "engine")}
     for _ in range(repeats):
-        rates["bare"].append(bare_rate(sim, pose, seconds + 1.0))  # the runs below settle 1 s first
-        for player in ("raw", "program", "engine"):
-            t0 = time.process_time()
-            if player == "raw":
+        for player in rates:
+            c0, t0 = time.process_time(), time.perf_counter()
+            if player == "bare":
+                bare_run(sim, pose, seconds + 1.0)  # the runs below settle 1 s first
+            elif player == "raw":
                 sim.run(raw_program, seconds)
             elif player == "program":
                 sim.run(program, seconds)
             else:
                 drive(sim, WalkEngine(robot, params, gains=DEFAULT_GAINS), command, seconds)
-            rates[player].append((seconds + 1.0) / (time.process_time() - t0))
-    return tuple(max(rates[k]) for k in ("bare", "raw", "program", "engine"))  # type: ignore[return-value]
+            cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+            rates[player].append(((seconds + 1.0) / cpu, (seconds + 1.0) / wall))
+    return {k: (max(r[0] for r in v), max(r[1] for r in v)) for k, v in rates.items()}
 
 
 def main() -> None:
@@ -169,15 +169,16 @@ def main() -> None:
             f"the preview pattern, this is its online law alone)"
         )
     print(
-        f"MuJoCo loop, simulated s per CPU s, best of {args.repeats} interleaved {args.seconds:g} s runs "
-        "[goal: engine/raw >= 0.80]"
+        f"MuJoCo loop, simulated s per CPU s (and per wall s), best of {args.repeats} interleaved {args.seconds:g} s "
+        "runs [goal: engine/raw >= 0.80]"
     )
-    print("  robot          bare mj_step  raw   program  engine  engine/raw  engine/bare")
+    print("  robot          bare mj_step  raw   program  engine  engine/raw  engine/bare  (wall: engine/raw, /bare)")
     for name in ("nao", "nao-simspark"):
-        bare, raw, program, engine = mujoco_rates(name, args.seconds, args.repeats)
+        rates = mujoco_rates(name, args.seconds, args.repeats)
+        (bare, bare_w), (raw, raw_w), (program, _), (engine, engine_w) = (rates[k] for k in rates)
         print(
             f"  {name:13s} {bare:10.1f} {raw:7.1f} {program:8.1f} {engine:7.1f} {engine / raw:10.2f} "
-            f"{engine / bare:11.2f}"
+            f"{engine / bare:11.2f}   ({engine_w / raw_w:.2f}, {engine_w / bare_w:.2f})"
         )
 
 
