@@ -193,6 +193,9 @@ def _to_frame(states: tuple[State, State, State], frame: Pose2) -> tuple[State, 
     return (tuple(v[0] for v in local), tuple(v[1] for v in local), yaw_local)  # type: ignore[return-value]
 
 
+_PITCHES: dict[tuple, Cubic] = {}  # FastSwingProfile's pitch splines by (timing, toe-off and heel-strike pitch)
+
+
 class FastSwingProfile(SwingProfile):
     """:class:`~gaitforge.plan.swing.SwingProfile` (C²) with its three splines — the pitch (3.5, 3.6) and the
     air phase's x and z (3.11) — solved by :func:`~gaitforge.engine.fastspline.c2_spline` on the same knots,
@@ -211,8 +214,15 @@ class FastSwingProfile(SwingProfile):
         self._theta1 = math.atan2(foot.ankle_height, foot.toe)
         self._l2 = math.hypot(foot.ankle_height, foot.heel)
         self._theta2 = math.atan2(foot.ankle_height, foot.heel)
-        self.pitch = c2_spline([0.0, timing.toe_off, timing.apex, timing.heel_strike, timing.flat],
-                               [0.0, toe_off_pitch, 0.0, -heel_strike_pitch, 0.0], (0.0, 0.0), (0.0, 0.0))  # fmt: skip
+        key = (timing, float(toe_off_pitch), float(heel_strike_pitch))
+        pitch = _PITCHES.get(key)  # the same for every step of a walk at full step length (its pitches cap there)
+        if pitch is None:
+            if len(_PITCHES) > 256:
+                _PITCHES.clear()
+            pitch = _PITCHES[key] = c2_spline([0.0, timing.toe_off, timing.apex, timing.heel_strike, timing.flat],
+                                              [0.0, toe_off_pitch, 0.0, -heel_strike_pitch, 0.0], (0.0, 0.0),
+                                              (0.0, 0.0))  # fmt: skip
+        self.pitch = pitch
         self.x_air, self.z_air = self._air_splines(lift)
 
     def evaluate(self, tau: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -243,16 +253,22 @@ class FastSwingProfile(SwingProfile):
         return x, z, q
 
     def _air_splines(self, lift: float) -> tuple[Cubic, Cubic]:
-        timing = self.timing
-        start, end = np.array([timing.toe_off]), np.array([timing.heel_strike])
-        toe = [self._toe_phase(start, nu) for nu in range(3)]
-        heel = [self._heel_phase(end, nu) for nu in range(3)]
+        """x and z through the toe-off pose, the apex and the heel-strike pose, clamped to the rotation phases'
+        velocities and accelerations there (3.7–3.10 and their derivatives, in plain floats)."""
+        timing, foot = self.timing, self.foot
+        q, dq, ddq = self.pitch.state(timing.toe_off)
+        c, s, l1 = math.cos(self._theta1 + q), math.sin(self._theta1 + q), self._l1
+        toe = ((foot.toe - l1 * c, l1 * s), (l1 * s * dq, l1 * c * dq),
+               (l1 * (c * dq**2 + s * ddq), l1 * (-s * dq**2 + c * ddq)))  # fmt: skip
+        q, dq, ddq = self.pitch.state(timing.heel_strike)
+        c, s, l2 = math.cos(self._theta2 - q), math.sin(self._theta2 - q), self._l2
+        heel = ((self.travel - foot.heel + l2 * c, l2 * s), (l2 * s * dq, -l2 * c * dq),
+                (l2 * (-c * dq**2 + s * ddq), l2 * (-s * dq**2 - c * ddq)))  # fmt: skip
         knots = [timing.toe_off, timing.apex, timing.heel_strike]
-        apex = (self.travel / 2, self.foot.ankle_height + lift)
+        apex = (self.travel / 2, foot.ankle_height + lift)
         return tuple(  # type: ignore[return-value]
-            c2_spline(knots, [float(toe[0][axis][0]), apex[axis], float(heel[0][axis][0])],
-                      (float(toe[1][axis][0]), float(heel[1][axis][0])),
-                      (float(toe[2][axis][0]), float(heel[2][axis][0])))
+            c2_spline(knots, [toe[0][axis], apex[axis], heel[0][axis]], (toe[1][axis], heel[1][axis]),
+                      (toe[2][axis], heel[2][axis]))
             for axis in range(2)
         )  # fmt: skip
 
