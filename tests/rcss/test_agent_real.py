@@ -28,7 +28,7 @@ from gaitforge.cli import main
 pytestmark = pytest.mark.slow
 
 #: The agent walks K1 with the shipped gait (src/gaitforge/gaits/K1-rcssservermj.json, docs/rcss.md)
-#: when no --params is given: flat-footed, 7.8 cm steps every 0.3 s (T = 0.6 s), open loop.
+#: when no --params is given: flat-footed, 8 cm steps every 0.25 s (T = 0.5 s), ankle-roll gyro damping.
 K1_GAIT: list[str] = []
 
 
@@ -130,9 +130,9 @@ def test_k1_counts_add_up(k1_run: dict) -> None:
 
 
 def test_k1_walks_forward_without_falling(k1_run: dict) -> None:
-    # Measured here with the shipped gait (2026-12-23, four runs): 193 steps, 0 falls, 16.7-17.6 m
-    # (0.28-0.29 m/s) in 60 s; the gait it replaced walked about 6.8 m (0.114 m/s), so 12 m fails on
-    # a regression to it.
+    # Measured here with the shipped gait (2026-12-23): 232 steps, 0 falls, 22.6-22.7 m (0.377 m/s) in 60 s;
+    # the T = 0.6 s gait before it walked 16.7-17.6 m (193 steps), the T = 1.5 s one about 6.8 m, so
+    # 20 m fails on a regression to either.
     assert k1_run["falls"] == 0
-    assert k1_run["distance_m"] > 12.0
-    assert k1_run["steps"] >= 180
+    assert k1_run["distance_m"] > 20.0
+    assert k1_run["steps"] >= 220
