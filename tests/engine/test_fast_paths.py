@@ -13,7 +13,8 @@ from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import Pose2, corner_list, sole_corners, sole_gap
 from gaitforge.engine.leg_ik import _NewtonChain, _targets
 from gaitforge.engine.navigate import RandomCommands
-from gaitforge.engine.pattern import FastSwingProfile, HipSegment, PatternGenerator, periodic_end_state
+from gaitforge.engine.pattern import HipSegment, PatternGenerator, periodic_end_state
+from gaitforge.engine.swing import FastSwingProfile
 from gaitforge.engine.walk import WalkEngine
 from gaitforge.kinematics.ik_newton import newton_leg_ik
 from gaitforge.plan.swing import SwingProfile, SwingTiming

@@ -308,7 +308,10 @@ def _beams(replies: list[str]) -> list[tuple[float, float, float]]:
     return [tuple(float(v) for v in m.groups()) for m in found if m]  # type: ignore[misc]
 
 
-def _spark_beams_after_falls(seed: int, jitter=(0.05, math.radians(10.0))) -> list[tuple[float, float, float]]:
+SERVER_NOISE = (0.05, math.radians(10.0))
+
+
+def _spark_beams_after_falls(seed: int, jitter=SERVER_NOISE) -> list[tuple[float, float, float]]:
     agent = Agent(config("rcssserver3d", duration_s=3.0, beam_jitter=jitter, beam_seed=seed), program(), spark_map())
     upright = [spark_msg(0.02 * k) for k in range(30)]
     fallen = [spark_msg(0.6 + 0.02 * k, acc=(0.0, 9.81, 0.0)) for k in range(20)]

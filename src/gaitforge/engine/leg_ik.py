@@ -137,11 +137,11 @@ class _NewtonChain:
     — the same operations in the same order, so the same angles to the last bit from the same start."""
 
     def __init__(self, robot: Robot, side: str) -> None:
-        from gaitforge.kinematics.ik_newton import _chain_base  # noqa: PLC0415
+        from gaitforge.kinematics.ik_newton import chain_base  # noqa: PLC0415
 
         self.robot, self.side = robot, side
         self.model = leg_model(robot, side)
-        self.rel_p, self.rel_r = _chain_base(robot, self.model)
+        self.rel_p, self.rel_r = chain_base(robot, self.model)
         self.eye = np.eye(3)
         self.k = []
         for axis in self.model.axes:
@@ -164,13 +164,13 @@ class _NewtonChain:
 
     def solve(self, ankle, foot_rot, root_position, root_rotation, times, initial) -> np.ndarray:
         from gaitforge.errors import GaitParamsError  # noqa: PLC0415
-        from gaitforge.kinematics.ik_newton import NEWTON_MAX_ITER, NEWTON_TOL, _initial_guess  # noqa: PLC0415
+        from gaitforge.kinematics.ik_newton import NEWTON_MAX_ITER, NEWTON_TOL, initial_guess  # noqa: PLC0415
         from gaitforge.kinematics.rotations import rotation_vector_between, transposed, wrap_angle  # noqa: PLC0415
 
         n = ankle.shape[0]
         base_p = root_position + np.einsum("nij,j->ni", root_rotation, self.rel_p)
         base_r = root_rotation @ self.rel_r
-        q = _initial_guess(self.model, n) if initial is None else np.array(initial, dtype=float)
+        q = initial_guess(self.model, n) if initial is None else np.array(initial, dtype=float)
         damping = 1e-12 * np.eye(6)
         for _ in range(NEWTON_MAX_ITER):
             point, rot, anchors, axes = self._fk(base_p, base_r, q)

@@ -26,7 +26,7 @@ NEWTON_TOL = 1e-13
 NEWTON_MAX_ITER = 50
 
 
-def _chain_base(robot: Robot, model: LegModel) -> tuple[np.ndarray, np.ndarray]:
+def chain_base(robot: Robot, model: LegModel) -> tuple[np.ndarray, np.ndarray]:
     """Pose of the chain's first parent link in the root frame (other joints at 0)."""
     parent = robot.joint(model.names[0]).parent
     poses = forward_kinematics(robot, {}, np.zeros((1, 3)))
@@ -46,7 +46,7 @@ def _chain_fk(model: LegModel, base_p: np.ndarray, base_r: np.ndarray, q: np.nda
     return point, r, np.stack(anchors, axis=1), np.stack(axes, axis=1)
 
 
-def _initial_guess(model: LegModel, n: int) -> np.ndarray:
+def initial_guess(model: LegModel, n: int) -> np.ndarray:
     """A crouch: the knee bent 0.6 rad into its range, hip and ankle pitch undoing half each."""
     guess = np.zeros((n, 6))
     low, high = model.ranges[3]
@@ -89,10 +89,10 @@ def newton_leg_ik(
         np.tile(np.eye(3), (n, 1, 1)) if root_rotation is None
         else np.broadcast_to(np.asarray(root_rotation, dtype=float), (n, 3, 3))
     )
-    rel_p, rel_r = _chain_base(robot, model)
+    rel_p, rel_r = chain_base(robot, model)
     base_p = root_position + np.einsum("nij,j->ni", root_rotation, rel_p)
     base_r = root_rotation @ rel_r
-    q = _initial_guess(model, n) if initial is None else np.array(initial, dtype=float)
+    q = initial_guess(model, n) if initial is None else np.array(initial, dtype=float)
     damping = 1e-12 * np.eye(6)
     for _ in range(NEWTON_MAX_ITER):
         point, rot, anchors, axes = _chain_fk(model, base_p, base_r, q)

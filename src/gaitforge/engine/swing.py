@@ -1,0 +1,174 @@
+"""The swing foot of the pattern generator (:mod:`gaitforge.engine.pattern`): its profile, its swing, its track.
+
+* :class:`FastSwingProfile`: the thesis' C² swing (:class:`~gaitforge.plan.swing.SwingProfile`: pitch
+  spline 3.5–3.6, rotation about the toe 3.7–3.8 and the heel 3.9–3.10, air splines 3.11) built with
+  :func:`~gaitforge.engine.fastspline.c2_spline`;
+* :class:`FootSwing`: one foot's swing of a :class:`~gaitforge.engine.footsteps.Footstep` in the support
+  foot's frame, with the lateral move and the yaw blended in the air by a quintic (and the outward bulge
+  that keeps a turning foot clear of the support foot);
+* :class:`FootTrack`: a foot at rest or in its swing, evaluable over the current step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gaitforge.engine.fastspline import Cubic, c2_spline
+from gaitforge.engine.footsteps import Footstep, Pose2
+from gaitforge.plan.splines import smoothstep5
+from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
+from gaitforge.robot.schema import Foot
+
+__all__ = ["FastSwingProfile", "FootSwing", "FootTrack", "angle_diff"]
+
+
+_PITCHES: dict[tuple, Cubic] = {}  # FastSwingProfile's pitch splines by (timing, toe-off and heel-strike pitch)
+
+
+class FastSwingProfile(SwingProfile):
+    """:class:`~gaitforge.plan.swing.SwingProfile` (C²) with its three splines — the pitch (3.5, 3.6) and the
+    air phase's x and z (3.11) — solved by :func:`~gaitforge.engine.fastspline.c2_spline` on the same knots,
+    data, end velocities and end accelerations: the same functions to rounding (≈ 1e-15), built in a
+    tenth of the time, since a walk under changing commands plans a new profile almost every step."""
+
+    def __init__(self, foot: Foot, timing: SwingTiming, travel: float, lift: float, toe_off_pitch: float,
+                 heel_strike_pitch: float, c2: bool = True) -> None:  # fmt: skip
+        if not c2:
+            raise ValueError("FastSwingProfile is the C² profile; use SwingProfile for C¹")
+        self.foot = foot
+        self.timing = timing
+        self.travel = float(travel)
+        self.c2 = True
+        self._l1 = math.hypot(foot.ankle_height, foot.toe)
+        self._theta1 = math.atan2(foot.ankle_height, foot.toe)
+        self._l2 = math.hypot(foot.ankle_height, foot.heel)
+        self._theta2 = math.atan2(foot.ankle_height, foot.heel)
+        key = (timing, float(toe_off_pitch), float(heel_strike_pitch))
+        pitch = _PITCHES.get(key)  # the same for every step of a walk at full step length (its pitches cap there)
+        if pitch is None:
+            if len(_PITCHES) > 256:
+                _PITCHES.clear()
+            pitch = _PITCHES[key] = c2_spline([0.0, timing.toe_off, timing.apex, timing.heel_strike, timing.flat],
+                                              [0.0, toe_off_pitch, 0.0, -heel_strike_pitch, 0.0], (0.0, 0.0),
+                                              (0.0, 0.0))  # fmt: skip
+        self.pitch = pitch
+        self.x_air, self.z_air = self._air_splines(lift)
+
+    def evaluate(self, tau: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, z, pitch) at local times ``tau`` as :meth:`SwingProfile.evaluate` gives them, the pitch evaluated
+        once for both rotation phases (there: three times per phase, with its rates); derivatives as there."""
+        if nu != 0:
+            return super().evaluate(tau, nu)
+        tau = np.asarray(tau, dtype=float)
+        timing, foot = self.timing, self.foot
+        x = np.zeros_like(tau)
+        z = np.full_like(tau, foot.ankle_height)
+        q = np.zeros_like(tau)
+        x[tau >= timing.flat] = self.travel
+        moving = (tau > 0) & (tau < timing.flat)
+        if moving.any():
+            q[moving] = self.pitch(tau[moving])
+            toe = moving & (tau < timing.toe_off)
+            if toe.any():  # about the toe (3.7, 3.8)
+                angle = self._theta1 + q[toe]
+                x[toe], z[toe] = foot.toe - self._l1 * np.cos(angle), self._l1 * np.sin(angle)
+            heel = (tau >= timing.heel_strike) & (tau < timing.flat)
+            if heel.any():  # about the heel (3.9, 3.10)
+                angle = self._theta2 - q[heel]
+                x[heel], z[heel] = (self.travel - foot.heel) + self._l2 * np.cos(angle), self._l2 * np.sin(angle)
+        air = (tau >= timing.toe_off) & (tau < timing.heel_strike)
+        if air.any():
+            x[air], z[air] = self.x_air(tau[air]), self.z_air(tau[air])
+        return x, z, q
+
+    def _air_splines(self, lift: float) -> tuple[Cubic, Cubic]:
+        """x and z through the toe-off pose, the apex and the heel-strike pose, clamped to the rotation phases'
+        velocities and accelerations there (3.7–3.10 and their derivatives, in plain floats)."""
+        timing, foot = self.timing, self.foot
+        q, dq, ddq = self.pitch.state(timing.toe_off)
+        c, s, l1 = math.cos(self._theta1 + q), math.sin(self._theta1 + q), self._l1
+        toe = ((foot.toe - l1 * c, l1 * s), (l1 * s * dq, l1 * c * dq),
+               (l1 * (c * dq**2 + s * ddq), l1 * (-s * dq**2 + c * ddq)))  # fmt: skip
+        q, dq, ddq = self.pitch.state(timing.heel_strike)
+        c, s, l2 = math.cos(self._theta2 - q), math.sin(self._theta2 - q), self._l2
+        heel = ((self.travel - foot.heel + l2 * c, l2 * s), (l2 * s * dq, -l2 * c * dq),
+                (l2 * (-c * dq**2 + s * ddq), l2 * (-s * dq**2 - c * ddq)))  # fmt: skip
+        knots = [timing.toe_off, timing.apex, timing.heel_strike]
+        apex = (self.travel / 2, foot.ankle_height + lift)
+        return tuple(  # type: ignore[return-value]
+            c2_spline(knots, [toe[0][axis], apex[axis], heel[0][axis]], (toe[1][axis], heel[1][axis]),
+                      (toe[2][axis], heel[2][axis]))
+            for axis in range(2)
+        )  # fmt: skip
+
+
+class FootSwing:
+    """One foot's swing of a :class:`Footstep`, from heel-off at ``t0`` until flat at ``t0 + τ4``."""
+
+    def __init__(self, step: Footstep, t0: float, profile: SwingProfile, bulge: float = 0.0) -> None:
+        self.step, self.t0, self.profile = step, float(t0), profile
+        self.bulge = float(bulge)  # outward (m, signed in the frame's y) at mid-air, to clear the support foot
+        # A horizontal world offset (callable t -> (n, 2)) for a swing re-planned in flight
+        # (engine.step_adjust.SwingShift, C² and held after the heel strike); None: as planned.
+        self.offset = None
+        self.warp = None  # real time -> the profile's time, for a quick step (engine.step_adjust.SwingWarp)
+        self.frame = Pose2(step.start.x, step.start.y, step.support.yaw)
+        rel = self.frame.relative(step.end)
+        self.lateral = rel.y
+        self.yaw0 = step.start.yaw - step.support.yaw
+        self.yaw1 = self.yaw0 + angle_diff(step.end.yaw, step.start.yaw)
+        timing = profile.timing
+        self._air = (timing.toe_off, timing.heel_strike)
+
+    def _blend(self, tau: np.ndarray) -> np.ndarray:
+        a, b = self._air
+        return smoothstep5((tau - a) / (b - a))
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Ankle (n, 3), yaw (n,), pitch (n,) and contact codes (n,) at times ``t``."""
+        tau = (np.asarray(t, dtype=float) if self.warp is None else self.warp(t)) - self.t0
+        x, z, pitch = self.profile.evaluate(tau)
+        blend = self._blend(tau)
+        ly = self.lateral * blend
+        if self.bulge:
+            a, b = self._air
+            u = np.clip((tau - a) / (b - a), 0.0, 1.0)
+            ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
+        c, s = math.cos(self.frame.yaw), math.sin(self.frame.yaw)
+        ankle = np.column_stack([self.frame.x + c * x - s * ly, self.frame.y + s * x + c * ly, z])
+        if self.offset is not None:
+            ankle[:, :2] += self.offset(np.asarray(t, dtype=float))
+        yaw = self.frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
+        return ankle, yaw, pitch, self.profile.contact(tau)
+
+    @property
+    def t_flat(self) -> float:
+        return self.t0 + self.profile.timing.flat
+
+
+def angle_diff(a: float, b: float) -> float:
+    """a − b wrapped to (−π, π]."""
+    return math.atan2(math.sin(a - b), math.cos(a - b))
+
+
+class FootTrack:
+    """One foot: at rest at ``pose`` or in a swing; evaluable over the current step."""
+
+    def __init__(self, pose: Pose2, ankle_height: float) -> None:
+        self.pose = pose
+        self.ankle_height = float(ankle_height)
+        self.swing: FootSwing | None = None
+
+    def start_swing(self, swing: FootSwing) -> None:
+        self.swing = swing
+        self.pose = swing.step.end
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        if self.swing is not None and t.size and t.min() < self.swing.t_flat:
+            return self.swing.evaluate(t)
+        n = t.size
+        ankle = np.tile([self.pose.x, self.pose.y, self.ankle_height], (n, 1))
+        return ankle, np.full(n, self.pose.yaw), np.zeros(n), np.full(n, FLAT, dtype="<U1")

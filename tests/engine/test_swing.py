@@ -1,0 +1,51 @@
+"""The swing foot: a swing ends where its footstep does, turned as it says; a foot at rest stays put."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import gaitforge as gf
+from gaitforge.engine.footsteps import Footstep, Pose2
+from gaitforge.engine.swing import FastSwingProfile, FootSwing, FootTrack, angle_diff
+from gaitforge.plan.swing import FLAT, SwingTiming
+
+
+def _swing(end: Pose2, bulge: float = 0.0) -> tuple[FootSwing, SwingTiming]:
+    foot = gf.load_robot("nao").leg_geometry().foot
+    timing = SwingTiming.from_fractions(1.0, (0.1, 0.3, 0.5, 0.6))
+    start, support = Pose2(-0.05, 0.1, 0.0), Pose2(0.0, 0.0, 0.0)
+    travel = support.relative(end).x - support.relative(start).x
+    profile = FastSwingProfile(foot, timing, travel, 0.02, 0.0, 0.0)
+    return FootSwing(Footstep("L", start, end, support, (0.05, 0.0, end.yaw)), 1.0, profile, bulge), timing
+
+
+def test_a_swing_lands_on_its_footstep_turned_by_its_turn():
+    end = Pose2(0.05, 0.12, 0.2)
+    swing, timing = _swing(end)
+    ankle, yaw, _, contact = swing.evaluate(np.array([1.0, 1.0 + timing.apex, swing.t_flat + 0.01]))
+    assert ankle[-1, :2] == pytest.approx([end.x, end.y], abs=1e-9) and yaw[-1] == pytest.approx(0.2)
+    assert ankle[1, 2] > ankle[0, 2] + 0.015  # lifted in the air
+    assert contact[-1] == FLAT
+
+
+def test_a_bulge_moves_the_foot_out_in_mid_air_only():
+    plain, timing = _swing(Pose2(0.05, 0.1, 0.0))
+    bulged, _ = _swing(Pose2(0.05, 0.1, 0.0), bulge=0.02)
+    t = np.array([1.0, 1.0 + (timing.toe_off + timing.heel_strike) / 2, plain.t_flat + 0.01])
+    dy = bulged.evaluate(t)[0][:, 1] - plain.evaluate(t)[0][:, 1]
+    assert dy == pytest.approx([0.0, 0.02, 0.0], abs=1e-12)
+
+
+def test_a_foot_at_rest_stays_where_it_is():
+    track = FootTrack(Pose2(0.1, -0.05, 0.3), 0.045)
+    ankle, yaw, pitch, contact = track.evaluate(np.array([0.0, 1.0]))
+    assert ankle.tolist() == [[0.1, -0.05, 0.045]] * 2 and yaw.tolist() == [0.3, 0.3]
+    assert pitch.tolist() == [0.0, 0.0] and contact.tolist() == [FLAT, FLAT]
+
+
+def test_angle_difference_wraps():
+    assert angle_diff(math.pi - 0.1, -math.pi + 0.1) == pytest.approx(-0.2)
+    assert angle_diff(0.3, 0.1) == pytest.approx(0.2)
