@@ -153,3 +153,19 @@ def test_agent_command_writes_partial_results_when_the_server_dies(tmp_path, cap
     assert {"steps", "falls", "distance_m", "speed_mps"} <= set(summary)
     assert (tmp_path / "gait.json").exists()
     assert "partial results" in capsys.readouterr().err
+
+
+def test_every_shipped_gait_file_loads_for_its_robot_and_states_its_measurements() -> None:
+    from importlib import resources
+
+    from gaitforge.engine import WalkEngine
+    from gaitforge.plan.params import params_from_dict
+
+    files = sorted(p.name for p in resources.files("gaitforge.gaits").iterdir() if p.name.endswith(".json"))
+    assert "nao-simspark-rcssserver3d-faster.json" in files and len(files) >= 5
+    for name in files:
+        robot_name, data = load_gait(gait_path(name))
+        params = params_from_dict(data, name)
+        WalkEngine(load_robot(robot_name), params)  # the engine takes it as it is
+        notes = json.loads(gait_path(name).read_text()).get("notes", "")
+        assert "300 s" in notes or "60 s" in notes, f"{name}: its notes should say what it measured"
