@@ -257,3 +257,35 @@ def _running(family: dict[int, str]) -> dict[int, str]:
     table = _processes()
     return {pid: name for pid, name in family.items() if pid in table and table[pid][1] == name
             and table[pid][2] != "Z"}
+
+
+class _FakeServer:
+    def __init__(self) -> None:
+        self.pid, self.stopped = -1, False
+
+    def alive(self) -> bool:
+        return not self.stopped
+
+    def stop(self) -> None:
+        self.stopped = True
+
+
+def test_an_rcssservermj_is_replaced_after_its_connections_and_rcssserver3d_is_kept(monkeypatch):
+    launched: list[_FakeServer] = []
+
+    def fake_launch(kind, **_):
+        launched.append(_FakeServer())
+        return launched[-1]
+
+    monkeypatch.setattr(so, "launch", fake_launch)
+    monkeypatch.setattr(so, "_signal", lambda *_: None)
+    monkeypatch.setattr(so, "_bind_to_parent", lambda: None)
+    monkeypatch.setattr(so, "_SERVERS", {})
+    monkeypatch.setattr(so, "_CONNECTIONS", {})
+    got = [so.server_for("rcssservermj") for _ in range(7)]
+    assert [launched.index(s) for s in got] == [0, 0, 0, 1, 1, 1, 2]  # three connections a server
+    assert launched[0].stopped and launched[1].stopped and not launched[2].stopped
+    kept = [so.server_for("rcssserver3d") for _ in range(7)]
+    assert len({id(s) for s in kept}) == 1
+    so.drop_server("rcssservermj")
+    so.drop_server("rcssserver3d")

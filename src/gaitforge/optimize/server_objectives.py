@@ -20,7 +20,9 @@ workers nor servers behind. Between roll-outs the server is paused (SIGSTOP; an 
 SimSpark otherwise keeps stepping its empty field, about a third of a core)
 and woken (SIGCONT) for the next one. Every roll-out is a **fresh agent
 connection**: the robot is created, beamed, stands and walks, and leaves
-the field when the connection closes.
+the field when the connection closes. An rcssservermj is replaced by a fresh one after
+:data:`CONNECTIONS_PER_SERVER` (3) connections, since it keeps 150–250 MB
+for every agent that has connected.
 
 A candidate
 -----------
@@ -101,7 +103,7 @@ from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.errors import ServerError
 from gaitforge.rcss.motion import EngineMotion, engine_motion
 from gaitforge.rcss.result import AgentResult
-from gaitforge.rcss.servermap import SERVERS, JointMap, server_map
+from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
 from gaitforge.rcss.session import run_agent
 from gaitforge.robot.schema import Robot
 from gaitforge.servers import Server, ServerLaunchError, ServerNotBuilt, launch
@@ -211,18 +213,28 @@ class ServerCandidate:
 _SERVERS: dict[str, Server] = {}
 #: Launches by this process, by kind (a fault shows as a second launch).
 LAUNCHES: dict[str, int] = {}
+#: Roll-outs (agent connections) a server of each kind takes before a fresh one replaces it (None: no
+#: limit). rcssservermj keeps about 150–250 MB per agent that has connected and sometimes refuses the
+#: fourth connection: two workers' servers reached 9–10 GB in five minutes of a K1 search here.
+#: A fresh launch costs it about 2 s; rcssserver3d frees what an agent leaves and keeps its server.
+CONNECTIONS_PER_SERVER: dict[str, int | None] = {RCSSSERVERMJ: 3, RCSSSERVER3D: None}
+_CONNECTIONS: dict[str, int] = {}
 
 
 def server_for(kind: str) -> Server:
-    """This process's ``kind`` server, awake; launched now if there is none or it died."""
+    """This process's ``kind`` server, awake, for one more agent connection: launched now if there is
+    none, it died, or it has taken its :data:`CONNECTIONS_PER_SERVER`."""
     server = _SERVERS.get(kind)
-    if server is not None and not server.alive():
+    limit = CONNECTIONS_PER_SERVER.get(kind)
+    if server is not None and (not server.alive() or (limit is not None and _CONNECTIONS.get(kind, 0) >= limit)):
         drop_server(kind)
         server = None
+    _CONNECTIONS[kind] = _CONNECTIONS.get(kind, 0) + 1
     if server is None:
         _bind_to_parent()
         server = launch(kind, ground_truth=True, referee=False, beam_noise=False)
         _SERVERS[kind] = server
+        _CONNECTIONS[kind] = 1
         LAUNCHES[kind] = LAUNCHES.get(kind, 0) + 1
         return server
     _signal(server, signal.SIGCONT)
