@@ -45,3 +45,4 @@ def test_a_trial_on_a_launched_rcssserver3d_writes_its_summary(nao, tmp_path: Pa
     assert on_disk["complete"] is True and on_disk["cycles"] == 200 and on_disk["label"] == "smoke"
     assert on_disk["player"] == "engine" and "engine" in on_disk and (tmp_path / "gait.json").is_file()
     assert summary["distance_source"] == "ground truth (mypos, myorien)"
+    assert "heading_drift_deg" in on_disk and on_disk["beam_jitter"]["xy_m"] == 0.05  # as `agent` reports

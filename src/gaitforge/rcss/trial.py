@@ -79,4 +79,5 @@ def server_trial(server: str, robot: Robot, params: GaitParams, duration: float,
                              "closed_loop": bool(engine and engine.stabiliser.gains.active)}  # fmt: skip
     if engine is not None:
         extra["engine"] = engine.report.to_dict()
+        extra.update(motion.tracking())  # heading and lateral drift, command tracking: as `agent` reports them
     return write_summary(out, "agent", robot.name, ["gait.json"], **{**fields, **extra})

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import csv
+import math
+
+import pytest
 
 from gaitforge.optimize.experiment.config import ExperimentConfig
 from gaitforge.optimize.experiment.runs import Job
@@ -36,6 +39,13 @@ def test_a_result_row_carries_the_summary_the_torque_peak_and_the_hip_parameters
     assert row["steps"] == 250 and row["planned_torque_ratio_max"] == 1.2 and row["planned_over_limit"] == 1
     assert row["planner"] == "spline" and row["closed_loop"] is False and set(HIP_PARAMETERS) <= set(row)
     assert row["energy_j"] is None  # not in the summary: an empty cell, not a made-up number
+
+
+def test_a_server_trials_heading_drift_in_degrees_fills_the_radians_column():
+    params = default_params(load_robot("nao"))
+    row = result_row("best", {"steps": 10, "heading_drift_deg": 9.0}, params)
+    assert row["heading_drift_rad"] == pytest.approx(math.radians(9.0))
+    assert result_row("best", {"steps": 10}, params)["heading_drift_rad"] is None
 
 
 def test_table_5_2_puts_the_thesis_numbers_beside_the_measured_ones(tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -41,6 +42,8 @@ def result_row(variant: str, summary: dict[str, Any], params: GaitParams) -> dic
         "planner": VARIANTS[variant].planner,
         "closed_loop": bool(summary.get("closed_loop")),
     }
+    if row["heading_drift_rad"] is None and summary.get("heading_drift_deg") is not None:  # a server trial's
+        row["heading_drift_rad"] = math.radians(float(summary["heading_drift_deg"]))
     row.update(dict(zip(HIP_PARAMETERS, params.hip_vector)))
     return row
 
