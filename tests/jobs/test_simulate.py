@@ -23,6 +23,8 @@ def _args(*argv):
     (["--pushes", "--push-force", "-1"], "--push-force must be a number >= 0, got -1.0"),
     (["--player", "engine", "--no-loop"], "--joints, --planner linear and --no-loop play a fixed program"),
     (["--player", "program", "--command", "random"], "--command and --waypoints drive the walk engine"),
+    (["--stabiliser", "none", "--closed-loop"], "--stabiliser none is open loop: leave out --closed-loop"),
+    (["--stabiliser", "step", "--player", "program"], "--stabiliser step moves the walk engine's footsteps"),
 ])
 def test_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):
     assert main(["simulate", "--robot", "nao", "--out", str(tmp_path / "o"), *argv]) == 2
@@ -38,6 +40,15 @@ def test_the_physics_options_and_their_defaults():
     pushed = _args("--closed-loop", "--pushes", "--push-force", "8", "--mass-scale", "1.1", "--seed", "3")
     assert (pushed.closed_loop, pushed.pushes, pushed.push_force, pushed.mass_scale, pushed.seed) == \
         (True, True, 8.0, 1.1, 3)
+
+
+@pytest.mark.parametrize("stabiliser, closed", [("none", False), ("feedback", True), ("step", True)])
+def test_the_stabiliser_option_sets_the_feedback_and_the_stepping(tmp_path, stabiliser, closed):
+    out = tmp_path / stabiliser
+    argv = ["simulate", "--robot", "nao", "--duration", "1", "--stabiliser", stabiliser, "--out", str(out)]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stabiliser"] == stabiliser and summary["closed_loop"] is closed
 
 
 def test_walking_backwards_through_the_command_line(tmp_path):

@@ -72,6 +72,10 @@ def add_physics_options(parser: argparse.ArgumentParser, *, planner: bool = True
         parser.add_argument("--closed-loop", action="store_true",
                             help="IMU feedback to the stance ankles and hips with the default gains "
                             "(non-zero gains in the gait file's feedback take precedence)")
+        parser.add_argument("--stabiliser", choices=STABILISERS, default=None,
+                            help="none: open loop, whatever the gait file says; feedback: as --closed-loop; "
+                            "step: feedback plus capture-point stepping (engine.step_adjust; the walk engine "
+                            "only). Default: the gait file's, or --closed-loop")
     parser.add_argument("--pushes", action="store_true",
                         help="random pushes on the torso: every 5-10 s a horizontal force for 0.1 s, random direction")
     parser.add_argument("--push-force", type=float, default=None, metavar="N",
@@ -98,14 +102,34 @@ def _check(args: argparse.Namespace) -> None:
         raise GaitforgeError("--push-force needs --pushes")
 
 
+STABILISERS = ("none", "feedback", "step")
+
+
+def _stabilised(args: argparse.Namespace, params: Any) -> Any:
+    """The gait with the feedback that ``--closed-loop`` / ``--stabiliser`` ask for."""
+    stabiliser = getattr(args, "stabiliser", None)
+    closed = getattr(args, "closed_loop", False)
+    if stabiliser == "none":
+        if closed:
+            raise GaitforgeError("--stabiliser none is open loop: leave out --closed-loop")
+        return params.open_loop().replace(extra={**params.extra, "step_adjust": 0})
+    if stabiliser == "step" and (args.player == "program" or getattr(args, "planner", "spline") != "spline"):
+        raise GaitforgeError("--stabiliser step moves the walk engine's footsteps: leave out --player program "
+                             "and --planner linear")
+    if closed or stabiliser in ("feedback", "step"):
+        from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415 - the engine only when simulating
+
+        params = params.with_default_feedback(DEFAULT_GAINS)
+    if stabiliser is not None:
+        params = params.replace(extra={**params.extra, "step_adjust": 1 if stabiliser == "step" else 0})
+    return params
+
+
 def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
     """Everything ``simulate`` does; returns the summary and the :class:`SimResult`."""
     _check(args)
     robot, params = plan_inputs(args)
-    if getattr(args, "closed_loop", False):
-        from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
-
-        params = params.with_default_feedback(DEFAULT_GAINS)
+    params = _stabilised(args, params)
     options = SimOptions(
         duration=args.duration,
         planner=getattr(args, "planner", "spline"),

@@ -115,7 +115,8 @@ def simulate_engine(robot, params, out_dir, options: SimOptions) -> tuple[dict[s
         files += ["cop.png", "path.png"]
     gains = engine.stabiliser.gains
     extra.update(closed_loop=gains.active, feedback_gains=gains.named(), mass_scale=options.mass_scale,
-                 friction=options.friction, pushes=pushes.describe() if pushes else [])
+                 friction=options.friction, pushes=pushes.describe() if pushes else [],
+                 stabiliser="step" if engine.step_adjust else ("feedback" if gains.active else "none"))
     if options.render:
         _render(robot, options, result, out, files, extra)
     figures = {**result.summary(), "realtime_factor": result.realtime_factor, "wall_s": result.wall_s, **extra}
