@@ -7,7 +7,13 @@ import pytest
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import BEST_SERVER_GAITS
-from gaitforge.optimize.experiment.config import MUJOCO_VARIANTS, VARIANTS, ExperimentConfig, variant_params
+from gaitforge.optimize.experiment.config import (
+    MUJOCO_VARIANTS,
+    SERVER_VARIANTS,
+    VARIANTS,
+    ExperimentConfig,
+    variant_params,
+)
 from gaitforge.optimize.experiment.runner import best_server_gait
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
@@ -15,10 +21,11 @@ from gaitforge.robot import load_robot
 
 def test_the_variants_are_table_5_2s_rows_and_two_closed_loop_ones():
     assert list(VARIANTS) == ["taiji-reconstruction", "splines", "splines+pso", "splines+closed-loop",
-                              "splines+pso+closed-loop", "best"]
+                              "splines+pso+closed-loop", "engine+feedback", "engine+step", "best"]
     assert [v.thesis[1:] for v in VARIANTS.values() if v.thesis] == [(163, 25), (234, 17), (276, 12)]
     assert {v.name for v in VARIANTS.values() if v.planner == "linear"} == {"taiji-reconstruction"}
-    assert all(v.closed_loop == v.name.endswith("closed-loop") for v in VARIANTS.values())
+    spline_rows = [v for v in VARIANTS.values() if v.planner != "engine"]
+    assert all(v.closed_loop == v.name.endswith("closed-loop") for v in spline_rows)
 
 
 def test_a_variants_gait_takes_the_pso_hip_and_the_feedback_gains_as_it_names():
@@ -57,7 +64,8 @@ def test_a_small_pso_budget_is_fine_without_a_pso_variant():
 
 def test_the_best_row_is_a_servers_shipped_gait_and_runs_only_with_a_server():
     assert "best" not in MUJOCO_VARIANTS and ExperimentConfig().variants == MUJOCO_VARIANTS
-    assert ExperimentConfig(server="rcssserver3d").variants == tuple(VARIANTS)
+    assert ExperimentConfig(server="rcssserver3d").variants == SERVER_VARIANTS
+    assert "best" in SERVER_VARIANTS and "engine+step" not in SERVER_VARIANTS + MUJOCO_VARIANTS  # only when named
     with pytest.raises(GaitforgeError, match=r"variant best is the best shipped gait of a RoboCup 3D server"):
         ExperimentConfig(variants=("splines", "best")).check()
     fast = best_server_gait("rcssserver3d", "nao-simspark")
@@ -67,3 +75,12 @@ def test_the_best_row_is_a_servers_shipped_gait_and_runs_only_with_a_server():
     assert variant_params("best", base, None, fast) is fast
     with pytest.raises(GaitforgeError, match=r"variant best: no shipped gait for nao on rcssserver3d"):
         best_server_gait("rcssserver3d", "nao")
+
+
+def test_the_engine_variants_switch_the_capture_point_stepping_and_keep_the_feedback():
+    base = default_params(load_robot("nao"))
+    step = variant_params("engine+step", base, None)
+    feedback = variant_params("engine+feedback", base, None)
+    assert step.extra["step_adjust"] == 1 and feedback.extra["step_adjust"] == 0
+    assert step.feedback.active and feedback.feedback.active
+    assert VARIANTS["engine+step"].planner == "engine" and VARIANTS["engine+step"].thesis is None

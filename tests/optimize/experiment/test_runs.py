@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from gaitforge.optimize.experiment.config import ExperimentConfig
+from gaitforge.optimize.experiment.config import ExperimentConfig, variant_params
 from gaitforge.optimize.experiment.runs import Job, Progress, job_summary, main_jobs, robustness_jobs, run_jobs, slug
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
@@ -51,3 +51,11 @@ def test_a_pool_returns_the_summaries_in_the_jobs_order(gaits, tmp_path):
     assert [s["mass_scale"] for s in serial] == [0.9, 1.1]
     assert "timeseries.csv" not in serial[0]["files"] and not (tmp_path / "j0" / "timeseries.csv").exists()
     assert job_summary(jobs[0])["time_s"] == pytest.approx(0.6)
+
+
+def test_an_engine_job_is_walked_by_the_walk_engine_with_its_stepping(gaits, tmp_path):
+    params = variant_params("engine+step", gaits["splines"], None).to_dict()
+    job = Job("engine+step", "main", 0, "nao", params, str(tmp_path / "e"), 1.0, "engine", 20.0, 1.0, 1.0,
+              plots=False, series=False)  # fmt: skip
+    (summary,) = run_jobs([job], 1, Progress(1.0, enabled=False))
+    assert summary["player"] == "engine" and summary["stabiliser"] == "step" and summary["steps"] > 0

@@ -10,7 +10,8 @@ from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.params import GaitParams
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
-__all__ = ["MUJOCO_VARIANTS", "THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant", "variant_params"]
+__all__ = ["MUJOCO_VARIANTS", "SERVER_VARIANTS", "THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant",
+           "variant_params"]
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,8 @@ class Variant:
     what: str
     thesis: tuple[str, int, int] | None  # (thesis' row, steps, falls in 300 s)
     shipped: bool = False  # the server's best shipped gait file instead of the base gait (--server only)
+    step: bool = False  # the walk engine's capture-point stepping on (engine.step_adjust; planner "engine")
+    optional: bool = False  # run only when named in --variants
 
 
 VARIANTS: dict[str, Variant] = {
@@ -39,14 +42,22 @@ VARIANTS: dict[str, Variant] = {
         Variant("splines+closed-loop", "spline", False, True, "splines with IMU feedback to the stance ankles and hips",
                 None),
         Variant("splines+pso+closed-loop", "spline", True, True, "splines + PSO with IMU feedback", None),
+        Variant("engine+feedback", "engine", False, True,
+                "the walk engine online (straight at the gait's speed) with its feedback on the sensors",
+                None, optional=True),
+        Variant("engine+step", "engine", False, True,
+                "the walk engine with its feedback and capture-point stepping (simulate --stabiliser step)",
+                None, step=True, optional=True),
         Variant("best", "spline", False, False,
                 "the project's best walk in this server: its shipped gait file (gaitforge.gaits.BEST_SERVER_GAITS), "
                 "the file's own feedback and limits", None, shipped=True),
     )
 }
 
-#: The variants run when none are named: all but ``best`` in MuJoCo (it is a server's gait), all with a server.
-MUJOCO_VARIANTS = tuple(name for name, v in VARIANTS.items() if not v.shipped)
+#: The variants run when none are named: all but ``best`` in MuJoCo (it is a server's gait), all with a
+#: server; the engine's are run only when named.
+MUJOCO_VARIANTS = tuple(name for name, v in VARIANTS.items() if not v.shipped and not v.optional)
+SERVER_VARIANTS = tuple(name for name, v in VARIANTS.items() if not v.optional)
 
 
 THESIS_SECONDS = 300.0
@@ -76,7 +87,7 @@ class ExperimentConfig:
 
     def __post_init__(self) -> None:
         if self.variants is None:
-            self.variants = tuple(VARIANTS) if self.server else MUJOCO_VARIANTS
+            self.variants = SERVER_VARIANTS if self.server else MUJOCO_VARIANTS
 
     def check(self) -> None:
         """One-line :class:`GaitforgeError` for a value out of range (naming the field and the value)."""
@@ -120,6 +131,8 @@ def variant_params(name: str, base: GaitParams, pso_params: GaitParams | None,
             raise GaitforgeError(f"variant {name} needs the server's shipped gait")
         return shipped
     params = pso_params if v.pso and pso_params is not None else base
+    if v.planner == "engine":
+        params = params.replace(extra={**params.extra, "step_adjust": 1 if v.step else 0})
     if v.closed_loop:
         return params.with_default_feedback(DEFAULT_GAINS)
     return params.open_loop()  # open loop, whatever the gait file says

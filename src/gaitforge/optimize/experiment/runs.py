@@ -21,7 +21,7 @@ from tqdm import tqdm
 from gaitforge.optimize.experiment.config import VARIANTS, ExperimentConfig
 from gaitforge.plan.params import GaitParams, params_from_dict
 from gaitforge.robot import load_robot
-from gaitforge.sim.playback import SimOptions, simulate_walk
+from gaitforge.sim.playback import SimOptions, simulate_engine, simulate_walk
 
 __all__ = ["Job", "Progress", "execute_in_server", "execute_job", "job_summary", "main_jobs", "robustness_jobs",
            "run_jobs", "slug"]
@@ -67,7 +67,11 @@ def execute_job(job: Job, progress: Callable[[float], None] | None = None) -> tu
         frame_rate=job.frame_rate,
         frame_until=job.frame_until,
     )
-    summary, result, _ = simulate_walk(robot, params, job.out, options)
+    if job.planner == "engine":
+        options.planner, options.player = "spline", "engine"
+        summary, result, _ = simulate_engine(robot, params, job.out, options)
+    else:
+        summary, result, _ = simulate_walk(robot, params, job.out, options)
     if not job.series:
         Path(job.out, "timeseries.csv").unlink(missing_ok=True)
         summary["files"] = [f for f in summary["files"] if f != "timeseries.csv"]
