@@ -69,7 +69,7 @@ class ExperimentConfig:
 
     duration: float = 300.0
     seed: int = 0
-    variants: tuple[str, ...] | None = None  # None: MUJOCO_VARIANTS, or every variant with a server
+    variants: tuple[str, ...] | None = None  # None: MUJOCO_VARIANTS, or SERVER_VARIANTS with a server
     pushes: bool = False
     push_force: float = DEFAULT_PUSH_FORCE
     mass_scale: float = 1.0
