@@ -164,28 +164,15 @@ class _NewtonChain:
 
     def solve(self, ankle, foot_rot, root_position, root_rotation, times, initial) -> np.ndarray:
         from gaitforge.errors import GaitParamsError  # noqa: PLC0415
-        from gaitforge.kinematics.ik_newton import NEWTON_MAX_ITER, NEWTON_TOL, initial_guess  # noqa: PLC0415
-        from gaitforge.kinematics.rotations import rotation_vector_between, transposed, wrap_angle  # noqa: PLC0415
+        from gaitforge.kinematics.ik_newton import initial_guess, newton_iterate  # noqa: PLC0415
+        from gaitforge.kinematics.rotations import wrap_angle  # noqa: PLC0415
 
         n = ankle.shape[0]
         base_p = root_position + np.einsum("nij,j->ni", root_rotation, self.rel_p)
         base_r = root_rotation @ self.rel_r
         q = initial_guess(self.model, n) if initial is None else np.array(initial, dtype=float)
-        damping = 1e-12 * np.eye(6)
-        for _ in range(NEWTON_MAX_ITER):
-            point, rot, anchors, axes = self._fk(base_p, base_r, q)
-            error = np.hstack([ankle - point, rotation_vector_between(foot_rot, rot)])
-            worst = np.abs(error).max(axis=1)
-            if worst.max() < NEWTON_TOL:
-                break
-            jac = np.empty((n, 6, 6))
-            jac[:, :3, :] = np.swapaxes(np.cross(axes, point[:, None, :] - anchors), 1, 2)
-            jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
-            jt = transposed(jac)
-            step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
-            largest = np.abs(step).max(axis=1, keepdims=True)
-            q = q + step * np.minimum(1.0, 0.5 / np.maximum(largest, 1e-300))
-        else:
+        q, worst = newton_iterate(lambda q: self._fk(base_p, base_r, q), ankle, foot_rot, q)
+        if worst is not None:
             i = int(np.argmax(worst))
             raise GaitParamsError(
                 f"{self.robot.name}: the {self.side} leg's IK did not converge at t = {times[i]:.3f} s "

@@ -13,6 +13,8 @@ than 0.5 rad.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from gaitforge.errors import GaitParamsError
@@ -62,6 +64,29 @@ def initial_guess(model: LegModel, n: int) -> np.ndarray:
     return guess
 
 
+def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_rot: np.ndarray,
+                   q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
+    """The Newton steps of the module docstring from ``q`` (n, 6), ``fk(q)`` giving the ankle point,
+    foot rotation, joint anchors and world axes: (q, None) once every sample is within
+    :data:`NEWTON_TOL`, else (q, each sample's worst error) after :data:`NEWTON_MAX_ITER` steps."""
+    n = ankle.shape[0]
+    damping = 1e-12 * np.eye(6)
+    for _ in range(NEWTON_MAX_ITER):
+        point, rot, anchors, axes = fk(q)
+        error = np.hstack([ankle - point, rotation_vector_between(foot_rot, rot)])
+        worst = np.abs(error).max(axis=1)
+        if worst.max() < NEWTON_TOL:
+            return q, None
+        jac = np.empty((n, 6, 6))
+        jac[:, :3, :] = np.swapaxes(np.cross(axes, point[:, None, :] - anchors), 1, 2)
+        jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
+        jt = transposed(jac)
+        step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
+        largest = np.abs(step).max(axis=1, keepdims=True)
+        q = q + step * np.minimum(1.0, 0.5 / np.maximum(largest, 1e-300))
+    return q, worst
+
+
 def newton_leg_ik(
     robot: Robot,
     side: str,
@@ -93,21 +118,8 @@ def newton_leg_ik(
     base_p = root_position + np.einsum("nij,j->ni", root_rotation, rel_p)
     base_r = root_rotation @ rel_r
     q = initial_guess(model, n) if initial is None else np.array(initial, dtype=float)
-    damping = 1e-12 * np.eye(6)
-    for _ in range(NEWTON_MAX_ITER):
-        point, rot, anchors, axes = _chain_fk(model, base_p, base_r, q)
-        error = np.hstack([ankle - point, rotation_vector_between(foot_rot, rot)])
-        worst = np.abs(error).max(axis=1)
-        if worst.max() < NEWTON_TOL:
-            break
-        jac = np.empty((n, 6, 6))
-        jac[:, :3, :] = np.swapaxes(np.cross(axes, point[:, None, :] - anchors), 1, 2)
-        jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
-        jt = transposed(jac)
-        step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
-        largest = np.abs(step).max(axis=1, keepdims=True)
-        q = q + step * np.minimum(1.0, 0.5 / np.maximum(largest, 1e-300))
-    else:
+    q, worst = newton_iterate(lambda q: _chain_fk(model, base_p, base_r, q), ankle, foot_rot, q)
+    if worst is not None:
         i = int(np.argmax(worst))
         when = f" at t = {times[i]:.3f} s" if times is not None else f" at sample {i}"
         raise GaitParamsError(
