@@ -37,14 +37,7 @@ class FastSwingProfile(SwingProfile):
                  heel_strike_pitch: float, c2: bool = True) -> None:  # fmt: skip
         if not c2:
             raise ValueError("FastSwingProfile is the C² profile; use SwingProfile for C¹")
-        self.foot = foot
-        self.timing = timing
-        self.travel = float(travel)
-        self.c2 = True
-        self._l1 = math.hypot(foot.ankle_height, foot.toe)
-        self._theta1 = math.atan2(foot.ankle_height, foot.toe)
-        self._l2 = math.hypot(foot.ankle_height, foot.heel)
-        self._theta2 = math.atan2(foot.ankle_height, foot.heel)
+        self._set_geometry(foot, timing, travel, True)
         key = (timing, float(toe_off_pitch), float(heel_strike_pitch))
         pitch = _PITCHES.get(key)  # the same for every step of a walk at full step length (its pitches cap there)
         if pitch is None:

@@ -71,14 +71,7 @@ class SwingProfile:
         heel_strike_pitch: float,
         c2: bool = True,
     ) -> None:
-        self.foot = foot
-        self.timing = timing
-        self.travel = float(travel)
-        self.c2 = c2
-        self._l1 = math.hypot(foot.ankle_height, foot.toe)
-        self._theta1 = math.atan2(foot.ankle_height, foot.toe)
-        self._l2 = math.hypot(foot.ankle_height, foot.heel)
-        self._theta2 = math.atan2(foot.ankle_height, foot.heel)
+        self._set_geometry(foot, timing, travel, c2)
         zero_acc = (0.0, 0.0) if c2 else None
         self.pitch = clamped_spline(
             [0.0, timing.toe_off, timing.apex, timing.heel_strike, timing.flat],
@@ -87,6 +80,17 @@ class SwingProfile:
             zero_acc,
         )
         self.x_air, self.z_air = self._air_splines(lift)
+
+    def _set_geometry(self, foot: Foot, timing: SwingTiming, travel: float, c2: bool) -> None:
+        """The foot, timing and travel, and the toe's and heel's lever arms to the ankle (l1, θ1, l2, θ2)."""
+        self.foot = foot
+        self.timing = timing
+        self.travel = float(travel)
+        self.c2 = c2
+        self._l1 = math.hypot(foot.ankle_height, foot.toe)
+        self._theta1 = math.atan2(foot.ankle_height, foot.toe)
+        self._l2 = math.hypot(foot.ankle_height, foot.heel)
+        self._theta2 = math.atan2(foot.ankle_height, foot.heel)
 
     # -- the rotation phases -------------------------------------------------------------
     def _pitch_derivs(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
