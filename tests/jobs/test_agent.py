@@ -11,15 +11,18 @@ import json
 import socket
 import subprocess
 import sys
+from importlib import resources
 
 import numpy as np
 import pytest
 
 from gaitforge.cli import main
+from gaitforge.engine import WalkEngine
 from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import SERVER_GAITS, gait_path
 from gaitforge.jobs import agent as job
 from gaitforge.plan import default_params, load_gait
+from gaitforge.plan.params import params_from_dict
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send
 from gaitforge.robot import load_robot
@@ -156,11 +159,6 @@ def test_agent_command_writes_partial_results_when_the_server_dies(tmp_path, cap
 
 
 def test_every_shipped_gait_file_loads_for_its_robot_and_states_its_measurements() -> None:
-    from importlib import resources
-
-    from gaitforge.engine import WalkEngine
-    from gaitforge.plan.params import params_from_dict
-
     files = sorted(p.name for p in resources.files("gaitforge.gaits").iterdir() if p.name.endswith(".json"))
     assert "nao-simspark-rcssserver3d-faster.json" in files and len(files) >= 5
     for name in files:
