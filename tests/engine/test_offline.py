@@ -7,7 +7,14 @@ import pytest
 
 import gaitforge as gf
 from gaitforge.engine import STOP, WalkCommand, WalkEngine
-from gaitforge.engine.offline import run_open_loop, straight_walk, to_cartesian, walk_duration
+from gaitforge.engine.offline import (
+    footprints,
+    play_commands,
+    run_open_loop,
+    straight_walk,
+    to_cartesian,
+    walk_duration,
+)
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
 from gaitforge.stability.judge import judge_trajectory
@@ -104,3 +111,15 @@ def test_run_open_loop_follows_the_schedule():
     rate = np.gradient(walk.angles, 0.02, axis=0)
     assert np.median(np.abs(rate - walk.velocities)) < 0.05
     assert walk.frame.hip[-1, 0] > 0.15
+
+
+def test_played_commands_stop_to_standing_and_the_feet_alternate():
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    turn = WalkCommand(0.05, 0.0, 0.2)
+    walk = play_commands(robot, params, lambda t, pose: turn, 4.0)
+    assert not walk.engine.walking  # stopped and standing at the end
+    assert len(walk.angles) == len(walk.frame) and walk.frame.t[-1] < 4.0 + 4 * params.period
+    sides = [p[0] for p in footprints(walk.frame, 0.0)]
+    assert len(sides) > 4 and all(a != b for a, b in zip(sides[2:-1], sides[3:-1]))  # one foot after the other
+    assert abs(walk.frame.hip_yaw[-1]) > 0.3  # it turned

@@ -8,17 +8,21 @@ stop), and :func:`to_cartesian` turns a pattern into the planner's
 :class:`~gaitforge.plan.trajectory.CartesianTrajectory` (origin midway
 between the heels, as the thesis' figures have it) for the ZMP judge and
 the CSV files. Under a constant command the engine's periodic part is the
-thesis' periodic splines exactly (tests/engine/test_offline.py).
+thesis' periodic splines exactly (tests/engine/test_offline.py). :func:`play_commands` plays a
+command source (``plan --command``, ``--waypoints``) and stops it to standing; :func:`footprints`
+lists where the feet stood.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from gaitforge.engine.command import STOP, WalkCommand
+from gaitforge.engine.footsteps import ORIGIN, Pose2
 from gaitforge.engine.pattern import PatternFrame
 from gaitforge.engine.walk import WalkEngine
 from gaitforge.plan.knee import knee_positions
@@ -27,6 +31,9 @@ from gaitforge.plan.trajectory import CartesianTrajectory
 from gaitforge.robot.schema import Robot
 
 Schedule = Callable[[float], WalkCommand]
+
+#: Extra half-periods a stop may take beyond the thesis' one stop step (slowing from speed, closing a turn).
+MAX_STOP_STEPS = 20
 
 
 @dataclass(frozen=True)
@@ -91,3 +98,69 @@ def to_cartesian(robot: Robot, frame: PatternFrame) -> CartesianTrajectory:
         lcontact=frame.lcontact,
         rcontact=frame.rcontact,
     )
+
+
+def play_commands(robot: Robot, params: GaitParams, source: Callable[[float, Pose2], WalkCommand],
+                  duration: float) -> OfflineWalk:  # fmt: skip
+    """The engine open loop at ``params.dt``: ``source(t, pose)`` for ``duration`` s, then a stop, until it stands.
+
+    ``pose`` is the engine's own (planned) hip pose in the start frame, what ``--waypoints`` steer by offline.
+    The run lasts ``duration + start_time·T + 1.25·T`` (the thesis' stop, as
+    :func:`~gaitforge.engine.offline.straight_walk` runs it), then half-periods of stop while the engine
+    still walks (a fast walk may slow over several steps), then trailing standing samples beyond
+    ``start_time·T`` are left out.
+    """
+    engine = WalkEngine(robot, params)
+
+    def pose() -> Pose2:
+        frame = getattr(engine, "frame", None)  # set by the first step
+        if frame is None:
+            return ORIGIN
+        return Pose2(float(frame.hip[-1, 0]), float(frame.hip[-1, 1]), float(frame.hip_yaw[-1]))
+
+    def schedule(t: float):
+        return STOP if t >= duration - 1e-9 else source(t, pose())
+
+    tail = params.start_time * params.period + 1.25 * params.period
+    walks = [run_open_loop(engine, schedule, duration + tail, params.dt)]
+    for _ in range(MAX_STOP_STEPS):
+        if not engine.walking:
+            break
+        walks.append(run_open_loop(engine, lambda t: STOP, params.period / 2, params.dt))
+    return trim_standing(join_walks(walks), params.start_time * params.period)
+
+
+def join_walks(walks: list[OfflineWalk]) -> OfflineWalk:
+    """One walk of consecutive runs of the same engine."""
+    if len(walks) == 1:
+        return walks[0]
+    frame = PatternFrame.concat([w.frame for w in walks])
+    angles = np.vstack([w.angles for w in walks])
+    velocities = np.vstack([w.velocities for w in walks])
+    return OfflineWalk(frame, angles, velocities, walks[0].names, walks[0].engine)
+
+
+def trim_standing(walk: OfflineWalk, hold: float) -> OfflineWalk:
+    """``walk`` without the samples after it has stood still for ``hold`` s (a waypoint walk done early)."""
+    f = walk.frame
+    track = np.column_stack([f.hip, f.hip_yaw, f.lankle, f.rankle, f.lyaw, f.ryaw, f.lpitch, f.rpitch])
+    moving = np.flatnonzero(np.abs(np.diff(track, axis=0)).max(axis=1) > 1e-12)
+    last = (moving[-1] + 1) if moving.size else 0
+    end = min(len(f), int(np.searchsorted(f.t, f.t[last] + hold - 1e-9)) + 1)
+    if end >= len(f):
+        return walk
+    frame = type(f)(*(getattr(f, name)[:end] for name in f.__dataclass_fields__))
+    return dataclasses.replace(walk, frame=frame, angles=walk.angles[:end], velocities=walk.velocities[:end])
+
+
+def footprints(frame: PatternFrame, heel: float) -> list[tuple[str, float, float, float]]:
+    """Where each foot stands flat, in order: (foot, ankle x, y, yaw) at the start of each flat contact,
+    in the thesis' frame (x shifted by the heel, as :func:`~gaitforge.engine.offline.to_cartesian` does)."""
+    prints = []
+    for side, contact, ankle, yaw in (("L", frame.lcontact, frame.lankle, frame.lyaw),
+                                      ("R", frame.rcontact, frame.rankle, frame.ryaw)):  # fmt: skip
+        flat = np.asarray(contact) == "F"
+        starts = np.flatnonzero(flat & ~np.concatenate([[False], flat[:-1]]))
+        prints += [(float(frame.t[k]), side, float(ankle[k, 0] + heel), float(ankle[k, 1]), float(yaw[k]))
+                   for k in starts]  # fmt: skip
+    return [p[1:] for p in sorted(prints, key=lambda p: (p[0], p[1]))]

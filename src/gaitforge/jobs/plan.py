@@ -27,7 +27,6 @@ from gaitforge.jobs.options import add_command_options, add_plan_options, comman
 
 if TYPE_CHECKING:
     from gaitforge.engine.offline import OfflineWalk
-    from gaitforge.engine.pattern import PatternFrame
     from gaitforge.plan import GaitParams, GaitPlan
     from gaitforge.robot.schema import Robot
 
@@ -37,8 +36,6 @@ ENGINE_SUMMARY_KEYS = ["robot", "planner", "commands", "steps", "duration_s", "d
 TOP_VIEW_FILE = "top_view.png"
 #: The longest ``--duration`` (s): an hour of samples at 10 ms is 360 000 rows.
 MAX_DURATION_S = 3600.0
-#: Extra half-periods a stop may take beyond the thesis' one stop step (slowing from speed, closing a turn).
-MAX_STOP_STEPS = 20
 
 
 def joints_line(summary: dict[str, Any]) -> str:
@@ -147,83 +144,6 @@ def default_duration(params: GaitParams, source: Any) -> float:
     return steps
 
 
-def play_engine(robot: Robot, params: GaitParams, source: Any, duration: float) -> OfflineWalk:
-    """The engine open loop at ``params.dt``: ``source(t, pose)`` for ``duration`` s, then a stop, until it stands.
-
-    ``pose`` is the engine's own (planned) hip pose in the start frame, what ``--waypoints`` steer by offline.
-    The run lasts ``duration + start_time·T + 1.25·T`` (the thesis' stop, as
-    :func:`~gaitforge.engine.offline.straight_walk` runs it), then half-periods of stop while the engine
-    still walks (a fast walk may slow over several steps), then trailing standing samples beyond
-    ``start_time·T`` are left out.
-    """
-    from gaitforge.engine import STOP, WalkEngine  # noqa: PLC0415
-    from gaitforge.engine.footsteps import ORIGIN, Pose2  # noqa: PLC0415
-    from gaitforge.engine.offline import run_open_loop  # noqa: PLC0415
-
-    engine = WalkEngine(robot, params)
-
-    def pose() -> Pose2:
-        frame = getattr(engine, "frame", None)  # set by the first step
-        if frame is None:
-            return ORIGIN
-        return Pose2(float(frame.hip[-1, 0]), float(frame.hip[-1, 1]), float(frame.hip_yaw[-1]))
-
-    def schedule(t: float):
-        return STOP if t >= duration - 1e-9 else source(t, pose())
-
-    tail = params.start_time * params.period + 1.25 * params.period
-    walks = [run_open_loop(engine, schedule, duration + tail, params.dt)]
-    for _ in range(MAX_STOP_STEPS):
-        if not engine.walking:
-            break
-        walks.append(run_open_loop(engine, lambda t: STOP, params.period / 2, params.dt))
-    return _trim_standing(_join(walks), params.start_time * params.period)
-
-
-def _join(walks: list[OfflineWalk]) -> OfflineWalk:
-    import numpy as np  # noqa: PLC0415
-
-    from gaitforge.engine.offline import OfflineWalk  # noqa: PLC0415
-    from gaitforge.engine.pattern import PatternFrame  # noqa: PLC0415
-
-    if len(walks) == 1:
-        return walks[0]
-    frame = PatternFrame.concat([w.frame for w in walks])
-    angles = np.vstack([w.angles for w in walks])
-    velocities = np.vstack([w.velocities for w in walks])
-    return OfflineWalk(frame, angles, velocities, walks[0].names, walks[0].engine)
-
-
-def _trim_standing(walk: OfflineWalk, hold: float) -> OfflineWalk:
-    """``walk`` without the samples after it has stood still for ``hold`` s (a waypoint walk done early)."""
-    import numpy as np  # noqa: PLC0415
-
-    f = walk.frame
-    track = np.column_stack([f.hip, f.hip_yaw, f.lankle, f.rankle, f.lyaw, f.ryaw, f.lpitch, f.rpitch])
-    moving = np.flatnonzero(np.abs(np.diff(track, axis=0)).max(axis=1) > 1e-12)
-    last = (moving[-1] + 1) if moving.size else 0
-    end = min(len(f), int(np.searchsorted(f.t, f.t[last] + hold - 1e-9)) + 1)
-    if end >= len(f):
-        return walk
-    frame = type(f)(*(getattr(f, name)[:end] for name in f.__dataclass_fields__))
-    return dataclasses.replace(walk, frame=frame, angles=walk.angles[:end], velocities=walk.velocities[:end])
-
-
-def engine_footprints(frame: PatternFrame, heel: float) -> list[tuple[str, float, float, float]]:
-    """Where each foot stands flat, in order: (foot, ankle x, y, yaw) at the start of each flat contact,
-    in the thesis' frame (x shifted by the heel, as :func:`~gaitforge.engine.offline.to_cartesian` does)."""
-    import numpy as np  # noqa: PLC0415
-
-    prints = []
-    for side, contact, ankle, yaw in (("L", frame.lcontact, frame.lankle, frame.lyaw),
-                                      ("R", frame.rcontact, frame.rankle, frame.ryaw)):  # fmt: skip
-        flat = np.asarray(contact) == "F"
-        starts = np.flatnonzero(flat & ~np.concatenate([[False], flat[:-1]]))
-        prints += [(float(frame.t[k]), side, float(ankle[k, 0] + heel), float(ankle[k, 1]), float(yaw[k]))
-                   for k in starts]  # fmt: skip
-    return [p[1:] for p in sorted(prints, key=lambda p: (p[0], p[1]))]
-
-
 def engine_summary(walk: OfflineWalk, params: GaitParams, duration: float) -> dict[str, Any]:
     """The engine plan's figures: time, steps, distance and heading turned (from the pattern), its report.
 
@@ -268,7 +188,7 @@ def write_engine_plan(robot: Robot, params: GaitParams, source: Any, out: str | 
     engine does online; a joint beyond its speed limit is listed (``joint_limit_violations``), not an
     error: this is what the engine will send.
     """
-    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415
+    from gaitforge.engine.offline import play_commands, to_cartesian  # noqa: PLC0415
     from gaitforge.kinematics import JointTrajectory, joint_summary  # noqa: PLC0415
     from gaitforge.kinematics.joints import check_joint_limits  # noqa: PLC0415
     from gaitforge.plan import save_gait  # noqa: PLC0415
@@ -276,7 +196,7 @@ def write_engine_plan(robot: Robot, params: GaitParams, source: Any, out: str | 
 
     duration = default_duration(params, source) if duration is None else check_duration(duration)
     out = prepare_out_dir(out)
-    walk = play_engine(robot, params, source, duration)
+    walk = play_commands(robot, params, source, duration)
     traj = to_cartesian(robot, walk.frame)
     t = walk.frame.t
     violations = check_joint_limits(robot, t, walk.angles, walk.velocities, walk.names)
@@ -295,10 +215,11 @@ def write_engine_plan(robot: Robot, params: GaitParams, source: Any, out: str | 
 
 
 def _write_top_view(robot: Robot, walk: OfflineWalk, traj: Any, out: Path, fields: dict[str, Any]) -> str:
+    from gaitforge.engine.offline import footprints  # noqa: PLC0415
     from gaitforge.viz import save_png, top_view_figure  # noqa: PLC0415 - matplotlib only when drawing
 
     foot = robot.leg_geometry().foot
-    prints = engine_footprints(walk.frame, foot.heel)
+    prints = footprints(walk.frame, foot.heel)
     title = (f"{robot.name}, the walk engine: --command {fields['commands']}\n{fields['steps']} steps in "
              f"{fields['duration_s']:.3g} s, {fields['distance_m']:.3f} m, turned {fields['heading_turned_deg']:.1f}°")
     save_png(top_view_figure(traj.t, traj.hip, walk.frame.hip_yaw, prints, foot, title=title), out / TOP_VIEW_FILE)
