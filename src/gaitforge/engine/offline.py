@@ -64,13 +64,19 @@ def walk_duration(params: GaitParams) -> float:
 
 
 def straight_walk(robot: Robot, params: GaitParams, **engine_options) -> OfflineWalk:
-    """The thesis' straight walk: ``params.steps`` steps at 2·Ds/T, then a stop, sampled at ``params.dt``."""
+    """The thesis' straight walk: ``params.steps`` steps at 2·Ds/T, then a stop, sampled at ``params.dt``, until
+    the engine stands (``engine_options``: :class:`WalkEngine`'s, e.g. ``pattern="preview"``)."""
     engine = WalkEngine(robot, params, **engine_options)
     speed = 2 * params.step_length / params.period
     half = params.period / 2
     stop_at = params.start_time * params.period + (params.steps - 1.5) * half
     go = WalkCommand(speed, 0.0, 0.0)
-    return run_open_loop(engine, lambda t: go if t < stop_at else STOP, walk_duration(params), params.dt)
+    walks = [run_open_loop(engine, lambda t: go if t < stop_at else STOP, walk_duration(params), params.dt)]
+    for _ in range(MAX_STOP_STEPS):  # the preview pattern's CoM takes longer to come to rest than the splines'
+        if not engine.walking:
+            break
+        walks.append(run_open_loop(engine, lambda t: STOP, params.period / 2, params.dt))
+    return join_walks(walks)
 
 
 def to_cartesian(robot: Robot, frame: PatternFrame) -> CartesianTrajectory:

@@ -36,12 +36,14 @@ from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import Stabiliser
-from gaitforge.errors import GaitforgeError
+from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.feedback import BalanceGains
 from gaitforge.plan.params import GaitParams, validate
 from gaitforge.robot.schema import Robot
 
 EPS = 1e-9
+#: The pattern generators by name (``WalkEngine(..., pattern=...)``, a gait's ``extra["pattern"]``).
+PATTERNS = ("spline", "preview")
 
 
 @dataclass(frozen=True)
@@ -160,7 +162,7 @@ class WalkEngine:
 
     def __init__(self, robot: Robot, params: GaitParams, *, gains: BalanceGains | None = None,
                  limits: WalkLimits | None = None, ik: LegIK | None = None, heading_gain: float | None = None,
-                 step_adjust: bool | None = None) -> None:  # fmt: skip
+                 step_adjust: bool | None = None, pattern: str | None = None) -> None:  # fmt: skip
         self.robot = robot
         self.params = validate(params)
         geometry = robot.leg_geometry()
@@ -170,7 +172,8 @@ class WalkEngine:
         self.gait_turn_rate = WalkLimits.for_gait(params.step_length, params.period, self.width).max_vyaw
         self.clamp = CommandClamp(self.limits)
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
-        self.pattern = PatternGenerator(self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
+        self.pattern_name = pattern_choice(pattern, params)
+        self.pattern = self._pattern_generator(geometry)
         self.ik = ik or leg_ik_for(robot)
         gains = gains if gains is not None else params.feedback
         extra_heading = params.extra.get("heading_kp")
@@ -186,6 +189,14 @@ class WalkEngine:
         self._frame: PatternFrame | None = None  # the last cycle's row of the table, once made (frame)
         self._frame_at: tuple[PatternFrame, int] | None = None
         self.reset()
+
+    def _pattern_generator(self, geometry) -> PatternGenerator:
+        """The thesis' splines, or ZMP preview control (``"preview"``: :mod:`~gaitforge.engine.preview_pattern`)."""
+        if self.pattern_name == "spline":
+            return PatternGenerator(self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
+        from gaitforge.engine.preview_pattern import PreviewPattern  # noqa: PLC0415 - the LPs only when asked for
+
+        return PreviewPattern(self.robot, self.params, geometry.foot, self.width, min_gap=self.limits.min_foot_gap)
 
     # -- state ---------------------------------------------------------------------------
     def reset(self, pose: Pose2 = ORIGIN) -> None:
@@ -330,7 +341,8 @@ class WalkEngine:
         extra = 0.0 if first else self._extra_turn()
         step = self.planner.next_step(swing, feet[support].pose, feet[swing].pose, STOP if stop else command,
                                       extra_turn=extra, first=first)  # fmt: skip
-        self.pattern.plan_step(t0, step, first=first, last=stop, recover=self._landing_moved)
+        self.pattern.plan_step(t0, step, first=first, last=stop, recover=self._landing_moved,
+                               **self._preview_window(step, stop, stop_from, first))  # fmt: skip
         self._landing_moved = False
         if self._reference[0] != self.time or first or stop:
             self._reference = (t0, reference, step.planned[2] if not stop else 0.0)
@@ -339,6 +351,15 @@ class WalkEngine:
         self.step_log.append((t0, step))
         self.report.steps += 1
         self._table = None
+
+    def _preview_window(self, step: Footstep, stop: bool, stop_from: tuple, first: bool) -> dict:
+        """The preview pattern's footsteps after ``step`` at the current command (none for the splines)."""
+        if self.pattern_name != "preview" or stop:
+            return {}
+        from gaitforge.engine.preview_pattern import upcoming_steps  # noqa: PLC0415
+
+        count = self.pattern.window_steps(first)
+        return {"upcoming": upcoming_steps(self.planner, step, self.command, stop_from, count)}
 
     def _capture_stepper(self):
         """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
@@ -455,6 +476,17 @@ class WalkEngine:
         table = (self.time, dt, _slice(frame, 1), angles[1:], velocities[1:])
         self._table = table
         return table
+
+
+def pattern_choice(pattern: str | None, params: GaitParams) -> str:
+    """``pattern``, else the gait's ``extra["pattern"]``, else "spline": a name of :data:`PATTERNS` or its index
+    0 / 1 (a gait file's ``extra`` holds numbers only); anything else is an :class:`UnknownChoiceError`."""
+    value = pattern if pattern is not None else params.extra.get("pattern", "spline")
+    if isinstance(value, str) and value in PATTERNS:
+        return value
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and float(value) in (0.0, 1.0):
+        return PATTERNS[int(value)]
+    raise UnknownChoiceError("pattern", value, PATTERNS)
 
 
 def _slice(frame: PatternFrame, start: int) -> PatternFrame:

@@ -58,6 +58,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="engine (default): the walk engine, online, omnidirectional, on the simulated sensors; "
                         "program: the planned straight walk as a fixed joint program (the default with --joints, "
                         "--planner linear or --no-loop)")
+    parser.add_argument("--pattern", choices=PATTERNS, default=None,
+                        help="the walk engine's pattern: spline (the thesis' hip splines) or preview (ZMP preview "
+                        "control, engine.preview_pattern). Default: the gait file's extra pattern, else spline")
     add_command_options(parser)
     add_physics_options(parser)
 
@@ -103,6 +106,26 @@ def _check(args: argparse.Namespace) -> None:
 
 
 STABILISERS = ("none", "feedback", "step")
+#: The walk engine's patterns (gaitforge.engine.walk.PATTERNS, not imported: --help loads no engine).
+PATTERNS = ("spline", "preview")
+
+
+def _patterned(args: argparse.Namespace, params: Any) -> Any:
+    """The gait with the pattern ``--pattern`` asks for, as its index in ``extra`` (gait files hold numbers)."""
+    pattern = getattr(args, "pattern", None)
+    if pattern is None:
+        return params
+    return params.replace(extra={**params.extra, "pattern": float(PATTERNS.index(pattern))})
+
+
+def _record_pattern(out: str, summary: dict[str, Any], params: Any) -> dict[str, Any]:
+    """``summary.json`` with the walk engine's ``pattern`` (the player writes the rest)."""
+    from gaitforge.engine.walk import pattern_choice  # noqa: PLC0415
+    from gaitforge.results import write_summary  # noqa: PLC0415
+
+    fields = {k: v for k, v in summary.items() if k not in ("command", "gaitforge", "robot", "files")}
+    return write_summary(out, summary["command"], summary["robot"], summary["files"],
+                         pattern=pattern_choice(None, params), **fields)  # fmt: skip
 
 
 def _stabilised(args: argparse.Namespace, params: Any) -> Any:
@@ -129,7 +152,7 @@ def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
     """Everything ``simulate`` does; returns the summary and the :class:`SimResult`."""
     _check(args)
     robot, params = plan_inputs(args)
-    params = _stabilised(args, params)
+    params = _patterned(args, _stabilised(args, params))
     options = SimOptions(
         duration=args.duration,
         planner=getattr(args, "planner", "spline"),
@@ -154,10 +177,13 @@ def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
     engine = args.player == "engine" or (args.player is None and not fixed)
     if not engine and (args.walk_command or args.waypoints):
         raise GaitforgeError("--command and --waypoints drive the walk engine: leave out --player program")
+    if not engine and getattr(args, "pattern", None) == "preview":
+        raise GaitforgeError("--pattern preview is the walk engine's: leave out --player program")
     if engine:
         options.player = "engine"
         options.commands = command_source(args, robot, params)
-        return simulate_engine(robot, params, args.out, options)[:2]
+        summary, result = simulate_engine(robot, params, args.out, options)[:2]
+        return _record_pattern(args.out, summary, params), result
     summary, result, _ = simulate_walk(robot, params, args.out, options)
     return summary, result
 

@@ -244,3 +244,37 @@ class PreviewController:
     def zmp(self) -> np.ndarray:
         """The cart-table ZMP c·x (d,) of the current state."""
         return self.gains.c @ self.state
+
+
+def preview_continue(
+    gains: PreviewGains, reference: np.ndarray, steps: int, state: np.ndarray, error_sum: np.ndarray
+) -> tuple[PreviewRun, np.ndarray]:
+    """``steps`` samples of the control law from a running controller's ``state`` (3, d) and ``error_sum``
+    (d,) (online re-planning: the CoM goes on from where it is, so every join is C²; only the jerk jumps).
+
+    ``reference`` (m, d): p^ref at t_k = k·dt from the state's time on, held at its last row beyond its end.
+    The law is the one of :func:`preview_track`: e_k = c·x_k − p^ref_k, Σe += e_k,
+    u_k = −G_i·Σe − G_x·x_k − Σ_{j=1..N} G_d(j)·p^ref_{k+j}, x_{k+1} = A·x_k + b·u_k.
+    Returns the run (states k = 0 … steps) and the error sums (steps, d) after each sample.
+    """
+    ref = np.asarray(reference, dtype=float)
+    d = ref.shape[1]
+    N = gains.n_preview
+    need = steps + N + 1
+    if ref.shape[0] < need:
+        ref = np.concatenate([ref, np.repeat(ref[-1:], need - ref.shape[0], axis=0)])
+    windows = np.lib.stride_tricks.sliding_window_view(ref[1:need], N, axis=0)  # (steps, d, N)
+    feed = windows[:steps] @ gains.gd
+    A, b, c, gi, gx = gains.A, gains.b, gains.c, gains.gi, gains.gx
+    x = np.array(state, dtype=float).reshape(3, d)
+    err = np.array(error_sum, dtype=float).reshape(d)
+    states = np.empty((steps + 1, 3, d))
+    jerk = np.empty((steps, d))
+    sums = np.empty((steps, d))
+    states[0] = x
+    for k in range(steps):
+        err = err + (c @ x - ref[k])
+        u = -gi * err - gx @ x - feed[k]
+        x = A @ x + np.outer(b, u)
+        jerk[k], sums[k], states[k + 1] = u, err, x
+    return PreviewRun(gains.dt, states, jerk, np.einsum("j,kjd->kd", c, states)), sums

@@ -1,0 +1,386 @@
+"""The walk engine's preview-control pattern: the hip from ZMP preview control, re-planned at every step.
+
+The thesis' splines (:mod:`gaitforge.engine.pattern`) plan the hip through key points and are then
+judged by the ZMP; this pattern plans it from the ZMP (Kajita et al. 2003), online. At each step
+boundary t₀ (:meth:`PreviewPattern.plan_step`):
+
+1. **The footsteps it knows**: the step just planned (from the current command), and the next ones
+   extrapolated at the same command by a copy of the engine's footstep planner (same limits, same
+   rate limits; a stop command: slow down, then the stop step) over the preview window
+   (:func:`upcoming_steps`), each step T/2 long as the engine plays them.
+2. **A ZMP reference inside the feet** (:func:`zmp_waypoints`): each foot's contact at any time
+   follows the swing's key times (heel-off, toe-off τ₁, heel strike τ₃ = T/2, flat τ₄; F flat, T on
+   the toe edge, S in the air, H on the heel edge); the support region is the convex hull of the
+   contacts (the judge's edge contacts, :mod:`gaitforge.plan.support_region`, with the soles turned
+   as the feet are). At each key time the reference passes the point deepest inside both the region
+   before and the region after (the Chebyshev centre of their intersection,
+   :func:`~gaitforge.plan.zmp_reference.deepest_point`), in single support the stance sole's centre
+   for the middle of the phase, joined by minimum-jerk moves s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: each phase's
+   region is convex and holds both ends of each move, so the reference stays inside the soles in
+   single support and moves from sole to sole in double support. From standing it starts at the
+   standing ZMP (the CoM), with Kajita's consistent start: the counter-swing a·sin²(πt/t_h) over
+   the wait before the first heel-off, a chosen so that the reference's capture point
+   ω∫e^{−ωs}p(s)ds is the resting CoM (:func:`~gaitforge.plan.zmp_reference.rest_consistent`);
+   the stop ends at the rest point over the middle of the ankles ``settle/2`` after the last foot
+   is flat.
+3. **The CoM from the preview controller** (:func:`~gaitforge.plan.preview.preview_continue`), the
+   cart-table model per horizontal axis (Kajita et al. 2003, eqs. of the cart-table model and its
+   discretisation)::
+
+       p = x − (z_c/g)·ẍ,   x_{k+1} = A x_k + b u_k,   p_k = c x_k,
+       u_k = −G_i Σ_{i≤k} e_i − G_x x_k − Σ_{j=1..N} G_d(j) p^ref_{k+j}     (the preview control law)
+
+   at the gait's ``dt`` over a 1.6 s preview, gains once per (z_c, dt) (:func:`~gaitforge.plan.preview.preview_gains`,
+   cached by value). The controller runs on from its state at t₀ (CoM position, velocity and
+   acceleration, and the error sum), so the CoM is C² at every join whatever the command did; only
+   its jerk jumps. With the jerk constant over each dt the CoM is an exact piecewise cubic.
+4. **The hip** is the CoM less the standing robot's CoM offset from the hip centre, turned with the
+   trunk's heading ψ (the feet's bisector, C²): h = x_CoM − R(ψ)·o, o and z_c from the multibody
+   model of the standing robot (:func:`standing_com`). The stop blends the CoM's small remaining
+   motion into rest with a quintic q(s) = a₃s³ + a₄s⁴ + a₅s⁵ (zero with its first two derivatives
+   where it starts, cancelling the CoM's position error, velocity and acceleration at the end), so the
+   walk comes to stand C².
+
+The swing foot, the step timing and the footsteps are the spline pattern's (:class:`PatternGenerator`),
+and the legs come from the engine's same leg IK; only the hip differs.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import PPoly
+
+from gaitforge.engine.command import STOP, WalkCommand
+from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, corner_list
+from gaitforge.engine.pattern import _ZERO, HipSegment, PatternFrame, PatternGenerator
+from gaitforge.errors import GaitforgeError
+from gaitforge.plan.params import GaitParams
+from gaitforge.plan.preview import HORIZON, preview_continue, preview_gains
+from gaitforge.plan.zmp_reference import SETTLE, ZmpReference, deepest_point, rest_consistent
+from gaitforge.robot.schema import Foot, Robot
+
+#: Fraction of a flat single support over which the reference moves to and from the sole's centre.
+SS_SHIFT = 0.3
+_WORLD = Pose2(0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class TimedStep:
+    """A footstep with its heel-off time: ``foot`` leaves ``start`` at ``heel_off`` and lands at ``end``."""
+
+    foot: str
+    start: Pose2
+    end: Pose2
+    heel_off: float
+
+
+def upcoming_steps(planner: FootstepPlanner, step: Footstep, command: WalkCommand,
+                   stop_from: tuple[float, float, float], count: int) -> list[tuple[Footstep, bool]]:  # fmt: skip
+    """The ``count`` footsteps after ``step`` at the same ``command`` (a copy of ``planner``: the engine's is
+    untouched), each with True for the stop step; a stop first slows within ``stop_from`` as the engine does."""
+    scratch = copy.copy(planner)
+    swing = "L" if step.foot == "R" else "R"
+    poses = {step.foot: step.end, swing: step.support}
+    out: list[tuple[Footstep, bool]] = []
+    for _ in range(count):
+        stop = command.stop and all(abs(a) <= d + 1e-9 for a, d in zip(scratch.advance, stop_from))
+        other = "L" if swing == "R" else "R"
+        use = STOP if stop else (WalkCommand() if command.stop else command)
+        nxt = scratch.next_step(swing, poses[other], poses[swing], use)
+        out.append((nxt, stop))
+        poses[swing], swing = nxt.end, other
+        if stop:
+            break
+    return out
+
+
+def contact_points(foot: Foot, side: str, code: str, pose: Pose2) -> list[tuple[float, float]]:
+    """Where a foot touches the floor: the sole's corners (F), its toe edge (T), its heel edge (H), none (S)."""
+    corners = corner_list(foot, pose, side)  # heel-inner, heel-outer, toe-outer, toe-inner
+    return {"F": corners, "T": corners[2:], "H": corners[:2]}.get(code, [])
+
+
+def convex_hull(points: list[tuple[float, float]]) -> np.ndarray:
+    """The convex hull (k, 2) of ``points``, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted(set(points))
+
+    def cross(o, a, b) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    chain: list[tuple[float, float]] = []
+    for sweep in (pts, pts[::-1]):
+        half: list[tuple[float, float]] = []
+        for p in sweep:
+            while len(half) >= 2 and cross(half[-2], half[-1], p) <= 1e-15:
+                half.pop()
+            half.append(p)
+        chain += half[:-1]
+    return np.array(chain, dtype=float)
+
+
+class DeepestPoints:
+    """:func:`~gaitforge.plan.zmp_reference.deepest_point` (two small linear programmes) cached by the
+    polygons' shape in a frame of the left foot: a walk at a steady command repeats two or three."""
+
+    def __init__(self) -> None:
+        self._cache: dict[tuple, np.ndarray] = {}
+
+    def __call__(self, frame: Pose2, *polygons: np.ndarray) -> np.ndarray:
+        c, s = math.cos(frame.yaw), math.sin(frame.yaw)
+        rot = np.array([[c, s], [-s, c]])
+        local = [(p - [frame.x, frame.y]) @ rot.T for p in polygons]
+        key = tuple(tuple(np.round(p, 6).ravel()) for p in local)
+        point = self._cache.get(key)
+        if point is None:
+            if len(self._cache) > 512:
+                self._cache.clear()
+            try:
+                point = deepest_point(*local)[0]
+            except GaitforgeError:  # never mid-walk: no common interior, so the later region's own centre
+                point = np.mean(local[-1], axis=0)
+            self._cache[key] = point
+        return point @ rot + [frame.x, frame.y]
+
+
+class ContactPlan:
+    """Both feet's contacts over known steps (in heel-off order), from the swing's key times."""
+
+    def __init__(self, foot: Foot, timing, steps: list[TimedStep], rest: dict[str, Pose2]) -> None:
+        self.foot, self.steps = foot, steps
+        self.keys = (timing.toe_off, timing.heel_strike, timing.flat)
+        self.rest = {f: next((s.start for s in steps if s.foot == f), rest[f]) for f in ("L", "R")}
+
+    def contact(self, side: str, t: float) -> tuple[str, Pose2]:
+        """(code, pose) of foot ``side`` at time ``t``."""
+        pose = self.rest[side]
+        toe_off, strike, flat = self.keys
+        for s in self.steps:
+            if s.foot != side or t < s.heel_off:
+                continue
+            tau = t - s.heel_off
+            if tau < flat:
+                return ("T", s.start) if tau < toe_off else ("S", s.end) if tau < strike else ("H", s.end)
+            pose = s.end
+        return "F", pose
+
+    def region(self, t: float) -> tuple[np.ndarray, Pose2, str | None]:
+        """The support region at ``t`` (CCW hull), the left foot's pose, and the foot of a flat single support."""
+        codes = {side: self.contact(side, t) for side in ("L", "R")}
+        points = [p for side, (code, pose) in codes.items() for p in contact_points(self.foot, side, code, pose)]
+        single = [side for side, (code, _) in codes.items() if code == "F"] if len(points) == 4 else []
+        return convex_hull(points), codes["L"][1], (single[0] if single else None)
+
+    def events(self, t0: float) -> list[float]:
+        """The key times from ``t0`` on (heel-off, toe-off, heel strike, flat of every step), sorted."""
+        times = {round(s.heel_off + k, 9) for s in self.steps for k in (0.0, *self.keys)}
+        return sorted(t for t in times if t >= t0 - 1e-9)
+
+
+def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, start: np.ndarray,
+                  finish: np.ndarray | None, settle: float) -> tuple[list[float], list[np.ndarray]]:  # fmt: skip
+    """The reference's waypoints from ``t0`` (module docstring, 2): ``start`` at t₀ (the cart's ZMP now)
+    unless a key time falls there, the deepest point of the regions before and after each key time,
+    the sole's centre in a flat single support; ``finish`` (the rest point) ``settle/2`` after the last key."""
+    events = contacts.events(t0)
+    times, points = [t0], [np.asarray(start, dtype=float)]
+    for i, e in enumerate(events):
+        before = (events[i - 1] + e) / 2 if i else (t0 + e) / 2 if e > t0 + 1e-9 else e - 1e-6
+        after = (e + events[i + 1]) / 2 if i + 1 < len(events) else e + 1e-6
+        region_before, _, _ = contacts.region(before)
+        region_after, left, single = contacts.region(after)
+        point = deepest(left, region_before, region_after)
+        if abs(e - t0) <= 1e-9:
+            points[0] = point
+        else:
+            times.append(e)
+            points.append(point)
+        if single is not None and i + 1 < len(events):
+            span = events[i + 1] - e
+            centre = np.mean(region_after, axis=0)
+            times += [e + SS_SHIFT * span, events[i + 1] - SS_SHIFT * span]
+            points += [centre, centre]
+    if finish is not None:
+        times.append((events[-1] if events else t0) + settle / 2)
+        points.append(np.asarray(finish, dtype=float))
+    return times, points
+
+
+_OFFSETS: dict[tuple, tuple[np.ndarray, float]] = {}
+
+
+def standing_com(robot: Robot, params: GaitParams, width: float) -> tuple[np.ndarray, float]:
+    """The standing robot's CoM offset (2,) from the hip centre (in the hip's heading frame) and its height z_c
+    (m), from the multibody model (:func:`~gaitforge.stability.zmp.trajectory_zmp`); cached per robot and gait."""
+    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415 - offline imports the engine
+    from gaitforge.stability.zmp import trajectory_zmp  # noqa: PLC0415 - the link models, once per robot
+
+    key = (robot.name, repr(robot.leg_geometry()), params.hip_height, float(width))
+    if key not in _OFFSETS:
+        stand = PatternGenerator(params, robot.leg_geometry().foot, width)
+        traj = to_cartesian(robot, stand.evaluate(params.dt * np.arange(3)))
+        com = trajectory_zmp(robot, traj).com[0]
+        _OFFSETS[key] = (np.asarray(com[:2] - traj.hip[0, :2], dtype=float), float(com[2]))
+    offset, z_c = _OFFSETS[key]
+    return offset.copy(), z_c
+
+
+class BlendedTrack:
+    """A CoM axis ``base`` (PPoly, local time) plus the stop's quintic q over [``t_s``, ``t_s + span``]
+    (zero with its rate and acceleration at ``t_s``; ``coeffs`` = (a₃, a₄, a₅) in s = (τ − t_s)/span)."""
+
+    def __init__(self, base: PPoly, t_s: float, span: float, coeffs: np.ndarray) -> None:
+        self.base, self.t_s, self.span, self.coeffs = base, float(t_s), float(span), np.asarray(coeffs)
+
+    def __call__(self, tau, nu: int = 0):
+        tau = np.asarray(tau, dtype=float)
+        s = np.clip((tau - self.t_s) / self.span, 0.0, 1.0)
+        a3, a4, a5 = self.coeffs
+        q = [a3 * s**3 + a4 * s**4 + a5 * s**5, 3 * a3 * s**2 + 4 * a4 * s**3 + 5 * a5 * s**4,
+             6 * a3 * s + 12 * a4 * s**2 + 20 * a5 * s**3]  # fmt: skip
+        return self.base(tau, nu) + q[nu] / self.span**nu if nu < 3 else self.base(tau, nu)
+
+
+def rest_blend(base: PPoly, duration: float, span: float, target: float) -> BlendedTrack:
+    """``base`` brought to rest at ``target`` at ``duration``: q(1) = target − x(D), q'(1) = −x'(D)·span,
+    q''(1) = −x''(D)·span² (s-derivatives), solved for (a₃, a₄, a₅)."""
+    end = [float(base(duration, nu)) for nu in range(3)]
+    rhs = np.array([target - end[0], -end[1] * span, -end[2] * span**2])
+    coeffs = np.linalg.solve(np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]]), rhs)
+    return BlendedTrack(base, duration - span, span, coeffs)
+
+
+class PreviewPattern(PatternGenerator):
+    """The spline pattern's feet and timing with the hip from ZMP preview control (module docstring)."""
+
+    def __init__(self, robot: Robot, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = ORIGIN,
+                 min_gap: float = 0.0, horizon: float = HORIZON, settle: float = SETTLE) -> None:  # fmt: skip
+        self.com_offset, z_c = standing_com(robot, params, width)
+        self.gains = preview_gains(z_c, params.dt, horizon)
+        self.settle = max(float(settle), params.start_time * params.period)
+        self.deepest = DeepestPoints()
+        super().__init__(params, foot, width, start_pose, min_gap)
+
+    @property
+    def horizon(self) -> float:
+        return self.gains.horizon
+
+    def window_steps(self, first: bool) -> int:
+        """How many steps after the current one the preview window reaches."""
+        span = (self.rest_time if first else 0.0) + self.half_period + self.horizon
+        return int(math.ceil(span / self.half_period)) + 1
+
+    # -- state ---------------------------------------------------------------------------
+    def reset(self, pose: Pose2) -> None:
+        super().reset(pose)
+        self.segment = self._rest_segment(0.0, self._com_at(pose))
+        self._error = np.zeros(2)
+        self._previous: TimedStep | None = None
+        self.reference: tuple[float, ZmpReference] | None = None
+
+    def _com_at(self, hip: Pose2) -> Pose2:
+        """The CoM over the hip pose ``hip`` (x, y, heading)."""
+        c, s = math.cos(hip.yaw), math.sin(hip.yaw)
+        o = self.com_offset
+        return Pose2(hip.x + c * o[0] - s * o[1], hip.y + s * o[0] + c * o[1], hip.yaw)
+
+    def finish_stop(self) -> None:
+        """After the stop step: stand where the CoM came to rest (the hip over the middle of the ankles)."""
+        end = self.segment.t1
+        (x, _, _), (y, _, _), _ = self.segment.state(end)
+        self.segment = self._rest_segment(end, Pose2(x, y, 0.0))
+        self.standing = True
+        self._error = np.zeros(2)
+        self._previous = None
+
+    # -- planning ------------------------------------------------------------------------
+    def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False,
+                  recover: bool = False, upcoming: list[tuple[Footstep, bool]] | tuple = ()) -> HipSegment:  # fmt: skip
+        """Plan the step that starts at ``t0``: its swing (the spline pattern's) and the CoM over it from the
+        preview controller, for the reference of this step and the ``upcoming`` ones (:func:`upcoming_steps`);
+        ``recover`` is the spline hip's and has no use here (the reference follows the moved landing)."""
+        delay = self.rest_time if first else 0.0
+        frame = step.support
+        profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
+        self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
+        duration = delay + self.half_period + (self.settle if last else 0.0)
+        steps = self._timed_steps(t0 + delay, step, last, upcoming)
+        stopping = last or any(stop for _, stop in upcoming)
+        state = self.segment.state(t0)
+        now = np.array([[state[0][nu], state[1][nu]] for nu in range(3)])  # (3, 2): x, ẋ, ẍ
+        reference = self._reference(t0, steps, now, stopping, lead=delay if first else 0.0)
+        self.reference = (t0, reference)
+        self.segment = self._track(t0, duration, reference, now, last)
+        self._previous = steps[1] if self._previous is not None else steps[0]
+        self.standing = False
+        return self.segment
+
+    def _timed_steps(self, heel_off: float, step: Footstep, last: bool, upcoming) -> list[TimedStep]:
+        """The previous step (its heel strike is now), this one and the upcoming ones, with their heel-offs."""
+        steps = [] if self._previous is None else [self._previous]
+        steps.append(TimedStep(step.foot, step.start, step.end, heel_off))
+        if not last:
+            for k, (nxt, _) in enumerate(upcoming, start=1):
+                steps.append(TimedStep(nxt.foot, nxt.start, nxt.end, heel_off + k * self.half_period))
+        return steps
+
+    def _reference(self, t0: float, steps: list[TimedStep], now: np.ndarray, stopping: bool,
+                   lead: float) -> ZmpReference:  # fmt: skip
+        """The ZMP reference (local time from ``t0``) over the known steps; from standing, the consistent start."""
+        rest = {side: self.feet[side].pose for side in ("L", "R")}
+        contacts = ContactPlan(self.foot, self.timing, steps, rest)
+        finish = self._rest_point(contacts) if stopping else None
+        start = self.gains.c @ now  # the cart's ZMP now
+        times, points = zmp_waypoints(contacts, self.deepest, t0, start, finish, self.settle)
+        reference = ZmpReference(np.array(times) - t0, np.array(points), np.full(len(times), np.nan))
+        if lead <= 0.0:
+            return reference
+        grid = self.gains.dt * np.arange(int(math.ceil((times[-1] - t0 + self.horizon) / self.gains.dt)) + 1)
+        amplitude = rest_consistent(grid, reference(grid), now[0], self.gains.omega, lead)
+        return dataclasses.replace(reference, lead=lead, lead_amplitude=(float(amplitude[0]), float(amplitude[1])))
+
+    def _rest_point(self, contacts: ContactPlan) -> np.ndarray:
+        """The CoM's rest point after the last known step: over the middle of the two ankles, as the engine stands."""
+        late = max(s.heel_off for s in contacts.steps) + 10.0
+        left, right = contacts.contact("L", late)[1], contacts.contact("R", late)[1]
+        yaw = left.yaw + math.atan2(math.sin(right.yaw - left.yaw), math.cos(right.yaw - left.yaw)) / 2
+        com = self._com_at(Pose2((left.x + right.x) / 2, (left.y + right.y) / 2, yaw))
+        return np.array([com.x, com.y])
+
+    def _track(self, t0: float, duration: float, reference: ZmpReference, now: np.ndarray, last: bool) -> HipSegment:
+        """The CoM over [t0, t0 + duration] from the controller's state ``now``; the stop blended into rest."""
+        gains = self.gains
+        n = max(1, int(math.ceil(duration / gains.dt - 1e-9)))
+        values = reference(gains.dt * np.arange(n + gains.n_preview + 1))
+        run, sums = preview_continue(gains, values, n, now, self._error)
+        self._error = sums[-1]
+        poly = run.ppoly()
+        axes = [PPoly(poly.c[:, :, axis], poly.x) for axis in range(2)]
+        if last:
+            span = min(0.5, self.settle / 2)
+            final = reference.points[-1]
+            axes = [rest_blend(axes[axis], duration, span, float(final[axis])) for axis in range(2)]
+        return HipSegment(t0, duration, _WORLD, axes[0], axes[1], _ZERO)
+
+    # -- evaluation ----------------------------------------------------------------------
+    def evaluate(self, t: np.ndarray) -> PatternFrame:
+        """The pattern at times ``t`` inside the current step: the hip is the CoM less R(ψ)·o."""
+        frame = super().evaluate(t)
+        c, s = np.cos(frame.hip_yaw), np.sin(frame.hip_yaw)
+        o = self.com_offset
+        frame.hip[:, 0] -= c * o[0] - s * o[1]
+        frame.hip[:, 1] -= s * o[0] + c * o[1]
+        return frame
+
+    def zmp_reference(self, t: np.ndarray) -> np.ndarray:
+        """The current plan's ZMP reference (n, 2) at world times ``t`` (the standing CoM before any plan)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if self.reference is None:
+            (x, _, _), (y, _, _), _ = self.segment.state(0.0)
+            return np.tile([x, y], (t.size, 1))
+        t0, reference = self.reference
+        return reference(t - t0)

@@ -1,0 +1,130 @@
+"""The walk engine's preview-control pattern (engine.preview_pattern): ZMP inside the feet, C² joins, start/stop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitforge.engine import STOP, WalkCommand, WalkEngine
+from gaitforge.engine.offline import straight_walk, to_cartesian
+from gaitforge.engine.pattern import PatternFrame
+from gaitforge.engine.preview_pattern import PreviewPattern, convex_hull
+from gaitforge.errors import GaitforgeError
+from gaitforge.plan.params import resolve_params
+from gaitforge.plan.support_region import support_regions
+from gaitforge.robot import load_robot
+from gaitforge.stability.judge import judge_trajectory
+from gaitforge.stability.margin import signed_margin
+
+DT = 0.01
+
+
+@pytest.fixture(scope="module")
+def nao():
+    robot = load_robot("nao")
+    return robot, resolve_params(robot).replace(steps=10)
+
+
+def _play(engine: WalkEngine, schedule, duration: float):
+    """Step ``engine`` at DT; the frames, the angles, the current plan's ZMP reference and the segment joins."""
+    frames, angles, refs, joins = [], [], [], []
+    segment = engine.pattern.segment
+    for k in range(int(round(duration / DT))):
+        t = k * DT
+        angles.append(engine.step(DT, schedule(t)).angles)
+        frames.append(engine.frame)
+        if isinstance(engine.pattern, PreviewPattern):
+            refs.append(engine.pattern.zmp_reference(np.array([t]))[0])
+        if engine.pattern.segment is not segment:
+            new = engine.pattern.segment
+            joins.append((segment.state(new.t0), new.state(new.t0)))
+            segment = new
+    return PatternFrame.concat(frames), np.array(angles), np.array(refs), joins
+
+
+def _switching(speed: float, turn: float = 0.2):
+    """Straight, turn, side step, straight (turning) again, stop: each change mid-step."""
+    plan = [(0.0, WalkCommand(speed, 0, 0)), (2.13, WalkCommand(0, 0, turn)), (3.71, WalkCommand(0, 0.02, 0)),
+            (5.29, WalkCommand(-speed / 2, 0, turn / 2)), (6.87, STOP)]  # fmt: skip
+    return lambda t: [c for start, c in plan if t >= start][-1]
+
+
+def test_the_pattern_is_chosen_by_name_or_by_the_gait(nao):
+    robot, params = nao
+    assert isinstance(WalkEngine(robot, params, pattern="preview").pattern, PreviewPattern)
+    assert isinstance(WalkEngine(robot, params.replace(extra={"pattern": 1.0})).pattern, PreviewPattern)
+    assert WalkEngine(robot, params).pattern_name == "spline"
+
+
+@pytest.mark.parametrize("bad", ["zmp", 2.0, True])
+def test_a_bad_pattern_is_a_clear_error(nao, bad):
+    robot, params = nao
+    with pytest.raises(GaitforgeError, match=f"unknown pattern {bad!r}"):
+        WalkEngine(robot, params, pattern=bad)
+    with pytest.raises(GaitforgeError, match="choose from spline, preview"):
+        WalkEngine(robot, params.replace(extra={"pattern": bad}))
+
+
+def test_the_zmp_reference_stays_inside_the_soles(nao):
+    robot, params = nao
+    engine = WalkEngine(robot, params, pattern="preview")
+    # no turn: the judged regions take the soles as facing +x
+    frame, _, refs, _ = _play(engine, _switching(2 * params.step_length / params.period, turn=0.0), 10.0)
+    foot = robot.leg_geometry().foot
+    regions = support_regions(foot, frame.lankle, frame.rankle, frame.lpitch, frame.rpitch, frame.lcontact,
+                              frame.rcontact)  # fmt: skip
+    margin = signed_margin(regions, refs)
+    assert np.abs(frame.hip_yaw).max() < 1e-9 and margin.min() > 0.005, margin.min()
+
+
+def test_the_planned_zmp_of_a_straight_walk_is_inside_the_support_region(nao):
+    robot, params = nao
+    for pattern, inside in (("preview", True), ("spline", False)):
+        walk = straight_walk(robot, params, pattern=pattern)
+        margin = judge_trajectory(robot, to_cartesian(robot, walk.frame)).margin
+        assert bool(margin.min() > 0) is inside, (pattern, margin.min())
+        assert not walk.engine.walking
+
+
+def test_every_join_is_c2_and_no_joint_jumps_when_the_command_changes(nao):
+    robot, params = nao
+    schedule = _switching(2 * params.step_length / params.period)
+    frame, angles, _, joins = _play(WalkEngine(robot, params, pattern="preview"), schedule, 10.0)
+    assert len(joins) >= 14
+    for before, after in joins:  # the CoM's (x, y) position, velocity and acceleration at each step boundary
+        assert np.allclose(np.array(before[:2]), np.array(after[:2]), atol=1e-9)
+    spline_frame, spline_angles, _, _ = _play(WalkEngine(robot, params), schedule, 10.0)
+
+    def jumps(a: np.ndarray, order: int) -> float:  # a jump of the order-1-th derivative shows in the order-th
+        return float(np.abs(np.diff(a, order, axis=0)).max())
+
+    # the joints' velocity jumps no more than the splines' (the swing, shared, sets it), the hip's far less
+    assert jumps(angles, 2) < 1.1 * jumps(spline_angles, 2)
+    assert jumps(frame.hip[:, :2], 3) < 0.5 * jumps(spline_frame.hip[:, :2], 3)
+
+
+def test_it_starts_from_standing_and_stops_to_standing(nao):
+    robot, params = nao
+    engine = WalkEngine(robot, params, pattern="preview")
+    spline = WalkEngine(robot, params)
+    stand = engine.stand_angles()
+    assert np.allclose(stand, spline.stand_angles(), atol=1e-9)
+    frame, angles, _, _ = _play(engine, _switching(2 * params.step_length / params.period), 10.0)
+    assert np.allclose(angles[0], stand, atol=1e-9) and engine.standing
+    middle = (frame.lankle[-1, :2] + frame.rankle[-1, :2]) / 2
+    assert np.allclose(frame.hip[-1, :2], middle, atol=1e-6)
+    assert np.abs(np.diff(frame.hip[-20:, :2], axis=0)).max() < 1e-9  # at rest, not creeping
+    hip_speed = np.linalg.norm(np.diff(frame.hip[:, :2], axis=0), axis=1) / DT
+    assert hip_speed.max() < 0.5
+
+
+def test_the_preview_pattern_is_deterministic(nao):
+    robot, params = nao
+    runs = [_play(WalkEngine(robot, params, pattern="preview"), _switching(0.1), 6.0)[1] for _ in range(2)]
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_the_hull_is_counter_clockwise():
+    hull = convex_hull([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.5)])
+    x, y = hull[:, 0], hull[:, 1]
+    assert len(hull) == 4 and 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) == pytest.approx(1.0)
