@@ -121,3 +121,19 @@ def test_simulate_rejects_an_mjcf_that_is_not_a_biped(tmp_path, capsys):
 def test_simulate_bad_options_are_one_line_errors(tmp_path, capsys, argv, message):
     assert main(["simulate", "--out", str(tmp_path), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_the_pattern_option_runs_the_preview_pattern_and_names_it(tmp_path):
+    out = tmp_path / "preview"
+    argv = ["simulate", "--robot", "nao", "--duration", "1", "--pattern", "preview", "--out", str(out)]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["pattern"] == "preview" and summary["player"] == "engine" and "summary.json" in summary["files"]
+    assert main(["simulate", "--robot", "nao", "--duration", "1", "--out", str(tmp_path / "spline")]) == 0
+    assert json.loads((tmp_path / "spline" / "summary.json").read_text())["pattern"] == "spline"
+
+
+def test_the_preview_pattern_needs_the_walk_engine(tmp_path, capsys):
+    argv = ["simulate", "--robot", "nao", "--pattern", "preview", "--player", "program", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    assert "--pattern preview is the walk engine's" in capsys.readouterr().err

@@ -13,13 +13,12 @@ boundary t₀ (:meth:`PreviewPattern.plan_step`):
    the toe edge, S in the air, H on the heel edge); the support region is the convex hull of the
    contacts (the judge's edge contacts, :mod:`gaitforge.plan.support_region`, with the soles turned
    as the feet are). At each key time the reference passes the point deepest inside both the region
-   before and the region after (the Chebyshev centre of their intersection,
-   :func:`~gaitforge.plan.zmp_reference.deepest_point`), in single support the stance sole's centre
-   for the middle of the phase, joined by minimum-jerk moves s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: each phase's
-   region is convex and holds both ends of each move, so the reference stays inside the soles in
-   single support and moves from sole to sole in double support. From standing it starts at the
-   standing ZMP (the CoM), with Kajita's consistent start: the counter-swing a·sin²(πt/t_h) over
-   the wait before the first heel-off, a chosen so that the reference's capture point
+   before and the region after (the Chebyshev centre of their intersection, :func:`deepest_inside`), in
+   single support the stance sole's centre for the middle of the phase, joined by minimum-jerk moves
+   s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: each phase's region is convex and holds both ends of each move, so the
+   reference stays inside the soles in single support and moves from sole to sole in double support.
+   From standing it starts at the standing ZMP (the CoM), with a consistent start: the counter-swing
+   a·sin²(πt/t_h) over the wait before the first heel-off, a chosen so that the reference's capture point
    ω∫e^{−ωs}p(s)ds is the resting CoM (:func:`~gaitforge.plan.zmp_reference.rest_consistent`);
    the stop ends at the rest point over the middle of the ankles ``settle/2`` after the last foot
    is flat.
@@ -49,6 +48,8 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -61,12 +62,11 @@ from gaitforge.engine.pattern import _ZERO, HipSegment, PatternFrame, PatternGen
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.preview import HORIZON, preview_continue, preview_gains
-from gaitforge.plan.zmp_reference import SETTLE, ZmpReference, deepest_point, rest_consistent
+from gaitforge.plan.zmp_reference import SETTLE, ZmpReference, rest_consistent
 from gaitforge.robot.schema import Foot, Robot
 
 #: Fraction of a flat single support over which the reference moves to and from the sole's centre.
 SS_SHIFT = 0.3
-_WORLD = Pose2(0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -123,9 +123,76 @@ def convex_hull(points: list[tuple[float, float]]) -> np.ndarray:
     return np.array(chain, dtype=float)
 
 
+def half_planes(polygons) -> tuple[np.ndarray, np.ndarray]:
+    """(normals (k, 2), offsets (k,)) of counter-clockwise convex polygons: a point p is inside all when N·p ≥ o."""
+    normals, offsets = [], []
+    for poly in polygons:
+        a = np.asarray(poly, dtype=float)
+        e = np.roll(a, -1, axis=0) - a
+        length = np.hypot(e[:, 0], e[:, 1])
+        keep = length > 1e-12
+        n = np.column_stack([-e[keep, 1], e[keep, 0]]) / length[keep, None]
+        normals.append(n)
+        offsets.append(np.einsum("ij,ij->i", n, a[keep]))
+    return np.concatenate(normals), np.concatenate(offsets)
+
+
+@functools.lru_cache(maxsize=64)
+def _combinations(k: int, r: int) -> np.ndarray:
+    """Every r-subset of range(k), (m, r) (the vertex enumerations' index sets, once per size)."""
+    return np.array(list(itertools.combinations(range(k), r)), dtype=int).reshape(-1, r)
+
+
+def _deepest_depth(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, float]:
+    """max r s.t. N·p − r ≥ o (the Chebyshev centre's LP in (p, r)): its optimum is a vertex where three
+    constraints hold with equality, so every triple is solved (3 × 3, batched) and the best feasible kept."""
+    idx = _combinations(len(offsets), 3)
+    mats = np.concatenate([normals[idx], -np.ones((len(idx), 3, 1))], axis=2)
+    ok = np.abs(np.linalg.det(mats)) > 1e-12
+    sol = np.linalg.solve(mats[ok], offsets[idx[ok]][..., None])[..., 0]  # (m, 3): px, py, r
+    feasible = (sol[:, :2] @ normals.T - sol[:, 2:3] >= offsets - 1e-12).all(axis=1)
+    if not feasible.any():
+        raise GaitforgeError("preview pattern: consecutive support regions do not overlap; no ZMP can cross")
+    best = sol[feasible][int(np.argmax(sol[feasible, 2]))]
+    return best[:2], float(best[2])
+
+
+def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """The point of {p : N·p ≥ o} nearest (Euclidean) to ``target``: the target itself when inside, else the
+    nearest point of the set's boundary (its vertices from every pair of lines, hulled)."""
+    if (normals @ target >= offsets - 1e-12).all():
+        return target
+    pairs = _combinations(len(offsets), 2)
+    mats = normals[pairs]
+    ok = np.abs(np.linalg.det(mats)) > 1e-12
+    corners = np.linalg.solve(mats[ok], offsets[pairs[ok]][..., None])[..., 0]
+    corners = corners[(corners @ normals.T >= offsets - 1e-9).all(axis=1)]
+    if len(corners) == 0:
+        return fallback
+    ring = convex_hull([tuple(c) for c in np.round(corners, 12)])
+    a, b = ring, np.roll(ring, -1, axis=0)
+    edge = b - a
+    span = np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-30)
+    u = np.clip(np.einsum("ij,ij->i", target - a, edge) / span, 0.0, 1.0)
+    near = a + u[:, None] * edge
+    return near[int(np.argmin(np.hypot(*(near - target).T)))]
+
+
+def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
+    """The point deepest inside every convex polygon (CCW) and its depth (m): the Chebyshev centre r* of their
+    intersection (:func:`_deepest_depth`), then, among the points at least 0.99·r* deep, the one nearest to
+    the polygons' mean vertex, so it is unique (a rectangle's centre). The same choice as
+    :func:`~gaitforge.plan.zmp_reference.deepest_point` (two linear programmes, there) but with the Euclidean
+    distance for the tie, in closed form: ~0.1 ms instead of ~5 ms, since the engine re-plans at every step."""
+    normals, offsets = half_planes(polygons)
+    centre, depth = _deepest_depth(normals, offsets)
+    target = np.mean(np.concatenate([np.asarray(p, dtype=float) for p in polygons]), axis=0)
+    point = _nearest_inside(normals, offsets + 0.99 * depth, target, centre)
+    return point, float(np.min(normals @ point - offsets))
+
+
 class DeepestPoints:
-    """:func:`~gaitforge.plan.zmp_reference.deepest_point` (two small linear programmes) cached by the
-    polygons' shape in a frame of the left foot: a walk at a steady command repeats two or three."""
+    """:func:`deepest_inside` cached by the polygons' shape in the left foot's frame (a steady walk repeats a few)."""
 
     def __init__(self) -> None:
         self._cache: dict[tuple, np.ndarray] = {}
@@ -140,7 +207,7 @@ class DeepestPoints:
             if len(self._cache) > 512:
                 self._cache.clear()
             try:
-                point = deepest_point(*local)[0]
+                point = deepest_inside(*local)[0]
             except GaitforgeError:  # never mid-walk: no common interior, so the later region's own centre
                 point = np.mean(local[-1], axis=0)
             self._cache[key] = point
@@ -185,25 +252,26 @@ def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, star
                   finish: np.ndarray | None, settle: float) -> tuple[list[float], list[np.ndarray]]:  # fmt: skip
     """The reference's waypoints from ``t0`` (module docstring, 2): ``start`` at t₀ (the cart's ZMP now)
     unless a key time falls there, the deepest point of the regions before and after each key time,
-    the sole's centre in a flat single support; ``finish`` (the rest point) ``settle/2`` after the last key."""
-    events = contacts.events(t0)
-    times, points = [t0], [np.asarray(start, dtype=float)]
+    the sole's centre in a flat single support (also the one under way at t₀, so a re-plan mid-step keeps
+    it); ``finish`` (the rest point) ``settle/2`` after the last key."""
+    every = contacts.events(-math.inf)
+    events = every[max(0, sum(e <= t0 + 1e-9 for e in every) - 1):]  # from the key time at or before t0
+    times, points = [], []
     for i, e in enumerate(events):
         before = (events[i - 1] + e) / 2 if i else (t0 + e) / 2 if e > t0 + 1e-9 else e - 1e-6
         after = (e + events[i + 1]) / 2 if i + 1 < len(events) else e + 1e-6
         region_before, _, _ = contacts.region(before)
         region_after, left, single = contacts.region(after)
-        point = deepest(left, region_before, region_after)
-        if abs(e - t0) <= 1e-9:
-            points[0] = point
-        else:
-            times.append(e)
-            points.append(point)
+        times.append(e)
+        points.append(deepest(left, region_before, region_after))
         if single is not None and i + 1 < len(events):
             span = events[i + 1] - e
             centre = np.mean(region_after, axis=0)
             times += [e + SS_SHIFT * span, events[i + 1] - SS_SHIFT * span]
             points += [centre, centre]
+    at_t0 = [p for t, p in zip(times, points) if abs(t - t0) <= 1e-9]
+    ahead = [k for k, t in enumerate(times) if t > t0 + 1e-9]
+    times, points = [t0] + [times[k] for k in ahead], [at_t0[0] if at_t0 else start] + [points[k] for k in ahead]
     if finish is not None:
         times.append((events[-1] if events else t0) + settle / 2)
         points.append(np.asarray(finish, dtype=float))
@@ -225,8 +293,7 @@ def standing_com(robot: Robot, params: GaitParams, width: float) -> tuple[np.nda
         traj = to_cartesian(robot, stand.evaluate(params.dt * np.arange(3)))
         com = trajectory_zmp(robot, traj).com[0]
         _OFFSETS[key] = (np.asarray(com[:2] - traj.hip[0, :2], dtype=float), float(com[2]))
-    offset, z_c = _OFFSETS[key]
-    return offset.copy(), z_c
+    return _OFFSETS[key][0].copy(), _OFFSETS[key][1]
 
 
 class BlendedTrack:
@@ -240,9 +307,20 @@ class BlendedTrack:
         tau = np.asarray(tau, dtype=float)
         s = np.clip((tau - self.t_s) / self.span, 0.0, 1.0)
         a3, a4, a5 = self.coeffs
-        q = [a3 * s**3 + a4 * s**4 + a5 * s**5, 3 * a3 * s**2 + 4 * a4 * s**3 + 5 * a5 * s**4,
-             6 * a3 * s + 12 * a4 * s**2 + 20 * a5 * s**3]  # fmt: skip
-        return self.base(tau, nu) + q[nu] / self.span**nu if nu < 3 else self.base(tau, nu)
+        q = (a3 * s**3 + a4 * s**4 + a5 * s**5, 3 * a3 * s**2 + 4 * a4 * s**3 + 5 * a5 * s**4,
+             6 * a3 * s + 12 * a4 * s**2 + 20 * a5 * s**3, 0.0)[min(nu, 3)]  # fmt: skip
+        return self.base(tau, nu) + q / self.span**nu
+
+
+class Spliced:
+    """A CoM axis that follows ``old`` before ``split`` (local time) and ``new`` (its time from ``split``) after."""
+
+    def __init__(self, old, new, split: float) -> None:
+        self.old, self.new, self.split = old, new, float(split)
+
+    def __call__(self, tau, nu: int = 0):
+        tau = np.asarray(tau, dtype=float)
+        return np.where(tau < self.split, self.old(tau, nu), self.new(np.maximum(tau - self.split, 0.0), nu))
 
 
 def rest_blend(base: PPoly, duration: float, span: float, target: float) -> BlendedTrack:
@@ -265,21 +343,37 @@ class PreviewPattern(PatternGenerator):
         self.deepest = DeepestPoints()
         super().__init__(params, foot, width, start_pose, min_gap)
 
-    @property
-    def horizon(self) -> float:
-        return self.gains.horizon
-
     def window_steps(self, first: bool) -> int:
         """How many steps after the current one the preview window reaches."""
-        span = (self.rest_time if first else 0.0) + self.half_period + self.horizon
+        span = (self.rest_time if first else 0.0) + self.half_period + self.gains.horizon
         return int(math.ceil(span / self.half_period)) + 1
+
+    def upcoming(self, planner: FootstepPlanner, step: Footstep, command: WalkCommand,
+                 stop_from: tuple[float, float, float], first: bool) -> list[tuple[Footstep, bool]]:  # fmt: skip
+        """The footsteps after ``step`` at ``command`` over the window (:func:`upcoming_steps`), remembered as the
+        command the step is planned for."""
+        self._planned_for, self._followed = command, False
+        return upcoming_steps(planner, step, command, stop_from, self.window_steps(first))
+
+    def follow(self, now: float, planner: FootstepPlanner, step: Footstep, command: WalkCommand,
+               stop_from: tuple[float, float, float]) -> bool:  # fmt: skip
+        """Once per step, when the command differs from the one the step was planned for: re-plan its rest from
+        ``now`` for the footsteps after it at the new command (:meth:`replan`), so the preview sees them half a
+        step earlier. True when re-planned (the engine then solves the step's IK again)."""
+        if self._followed or command == self._planned_for:
+            return False
+        self._followed = True
+        return self.replan(now, upcoming_steps(planner, step, command, stop_from, self.window_steps(False)))
 
     # -- state ---------------------------------------------------------------------------
     def reset(self, pose: Pose2) -> None:
         super().reset(pose)
         self.segment = self._rest_segment(0.0, self._com_at(pose))
-        self._error = np.zeros(2)
+        self._sums: tuple[float, np.ndarray] | None = None  # (start, Σe after each sample) of the last run
         self._previous: TimedStep | None = None
+        self._base: list[TimedStep] = []
+        self._last = False
+        self._planned_for, self._followed = WalkCommand(), False
         self.reference: tuple[float, ZmpReference] | None = None
 
     def _com_at(self, hip: Pose2) -> Pose2:
@@ -294,8 +388,7 @@ class PreviewPattern(PatternGenerator):
         (x, _, _), (y, _, _), _ = self.segment.state(end)
         self.segment = self._rest_segment(end, Pose2(x, y, 0.0))
         self.standing = True
-        self._error = np.zeros(2)
-        self._previous = None
+        self._sums, self._previous, self._last = None, None, False
 
     # -- planning ------------------------------------------------------------------------
     def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False,
@@ -308,25 +401,37 @@ class PreviewPattern(PatternGenerator):
         profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         duration = delay + self.half_period + (self.settle if last else 0.0)
-        steps = self._timed_steps(t0 + delay, step, last, upcoming)
-        stopping = last or any(stop for _, stop in upcoming)
-        state = self.segment.state(t0)
-        now = np.array([[state[0][nu], state[1][nu]] for nu in range(3)])  # (3, 2): x, ẋ, ẍ
-        reference = self._reference(t0, steps, now, stopping, lead=delay if first else 0.0)
-        self.reference = (t0, reference)
-        self.segment = self._track(t0, duration, reference, now, last)
-        self._previous = steps[1] if self._previous is not None else steps[0]
+        current = TimedStep(step.foot, step.start, step.end, t0 + delay)
+        self._base = ([] if self._previous is None else [self._previous]) + [current]
+        self._previous, self._last = current, last
+        self.segment = self._plan_from(t0, duration, () if last else upcoming, lead=delay if first else 0.0)
         self.standing = False
         return self.segment
 
-    def _timed_steps(self, heel_off: float, step: Footstep, last: bool, upcoming) -> list[TimedStep]:
-        """The previous step (its heel strike is now), this one and the upcoming ones, with their heel-offs."""
-        steps = [] if self._previous is None else [self._previous]
-        steps.append(TimedStep(step.foot, step.start, step.end, heel_off))
-        if not last:
-            for k, (nxt, _) in enumerate(upcoming, start=1):
-                steps.append(TimedStep(nxt.foot, nxt.start, nxt.end, heel_off + k * self.half_period))
-        return steps
+    def replan(self, now: float, upcoming: list[tuple[Footstep, bool]]) -> bool:
+        """Re-plan the rest of the current step from ``now`` for new ``upcoming`` footsteps (a command changed
+        mid-step): the controller goes on from its state now (C²); the step's own footstep stays. Not in the
+        stop step nor outside a step; True when re-planned."""
+        seg = self.segment
+        if self.standing or self._last or not seg.t0 < now < seg.t1 - 1e-9:
+            return False
+        rest = self._plan_from(now, seg.t1 - now, upcoming, lead=0.0)
+        split = now - seg.t0
+        x, y = (Spliced(old, new, split) for old, new in ((seg.x, rest.x), (seg.y, rest.y)))
+        self.segment = HipSegment(seg.t0, seg.duration, ORIGIN, x, y, _ZERO)
+        return True
+
+    def _plan_from(self, t0: float, duration: float, upcoming, lead: float) -> HipSegment:
+        """The CoM from ``t0`` for ``duration`` s: the reference of the known steps and the upcoming ones."""
+        steps = list(self._base)
+        heel_off = steps[-1].heel_off
+        for k, (nxt, _) in enumerate(upcoming, start=1):
+            steps.append(TimedStep(nxt.foot, nxt.start, nxt.end, heel_off + k * self.half_period))
+        stopping = self._last or any(stop for _, stop in upcoming)
+        now = np.array(self.segment.state(t0)[:2]).T  # (3, 2): x, ẋ, ẍ of the CoM's two axes
+        reference = self._reference(t0, steps, now, stopping, lead)
+        self.reference = (t0, reference)
+        return self._track(t0, duration, reference, now, self._last)
 
     def _reference(self, t0: float, steps: list[TimedStep], now: np.ndarray, stopping: bool,
                    lead: float) -> ZmpReference:  # fmt: skip
@@ -339,7 +444,7 @@ class PreviewPattern(PatternGenerator):
         reference = ZmpReference(np.array(times) - t0, np.array(points), np.full(len(times), np.nan))
         if lead <= 0.0:
             return reference
-        grid = self.gains.dt * np.arange(int(math.ceil((times[-1] - t0 + self.horizon) / self.gains.dt)) + 1)
+        grid = self.gains.dt * np.arange(int(math.ceil((times[-1] - t0 + self.gains.horizon) / self.gains.dt)) + 1)
         amplitude = rest_consistent(grid, reference(grid), now[0], self.gains.omega, lead)
         return dataclasses.replace(reference, lead=lead, lead_amplitude=(float(amplitude[0]), float(amplitude[1])))
 
@@ -351,20 +456,28 @@ class PreviewPattern(PatternGenerator):
         com = self._com_at(Pose2((left.x + right.x) / 2, (left.y + right.y) / 2, yaw))
         return np.array([com.x, com.y])
 
+    def _error_at(self, t: float) -> np.ndarray:
+        """The controller's error sum Σe at ``t``: after the last run's samples before ``t`` (0 standing)."""
+        if self._sums is None:
+            return np.zeros(2)
+        start, sums = self._sums
+        k = int(math.ceil((t - start) / self.gains.dt - 1e-9))
+        return sums[min(max(k, 1), len(sums)) - 1]
+
     def _track(self, t0: float, duration: float, reference: ZmpReference, now: np.ndarray, last: bool) -> HipSegment:
         """The CoM over [t0, t0 + duration] from the controller's state ``now``; the stop blended into rest."""
         gains = self.gains
         n = max(1, int(math.ceil(duration / gains.dt - 1e-9)))
         values = reference(gains.dt * np.arange(n + gains.n_preview + 1))
-        run, sums = preview_continue(gains, values, n, now, self._error)
-        self._error = sums[-1]
+        run, sums = preview_continue(gains, values, n, now, self._error_at(t0))
+        self._sums = (t0, sums)
         poly = run.ppoly()
         axes = [PPoly(poly.c[:, :, axis], poly.x) for axis in range(2)]
         if last:
             span = min(0.5, self.settle / 2)
             final = reference.points[-1]
             axes = [rest_blend(axes[axis], duration, span, float(final[axis])) for axis in range(2)]
-        return HipSegment(t0, duration, _WORLD, axes[0], axes[1], _ZERO)
+        return HipSegment(t0, duration, ORIGIN, axes[0], axes[1], _ZERO)
 
     # -- evaluation ----------------------------------------------------------------------
     def evaluate(self, t: np.ndarray) -> PatternFrame:

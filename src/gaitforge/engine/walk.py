@@ -242,6 +242,9 @@ class WalkEngine:
             if len(clamp.reports) != len(report.clamp_reports):
                 report.clamp_reports = list(clamp.reports)
         self._boundary()
+        if self.pattern_name == "preview" and self.walking and not self.stopping and self.pattern.follow(
+                self.time, self.planner, self.step_log[-1][1], self.command, self._stop_from()):  # fmt: skip
+            self._table = None  # a new command: the preview pattern re-planned the rest of the step
         table, i, angles, velocities = self._sample(dt)
         self._frame, self._frame_at = None, (table, i)
         if self._stepper is not None and self._adjust_swing(self.frame, sensors, dt):
@@ -326,9 +329,7 @@ class WalkEngine:
     def _plan_next(self, t0: float, first: bool = False) -> None:
         command = self.command
         stop = command.stop
-        # The stop step may come from the gait's own step at once (the thesis' stop mirrors its start).
-        stop_from = (max(self.limits.max_step_change_x, self.planner.start_step), self.limits.max_step_change_y,
-                     self.limits.max_step_change_yaw)  # fmt: skip
+        stop_from = self._stop_from()
         if stop and any(abs(a) > d + EPS for a, d in zip(self.planner.advance, stop_from)):
             stop, command = False, WalkCommand()  # slow down within the limits first  # fmt: skip
         if stop and first:
@@ -352,14 +353,17 @@ class WalkEngine:
         self.report.steps += 1
         self._table = None
 
+    def _stop_from(self) -> tuple[float, float, float]:
+        """The largest advance a stop step may come from: the stop may come from the gait's own step at once
+        (the thesis' stop mirrors its start); a faster walk slows within the limits first."""
+        return (max(self.limits.max_step_change_x, self.planner.start_step), self.limits.max_step_change_y,
+                self.limits.max_step_change_yaw)  # fmt: skip
+
     def _preview_window(self, step: Footstep, stop: bool, stop_from: tuple, first: bool) -> dict:
         """The preview pattern's footsteps after ``step`` at the current command (none for the splines)."""
         if self.pattern_name != "preview" or stop:
             return {}
-        from gaitforge.engine.preview_pattern import upcoming_steps  # noqa: PLC0415
-
-        count = self.pattern.window_steps(first)
-        return {"upcoming": upcoming_steps(self.planner, step, self.command, stop_from, count)}
+        return {"upcoming": self.pattern.upcoming(self.planner, step, self.command, stop_from, first)}
 
     def _capture_stepper(self):
         """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
