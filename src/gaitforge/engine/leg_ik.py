@@ -36,6 +36,7 @@ from gaitforge.engine.pattern import PatternFrame
 from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics.ik import leg_ik
 from gaitforge.kinematics.ik_closed_form import held_leg_ik
+from gaitforge.kinematics.ik_paired import PairedNaoIK
 from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.kinematics.rotations import foot_rotation, rot_z
 from gaitforge.robot.schema import SIDES, Robot
@@ -91,15 +92,18 @@ class _Ranges:
         self.robot = robot
         self.low = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
         self.high = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
+        self._low_tol, self._high_tol = self.low - 1e-9, self.high + 1e-9
         self.clipped = 0  # samples that needed a joint beyond its range
         self.pulled_in = 0  # foot targets beyond the leg's reach, pulled toward the hip
         hx, _, hz = robot.leg_geometry().hip_offset
         self.hip_offset = np.array([hx, 0.0, hz])  # the hip centre in the root frame (kinematics.ik.root_from_hip)
 
     def clip(self, angles: np.ndarray) -> np.ndarray:
-        outside = (angles < self.low - 1e-9) | (angles > self.high + 1e-9)
-        self.clipped += int(outside.any(axis=1).sum())
-        return np.clip(angles, self.low, self.high)
+        """The angles clipped to the ranges; the samples with a joint beyond one (by 1e-9 rad) counted."""
+        below, above = angles < self._low_tol, angles > self._high_tol
+        if below.any() or above.any():
+            self.clipped += int((below | above).any(axis=1).sum())
+        return np.minimum(np.maximum(angles, self.low), self.high)
 
 
 def _no_turn(frame: PatternFrame) -> bool:
@@ -108,18 +112,49 @@ def _no_turn(frame: PatternFrame) -> bool:
 
 
 class NaoLegIK(_Ranges):
-    """Closed-form IK with the HipYawPitch pair held at one shared angle (see the module docstring)."""
+    """Closed-form IK with the HipYawPitch pair held at one shared angle (see the module docstring).
+
+    Both legs and all the samples of a step are solved at once by
+    :class:`~gaitforge.kinematics.ik_paired.PairedNaoIK` (the targets in the root frame: the ankle
+    points Rz(−ψ)(ankle − hip centre) + the hip offset, the feet's yaw relative to the trunk's ψ);
+    :meth:`solve_general` is the same solution by the one-leg solvers of :mod:`gaitforge.kinematics`."""
 
     def __init__(self, robot: Robot) -> None:
         super().__init__(robot)
         names = robot.leg_joint_names
         self.hyp = [names.index(n) for n in HIP_YAW_PITCH]
         self.hyp_range = (max(self.low[self.hyp]), min(self.high[self.hyp]))
+        try:
+            self.paired: PairedNaoIK | None = PairedNaoIK(robot, REACH)
+        except GaitforgeError:  # an ankle roll offset sideways: the one-leg solvers (which then say why)
+            self.paired = None
 
     def solve(self, frame: PatternFrame) -> np.ndarray:
+        paired = self.paired
+        if paired is None:
+            return self.solve_general(frame)
+        yaw = frame.hip_yaw
+        c, s = np.cos(yaw), np.sin(yaw)
+        d = np.stack([frame.lankle, frame.rankle]) - frame.hip  # (2, n, 3): hip centre → ankle, world
+        dx, dy = d[..., 0], d[..., 1]
+        ox, _, oz = self.hip_offset
+        ankle = [c * dx + s * dy + ox, c * dy - s * dx, d[..., 2] + oz]
+        trig = paired.rotation(np.stack([frame.lpitch, frame.rpitch]), np.stack([frame.lyaw, frame.ryaw]) - yaw)
+        p, rel, pulled = paired.hip_to_foot(ankle, trig)
+        self.pulled_in += pulled
+        if _no_turn(frame):  # feet and trunk share one heading: the shared joint stays at 0
+            held = np.clip(np.zeros(len(frame)), *self.hyp_range)
+        else:
+            free = paired.free_hip_yaw_pitch(p, trig, frame.t)
+            held = np.clip(0.5 * (free[0] + free[1]), *self.hyp_range)
+        return self.clip(paired.held(rel, trig, held, frame.t))
+
+    def solve_general(self, frame: PatternFrame) -> np.ndarray:
+        """:meth:`solve` by :func:`~gaitforge.kinematics.ik.leg_ik` and
+        :func:`~gaitforge.kinematics.ik_closed_form.held_leg_ik`, one leg at a time."""
         robot = self.robot
         root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)
-        if _no_turn(frame):  # feet and trunk share one heading: the shared joint stays at 0
+        if _no_turn(frame):
             held = np.clip(np.zeros(len(frame)), *self.hyp_range)
         else:
             free_l = leg_ik(robot, "left", lankle, lrot, root, root_rot, times=frame.t)[:, 0]

@@ -1,0 +1,241 @@
+"""Both Nao-structure legs at once, in components: the walk engine's closed-form IK for a whole step.
+
+The same closed form as :mod:`gaitforge.kinematics.ik_closed_form` (its steps 1–4
+for the free HipYawPitch, :func:`~gaitforge.kinematics.ik_closed_form.held_leg_ik`
+for the held one), written for the case the engine solves at every step boundary —
+the trunk upright, each foot pitched θ and yawed Δ relative to the trunk, unrolled —
+on arrays of shape (2, n) (left, right) so each NumPy operation serves both legs and
+every sample of the step. No (n, 3, 3) stacks are built: the foot's rotation in the
+root frame is
+
+    R = Rz(Δ) Ry(θ) = | cΔ cθ   −sΔ   cΔ sθ |
+                      | sΔ cθ    cΔ   sΔ sθ |
+                      |  −sθ      0     cθ  |
+
+and its third column is the sole's normal. The targets are the ankle points in the
+root frame (x forward, y left, z up). The answers equal the general solvers' to
+rounding (≈ 1e-15 rad; ``tests/kinematics/test_ik_paired.py``).
+
+Reach: with p the vector from the hip point to the foot frame's origin (the ankle
+roll point) in the root frame, a target with |p| beyond ``reach`` × the leg's longest
+hip-to-ankle distance is pulled along p to it (and counted); a target the legs still
+cannot reach raises :class:`~gaitforge.errors.GaitParamsError` naming the time and leg,
+as the general solvers do.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitforge.errors import GaitforgeError
+from gaitforge.kinematics.ik_closed_form import _check_reach
+from gaitforge.kinematics.leg_model import leg_model
+from gaitforge.robot.schema import SIDES, Robot
+
+PI, TAU = float(np.pi), float(2 * np.pi)
+
+
+def _pair(values) -> float | np.ndarray:
+    """A per-leg constant: one float where both legs share it, else a (2, 1) column (broadcast against
+    (2, n) arrays)."""
+    left, right = (float(v) for v in values)
+    return left if left == right else np.array([[left], [right]])
+
+
+def _nonzero(c: float | np.ndarray) -> bool:
+    """False for a constant that is 0 on both legs (its terms are left out)."""
+    return not isinstance(c, float) or c != 0.0
+
+
+def _terms(*pairs) -> np.ndarray | None:
+    """Σ c·x over (c, x) pairs, leaving out the terms whose constant c is 0 on both legs (x is then not
+    even made: pass it as a function); None when every constant is 0."""
+    out = None
+    for c, made in pairs:
+        if not _nonzero(c):
+            continue
+        x = made() if callable(made) else made
+        term = x if isinstance(c, float) and c == 1.0 else (-x if isinstance(c, float) and c == -1.0 else c * x)
+        out = term if out is None else out + term
+    return out
+
+
+def _plus(x: np.ndarray | None, c: float | np.ndarray, like: np.ndarray | None = None) -> np.ndarray:
+    """x + c, leaving out a c that is 0 on both legs; x None (no terms) is 0 (shaped ``like``)."""
+    if x is None:
+        x = np.zeros_like(like)
+    return x + c if _nonzero(c) else x
+
+
+def _clip1(x: np.ndarray) -> np.ndarray:
+    return np.minimum(np.maximum(x, -1.0), 1.0)
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + PI) % TAU - PI
+
+
+def _nearest_zero(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    return np.where(np.abs(first) <= np.abs(second), first, second)
+
+
+class PairedNaoIK:
+    """The closed-form IK of a robot's two Nao-structure legs, both at once (see the module docstring).
+
+    The targets are arrays (2, n), left leg then right: the ankle points x, y, z in the root frame,
+    each foot's pitch θ and its yaw Δ relative to the trunk. :meth:`rotation` turns (θ, Δ) into the
+    trigonometric terms the rest reads, :meth:`hip_to_foot` the ankle points into p and the ankle points
+    from the hip points (pulled within reach); then :meth:`free_hip_yaw_pitch` gives each leg's
+    HipYawPitch of its exact six-joint solution and :meth:`held` the twelve angles with HipYawPitch held
+    at one angle per sample. A robot without the Nao structure (or with an ankle roll offset sideways,
+    which the held form does not allow) raises :class:`GaitforgeError` naming the reason.
+    """
+
+    def __init__(self, robot: Robot, reach: float = 0.998) -> None:
+        models = [leg_model(robot, side) for side in SIDES]
+        for m in models:
+            if not m.closed_form or abs(m.roll[1]) > 1e-12:
+                why = m.why_not or f"its ankle roll joint is offset sideways ({m.roll[1]} m)"
+                raise GaitforgeError(f"robot {robot.name!r}: the {m.side} leg cannot use the paired closed form: {why}")
+        self.robot, self.models = robot, models
+        self.hip = [_pair(m.hip[i] for m in models) for i in range(3)]
+        self.ankle_point = [_pair(m.ankle_point[i] for m in models) for i in range(3)]
+        self.roll = [_pair(m.roll[i] for m in models) for i in range(3)]
+        self.axis = [_pair(m.yaw_axis[i] for m in models) for i in range(3)]
+        self.lateral_free = _pair(m.knee[1] + m.ankle[1] + m.roll[1] for m in models)
+        self.lateral_held = _pair(m.knee[1] + m.ankle[1] for m in models)
+        kc = [complex(m.knee[2], m.knee[0]) for m in models]
+        nc = [complex(m.ankle[2], m.ankle[0]) for m in models]
+        self.kc = (_pair(k.real for k in kc), _pair(k.imag for k in kc))
+        self.nc = (_pair(k.real for k in nc), _pair(k.imag for k in nc))
+        k_abs, n_abs = [abs(k) for k in kc], [abs(k) for k in nc]
+        self.knee_sq = _pair(k * k + n * n for k, n in zip(k_abs, n_abs))
+        self.knee_den = _pair(2 * k * n for k, n in zip(k_abs, n_abs))
+        self.delta = _pair(float(np.angle(k * np.conj(n))) for k, n in zip(kc, nc))
+        signs = np.stack([m.signs for m in models], axis=1)[:, :, None]  # (5, 2, 1)
+        self.signs = None if (signs == 1.0).all() else signs
+        self.longest = _pair(reach * m.reach[1] for m in models)
+
+    # -- targets --------------------------------------------------------------------------------
+    @staticmethod
+    def rotation(pitch: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(cΔ, sΔ, cθ, sθ, cΔ sθ, sΔ sθ) of each foot's rotation in the root frame (the last two and cθ:
+        the sole's normal)."""
+        cd, sd, ct, st = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+        return cd, sd, ct, st, cd * st, sd * st
+
+    def hip_to_foot(self, ankle, trig) -> tuple[list[np.ndarray], list[np.ndarray], int]:
+        """(p, the ankle points from the hip point, how many were pulled in), all in the root frame:
+        p is the hip point → the foot frame's origin (ankle − R·ankle_point), pulled within reach."""
+        cd, sd, ct, st, cs, ss = trig
+        a0, a1, a2 = self.ankle_point
+        rap = (_terms((a0, lambda: cd * ct), (-a1, sd), (a2, cs)), _terms((a0, lambda: sd * ct), (a1, cd), (a2, ss)),
+               _terms((-a0, st), (a2, ct)))  # fmt: skip  # R·ankle_point
+        rel = [_plus(ankle[i], -self.hip[i]) for i in range(3)]
+        p = [rel[i] if rap[i] is None else rel[i] - rap[i] for i in range(3)]
+        length = np.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+        far = length > self.longest
+        if not far.any():
+            return p, rel, 0
+        scale = np.where(far, self.longest / np.maximum(length, 1e-300), 1.0)
+        p = [v * scale for v in p]
+        rel = [np.where(far, p[i] if rap[i] is None else p[i] + rap[i], rel[i]) for i in range(3)]
+        return p, rel, int(far.sum())
+
+    # -- the free HipYawPitch --------------------------------------------------------------------
+    def free_hip_yaw_pitch(self, p, trig, times=None) -> np.ndarray:
+        """q1 (2, n) of each leg's exact six-joint solution: steps 1 and 4 of the closed form (q1 needs
+        only the ankle roll q6 and R: Q e_y = R Rx(q6)ᵀ e_y); the knee's reach is checked as there."""
+        cd, sd, ct, st, cs, ss = trig
+        px, py, pz = p
+        hx = ct * (cd * px + sd * py) - st * pz  # h = Rᵀ p
+        hy = cd * py - sd * px
+        hz = cs * px + ss * py + ct * pz
+        rho = np.hypot(hy, hz)
+        gamma = np.arctan2(hz, hy)
+        ratio = self.lateral_free / np.maximum(rho, 1e-300)
+        spread6 = np.arccos(_clip1(ratio))
+        q6 = _nearest_zero(_wrap(-gamma - spread6), _wrap(spread6 - gamma))
+        c6, s6 = np.cos(q6), np.sin(q6)
+        rx, _, rz = self.roll
+        ux, uz = _plus(hx, -rx), _plus(s6 * hy + c6 * hz, -rz)
+        self._cos_knee(ux, uz, ratio, times)  # only its reach check: q1 does not depend on the knee
+        w = (-sd * c6 - cs * s6, cd * c6 - ss * s6, -ct * s6)  # Q e_y
+        a = self.axis
+        big_b = _plus(_terms((a[2], w[1]), (-a[1], w[2])), 0.0, like=w[0])  # −(a × w)_x
+        if _nonzero(a[0]):  # A cos q1 + B sin q1 = −C
+            cc = a[0] * _terms(*zip(a, w))
+            big_a = w[0] - cc
+            spread = np.arccos(_clip1(-cc / np.maximum(np.hypot(big_a, big_b), 1e-300)))
+        else:  # C = 0 (the Nao's axes): the roots are β ± π/2
+            big_a, spread = w[0], 0.5 * PI
+        beta = np.arctan2(big_b, big_a)
+        return _nearest_zero(_wrap(beta + spread), _wrap(beta - spread))
+
+    # -- HipYawPitch held -----------------------------------------------------------------------
+    def held(self, rel, trig, q1: np.ndarray, times=None) -> np.ndarray:
+        """Angles (n, 12), left leg then right, each in ``robot.legs[side]`` order, with HipYawPitch held
+        at ``q1`` (n,), for the ankle points ``rel`` from the hip points (:meth:`hip_to_foot`):
+        :func:`~gaitforge.kinematics.ik_closed_form.held_leg_ik`'s steps."""
+        _, _, ct, _, cs, ss = trig
+        both = self._first_joint([np.array([rel[0], cs]), np.array([rel[1], ss]), np.array([rel[2], ct])], q1)
+        (px, nx), (py, ny), (pz, nz) = both  # the ankle point and the sole's normal after the first joint
+        rz = self.roll[2]
+        ay, az = (py + rz * ny, pz + rz * nz) if _nonzero(rz) else (py, pz)
+        gamma = np.arctan2(az, ay)
+        ratio = self.lateral_held / np.maximum(np.hypot(ay, az), 1e-300)
+        spread = np.arccos(_clip1(ratio))
+        q2 = _nearest_zero(_wrap(gamma + spread), _wrap(gamma - spread))
+        c2, s2 = np.cos(q2), np.sin(q2)
+        s6 = _clip1(-(c2 * ny + s2 * nz))
+        c6 = np.sqrt(1.0 - s6 * s6)
+        q6 = np.arctan2(s6, c6)
+        theta = np.arctan2(nx, c2 * nz - s2 * ny)
+        gz, gx = c2 * pz - s2 * py, px
+        if _nonzero(rz):
+            wz = rz * (1.0 - c6)
+            gz, gx = gz - np.cos(theta) * wz, gx - np.sin(theta) * wz
+        q4 = _plus(np.arccos(_clip1(self._cos_knee(gx, gz, ratio, times))), self.delta)
+        c4, s4 = np.cos(q4), np.sin(q4)
+        (kz, kx), (nz_, nx_) = self.kc, self.nc
+        bz = _plus(_terms((nz_, c4), (-nx_, s4)), kz)  # K + e^{i q4} N
+        bx = _plus(_terms((nz_, s4), (nx_, c4)), kx)
+        q3 = np.arctan2(gx * bz - gz * bx, gz * bz + gx * bx)
+        q5 = _wrap(theta - q3 - q4)
+        out = np.array([np.broadcast_to(q1, q2.shape), q2, q3, q4, q5, q6])  # (6, 2, n)
+        if self.signs is not None:
+            out[1:] *= self.signs
+        return out.transpose(2, 1, 0).reshape(q2.shape[1], 12)
+
+    def _first_joint(self, v: list[np.ndarray], q1: np.ndarray) -> list[np.ndarray]:
+        """Rot(a, q1)ᵀ v = cos q1 · v − sin q1 · (a × v) + (1 − cos q1)(a · v) a (Rodrigues, a the unit
+        axis), for any stack of vectors v (components first); v itself where q1 is 0 throughout."""
+        if not q1.any():
+            return v
+        a = self.axis
+        c1, s1 = np.cos(q1), np.sin(q1)
+        cross = (_terms((a[1], v[2]), (-a[2], v[1])), _terms((a[2], v[0]), (-a[0], v[2])),
+                 _terms((a[0], v[1]), (-a[1], v[0])))  # fmt: skip
+        along = (1.0 - c1) * _terms(*zip(a, v))
+        out = []
+        for i in range(3):
+            u = c1 * v[i]
+            if cross[i] is not None:
+                u = u - s1 * cross[i]
+            if _nonzero(a[i]):
+                u = u + a[i] * along
+            out.append(u)
+        return out
+
+    def _cos_knee(self, dx, dz, ratio, times) -> np.ndarray:
+        """cos(q4 − δ) for the knee-to-ankle chord (dz, dx), by the law of cosines
+        (:func:`~gaitforge.kinematics.ik_closed_form._knee_angle`); a chord or a lateral ratio out of
+        reach raises, as there."""
+        chord2 = dz * dz + dx * dx
+        cos_knee = (chord2 - self.knee_sq) / self.knee_den
+        bad = (np.abs(cos_knee) > 1.0 + 1e-9) | (np.abs(ratio) > 1.0 + 1e-9) | ~np.isfinite(cos_knee)
+        if bad.any():
+            k = int(np.flatnonzero(bad.any(axis=1))[0])
+            lateral = np.abs(np.broadcast_to(ratio, chord2.shape)[k])
+            _check_reach(self.models[k], self.robot, np.sqrt(chord2[k]), cos_knee[k], lateral, times)
+        return cos_knee
