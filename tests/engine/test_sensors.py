@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+
+import numpy as np
+import pytest
 
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 
@@ -103,3 +107,27 @@ def test_non_numbers_are_bad_readings():
     guard(GOOD)
     out = guard(Sensors(gyro=(None, 0.0, 0.0)))  # type: ignore[arg-type]
     assert out.gyro == GOOD.gyro
+
+
+def test_sensors_of_is_the_dataclass_record():
+    """The drivers' fast constructor makes the same record as the keyword constructor: equal, the same
+    repr, its own empty joints, and still frozen."""
+    args = ((0.1, 0.2, 0.3), (0.0, 0.0, 9.81), (1.0, 0.0, 0.0, 0.0), (10.0, 12.0), (0.1, 0.0, 0.0))
+    fast = Sensors.of(*args)
+    slow = Sensors(gyro=args[0], accel=args[1], orientation=args[2], foot_force=args[3], velocity=args[4])
+    assert fast == slow and repr(fast) == repr(slow)
+    assert fast.joints == {} and fast.joints is not Sensors.of(*args).joints
+    assert dataclasses.replace(fast, gyro=None).accel == args[1]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast.gyro = (0.0, 0.0, 0.0)  # type: ignore[misc]
+
+
+def test_ints_and_float_subclasses_are_good_readings_and_infinities_bad():
+    guard = SensorGuard()
+    out = guard(Sensors(gyro=(1, 0, 0), accel=(np.float64(0.5), 0.0, 9.0), foot_force=(True, 2.0)))
+    assert out.gyro == (1, 0, 0) and out.accel == (0.5, 0.0, 9.0) and out.foot_force == (True, 2.0)
+    assert guard.total_held == 0
+    for bad in ((math.inf, 0.0, 0.0), (0.0, -math.inf, 0.0), (0.0, 0.0, NAN), (0.0, np.float64(NAN), 0.0),
+                (np.float32(0.1), 0.0, 0.0), ("0.1", 0.0, 0.0)):  # fmt: skip
+        assert guard(Sensors(gyro=bad)).gyro == (1, 0, 0), bad
+    assert guard.held["gyro"] == 6

@@ -18,11 +18,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from operator import attrgetter
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 
 _VECTOR_FIELDS = ("gyro", "accel", "orientation", "foot_force", "velocity")
+_vectors = attrgetter(*_VECTOR_FIELDS)
 
 
 @dataclass(frozen=True)
@@ -36,15 +38,31 @@ class Sensors:
     joints: Mapping[str, float] = field(default_factory=dict)
     velocity: Vec3 | None = None  # the torso's linear velocity in its own frame (m/s), where the body knows it
 
+    @classmethod
+    def of(cls, gyro: Vec3 | None, accel: Vec3 | None, orientation: Quat | None,
+           foot_force: tuple[float, float] | None, velocity: Vec3 | None = None) -> Sensors:  # fmt: skip
+        """``Sensors(gyro=…, accel=…, orientation=…, foot_force=…, velocity=…)`` (no joint readings), made
+        without the frozen dataclass' checked assignment of each field: a simulator's driver makes one
+        every control tick."""
+        self = _new(cls)
+        self.__dict__.update(gyro=gyro, accel=accel, orientation=orientation, foot_force=foot_force, joints={},
+                             velocity=velocity)  # fmt: skip
+        return self
 
+
+_new = object.__new__
 NO_SENSORS = Sensors()
 
 
 def _finite(values) -> bool:
+    """Every value a finite int or float (a float's v − v is 0 exactly when it is finite)."""
     if values is None:
         return False
     for v in values:
-        if not (isinstance(v, (int, float)) and math.isfinite(v)):
+        if type(v) is float:
+            if v - v != 0.0:
+                return False
+        elif not (isinstance(v, (int, float)) and math.isfinite(v)):
             return False
     return True
 
@@ -65,11 +83,18 @@ class SensorGuard:
     def __call__(self, sensors: Sensors) -> Sensors:
         changes: dict[str, object] = {}
         last = self._last
-        for name in _VECTOR_FIELDS:
-            value = getattr(sensors, name)
-            if value is not None and _finite(value):
-                last[name] = value
-            elif name in last:
+        for name, value in zip(_VECTOR_FIELDS, _vectors(sensors)):
+            if value is not None:
+                for v in value:  # plain finite floats (v − v is 0 only then), inline: the common case
+                    if type(v) is not float or v - v != 0.0:
+                        break
+                else:
+                    last[name] = value
+                    continue
+                if _finite(value):  # an int, or a subclass of float
+                    last[name] = value
+                    continue
+            if name in last:
                 changes[name] = last[name]
                 self._hold(name)
             elif value is not None:

@@ -243,8 +243,11 @@ def attitude_summary(pitch, roll) -> dict[str, float]:
 def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> tuple[float, float] | None:
     """Each leg's share of the load: measured where the feet report forces, else as planned; None when
     neither foot carries load (a flight, a fall)."""
-    if sensors.foot_force is not None:
-        fl, fr = (max(0.0, float(f)) for f in sensors.foot_force)
+    force = sensors.foot_force
+    if force is not None:
+        fl, fr = force
+        fl, fr = float(fl), float(fr)
+        fl, fr = (fl if fl > 0.0 else 0.0), (fr if fr > 0.0 else 0.0)  # max(0.0, f), a NaN as 0 too
         total = fl + fr
         if total <= 1e-6:
             return None
