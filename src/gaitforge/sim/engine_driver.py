@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
+from gaitforge.engine.footsteps import ORIGIN, wrap
 from gaitforge.engine.navigate import (
     CommandSource,
     ScheduledCommands,
@@ -32,6 +33,8 @@ from gaitforge.engine.stabiliser import yaw_from_quaternion
 from gaitforge.errors import GaitforgeError
 from gaitforge.sim.program import JointProgram, constant_program
 from gaitforge.sim.runner import Simulator
+
+_NO_COMMAND = (math.nan,) * 3  # a stop: no velocity to track
 
 
 class EngineDriver:
@@ -61,6 +64,8 @@ class EngineDriver:
         self.command_log: list[tuple[float, float, float]] = []
         self.pose_log: list[tuple[float, float, float]] = []
         self.restarts = 0
+        self._views: tuple | None = None  # see _bind
+        self._origin = (0.0, 0.0, 0.0, 1.0, 0.0)
 
     def program(self) -> JointProgram:
         """The constant program the simulator plays under the engine: the engine's standing pose."""
@@ -75,6 +80,13 @@ class EngineDriver:
         world = Pose2(x, y, math.atan2(float(r[3]), float(r[0])))
         return world if self.first_origin is None else self.first_origin.relative(world)
 
+    def _bind(self, data: Any) -> None:
+        """Keep the views of ``data`` read every tick (an MjData attribute costs a new view per access) and
+        the first start's cos and sin (:meth:`pose`)."""
+        root, origin = self.sim.root, self.first_origin or ORIGIN
+        self._views = (data, data.sensordata, data.xpos[root], data.xmat[root], data.ctrl)
+        self._origin = (origin.x, origin.y, origin.yaw, math.cos(origin.yaw), math.sin(origin.yaw))
+
     def __call__(self, tick: int, data: Any) -> None:
         ptick = self.sim.program_tick
         if ptick < 0:
@@ -84,26 +96,32 @@ class EngineDriver:
             if self.first_origin is None:
                 self.first_origin = self.pose(data)
             self.restarts += 1
-        s = data.sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
+        if self._views is None or self._views[0] is not data:
+            self._bind(data)
+        _, sensordata, xpos, xmat, ctrl = self._views
+        s = sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
         g, a, q, v = self._gyro, self._acc, self._quat, self._vel
-        sensors = Sensors(
-            gyro=(s[g], s[g + 1], s[g + 2]),
-            accel=(s[a], s[a + 1], s[a + 2]),
-            orientation=(s[q], s[q + 1], s[q + 2], s[q + 3]),
-            foot_force=(s[self._touch[0]], s[self._touch[1]]),
-            velocity=(s[v], s[v + 1], s[v + 2]),
-        )
-        pose = self.pose(data)
-        command = self.commands(tick * self.dt, pose)  # the run's clock: a restart does not replay the commands
-        targets = self.engine.step(self.dt, command, sensors)
-        data.ctrl[self.cols] = targets.angles
+        sensors = Sensors.of((s[g], s[g + 1], s[g + 2]), (s[a], s[a + 1], s[a + 2]),
+                             (s[q], s[q + 1], s[q + 2], s[q + 3]), (s[self._touch[0]], s[self._touch[1]]),
+                             (s[v], s[v + 1], s[v + 2]))  # fmt: skip
+        # pose(data), with the first start's frame kept: the same operations as Pose2.relative
+        x, y, _ = xpos.tolist()
+        r = xmat.tolist()
+        ox, oy, oyaw, c, sn = self._origin
+        dx, dy = x - ox, y - oy
+        pose = Pose2(c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(r[3], r[0]) - oyaw))
+        t = tick * self.dt
+        command = self.commands(t, pose)  # the run's clock: a restart does not replay the commands
+        engine = self.engine
+        angles = engine.step(self.dt, command, sensors).angles
+        ctrl[self.cols] = angles
         if self.follower:
-            data.ctrl[self.follower[0]] = targets.angles[self.follower[1]]
-        clamped = self.engine.command
-        self.t.append(tick * self.dt)
+            ctrl[self.follower[0]] = angles[self.follower[1]]
+        clamped = engine.command
+        self.t.append(t)
         self.ticks.append(tick)
-        self._frames.append(self.engine.frame_at)
-        self.command_log.append((math.nan,) * 3 if clamped.stop else clamped.as_tuple())
+        self._frames.append(engine.frame_at)
+        self.command_log.append(_NO_COMMAND if clamped.stop else (clamped.vx, clamped.vy, clamped.vyaw))
         self.pose_log.append((pose.x, pose.y, pose.yaw))
 
     @property
