@@ -35,9 +35,10 @@ def _play(engine: WalkEngine, schedule, duration: float):
         frames.append(engine.frame)
         if isinstance(engine.pattern, PreviewPattern):
             refs.append(engine.pattern.zmp_reference(np.array([t]))[0])
-        if engine.pattern.segment is not segment:
+        if engine.pattern.segment is not segment:  # a new step, or the rest of one re-planned at t (a new command)
             new = engine.pattern.segment
-            joins.append((segment.state(new.t0), new.state(new.t0)))
+            at = t if new.t0 == segment.t0 else new.t0
+            joins.append((segment.state(at), new.state(at), at != new.t0))
             segment = new
     return PatternFrame.concat(frames), np.array(angles), np.array(refs), joins
 
@@ -90,8 +91,8 @@ def test_every_join_is_c2_and_no_joint_jumps_when_the_command_changes(nao):
     robot, params = nao
     schedule = _switching(2 * params.step_length / params.period)
     frame, angles, _, joins = _play(WalkEngine(robot, params, pattern="preview"), schedule, 10.0)
-    assert len(joins) >= 14
-    for before, after in joins:  # the CoM's (x, y) position, velocity and acceleration at each step boundary
+    assert len(joins) >= 14 and sum(mid for _, _, mid in joins) >= 3  # the command changed mid-step 4 times
+    for before, after, _ in joins:  # the CoM's (x, y) position, velocity and acceleration at each join
         assert np.allclose(np.array(before[:2]), np.array(after[:2]), atol=1e-9)
     spline_frame, spline_angles, _, _ = _play(WalkEngine(robot, params), schedule, 10.0)
 

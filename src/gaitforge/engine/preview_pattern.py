@@ -4,10 +4,10 @@ The thesis' splines (:mod:`gaitforge.engine.pattern`) plan the hip through key p
 judged by the ZMP; this pattern plans it from the ZMP (Kajita et al. 2003), online. At each step
 boundary t₀ (:meth:`PreviewPattern.plan_step`):
 
-1. **The footsteps it knows**: the step just planned (from the current command), and the next ones
-   extrapolated at the same command by a copy of the engine's footstep planner (same limits, same
-   rate limits; a stop command: slow down, then the stop step) over the preview window
-   (:func:`upcoming_steps`), each step T/2 long as the engine plays them.
+1. **The footsteps it knows**: the step just planned from the current command, and the next ones at
+   the same command by a copy of the engine's footstep planner (its limits; a stop: slow down, then the
+   stop step) over the preview window (:func:`upcoming_steps`); when the command changes mid-step, the
+   rest of the step is re-planned once from then (:meth:`PreviewPattern.follow`).
 2. **A ZMP reference inside the feet** (:func:`zmp_waypoints`): each foot's contact at any time
    follows the swing's key times (heel-off, toe-off τ₁, heel strike τ₃ = T/2, flat τ₄; F flat, T on
    the toe edge, S in the air, H on the heel edge); the support region is the convex hull of the
@@ -22,9 +22,9 @@ boundary t₀ (:meth:`PreviewPattern.plan_step`):
    ω∫e^{−ωs}p(s)ds is the resting CoM (:func:`~gaitforge.plan.zmp_reference.rest_consistent`);
    the stop ends at the rest point over the middle of the ankles ``settle/2`` after the last foot
    is flat.
-3. **The CoM from the preview controller** (:func:`~gaitforge.plan.preview.preview_continue`), the
-   cart-table model per horizontal axis (Kajita et al. 2003, eqs. of the cart-table model and its
-   discretisation)::
+3. **The CoM from the preview controller** (:func:`~gaitforge.plan.preview.preview_continue`): per
+   horizontal axis Kajita et al. 2003's cart-table model, its exact discretisation with the jerk u held
+   over each dt, and their preview control law (the gains' derivation: :mod:`gaitforge.plan.preview`)::
 
        p = x − (z_c/g)·ẍ,   x_{k+1} = A x_k + b u_k,   p_k = c x_k,
        u_k = −G_i Σ_{i≤k} e_i − G_x x_k − Σ_{j=1..N} G_d(j) p^ref_{k+j}     (the preview control law)
