@@ -131,9 +131,8 @@ def half_planes(polygons) -> tuple[np.ndarray, np.ndarray]:
         e = np.roll(a, -1, axis=0) - a
         length = np.hypot(e[:, 0], e[:, 1])
         keep = length > 1e-12
-        n = np.column_stack([-e[keep, 1], e[keep, 0]]) / length[keep, None]
-        normals.append(n)
-        offsets.append(np.einsum("ij,ij->i", n, a[keep]))
+        normals.append(np.column_stack([-e[keep, 1], e[keep, 0]]) / length[keep, None])
+        offsets.append(np.einsum("ij,ij->i", normals[-1], a[keep]))
     return np.concatenate(normals), np.concatenate(offsets)
 
 
@@ -169,9 +168,8 @@ def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray
     corners = corners[(corners @ normals.T >= offsets - 1e-9).all(axis=1)]
     if len(corners) == 0:
         return fallback
-    ring = convex_hull([tuple(c) for c in np.round(corners, 12)])
-    a, b = ring, np.roll(ring, -1, axis=0)
-    edge = b - a
+    a = convex_hull([tuple(c) for c in np.round(corners, 12)])
+    edge = np.roll(a, -1, axis=0) - a
     span = np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-30)
     u = np.clip(np.einsum("ij,ij->i", target - a, edge) / span, 0.0, 1.0)
     near = a + u[:, None] * edge
@@ -183,7 +181,7 @@ def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
     intersection (:func:`_deepest_depth`), then, among the points at least 0.99·r* deep, the one nearest to
     the polygons' mean vertex, so it is unique (a rectangle's centre). The same choice as
     :func:`~gaitforge.plan.zmp_reference.deepest_point` (two linear programmes, there) but with the Euclidean
-    distance for the tie, in closed form: ~0.1 ms instead of ~5 ms, since the engine re-plans at every step."""
+    distance for the tie, in closed form: 0.4 ms instead of 3 ms, since the engine re-plans at every step."""
     normals, offsets = half_planes(polygons)
     centre, depth = _deepest_depth(normals, offsets)
     target = np.mean(np.concatenate([np.asarray(p, dtype=float) for p in polygons]), axis=0)
@@ -221,6 +219,7 @@ class ContactPlan:
         self.foot, self.steps = foot, steps
         self.keys = (timing.toe_off, timing.heel_strike, timing.flat)
         self.rest = {f: next((s.start for s in steps if s.foot == f), rest[f]) for f in ("L", "R")}
+        self._regions: dict[float, tuple[np.ndarray, Pose2, str | None]] = {}
 
     def contact(self, side: str, t: float) -> tuple[str, Pose2]:
         """(code, pose) of foot ``side`` at time ``t``."""
@@ -236,16 +235,18 @@ class ContactPlan:
         return "F", pose
 
     def region(self, t: float) -> tuple[np.ndarray, Pose2, str | None]:
-        """The support region at ``t`` (CCW hull), the left foot's pose, and the foot of a flat single support."""
-        codes = {side: self.contact(side, t) for side in ("L", "R")}
-        points = [p for side, (code, pose) in codes.items() for p in contact_points(self.foot, side, code, pose)]
-        single = [side for side, (code, _) in codes.items() if code == "F"] if len(points) == 4 else []
-        return convex_hull(points), codes["L"][1], (single[0] if single else None)
+        """The support region at ``t`` (CCW hull), the left foot's pose, and the foot of a flat single support
+        (kept by ``t``: a key time's region after is the next one's region before)."""
+        if t not in self._regions:
+            codes = {side: self.contact(side, t) for side in ("L", "R")}
+            points = [p for side, (code, pose) in codes.items() for p in contact_points(self.foot, side, code, pose)]
+            single = [side for side, (code, _) in codes.items() if code == "F"] if len(points) == 4 else []
+            self._regions[t] = (convex_hull(points), codes["L"][1], single[0] if single else None)
+        return self._regions[t]
 
-    def events(self, t0: float) -> list[float]:
-        """The key times from ``t0`` on (heel-off, toe-off, heel strike, flat of every step), sorted."""
-        times = {round(s.heel_off + k, 9) for s in self.steps for k in (0.0, *self.keys)}
-        return sorted(t for t in times if t >= t0 - 1e-9)
+    def events(self) -> list[float]:
+        """Every key time (heel-off, toe-off, heel strike and flat of every step), sorted."""
+        return sorted({round(s.heel_off + k, 9) for s in self.steps for k in (0.0, *self.keys)})
 
 
 def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, start: np.ndarray,
@@ -254,7 +255,7 @@ def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, star
     unless a key time falls there, the deepest point of the regions before and after each key time,
     the sole's centre in a flat single support (also the one under way at t₀, so a re-plan mid-step keeps
     it); ``finish`` (the rest point) ``settle/2`` after the last key."""
-    every = contacts.events(-math.inf)
+    every = contacts.events()
     events = every[max(0, sum(e <= t0 + 1e-9 for e in every) - 1):]  # from the key time at or before t0
     times, points = [], []
     for i, e in enumerate(events):
@@ -416,8 +417,7 @@ class PreviewPattern(PatternGenerator):
         if self.standing or self._last or not seg.t0 < now < seg.t1 - 1e-9:
             return False
         rest = self._plan_from(now, seg.t1 - now, upcoming, lead=0.0)
-        split = now - seg.t0
-        x, y = (Spliced(old, new, split) for old, new in ((seg.x, rest.x), (seg.y, rest.y)))
+        x, y = (Spliced(old, new, now - seg.t0) for old, new in ((seg.x, rest.x), (seg.y, rest.y)))
         self.segment = HipSegment(seg.t0, seg.duration, ORIGIN, x, y, _ZERO)
         return True
 
