@@ -6,15 +6,19 @@ import numpy as np
 import pytest
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.gaits import gait_path
 from gaitforge.kinematics.joints import (
     JointLimitError,
     JointTrajectory,
     check_joint_limits,
     clamp_to_limits,
     joint_summary,
+    joint_trajectory,
     read_joint_csv,
     sampled_velocities,
 )
+from gaitforge.plan import plan_walk
+from gaitforge.plan.params import resolve_params
 from gaitforge.robot import load_robot
 
 DT = 0.01
@@ -119,3 +123,14 @@ def test_trajectory_accessors_summary_and_csv_round_trip(robot, tmp_path):
     back = read_joint_csv(joints.write_csv(tmp_path / "joints.csv"), robot)
     assert back.names == robot.leg_joint_names
     assert back.angles == pytest.approx(q, abs=1e-11) and back.t == pytest.approx(t)
+
+
+def test_auto_on_legs_that_cannot_hold_hip_yaw_pitch_raises_the_exact_iks_violations():
+    """K1's legs have no Nao HipYawPitch to hold: a gait too fast for them is a speed violation ("auto" tried
+    free, then could not try shared or zero), not an error about the Nao's leg structure."""
+    k1 = load_robot("K1")
+    params = resolve_params(k1, str(gait_path("K1-rcssservermj.json")))
+    with pytest.raises(JointLimitError, match="speed limit"):
+        joint_trajectory(plan_walk(k1, params), hip_yaw_pitch="auto")
+    clamped = joint_trajectory(plan_walk(k1, params), clamp=True, hip_yaw_pitch="auto")
+    assert clamped.clamped and clamped.violations

@@ -317,6 +317,11 @@ def _first_within_limits(plan_or_traj, robot: Robot | None, clamp: bool) -> Join
             return joint_trajectory(plan_or_traj, robot, clamp=False, hip_yaw_pitch=mode)
         except JointLimitError as exc:
             first_error = first_error or exc
+        except GaitforgeError:
+            if mode == "free":
+                raise
+            # a held HipYawPitch needs Nao-structure legs (K1's are not): the exact IK's violations are the answer
+            break
     if clamp:
         return joint_trajectory(plan_or_traj, robot, clamp=True, hip_yaw_pitch="free")
     assert first_error is not None
