@@ -347,7 +347,7 @@ class PreviewPattern(PatternGenerator):
     def window_steps(self, first: bool) -> int:
         """How many steps after the current one the preview window reaches."""
         span = (self.rest_time if first else 0.0) + self.half_period + self.gains.horizon
-        return int(math.ceil(span / self.half_period)) + 1
+        return int(math.ceil(span / self.half_period))  # the last one's heel-off at or past the window's end
 
     def upcoming(self, planner: FootstepPlanner, step: Footstep, command: WalkCommand,
                  stop_from: tuple[float, float, float], first: bool) -> list[tuple[Footstep, bool]]:  # fmt: skip
