@@ -1,8 +1,8 @@
 """The walk engine: one motion core for every body (bitbots' quintic walk is the model).
 
-request → :mod:`~gaitforge.engine.footsteps` → :mod:`~gaitforge.engine.pattern`
-→ :mod:`~gaitforge.engine.stabiliser` → :mod:`~gaitforge.engine.leg_ik` → joint targets,
-each a small stage with one contract; :class:`WalkEngine` runs them.
+request → :mod:`~gaitforge.engine.footsteps` → :mod:`~gaitforge.engine.pattern` (the thesis' splines)
+or :mod:`~gaitforge.engine.preview_pattern` (ZMP preview control) → :mod:`~gaitforge.engine.stabiliser`
+→ :mod:`~gaitforge.engine.leg_ik` → joint targets, each a small stage with one contract; :class:`WalkEngine` runs them.
 
 The names are imported from their home modules on first use, so a command that needs one
 stage (the stabiliser's gains) does not load the pattern generator's SciPy splines.
@@ -27,6 +27,8 @@ _HOMES = {
     "leg_ik_for": "gaitforge.engine.leg_ik",
     "PatternFrame": "gaitforge.engine.pattern",
     "PatternGenerator": "gaitforge.engine.pattern",
+    "PreviewPattern": "gaitforge.engine.preview_pattern",
+    "PATTERNS": "gaitforge.engine.walk",
     "NO_SENSORS": "gaitforge.engine.sensors",
     "SensorGuard": "gaitforge.engine.sensors",
     "Sensors": "gaitforge.engine.sensors",
