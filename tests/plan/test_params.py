@@ -86,3 +86,17 @@ def test_validation_names_the_value(change, message):
     base.update(change)
     with pytest.raises(GaitParamsError, match=message):
         params_from_dict(base)
+
+
+def test_a_choice_in_extra_is_read_and_written_by_its_name(tmp_path):
+    robot = load_robot("nao")
+    params = params_from_dict({"extra": {"pattern": "preview", "heading_kp": 2}})
+    assert params.extra == {"pattern": 1.0, "heading_kp": 2.0}
+    assert params_from_dict({"extra": {"pattern": 1}}).extra["pattern"] == 1.0  # the index reads too
+    path = save_gait(tmp_path / "gait.json", robot, default_params(robot).replace(extra=params.extra))
+    assert json.loads(path.read_text())["params"]["extra"] == {"pattern": "preview", "heading_kp": 2.0}
+    assert resolve_params(robot, path).extra == params.extra
+    with pytest.raises(GaitParamsError, match=r"unknown pattern 'zmp' \(choose from spline, preview\)"):
+        params_from_dict({"extra": {"pattern": "zmp"}})
+    with pytest.raises(GaitParamsError, match="expected a finite number, got 'fast'"):
+        params_from_dict({"extra": {"heading_kp": "fast"}})

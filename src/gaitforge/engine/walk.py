@@ -38,12 +38,12 @@ from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import Stabiliser
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.feedback import BalanceGains
-from gaitforge.plan.params import GaitParams, validate
+from gaitforge.plan.params import EXTRA_CHOICES, GaitParams, validate
 from gaitforge.robot.schema import Robot
 
 EPS = 1e-9
 #: The pattern generators by name (``WalkEngine(..., pattern=...)``, a gait's ``extra["pattern"]``).
-PATTERNS = ("spline", "preview")
+PATTERNS = EXTRA_CHOICES["pattern"]
 
 
 @dataclass(frozen=True)
@@ -484,7 +484,8 @@ class WalkEngine:
 
 def pattern_choice(pattern: str | None, params: GaitParams) -> str:
     """``pattern``, else the gait's ``extra["pattern"]``, else "spline": a name of :data:`PATTERNS` or its index
-    0 / 1 (a gait file's ``extra`` holds numbers only); anything else is an :class:`UnknownChoiceError`."""
+    0 / 1 (``extra`` keeps a gait file's ``"pattern": "preview"`` as its index); anything else is an
+    :class:`UnknownChoiceError`."""
     value = pattern if pattern is not None else params.extra.get("pattern", "spline")
     if isinstance(value, str) and value in PATTERNS:
         return value

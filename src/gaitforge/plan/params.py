@@ -29,7 +29,9 @@ feedback           —       the closed-loop gains of the walk engine's
                            ankles and hips); all 0 = open loop, the planner
                            ignores them
 extra              —       named extra numbers for the engine: its walk
-                           limits ``limit_*``, ``heading_kp``, ``step_adjust``
+                           limits ``limit_*``, ``heading_kp``, ``step_adjust``;
+                           a choice of :data:`EXTRA_CHOICES` by name
+                           (``"pattern": "preview"``), kept as its index
 =================  ======  ===================================================
 
 Defaults come from the robot: a preset may state its own (``nao-thesis``
@@ -116,11 +118,32 @@ class GaitParams:
         return dataclasses.replace(self, feedback=BalanceGains())
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form."""
+        """JSON-ready form (a choice in ``extra`` by its name)."""
         data = dataclasses.asdict(self)
         data["key_times"] = list(self.key_times)
-        data["extra"] = dict(self.extra)
+        data["extra"] = {k: _choice_name(k, v) for k, v in self.extra.items()}
         return data
+
+
+#: Named choices a gait's ``extra`` may hold: key → names; the record keeps the name's index (extra is numbers).
+EXTRA_CHOICES: dict[str, tuple[str, ...]] = {"pattern": ("spline", "preview")}
+
+
+def _choice_name(key: str, value: float) -> float | str:
+    names = EXTRA_CHOICES.get(key)
+    if names is not None and float(value).is_integer() and 0 <= int(value) < len(names):
+        return names[int(value)]
+    return value
+
+
+def _extra_value(key: str, value: Any, where: str) -> float:
+    """A number of ``extra``, or a choice's name (:data:`EXTRA_CHOICES`) as its index."""
+    names = EXTRA_CHOICES.get(key)
+    if names is not None and isinstance(value, str):
+        if value not in names:
+            raise GaitParamsError(f"{where}: unknown {key} {value!r} (choose from {', '.join(names)})")
+        return float(names.index(value))
+    return _as_float(value, where)
 
 
 def _fields() -> dict[str, dataclasses.Field]:
@@ -151,7 +174,7 @@ def params_from_dict(data: Mapping[str, Any], where: str = "params") -> GaitPara
                 raise GaitParamsError(f"{where}.feedback: expected gains by name, got {value!r}")
             values[key] = BalanceGains.from_mapping(value, f"{where}.feedback")
         elif key == "extra":
-            extra = {str(k): _as_float(v, f"{where}.extra.{k}") for k, v in dict(value).items()}
+            extra = {str(k): _extra_value(str(k), v, f"{where}.extra.{k}") for k, v in dict(value).items()}
             legacy, values[key] = split_legacy_extra(extra)
             if legacy:  # a gait file from before the feedback record: its fb_* gains
                 values["feedback"] = BalanceGains.from_mapping(legacy, f"{where}.extra")
