@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -105,3 +107,28 @@ def test_a_leg_without_the_nao_structure_is_refused_in_one_line():
     with pytest.raises(GaitforgeError, match="K1") as info:
         PairedNaoIK(load_robot("K1"))
     assert "\n" not in str(info.value)
+
+
+def test_a_yaw_pitch_axis_with_an_x_component_takes_the_general_root():
+    """The Nao's HipYawPitch axes lie in the y–z plane (tan q1 = −A/B); an axis tilted forward takes the
+    general root of A cos q1 + B sin q1 = −C, still the closed form's."""
+    nao = load_robot("nao")
+    tilted = []
+    for joint in nao.joints:
+        axis = np.asarray(joint.axis, dtype=float) + np.array([0.3, 0.0, 0.0])
+        hyp = joint.name in ("LHipYawPitch", "RHipYawPitch")
+        tilted.append(dataclasses.replace(joint, axis=tuple(axis / np.linalg.norm(axis))) if hyp else joint)
+    robot = dataclasses.replace(nao, joints=tuple(tilted))
+    ik = PairedNaoIK(robot)
+    assert isinstance(ik.axis[0], float) and ik.axis[0] != 0.0
+    psi, ankle, pitch, yaw, world, rots, root_rot = _targets(robot, 30, 7)
+    trig = ik.rotation(pitch, yaw)
+    p, rel, _ = ik.hip_to_foot(ankle, trig)
+    got = ik.free_hip_yaw_pitch(p, trig)
+    q1 = 0.5 * (got[0] + got[1])
+    held = ik.held(rel, trig, q1)
+    for k, side in enumerate(("left", "right")):
+        free = closed_leg_ik(robot, side, world[k], rots[k], np.zeros(3), root_rot)[:, 0]
+        np.testing.assert_allclose(got[k], free, rtol=0, atol=1e-12)
+        want = held_leg_ik(robot, side, world[k], rots[k], np.zeros(3), q1, root_rot)
+        np.testing.assert_allclose(held[:, 6 * k : 6 * k + 6], want, rtol=0, atol=1e-12)

@@ -135,18 +135,19 @@ class NaoLegIK(_Ranges):
             return self.solve_general(frame)
         yaw = frame.hip_yaw
         c, s = np.cos(yaw), np.sin(yaw)
-        d = np.stack([frame.lankle, frame.rankle]) - frame.hip  # (2, n, 3): hip centre → ankle, world
+        d = np.array([frame.lankle, frame.rankle]) - frame.hip  # (2, n, 3): hip centre → ankle, world
         dx, dy = d[..., 0], d[..., 1]
         ox, _, oz = self.hip_offset
         ankle = [c * dx + s * dy + ox, c * dy - s * dx, d[..., 2] + oz]
-        trig = paired.rotation(np.stack([frame.lpitch, frame.rpitch]), np.stack([frame.lyaw, frame.ryaw]) - yaw)
+        trig = paired.rotation(np.array([frame.lpitch, frame.rpitch]), np.array([frame.lyaw, frame.ryaw]) - yaw)
         p, rel, pulled = paired.hip_to_foot(ankle, trig)
         self.pulled_in += pulled
+        low, high = self.hyp_range
         if _no_turn(frame):  # feet and trunk share one heading: the shared joint stays at 0
-            held = np.clip(np.zeros(len(frame)), *self.hyp_range)
+            held = np.clip(np.zeros(len(frame)), low, high)
         else:
             free = paired.free_hip_yaw_pitch(p, trig, frame.t)
-            held = np.clip(0.5 * (free[0] + free[1]), *self.hyp_range)
+            held = np.minimum(np.maximum(0.5 * (free[0] + free[1]), low), high)
         return self.clip(paired.held(rel, trig, held, frame.t))
 
     def solve_general(self, frame: PatternFrame) -> np.ndarray:

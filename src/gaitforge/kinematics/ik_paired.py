@@ -33,6 +33,7 @@ from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.robot.schema import SIDES, Robot
 
 PI, TAU = float(np.pi), float(2 * np.pi)
+LATERAL_TOL = (1.0 + 1e-9) ** 2  # d/ρ beyond 1 + 1e-9: out of reach sideways, as the one-leg solvers check
 
 
 def _pair(values) -> float | np.ndarray:
@@ -65,6 +66,17 @@ def _plus(x: np.ndarray | None, c: float | np.ndarray, like: np.ndarray | None =
     if x is None:
         x = np.zeros_like(like)
     return x + c if _nonzero(c) else x
+
+
+_OR, _MAX = np.logical_or.reduce, np.maximum.reduce  # the ufuncs' reduce: ndarray.any and .max add a Python layer
+
+
+def _any(x: np.ndarray) -> bool:
+    return bool(_OR(x, axis=None))
+
+
+def _max(x: np.ndarray) -> float:
+    return _MAX(x, axis=None)
 
 
 def _clip1(x: np.ndarray) -> np.ndarray:
@@ -115,6 +127,8 @@ class PairedNaoIK:
         signs = np.stack([m.signs for m in models], axis=1)[:, :, None]  # (5, 2, 1)
         self.signs = None if (signs == 1.0).all() else signs
         self.longest = _pair(reach * m.reach[1] for m in models)
+        self._minus_hip = [-h if _nonzero(h) else None for h in self.hip]
+        self._flat_ankle = not any(_nonzero(a) for a in self.ankle_point)
 
     # -- targets --------------------------------------------------------------------------------
     @staticmethod
@@ -127,19 +141,21 @@ class PairedNaoIK:
     def hip_to_foot(self, ankle, trig) -> tuple[list[np.ndarray], list[np.ndarray], int]:
         """(p, the ankle points from the hip point, how many were pulled in), all in the root frame:
         p is the hip point → the foot frame's origin (ankle − R·ankle_point), pulled within reach."""
-        cd, sd, ct, st, cs, ss = trig
-        a0, a1, a2 = self.ankle_point
-        rap = (_terms((a0, lambda: cd * ct), (-a1, sd), (a2, cs)), _terms((a0, lambda: sd * ct), (a1, cd), (a2, ss)),
-               _terms((-a0, st), (a2, ct)))  # fmt: skip  # R·ankle_point
-        rel = [_plus(ankle[i], -self.hip[i]) for i in range(3)]
-        p = [rel[i] if rap[i] is None else rel[i] - rap[i] for i in range(3)]
+        rel = [ankle[i] if h is None else ankle[i] + h for i, h in enumerate(self._minus_hip)]
+        if self._flat_ankle:  # the ankle point is the foot frame's origin: p = rel
+            p = rel
+        else:
+            cd, sd, ct, st, cs, ss = trig
+            a0, a1, a2 = self.ankle_point
+            rap = (a0 * cd * ct - a1 * sd + a2 * cs, a0 * sd * ct + a1 * cd + a2 * ss, a2 * ct - a0 * st)
+            p = [rel[i] - rap[i] for i in range(3)]
         length = np.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
         far = length > self.longest
-        if not far.any():
+        if not _any(far):
             return p, rel, 0
         scale = np.where(far, self.longest / np.maximum(length, 1e-300), 1.0)
         p = [v * scale for v in p]
-        rel = [np.where(far, p[i] if rap[i] is None else p[i] + rap[i], rel[i]) for i in range(3)]
+        rel = [np.where(far, p[i] if self._flat_ankle else p[i] + rap[i], rel[i]) for i in range(3)]
         return p, rel, int(far.sum())
 
     # -- the free HipYawPitch --------------------------------------------------------------------
@@ -151,24 +167,21 @@ class PairedNaoIK:
         hx = ct * (cd * px + sd * py) - st * pz  # h = Rᵀ p
         hy = cd * py - sd * px
         hz = cs * px + ss * py + ct * pz
-        rho = np.hypot(hy, hz)
-        gamma = np.arctan2(hz, hy)
-        ratio = self.lateral_free / np.maximum(rho, 1e-300)
-        spread6 = np.arccos(_clip1(ratio))
-        q6 = _nearest_zero(_wrap(-gamma - spread6), _wrap(spread6 - gamma))
-        c6, s6 = np.cos(q6), np.sin(q6)
+        # 1. Ankle roll: hy cos q6 − hz sin q6 = d, the root nearest 0 (c6, s6 from its half-angle tangent).
+        t6, lateral = self._root_near_zero(hy, -hz, self.lateral_free)
+        tt = t6 * t6
+        c6, s6 = (1.0 - tt) / (1.0 + tt), 2.0 * t6 / (1.0 + tt)
         rx, _, rz = self.roll
         ux, uz = _plus(hx, -rx), _plus(s6 * hy + c6 * hz, -rz)
-        self._cos_knee(ux, uz, ratio, times)  # only its reach check: q1 does not depend on the knee
+        self._cos_knee(ux, uz, lateral, times)  # only its reach check: q1 does not depend on the knee
         w = (-sd * c6 - cs * s6, cd * c6 - ss * s6, -ct * s6)  # Q e_y
         a = self.axis
         big_b = _plus(_terms((a[2], w[1]), (-a[1], w[2])), 0.0, like=w[0])  # −(a × w)_x
-        if _nonzero(a[0]):  # A cos q1 + B sin q1 = −C
-            cc = a[0] * _terms(*zip(a, w))
-            big_a = w[0] - cc
-            spread = np.arccos(_clip1(-cc / np.maximum(np.hypot(big_a, big_b), 1e-300)))
-        else:  # C = 0 (the Nao's axes): the roots are β ± π/2
-            big_a, spread = w[0], 0.5 * PI
+        if not _nonzero(a[0]):  # C = 0 (the Nao's axes): tan q1 = −A/B, the root in [−π/2, π/2]
+            return np.arctan2(np.where(big_b <= 0.0, w[0], -w[0]), np.abs(big_b))
+        cc = a[0] * _terms(*zip(a, w))  # A cos q1 + B sin q1 = −C
+        big_a = w[0] - cc
+        spread = np.arccos(_clip1(-cc / np.maximum(np.hypot(big_a, big_b), 1e-300)))
         beta = np.arctan2(big_b, big_a)
         return _nearest_zero(_wrap(beta + spread), _wrap(beta - spread))
 
@@ -182,11 +195,10 @@ class PairedNaoIK:
         (px, nx), (py, ny), (pz, nz) = both  # the ankle point and the sole's normal after the first joint
         rz = self.roll[2]
         ay, az = (py + rz * ny, pz + rz * nz) if _nonzero(rz) else (py, pz)
-        gamma = np.arctan2(az, ay)
-        ratio = self.lateral_held / np.maximum(np.hypot(ay, az), 1e-300)
-        spread = np.arccos(_clip1(ratio))
-        q2 = _nearest_zero(_wrap(gamma + spread), _wrap(gamma - spread))
-        c2, s2 = np.cos(q2), np.sin(q2)
+        # c2 ay + s2 az = d: the hip roll, the root nearest 0
+        t2, lateral = self._root_near_zero(ay, az, self.lateral_held)
+        tt = t2 * t2
+        q2, c2, s2 = 2.0 * np.arctan(t2), (1.0 - tt) / (1.0 + tt), 2.0 * t2 / (1.0 + tt)
         s6 = _clip1(-(c2 * ny + s2 * nz))
         c6 = np.sqrt(1.0 - s6 * s6)
         q6 = np.arctan2(s6, c6)
@@ -195,14 +207,16 @@ class PairedNaoIK:
         if _nonzero(rz):
             wz = rz * (1.0 - c6)
             gz, gx = gz - np.cos(theta) * wz, gx - np.sin(theta) * wz
-        q4 = _plus(np.arccos(_clip1(self._cos_knee(gx, gz, ratio, times))), self.delta)
+        q4 = _plus(np.arccos(_clip1(self._cos_knee(gx, gz, lateral, times))), self.delta)
         c4, s4 = np.cos(q4), np.sin(q4)
         (kz, kx), (nz_, nx_) = self.kc, self.nc
         bz = _plus(_terms((nz_, c4), (-nx_, s4)), kz)  # K + e^{i q4} N
         bx = _plus(_terms((nz_, s4), (nx_, c4)), kx)
         q3 = np.arctan2(gx * bz - gz * bx, gz * bz + gx * bx)
         q5 = _wrap(theta - q3 - q4)
-        out = np.array([np.broadcast_to(q1, q2.shape), q2, q3, q4, q5, q6])  # (6, 2, n)
+        out = np.empty((6,) + q2.shape)
+        out[0] = q1
+        out[1], out[2], out[3], out[4], out[5] = q2, q3, q4, q5, q6
         if self.signs is not None:
             out[1:] *= self.signs
         return out.transpose(2, 1, 0).reshape(q2.shape[1], 12)
@@ -210,10 +224,12 @@ class PairedNaoIK:
     def _first_joint(self, v: list[np.ndarray], q1: np.ndarray) -> list[np.ndarray]:
         """Rot(a, q1)ᵀ v = cos q1 · v − sin q1 · (a × v) + (1 − cos q1)(a · v) a (Rodrigues, a the unit
         axis), for any stack of vectors v (components first); v itself where q1 is 0 throughout."""
-        if not q1.any():
+        if not _any(q1):
             return v
         a = self.axis
-        c1, s1 = np.cos(q1), np.sin(q1)
+        full = np.empty(v[0].shape)
+        full[...] = q1  # the angles over every vector and leg: the products below need no broadcasting
+        c1, s1 = np.cos(full), np.sin(full)
         cross = (_terms((a[1], v[2]), (-a[2], v[1])), _terms((a[2], v[0]), (-a[0], v[2])),
                  _terms((a[0], v[1]), (-a[1], v[0])))  # fmt: skip
         along = (1.0 - c1) * _terms(*zip(a, v))
@@ -227,15 +243,32 @@ class PairedNaoIK:
             out.append(u)
         return out
 
-    def _cos_knee(self, dx, dz, ratio, times) -> np.ndarray:
+    @staticmethod
+    def _root_near_zero(a: np.ndarray, b: np.ndarray, d: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """tan(q/2) of the root q nearest 0 of a cos q + b sin q = d, and d² − (1 + 1e-9)² (a² + b²) (> 0:
+        the target out of reach sideways, d/ρ > 1 + 1e-9, as the one-leg solvers check).
+
+        With t = tan(q/2): (d + a) t² − 2 b t + (d − a) = 0, whose root of least |t| (q = 2 atan t: least |q|)
+        is t = (d − a) / (b + sgn(b) √(a² + b² − d²)) — the two roots γ ± acos(d/ρ) (γ = atan2(b, a),
+        ρ = |(a, b)|) of the one-leg solvers, without their wrapping. At the edge of the reach (d ≥ ρ) the
+        root is taken with the square root 0."""
+        rho2 = a * a + b * b
+        d2 = d * d
+        root = np.sqrt(np.maximum(rho2 - d2, 0.0))
+        den = b + np.copysign(root, b)
+        return (d - a) / (den + np.copysign(1e-300, den)), d2 - LATERAL_TOL * rho2
+
+    def _cos_knee(self, dx, dz, lateral, times) -> np.ndarray:
         """cos(q4 − δ) for the knee-to-ankle chord (dz, dx), by the law of cosines
-        (:func:`~gaitforge.kinematics.ik_closed_form._knee_angle`); a chord or a lateral ratio out of
-        reach raises, as there."""
+        (:func:`~gaitforge.kinematics.ik_closed_form._knee_angle`); a chord or a sideways target out of
+        reach (``lateral`` > 0, :meth:`_root_near_zero`) raises, as there."""
         chord2 = dz * dz + dx * dx
         cos_knee = (chord2 - self.knee_sq) / self.knee_den
-        bad = (np.abs(cos_knee) > 1.0 + 1e-9) | (np.abs(ratio) > 1.0 + 1e-9) | ~np.isfinite(cos_knee)
+        if _max(np.abs(cos_knee)) <= 1.0 + 1e-9 and _max(lateral) <= 0.0:  # (False with a NaN)
+            return cos_knee
+        bad = (np.abs(cos_knee) > 1.0 + 1e-9) | ~(lateral <= 0.0) | ~np.isfinite(cos_knee)
         if bad.any():
             k = int(np.flatnonzero(bad.any(axis=1))[0])
-            lateral = np.abs(np.broadcast_to(ratio, chord2.shape)[k])
-            _check_reach(self.models[k], self.robot, np.sqrt(chord2[k]), cos_knee[k], lateral, times)
+            ratio = np.where(lateral[k] > 0.0, 2.0, 0.0)  # only whether each sample is out of reach sideways
+            _check_reach(self.models[k], self.robot, np.sqrt(chord2[k]), cos_knee[k], ratio, times)
         return cos_knee
