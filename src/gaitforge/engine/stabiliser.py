@@ -129,7 +129,7 @@ class Stabiliser:
         # Per target with a non-zero gain: (pitch?, kp, kd, (left index, sign), (right index, sign)), so a
         # cycle's correction is a few float operations (NumPy's overhead on 2-vectors was most of its cost).
         self._terms = [(t.endswith("pitch"), self.kp[t], self.kd[t],
-                        *((int(i), float(g)) for i, g in zip(self.index[t], self.sign[t])))
+                        *(v for i, g in zip(self.index[t], self.sign[t]) for v in (int(i), float(g))))
                        for t in FEEDBACK if self.kp[t] != 0.0 or self.kd[t] != 0.0]  # fmt: skip
         self._active = gains.active
         self.reset()
@@ -146,10 +146,12 @@ class Stabiliser:
 
     def observe(self, sensors: Sensors, dt: float) -> None:
         """Update the attitude and heading estimates from this cycle's readings."""
-        if sensors.orientation is not None:
-            up = up_from_quaternion(sensors.orientation)
-            self.pitch, self.roll = attitude_from_up(up)
-            yaw = yaw_from_quaternion(sensors.orientation)
+        quat = sensors.orientation
+        if quat is not None:  # up_from_quaternion, attitude_from_up and yaw_from_quaternion, inline
+            w, x, y, z = quat
+            ux, uy, uz = 2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)
+            self.pitch, self.roll = math.atan2(-ux, uz), math.atan2(uy, uz)
+            yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         else:
             self._fuse(sensors, dt)
             if sensors.gyro is None:  # no heading without an orientation or a gyro: no heading feedback
@@ -206,16 +208,15 @@ class Stabiliser:
     def corrections(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) to add to the leg targets: the attitude PD on the stance legs."""
         out = [0.0] * self.n
-        if not self._active:
-            return np.array(out)
-        weights = _load_shares(sensors, planned_load)
+        weights = _load_shares(sensors, planned_load) if self._active else None
         if weights is None:
             return np.array(out)
-        wx, wy = (sensors.gyro[0], sensors.gyro[1]) if sensors.gyro is not None else (0.0, 0.0)
+        gyro = sensors.gyro
+        wx, wy = (gyro[0], gyro[1]) if gyro is not None else (0.0, 0.0)
         limit = self.max_correction
         pitch, roll = self.pitch, self.roll
         wl, wr = weights
-        for is_pitch, kp, kd, (il, sl), (ir, sr) in self._terms:
+        for is_pitch, kp, kd, il, sl, ir, sr in self._terms:
             u = kp * pitch + kd * wy if is_pitch else kp * roll + kd * wx
             left, right = sl * wl * u, sr * wr * u
             out[il] += limit if left > limit else (-limit if left < -limit else left)  # clipped to ±limit
