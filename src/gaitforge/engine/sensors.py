@@ -85,13 +85,11 @@ class SensorGuard:
         last = self._last
         for name, value in zip(_VECTOR_FIELDS, _vectors(sensors)):
             if value is not None:
-                for v in value:  # plain finite floats (v − v is 0 only then), inline: the common case
-                    if type(v) is not float or v - v != 0.0:
-                        break
-                else:
-                    last[name] = value
-                    continue
-                if _finite(value):  # an int, or a subclass of float
+                try:  # plain floats: their sum is a plain float, finite unless one is not (or it overflows)
+                    total = sum(value)
+                except TypeError:  # (not numbers: _finite says so)
+                    total = None
+                if (type(total) is float and total - total == 0.0) or _finite(value):
                     last[name] = value
                     continue
             if name in last:
