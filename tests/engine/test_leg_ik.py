@@ -237,3 +237,23 @@ def test_the_pulled_in_and_clipped_counts_accumulate():
     first = ik.pulled_in
     ik.solve(bad)
     assert ik.pulled_in == 2 * first == 4 * len(frame)
+
+
+@pytest.mark.parametrize("name", ["nao", "nao-simspark", "nao-thesis"])
+def test_the_paired_solve_is_the_one_leg_solvers_with_the_same_counts(name):
+    """NaoLegIK.solve (both legs at once, kinematics.ik_paired) against solve_general (one leg at a time):
+    the same angles to rounding and the same pulled-in and clipped counts — turning and side-stepping, walking
+    straight (HipYawPitch held at 0), and with feet pushed beyond the reach and the ranges."""
+    robot, frame = _frame(name)
+    engine = WalkEngine(robot, default_params(robot))
+    straight = run_open_loop(engine, lambda t: WalkCommand(0.05, 0.0, 0.0), 3.0, 0.02).frame
+    assert np.abs(straight.lyaw - straight.hip_yaw).max() < 1e-12  # (the held-at-0 path)
+    wild = dataclasses.replace(frame, lankle=frame.lankle + np.array([0.06, 0.08, 0.0]),
+                               rankle=frame.rankle - np.array([0.06, 0.08, 0.05]))  # fmt: skip
+    high = dataclasses.replace(frame, hip=frame.hip + np.array([0.0, 0.0, 0.15]))
+    for f in (frame, straight, wild, high):
+        paired, general = NaoLegIK(robot), NaoLegIK(robot)
+        got, want = paired.solve(f), general.solve_general(f)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        assert (paired.pulled_in, paired.clipped) == (general.pulled_in, general.clipped)
+    assert paired.pulled_in > 0 and NaoLegIK(robot).paired is not None

@@ -138,12 +138,15 @@ class NaoLegIK(_Ranges):
         d = np.array([frame.lankle, frame.rankle]) - frame.hip  # (2, n, 3): hip centre → ankle, world
         dx, dy = d[..., 0], d[..., 1]
         ox, _, oz = self.hip_offset
-        ankle = [c * dx + s * dy + ox, c * dy - s * dx, d[..., 2] + oz]
-        trig = paired.rotation(np.array([frame.lpitch, frame.rpitch]), np.array([frame.lyaw, frame.ryaw]) - yaw)
+        ankle = [c * dx + s * dy, c * dy - s * dx, d[..., 2] + oz]
+        if ox:
+            ankle[0] = ankle[0] + ox
+        feet_yaw = np.array([frame.lyaw, frame.ryaw]) - yaw  # relative to the trunk
+        trig = paired.rotation(np.array([frame.lpitch, frame.rpitch]), feet_yaw)
         p, rel, pulled = paired.hip_to_foot(ankle, trig)
         self.pulled_in += pulled
         low, high = self.hyp_range
-        if _no_turn(frame):  # feet and trunk share one heading: the shared joint stays at 0
+        if np.maximum.reduce(np.abs(feet_yaw), axis=None, initial=0.0) < 1e-9:  # _no_turn: the shared joint at 0
             held = np.clip(np.zeros(len(frame)), low, high)
         else:
             free = paired.free_hip_yaw_pitch(p, trig, frame.t)
