@@ -16,6 +16,7 @@ from gaitforge.jobs.rollout_runs import (
     check_eval_duration,
     check_seed_and_budget,
     compare_to_checkpoint,
+    confirm_top,
     new_optimizer,
     result_lines,
     summary_fields,
@@ -117,3 +118,37 @@ def test_before_after_files_and_the_summary_in_order(nao, tmp_path):
     lines = result_lines({**fields, "after": after}, (("speed_mps", 8, 3), ("falls", 5, 0)), tmp_path)
     assert lines[0] == f"  before           {params.step_length:>8.3f}      0"
     assert len(lines) == 2  # no note, not interrupted
+
+
+def test_confirm_top_walks_the_elite_and_calls_the_one_that_fell_least_then_was_fastest_best(nao, tmp_path):
+    robot, params = nao
+    box = _box(params)
+    opt = new_optimizer("random", box, params, seed=1, candidates=24, rollouts=2)
+    while not opt.done:
+        X = opt.ask()
+        opt.tell(X, X[:, 0])  # the search likes long steps
+    elite = opt.elite
+    # the walks: the search's best falls; its 3rd is the fastest of those that stand
+    falls = {round(float(x[0]), 12): (1 if r == 0 else 0) for r, (_, x) in enumerate(elite)}
+    speed = {round(float(x[0]), 12): (9.0 if r in (0, 2) else 1.0 - 0.01 * r) for r, (_, x) in enumerate(elite)}
+
+    def evaluate(score, gait, duration, seed):
+        key = round(gait.step_length, 12)
+        return {"speed_mps": speed.get(key, 0.5), "falls": falls.get(key, 0), "steps": 10}
+
+    config = {"seed": 2, "eval_duration": 7.0, "optimizer": "random", "objective": "sim-speed", "budget": 48,
+              "robot": "nao", "settings": {"rollouts": 2}, "confirm_top": 4}
+    _, _, after, _ = write_before_after(tmp_path, robot, params, _Score(params), opt, config, False, evaluate)
+    assert after["confirmed_rank"] == 2 and [row["rank"] for row in after["confirmed"]] == [0, 1, 2, 3]
+    assert [row["falls"] for row in after["confirmed"]] == [1, 0, 0, 0]
+    assert after["search_score"] == elite[2][0]
+    best = json.loads((tmp_path / "best_gait.json").read_text())["params"]
+    assert best["step_length"] == pytest.approx(elite[2][1][0])
+    fields = summary_fields(opt, config, SerialBackend(), wall_s=2.0, eval_s=1.0, interrupted=False, resumed_at=None,
+                            before=after, after=after)
+    lines = result_lines({**fields, "after": after}, (("speed_mps", 8, 3),), tmp_path)
+    assert sum("<- best_gait.json" in line for line in lines) == 1 and "confirm #3" in lines[-2]
+    assert confirm_top(argparse.Namespace(confirm_top=None), {"confirm_top": 3}) == 3
+    assert confirm_top(argparse.Namespace(confirm_top=None), None) == 0
+    with pytest.raises(GaitforgeError, match="--confirm-top must be a whole number from 0 to 8, got 9"):
+        confirm_top(argparse.Namespace(confirm_top=9), None)

@@ -253,3 +253,29 @@ def test_objective_returning_the_wrong_shape(box) -> None:
     p = Problem(lambda X: np.zeros(3), box, "broken")
     with pytest.raises(GaitforgeError, match=r"objective returned scores of shape \(3,\), expected \(40,\)"):
         run(p, make_optimizer("pso", box, seed=0, budget=400), progress=False)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_the_elite_is_the_best_distinct_candidates_and_resumes(name, box) -> None:
+    opt = make_optimizer(name, box, budget=60, popsize=12, seed=3)
+    seen = []
+    while not opt.done:
+        X = opt.ask()
+        scores = -np.sum(X**2, axis=1)
+        scores[0] = np.nan  # a failed candidate is never elite
+        opt.tell(X, scores)
+        seen += [(s, tuple(x)) for s, x in zip(scores, X) if np.isfinite(s)]
+    elite = opt.elite
+    assert len(elite) == base_module.ELITE
+    best_seen = sorted({x: s for s, x in seen}.items(), key=lambda kv: -kv[1])[: base_module.ELITE]
+    assert [s for s, _ in elite] == pytest.approx([s for _, s in best_seen])
+    assert elite[0][0] == opt.best_score and np.array_equal(elite[0][1], opt.best_x)
+    assert len({tuple(x) for _, x in elite}) == len(elite)
+    again = make_optimizer(name, box, budget=60, popsize=12, seed=3)
+    again.load_state_dict(json.loads(json.dumps(opt.state_dict())))
+    assert [(s, x.tolist()) for s, x in again.elite] == [(s, x.tolist()) for s, x in elite]
+    state = opt.state_dict()
+    del state["elite"]  # a checkpoint written before the elite was kept: its best alone
+    old = make_optimizer(name, box, budget=60, popsize=12, seed=3)
+    old.load_state_dict(state)
+    assert len(old.elite) == 1 and np.array_equal(old.elite[0][1], opt.best_x)

@@ -49,6 +49,7 @@ from gaitforge.jobs.rollout_runs import (
     check_eval_duration,
     check_seed_and_budget,
     compare_to_checkpoint,
+    confirm_top,
     new_optimizer,
     result_lines,
     summary_fields,
@@ -84,7 +85,8 @@ _SIM_ONLY = ("push", "weights", "ignore_speed_limits")
 def add_server_arguments(parser: argparse.ArgumentParser) -> None:
     """The server objective's own options (it shares --backend, --workers, --horizon... with sim-*)."""
     group = parser.add_argument_group("server objectives (--objective server-speed; also --backend, --workers, "
-                                      "--address, --param-bounds, --horizon, --rollouts, --eval-duration)")
+                                      "--address, --param-bounds, --horizon, --rollouts, --eval-duration, "
+                                      "--confirm-top)")
     group.add_argument("--server", choices=("rcssserver3d", "rcssservermj"), default=None,
                        help="the server each worker launches (default rcssserver3d)")
     group.add_argument("--closed-loop", action="store_true", default=None,
@@ -172,6 +174,7 @@ def _setup(args: argparse.Namespace):
         "settings": settings.to_dict(),
         "eval_duration": eval_duration,
         "closed_loop": closed_loop,
+        "confirm_top": confirm_top(args, saved),
     }
     if checkpoint is not None:
         compare_to_checkpoint(saved, config, SERVER_CONFIG_KEYS, str(args.resume))

@@ -48,6 +48,7 @@ from gaitforge.jobs.rollout_runs import (
     check_eval_duration,
     check_seed_and_budget,
     compare_to_checkpoint,
+    confirm_top,
     new_optimizer,
     result_lines,
     summary_fields,
@@ -109,6 +110,9 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> None:
                        help="sim-mix weights, e.g. speed=1,stability=10,energy=0.05 (the defaults)")
     group.add_argument("--eval-duration", type=float, metavar="S",
                        help=f"seconds of the before/after walks (default {SIM_DEFAULTS['eval_duration']:g})")
+    group.add_argument("--confirm-top", type=int, metavar="K",
+                       help="walk the search's K best candidates for --eval-duration s each and call the one with "
+                       "the fewest falls, then the fastest, best (default 0: the best score)")
 
 
 def wants_sim(args: argparse.Namespace) -> bool:
@@ -119,7 +123,7 @@ def wants_sim(args: argparse.Namespace) -> bool:
     sim = objective in SIM_OBJECTIVES
     if not sim:
         for flag in ("backend", "address", "workers", "param_bounds", "horizon", "rollouts", "push", "weights",
-                     "eval_duration", "ignore_speed_limits"):
+                     "eval_duration", "ignore_speed_limits", "confirm_top"):
             if getattr(args, flag, None) is not None:
                 raise GaitforgeError(f"--{flag.replace('_', '-')} is for the physics objectives "
                                      f"({', '.join(SIM_OBJECTIVES)})")
@@ -188,6 +192,7 @@ def _setup(args: argparse.Namespace):
         "params": params.to_dict(),
         "settings": settings.to_dict(),
         "eval_duration": eval_duration,
+        "confirm_top": confirm_top(args, saved),
     }
     if checkpoint is not None:
         compare_to_checkpoint(saved, config, SIM_CONFIG_KEYS, str(args.resume))

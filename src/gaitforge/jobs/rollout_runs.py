@@ -31,7 +31,8 @@ from gaitforge.plan.params import GaitParams, save_gait
 from gaitforge.robot.schema import Robot
 
 __all__ = ["CMA_SIGMA0", "POPSIZE", "check_backend_options", "check_eval_duration", "check_seed_and_budget",
-           "compare_to_checkpoint", "new_optimizer", "result_lines", "summary_fields", "write_before_after"]
+           "compare_to_checkpoint", "confirm_top", "confirmed_best", "new_optimizer", "result_lines", "summary_fields",
+           "write_before_after"]
 
 #: Swarm / random-search population (CMA-ES: cma's default 4 + 3 ln d, 10 for the 10 default parameters).
 POPSIZE = 12
@@ -64,6 +65,18 @@ def check_eval_duration(seconds: float) -> float:
     if not (math.isfinite(seconds) and 0 < seconds <= 100_000):
         raise GaitforgeError(f"--eval-duration must be in (0, 100000] s, got {seconds}")
     return seconds
+
+
+def confirm_top(args: argparse.Namespace, saved: Mapping[str, Any] | None) -> int:
+    """``--confirm-top K`` (0 … :data:`~gaitforge.optimize.base.ELITE`), else the resumed run's, else 0."""
+    from gaitforge.optimize.base import ELITE  # noqa: PLC0415
+
+    value = getattr(args, "confirm_top", None)
+    if value is None:
+        return int((saved or {}).get("confirm_top") or 0)
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= ELITE:
+        raise GaitforgeError(f"--confirm-top must be a whole number from 0 to {ELITE}, got {value}")
+    return value
 
 
 def compare_to_checkpoint(saved: Mapping[str, Any], config: Mapping[str, Any], keys: Sequence[str],
@@ -112,9 +125,8 @@ def write_before_after(out: Path, robot: Robot, params: GaitParams, score: Any, 
     before["inside_bounds"] = bool(optimizer.bounds.contains(vector_of(params, optimizer.bounds.names))[0])
     after = None
     if optimizer.best_x is not None:
-        best = score.params(optimizer.best_x)
-        after = evaluate(score, best, duration, eval_seed)
-        after["search_score"] = float(optimizer.best_score)
+        top = int(config.get("confirm_top") or 0)
+        best, after = confirmed_best(score, optimizer, evaluate, duration, eval_seed, top)
         save_gait(out / "best_gait.json", robot, best)
         files.append("best_gait.json")
     else:
@@ -125,6 +137,38 @@ def write_before_after(out: Path, robot: Robot, params: GaitParams, score: Any, 
         write_convergence_png(out / "convergence.png", optimizer.history, config)
         files.append("convergence.png")
     return files, before, after, eval_s
+
+
+def confirmed_best(score: Any, optimizer: Optimizer, evaluate: Callable[[Any, GaitParams, float, int], dict[str, Any]],
+                   duration: float, seed: int, top: int) -> tuple[GaitParams, dict[str, Any]]:
+    """The gait to call best, and its walk of ``duration`` s (the summary's ``after``).
+
+    ``top`` = 0: the search's best. Otherwise each of the search's ``top`` best distinct candidates
+    (:attr:`~gaitforge.optimize.base.Optimizer.elite`) is walked for ``duration`` s and the one with the
+    fewest falls, then the highest speed, is best (a search's best score over short roll-outs is often a
+    lucky one: docs/rcss.md); ``after["confirmed"]`` lists every walk, ``after["confirmed_rank"]`` the chosen
+    one's rank in the search (0: its best).
+    """
+    if top <= 0:
+        best = score.params(optimizer.best_x)
+        after = evaluate(score, best, duration, seed)
+        after["search_score"] = float(optimizer.best_score)
+        return best, after
+    walks = []
+    for rank, (search_score, x) in enumerate(optimizer.elite[:top]):
+        params = score.params(x)
+        walk = evaluate(score, params, duration, seed)
+        walk["search_score"] = float(search_score)
+        walks.append((rank, params, walk))
+    walked = [w for w in walks if w[2].get("falls") is not None and w[2].get("speed_mps") is not None]
+    rank, best, after = min(walked or walks, key=lambda w: (w[2].get("falls") or 0, -(w[2].get("speed_mps") or 0.0),
+                                                            w[0]))  # fmt: skip
+    after = dict(after)
+    after["confirmed_rank"] = rank
+    after["confirmed"] = [{"rank": r, "search_score": w["search_score"], "falls": w.get("falls"),
+                           "speed_mps": w.get("speed_mps"), "steps": w.get("steps"),
+                           "vector": w.get("vector")} for r, _, w in walks]  # fmt: skip
+    return best, after
 
 
 def summary_fields(optimizer: Optimizer, config: Mapping[str, Any], backend: Backend, *, wall_s: float,
@@ -183,6 +227,10 @@ def result_lines(summary: Mapping[str, Any], columns: Sequence[tuple[str, int, i
     for point in (before, after):
         if point and point.get("reason"):
             lines.append(f"  note: {point['reason']}")
+    for row in (after or {}).get("confirmed") or ():
+        chosen = "  <- best_gait.json" if row["rank"] == after.get("confirmed_rank") else ""
+        lines.append(f"  confirm #{row['rank'] + 1} (search {cell(row, 'search_score', 4)}): "
+                     f"{cell(row, 'speed_mps', 3)} m/s, {cell(row, 'falls', 0)} falls{chosen}")
     if summary["interrupted"]:
         lines.append(f"  best so far written; continue with: gaitforge optimize --resume {out}")
     return lines

@@ -48,6 +48,8 @@ __all__ = [
 ]
 
 STATE_FORMAT = "gaitforge.optimize.state/1"
+#: How many of the best distinct candidates an optimiser keeps (:attr:`Optimizer.elite`).
+ELITE = 8
 
 
 # -- JSON helpers ---------------------------------------------------------------
@@ -170,6 +172,7 @@ class Optimizer(ABC):
         self.history: list[Generation] = []
         self._best_x: np.ndarray | None = None
         self._best_score = -math.inf
+        self._elite: list[tuple[float, np.ndarray]] = []  # the ELITE best distinct candidates, best first
         self._pending: np.ndarray | None = None
 
     # -- read-only views ---------------------------------------------------------
@@ -196,6 +199,12 @@ class Optimizer(ABC):
     def best_score(self) -> float:
         """Its score; −inf before the first ``tell`` or while every score was non-finite."""
         return self._best_score
+
+    @property
+    def elite(self) -> list[tuple[float, np.ndarray]]:
+        """The :data:`ELITE` best distinct candidates seen (score, x copy), best first (ties: the earlier);
+        a noisy score's best is often lucky, so a run may walk these again before it names one best."""
+        return [(score, x.copy()) for score, x in self._elite]
 
     # -- ask / tell --------------------------------------------------------------
     def ask(self) -> np.ndarray:
@@ -237,9 +246,19 @@ class Optimizer(ABC):
         k = int(np.argmax(s))  # first of equal maxima: ties keep the earlier particle
         if self._best_x is None or s[k] > self._best_score:
             self._best_x, self._best_score = X[k].copy(), float(s[k])
+        self._keep_elite(X, s)
         finite = s[np.isfinite(s)]
         mean = float(finite.mean()) if finite.size else -math.inf
         self.history.append(Generation(self.evaluations, self._best_score, mean))
+
+    def _keep_elite(self, X: np.ndarray, s: np.ndarray) -> None:
+        elite = self._elite
+        for x, score in zip(X, s):
+            if not math.isfinite(score) or any(np.array_equal(x, e) for _, e in elite):
+                continue
+            elite.append((float(score), x.copy()))
+        elite.sort(key=lambda item: -item[0])  # stable: equal scores keep their order
+        del elite[ELITE:]
 
     # -- checkpointing -------------------------------------------------------------
     def state_dict(self) -> dict[str, Any]:
@@ -256,6 +275,7 @@ class Optimizer(ABC):
             "generation": self.generation,
             "best_x": None if self._best_x is None else self._best_x.tolist(),
             "best_score": encode_floats(self._best_score),
+            "elite": [[score, x.tolist()] for score, x in self._elite],
             "history": [g.to_json() for g in self.history],
             "pending": None if self._pending is None else self._pending.tolist(),
             "algorithm": self._state(),
@@ -280,6 +300,11 @@ class Optimizer(ABC):
         self.generation = int(state["generation"])
         self._best_x = None if state["best_x"] is None else np.asarray(state["best_x"], dtype=float)
         self._best_score = float(decode_floats(state["best_score"]))
+        # a checkpoint from before the elite was kept: its best alone
+        elite = state.get("elite")
+        if elite is None and self._best_x is not None and math.isfinite(self._best_score):
+            elite = [[self._best_score, self._best_x.tolist()]]
+        self._elite = [(float(score), np.asarray(x, dtype=float)) for score, x in (elite or [])]
         self.history = [Generation.from_json(row) for row in state["history"]]
         self._pending = None if state["pending"] is None else np.asarray(state["pending"], dtype=float)
         self._load_state(state["algorithm"])
