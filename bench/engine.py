@@ -1,6 +1,6 @@
 """The walk engine's cost per control cycle, and the MuJoCo loop with the engine against raw ``mj_step``.
 
-    .venv/bin/python bench/engine.py [--repeats 3] [--seconds 30]
+    .venv/bin/python bench/engine.py [--repeats 3] [--seconds 30] [--mujoco-only]
 
 Prints, for each robot (nao, nao-simspark, K1): the mean wall and CPU time
 (``time.process_time``: this box is shared, so the CPU time is the steadier
@@ -18,7 +18,9 @@ Last, the simulated seconds per CPU second (and per wall second) of the MuJoCo l
 ``--repeats`` interleaved runs: a bare ``mj_step`` loop (no Python per
 physics step), the simulator playing a constant pose (``raw``: the runner's
 per-step bookkeeping, no controller), the fixed-program player, and the walk
-engine, and the engine's ratio to raw (and to the bare loop).
+engine, and the engine's ratio to raw (and to the bare loop); beside them, the median over the rounds of
+each engine run against the raw run just before it, and the engine's extra CPU µs per control tick (a load
+that drifts between rounds moves both runs of a pair). ``--mujoco-only`` prints that table alone.
 Goals (issues 11, 13): engine step ≤ 0.2 ms mean; the step stabiliser and the
 preview step ≤ 0.1 ms extra per cycle; MuJoCo loop with the engine ≥ 80 % of
 raw ``mj_step``.
@@ -110,9 +112,11 @@ def bare_run(sim: Simulator, pose: np.ndarray, seconds: float) -> None:
         mujoco.mj_step(m, d, nstep=sim.substeps)
 
 
-def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> dict[str, tuple[float, float]]:
+def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> dict[str, tuple[float, ...]]:
     """{bare mj_step, raw, program, engine: (simulated s per CPU s, per wall s)}, each the best of ``repeats``
-    interleaved runs."""
+    interleaved runs; and ``pairs``: (the median over the rounds of engine/raw per CPU s, of the engine's extra
+    CPU µs per control tick over raw), each round's engine run against the raw run just before it (a load that
+    drifts between rounds moves both)."""
     robot = gf.load_robot(robot_name)
     params = gf.default_params(robot)
     sim = Simulator(robot)
@@ -123,7 +127,7 @@ def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> dict[str, tup
     command = WalkCommand(2 * params.step_length / params.period)
     rates: dict[str, list[tuple[float, float]]] = {k: [] for k in ("bare", "raw", "program", "engine")}
     for _ in range(repeats):
-        for player in rates:
+        for player in ("bare", "program", "raw", "engine"):  # the engine right after raw: their ratio is paired
             c0, t0 = time.process_time(), time.perf_counter()
             if player == "bare":
                 bare_run(sim, pose, seconds + 1.0)  # the runs below settle 1 s first
@@ -135,25 +139,38 @@ def mujoco_rates(robot_name: str, seconds: float, repeats: int) -> dict[str, tup
                 drive(sim, WalkEngine(robot, params, gains=DEFAULT_GAINS), command, seconds)
             cpu, wall = time.process_time() - c0, time.perf_counter() - t0
             rates[player].append(((seconds + 1.0) / cpu, (seconds + 1.0) / wall))
-    return {k: (max(r[0] for r in v), max(r[1] for r in v)) for k, v in rates.items()}
+    out: dict[str, tuple[float, ...]] = {k: (max(r[0] for r in v), max(r[1] for r in v)) for k, v in rates.items()}
+    ticks = (seconds + 1.0) / sim.control_dt
+    ratios = [e[0] / r[0] for e, r in zip(rates["engine"], rates["raw"])]
+    extra = [(1.0 / e[0] - 1.0 / r[0]) * (seconds + 1.0) / ticks * 1e6 for e, r in zip(rates["engine"], rates["raw"])]
+    out["pairs"] = (float(np.median(ratios)), float(np.median(extra)))
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="runs of each case; the best is printed (3)")
     parser.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per MuJoCo run (30)")
+    parser.add_argument("--mujoco-only", action="store_true", help="only the MuJoCo loop's rates")
     args = parser.parse_args()
-    print("walk engine, one 20 ms cycle (ms), best of", args.repeats, "[goal: mean <= 0.2]")
+    if not args.mujoco_only:
+        engine_costs(args.repeats)
+    mujoco_table(args.seconds, args.repeats)
+
+
+def engine_costs(repeats: int) -> None:
+    """The engine's cycle, the step stabiliser's and the preview step's extra (the first two tables)."""
+    print("walk engine, one 20 ms cycle (ms), best of", repeats, "[goal: mean <= 0.2]")
     print("  robot         commands          wall mean  CPU mean  p99 wall")
     for name in ("nao", "nao-simspark", "K1"):
         for random in (False, True):
-            mean, cpu, p99, _ = best([engine_cost(name, random) for _ in range(args.repeats)])
+            mean, cpu, p99, _ = best([engine_cost(name, random) for _ in range(repeats)])
             label = "random commands" if random else "straight"
             print(f"  {name:13s} {label:16s} {mean:9.3f} {cpu:9.3f} {p99:9.3f}")
     print("extra CPU ms per 20 ms cycle over the plain engine, same process, interleaved [goal: <= 0.1]")
     for name in ("nao", "nao-simspark"):
         plain, stepper, pushes = [], [], 0
-        for _ in range(args.repeats):
+        for _ in range(repeats):
             plain.append(engine_cost(name, False)[1])
             *_, cpu, _, pushes = engine_cost(name, False, step_adjust=True)
             stepper.append(cpu)
@@ -163,22 +180,31 @@ def main() -> None:
             f"median (runs {min(extra):+.3f} .. {max(extra):+.3f}; plain {min(plain):.3f}, with it "
             f"{min(stepper):.3f})"
         )
-        preview = [preview_cost(name) for _ in range(args.repeats)]
+        preview = [preview_cost(name) for _ in range(repeats)]
         print(
             f"  {name:13s} preview controller step: {min(preview):.3f} ms per cycle (best; the engine cannot run "
             f"the preview pattern, this is its online law alone)"
         )
+
+
+def mujoco_table(seconds: float, repeats: int) -> None:
+    """The MuJoCo loop's rates (the last table)."""
     print(
-        f"MuJoCo loop, simulated s per CPU s (and per wall s), best of {args.repeats} interleaved {args.seconds:g} s "
-        "runs [goal: engine/raw >= 0.80]"
+        f"MuJoCo loop, simulated s per CPU s (and per wall s), best of {repeats} interleaved {seconds:g} s "
+        "runs [goal: engine/raw >= 0.80]; paired: the median over the rounds of each engine run against the raw "
+        "run before it, and the engine's extra CPU µs per control tick"
     )
-    print("  robot          bare mj_step  raw   program  engine  engine/raw  engine/bare  (wall: engine/raw, /bare)")
+    print("  robot          bare mj_step  raw   program  engine  engine/raw  engine/bare  (wall: engine/raw, /bare)"
+          "  paired engine/raw, extra µs/tick")  # fmt: skip
     for name in ("nao", "nao-simspark"):
-        rates = mujoco_rates(name, args.seconds, args.repeats)
-        (bare, bare_w), (raw, raw_w), (program, _), (engine, engine_w) = (rates[k] for k in rates)
+        rates = mujoco_rates(name, seconds, repeats)
+        (bare, bare_w), (raw, raw_w), (program, _), (engine, engine_w) = (rates[k] for k in ("bare", "raw", "program",
+                                                                                             "engine"))  # fmt: skip
+        ratio, extra = rates["pairs"]
         print(
             f"  {name:13s} {bare:10.1f} {raw:7.1f} {program:8.1f} {engine:7.1f} {engine / raw:10.2f} "
             f"{engine / bare:11.2f}   ({engine_w / raw_w:.2f}, {engine_w / bare_w:.2f})"
+            f"                {ratio:.2f}, {extra:.0f}"
         )
 
 
