@@ -155,3 +155,41 @@ def test_after_a_fall_the_command_source_time_goes_on(nao, nao_sim, params):
     assert backwards.size == 0, (
         f"the command time went back from {seen[backwards[0]]:.2f} s to {seen[backwards[0] + 1]:.2f} s"
     )
+
+
+def test_the_driver_reads_the_body_as_pose_and_the_sensor_names_say(nao, nao_sim, params):
+    """Each tick the engine gets the model's sensors (imu_gyro, imu_acc, imu_quat, imu_vel, the sole
+    touches) and the command source the torso's pose in the first start's frame: to the bit what
+    ``EngineDriver.pose`` and a plain read of ``data.sensordata`` by name give (the driver keeps its views
+    of the data and the start frame's cos and sin instead)."""
+    engine = WalkEngine(nao, params, gains=DEFAULT_GAINS)
+    m = nao_sim.model
+    read = lambda data, name: tuple(float(v) for v in data.sensor(name).data)  # noqa: E731
+    got, want = [], []
+    step = engine.step
+
+    def spy(dt, command, sensors):
+        got.append(sensors)
+        return step(dt, command, sensors)
+
+    engine.step = spy
+    poses: list[tuple[float, float, float]] = []
+
+    def source(t, pose):
+        poses.append((pose.x, pose.y, pose.yaw))
+        return WalkCommand(0.05, 0.0, 0.1)
+
+    def after(tick, data):  # after the driver, before the tick's physics: the same data it read
+        if nao_sim.program_tick >= 0:
+            force = (read(data, "left_touch")[0], read(data, "right_touch")[0])
+            want.append(((read(data, "imu_gyro"), read(data, "imu_acc"), read(data, "imu_quat"), force,
+                          read(data, "imu_vel")), driver.pose(data)))  # fmt: skip
+
+    driver = EngineDriver(nao_sim, engine, source)
+    nao_sim.run(driver.program(), 3.0, control=chain(driver, after))
+    assert len(got) == len(want) == len(poses) > 100 and m.nsensor >= 6
+    for sensors, (values, _) in zip(got, want):
+        assert (sensors.gyro, sensors.accel, sensors.orientation, sensors.foot_force, sensors.velocity) == values
+        assert sensors.joints == {}
+    assert poses == [(p.x, p.y, p.yaw) for _, p in want] == driver.pose_log
+    assert abs(poses[-1][2]) > 0.05  # it turned: the heading is the start frame's
