@@ -21,13 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitforge.engine.cartesian import to_cartesian  # noqa: F401 - re-exported here, where callers find it
 from gaitforge.engine.command import STOP, WalkCommand
 from gaitforge.engine.footsteps import ORIGIN, Pose2
 from gaitforge.engine.pattern import PatternFrame
 from gaitforge.engine.walk import WalkEngine
-from gaitforge.plan.knee import knee_positions
 from gaitforge.plan.params import GaitParams
-from gaitforge.plan.trajectory import CartesianTrajectory
 from gaitforge.robot.schema import Robot
 
 Schedule = Callable[[float], WalkCommand]
@@ -77,33 +76,6 @@ def straight_walk(robot: Robot, params: GaitParams, **engine_options) -> Offline
             break
         walks.append(run_open_loop(engine, lambda t: STOP, params.period / 2, params.dt))
     return join_walks(walks)
-
-
-def to_cartesian(robot: Robot, frame: PatternFrame) -> CartesianTrajectory:
-    """The pattern as the planner's Cartesian trajectory (thesis frame: origin midway between the heels).
-
-    The hip points are the hip centre ± W_hip/2 across the hip's heading; knees by the two-link geometry.
-    """
-    g = robot.leg_geometry()
-    shift = np.array([g.foot.heel, 0.0, 0.0])
-    hip = frame.hip + shift
-    across = np.column_stack([-np.sin(frame.hip_yaw), np.cos(frame.hip_yaw), np.zeros(len(frame))]) * g.hip_width / 2
-    lhip, rhip = hip + across, hip - across
-    lankle, rankle = frame.lankle + shift, frame.rankle + shift
-    return CartesianTrajectory(
-        t=frame.t,
-        hip=hip,
-        lhip=lhip,
-        rhip=rhip,
-        lknee=knee_positions(lhip, lankle, g.thigh, g.shank, times=frame.t, side="left"),
-        rknee=knee_positions(rhip, rankle, g.thigh, g.shank, times=frame.t, side="right"),
-        lankle=lankle,
-        rankle=rankle,
-        lfoot_pitch=frame.lpitch,
-        rfoot_pitch=frame.rpitch,
-        lcontact=frame.lcontact,
-        rcontact=frame.rcontact,
-    )
 
 
 def play_commands(robot: Robot, params: GaitParams, source: Callable[[float, Pose2], WalkCommand],

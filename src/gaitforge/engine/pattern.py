@@ -139,7 +139,8 @@ def _c1_spline(t, y, velocity: tuple[float, float], acceleration: tuple[float, f
 
 
 #: The hip's yaw track of a segment: unused (the trunk's heading bisects the feet's), kept at 0.
-_ZERO = c2_spline([0.0, 1.0], [0.0, 0.0], (0.0, 0.0), (0.0, 0.0))
+#: The zero track (0 at every time, with its rates): a hip axis or yaw that does not move.
+ZERO_TRACK = c2_spline([0.0, 1.0], [0.0, 0.0], (0.0, 0.0), (0.0, 0.0))
 
 
 class HipSegment:
@@ -228,7 +229,7 @@ class PatternGenerator:
         self._side_open = 0.0  # how much wider than W the last step's side step left the feet (toward its swing)
 
     def _rest_segment(self, t0: float, pose: Pose2) -> HipSegment:
-        return HipSegment(t0, math.inf, pose, _ZERO, _ZERO, _ZERO)
+        return HipSegment(t0, math.inf, pose, ZERO_TRACK, ZERO_TRACK, ZERO_TRACK)
 
     def stand_pose(self) -> Pose2:
         """Where the hip rests when the two feet are where they are now: over the soles' centre."""
@@ -315,7 +316,7 @@ class PatternGenerator:
         if recover and not last:
             y_knots, y_values = [0.0, k_apex, end], [sy[0], y_values[2], y_end[0]]
         y = spline(y_knots, y_values, (sy[1], y_end[1]), (sy[2], y_end[2]))
-        yaw = _ZERO
+        yaw = ZERO_TRACK
         self.segment = HipSegment(t0, end, frame, x, y, yaw)
         self.standing = False
         return self.segment

@@ -56,9 +56,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PPoly
 
+from gaitforge.engine.cartesian import to_cartesian
 from gaitforge.engine.command import STOP, WalkCommand
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, corner_list
-from gaitforge.engine.pattern import _ZERO, HipSegment, PatternFrame, PatternGenerator
+from gaitforge.engine.pattern import ZERO_TRACK, HipSegment, PatternFrame, PatternGenerator
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.preview import HORIZON, preview_continue, preview_gains
@@ -285,7 +286,6 @@ _OFFSETS: dict[tuple, tuple[np.ndarray, float]] = {}
 def standing_com(robot: Robot, params: GaitParams, width: float) -> tuple[np.ndarray, float]:
     """The standing robot's CoM offset (2,) from the hip centre (in the hip's heading frame) and its height z_c
     (m), from the multibody model (:func:`~gaitforge.stability.zmp.trajectory_zmp`); cached per robot and gait."""
-    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415 - offline imports the engine
     from gaitforge.stability.zmp import trajectory_zmp  # noqa: PLC0415 - the link models, once per robot
 
     key = (robot.name, repr(robot.leg_geometry()), params.hip_height, float(width))
@@ -418,7 +418,7 @@ class PreviewPattern(PatternGenerator):
             return False
         rest = self._plan_from(now, seg.t1 - now, upcoming, lead=0.0)
         x, y = (Spliced(old, new, now - seg.t0) for old, new in ((seg.x, rest.x), (seg.y, rest.y)))
-        self.segment = HipSegment(seg.t0, seg.duration, ORIGIN, x, y, _ZERO)
+        self.segment = HipSegment(seg.t0, seg.duration, ORIGIN, x, y, ZERO_TRACK)
         return True
 
     def _plan_from(self, t0: float, duration: float, upcoming, lead: float) -> HipSegment:
@@ -477,7 +477,7 @@ class PreviewPattern(PatternGenerator):
             span = min(0.5, self.settle / 2)
             final = reference.points[-1]
             axes = [rest_blend(axes[axis], duration, span, float(final[axis])) for axis in range(2)]
-        return HipSegment(t0, duration, ORIGIN, axes[0], axes[1], _ZERO)
+        return HipSegment(t0, duration, ORIGIN, axes[0], axes[1], ZERO_TRACK)
 
     # -- evaluation ----------------------------------------------------------------------
     def evaluate(self, t: np.ndarray) -> PatternFrame:
