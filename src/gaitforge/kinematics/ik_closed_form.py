@@ -171,7 +171,7 @@ def _knee_angle(
 
     The thigh K and shank N are the complex offsets z + i·x of knee and ankle;
     |chord|² = |K|² + |N|² + 2|K||N| cos(q4 − δ) with δ = arg(K N̄). Returns
-    (q4, K, N); raises via :func:`_check_reach` when the chord is out of reach.
+    (q4, K, N); raises via :func:`check_reach` when the chord is out of reach.
     """
     kc = complex(model.knee[2], model.knee[0])
     nc = complex(model.ankle[2], model.ankle[0])
@@ -179,11 +179,11 @@ def _knee_angle(
     delta = float(np.angle(kc * np.conj(nc)))
     chord2 = dz * dz + dx * dx
     cos_knee = (chord2 - k_abs**2 - n_abs**2) / (2 * k_abs * n_abs)
-    _check_reach(model, robot, np.sqrt(chord2), cos_knee, np.abs(ratio), times)
+    check_reach(model, robot, np.sqrt(chord2), cos_knee, np.abs(ratio), times)
     return delta + np.arccos(np.clip(cos_knee, -1.0, 1.0)), kc, nc
 
 
-def _check_reach(
+def check_reach(
     model: LegModel,
     robot: Robot,
     distance: np.ndarray,
@@ -191,6 +191,8 @@ def _check_reach(
     lateral: np.ndarray,
     times: np.ndarray | None,
 ) -> None:
+    """A :class:`GaitParamsError` naming the first sample whose hip–ankle chord the leg cannot reach (|cos q4| > 1,
+    or the sideways part beyond the leg), with its time; nothing when every sample is in reach."""
     bad = (np.abs(cos_knee) > 1.0 + 1e-9) | (lateral > 1.0 + 1e-9) | ~np.isfinite(cos_knee)
     if not bad.any():
         return

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.kinematics.ik_closed_form import _check_reach
+from gaitforge.kinematics.ik_closed_form import check_reach
 from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.robot.schema import SIDES, Robot
 
@@ -270,5 +270,5 @@ class PairedNaoIK:
         if bad.any():
             k = int(np.flatnonzero(bad.any(axis=1))[0])
             ratio = np.where(lateral[k] > 0.0, 2.0, 0.0)  # only whether each sample is out of reach sideways
-            _check_reach(self.models[k], self.robot, np.sqrt(chord2[k]), cos_knee[k], ratio, times)
+            check_reach(self.models[k], self.robot, np.sqrt(chord2[k]), cos_knee[k], ratio, times)
         return cos_knee
