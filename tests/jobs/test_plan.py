@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from gaitforge.cli import main
+from gaitforge.gaits import gait_path
 from gaitforge.kinematics.joints import read_joint_csv
 from gaitforge.plan import CSV_COLUMNS, default_params
 from gaitforge.plan.trajectory import read_cartesian_csv
@@ -126,6 +127,14 @@ def test_joint_limit_violation_is_one_line_or_clamped_with_a_report(tmp_path):
     first = summary["joint_limit_violations"][0]
     assert (first["joint"], first["kind"], first["limit"]) == ("LKneePitch", "upper", 1.2)
     assert summary["joint_range_rad"]["LKneePitch"]["max"] <= 1.2
+
+
+def test_k1s_server_gait_too_fast_for_its_joints_names_the_violation_and_only_the_flags_that_apply(tmp_path, capsys):
+    code = main(["plan", "--robot", "K1", "--params", str(gait_path("K1-rcssservermj.json")), "--no-plots",
+                 "--out", str(tmp_path / "k1")])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "Nao-structure" not in err
+    assert "above its speed limit" in err and err.strip().endswith("(on the command line: --clamp-joints)")
 
 
 def test_hip_yaw_pitch_option_holds_both_joints(tmp_path):

@@ -99,7 +99,8 @@ def write_plan(
     try:
         joints = joint_trajectory(plan, robot, clamp=clamp_joints, hip_yaw_pitch=hip_yaw_pitch)
     except JointLimitError as exc:  # the library names its parameters; on the command line they are flags
-        raise GaitforgeError(f"{exc} (on the command line: --clamp-joints, --hip-yaw-pitch zero|shared)") from None
+        flags = "--clamp-joints" + (", --hip-yaw-pitch zero|shared" if "hip_yaw_pitch" in str(exc) else "")
+        raise GaitforgeError(f"{exc} (on the command line: {flags})") from None
     traj = plan.sample()
     traj.write_csv(out / "cartesian.csv")
     joints.write_csv(out / "joints.csv")
