@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from gaitforge.engine import STOP, WalkCommand, WalkEngine
+from gaitforge.engine.footsteps import Pose2
 from gaitforge.engine.offline import straight_walk, to_cartesian
 from gaitforge.engine.pattern import PatternFrame
-from gaitforge.engine.preview_pattern import PreviewPattern, convex_hull
+from gaitforge.engine.preview_pattern import DeepestPoints, PreviewPattern, convex_hull
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import resolve_params
 from gaitforge.plan.support_region import support_regions
@@ -129,3 +130,14 @@ def test_the_hull_is_counter_clockwise():
     hull = convex_hull([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.5)])
     x, y = hull[:, 0], hull[:, 1]
     assert len(hull) == 4 and 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) == pytest.approx(1.0)
+
+
+def test_a_region_without_area_leaves_the_deepest_point_to_the_others():
+    """Both feet in the air (a quick step under a push) make an empty support region: no crash, the other
+    region's deepest point, or with none the left foot's ankle point."""
+    square = np.array([[0.0, 0.0], [0.2, 0.0], [0.2, 0.1], [0.0, 0.1]])
+    deepest = DeepestPoints()
+    frame = Pose2(0.05, 0.02, 0.3)
+    assert deepest(frame, np.zeros((0, 2)), square) == pytest.approx([0.1, 0.05], abs=1e-9)
+    assert deepest(frame, square, np.zeros((0, 2))) == pytest.approx([0.1, 0.05], abs=1e-9)
+    assert deepest(frame, np.zeros((0, 2)), np.zeros((0, 2))) == pytest.approx([0.05, 0.02], abs=1e-12)

@@ -51,7 +51,6 @@ import dataclasses
 import functools
 import itertools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import PPoly
@@ -70,7 +69,7 @@ from gaitforge.robot.schema import Foot, Robot
 SS_SHIFT = 0.3
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class TimedStep:
     """A footstep with its heel-off time: ``foot`` leaves ``start`` at ``heel_off`` and lands at ``end``."""
 
@@ -191,7 +190,8 @@ def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 class DeepestPoints:
-    """:func:`deepest_inside` cached by the polygons' shape in the left foot's frame (a steady walk repeats a few)."""
+    """:func:`deepest_inside` cached by the polygons' shape in the left foot's frame (a steady walk repeats a few);
+    a region without area (both feet up, in a pushed quick step) is left out; with none, the left ankle's point."""
 
     def __init__(self) -> None:
         self._cache: dict[tuple, np.ndarray] = {}
@@ -199,7 +199,8 @@ class DeepestPoints:
     def __call__(self, frame: Pose2, *polygons: np.ndarray) -> np.ndarray:
         c, s = math.cos(frame.yaw), math.sin(frame.yaw)
         rot = np.array([[c, s], [-s, c]])
-        local = [(p - [frame.x, frame.y]) @ rot.T for p in polygons]
+        polygons = [p for p in polygons if len(p) >= 3] or [np.array([[frame.x, frame.y]] * 3)]
+        local = [(np.asarray(p, dtype=float) - [frame.x, frame.y]) @ rot.T for p in polygons]
         key = tuple(tuple(np.round(p, 6).ravel()) for p in local)
         point = self._cache.get(key)
         if point is None:
