@@ -29,6 +29,7 @@ from typing import Any
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
+from gaitforge.plan.params import EXTRA_CHOICES
 from gaitforge.results import format_summary
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE, PLANNERS, SimOptions, simulate_engine, simulate_walk
 
@@ -106,12 +107,12 @@ def _check(args: argparse.Namespace) -> None:
 
 
 STABILISERS = ("none", "feedback", "step")
-#: The walk engine's patterns (gaitforge.engine.walk.PATTERNS, not imported: --help loads no engine).
-PATTERNS = ("spline", "preview")
+#: The walk engine's patterns, as a gait file names them (the engine's PATTERNS; --help loads no engine).
+PATTERNS = EXTRA_CHOICES["pattern"]
 
 
 def _patterned(args: argparse.Namespace, params: Any) -> Any:
-    """The gait with the pattern ``--pattern`` asks for, as its index in ``extra`` (gait files hold numbers)."""
+    """The gait with the pattern ``--pattern`` asks for (``extra`` keeps it as its index; gait.json names it)."""
     pattern = getattr(args, "pattern", None)
     if pattern is None:
         return params
