@@ -128,10 +128,9 @@ def test_the_sideways_bound_skips_only_swings_the_full_clearance_test_passes(mon
     bound = PatternGenerator._apart_sideways
     checked = []
 
-    def checking(self, swing, tau, step, need):
-        apart = bound(self, swing, tau, step, need)
+    def checking(self, ankle, yaw, step, corners, need):
+        apart = bound(self, ankle, yaw, step, corners, need)
         if apart:
-            ankle, yaw, _, _ = swing.evaluate(tau)
             support = sole_corners(self.foot, step.support, "R" if step.foot == "L" else "L")
             gaps = [
                 sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)

@@ -131,3 +131,20 @@ def test_ints_and_float_subclasses_are_good_readings_and_infinities_bad():
                 (np.float32(0.1), 0.0, 0.0), ("0.1", 0.0, 0.0)):  # fmt: skip
         assert guard(Sensors(gyro=bad)).gyro == (1, 0, 0), bad
     assert guard.held["gyro"] == 6
+
+
+def test_full_records_of_plain_floats_pass_at_once_and_are_what_is_held():
+    """A simulator's record (all five vectors, plain floats, no joints) takes the one-sum path: it passes as
+    it is, and a later bad reading holds the latest such record's value, field by field."""
+    guard = SensorGuard()
+    records = [Sensors.of((0.1 * k, 0.2, 0.3), (0.0, 0.0, 9.81), (1.0, 0.0, 0.0, 0.0), (10.0 + k, 12.0),
+                          (0.1, 0.0, 0.0)) for k in range(3)]  # fmt: skip
+    for record in records:
+        assert guard(record) is record
+    assert guard.total_held == 0
+    huge = Sensors.of((1e308, 1e308, 0.0), (0.0, 0.0, 9.81), (1.0, 0.0, 0.0, 0.0), (1e308, 1.0), (0.0, 0.0, 0.0))
+    assert guard(huge) is huge and guard.total_held == 0  # finite values whose sum overflows are good
+    bad = Sensors.of((NAN, 0.0, 0.0), None, (1.0, 0.0, 0.0, 0.0), (math.inf, 1.0), (0.0, 0.0, 0.0))
+    out = guard(bad)
+    assert out.gyro == huge.gyro and out.accel == huge.accel and out.foot_force == huge.foot_force
+    assert out.orientation == bad.orientation and guard.held == {"gyro": 1, "accel": 1, "foot_force": 1}

@@ -49,3 +49,25 @@ def test_a_foot_at_rest_stays_where_it_is():
 def test_angle_difference_wraps():
     assert angle_diff(math.pi - 0.1, -math.pi + 0.1) == pytest.approx(-0.2)
     assert angle_diff(0.3, 0.1) == pytest.approx(0.2)
+
+
+def test_sorted_and_shuffled_times_give_the_same_swing_to_the_bit():
+    """The run-by-phase evaluation of sorted times (slices) and the masks of any order agree exactly, and a
+    table past τ4 repeats its first flat row: the same values as evaluated one by one."""
+    swing, timing = _swing(Pose2(0.05, 0.13, 0.25), bulge=0.01)
+    t = 1.0 + np.r_[np.linspace(-0.05, 0.8, 86), timing.toe_off, timing.heel_strike, timing.flat]
+    t.sort()
+    order = np.random.default_rng(1).permutation(t.size)
+    sorted_out, shuffled = swing.evaluate(t), swing.evaluate(t[order])
+    for a, b in zip(sorted_out, shuffled):
+        np.testing.assert_array_equal(a[order], b)
+    one_by_one = [swing.evaluate(t[k : k + 1]) for k in range(t.size)]
+    for part, whole in enumerate(sorted_out):
+        np.testing.assert_array_equal(np.concatenate([o[part] for o in one_by_one]), whole)
+    ankle, yaw = swing.plan_view(t)
+    np.testing.assert_array_equal(ankle, sorted_out[0])
+    np.testing.assert_array_equal(yaw, sorted_out[1])
+    profile = swing.profile
+    x, z, q = profile.evaluate(t - 1.0)
+    for a, b in zip((x, z, q), profile._evaluate_masked(t - 1.0)):
+        np.testing.assert_array_equal(a, b)

@@ -9,8 +9,8 @@ last interval), unknowns four coefficients per piece, equations the values
 at the data knots, C⁰, C¹, C² at every inner knot, and the two end
 velocities and accelerations — 4m equations for m pieces. The matrix depends
 on the knots only, so it is built once per knot vector (a walk re-plans on a
-handful: the gait's key times) and each spline is one ``solve`` with a new
-right-hand side. The result is a :class:`Cubic`, a
+handful: the gait's key times), inverted once, and each spline is one product of
+the inverse's relevant columns with its data. The result is a :class:`Cubic`, a
 :class:`scipy.interpolate.PPoly` (evaluation with derivatives, ``__call__(t, nu)``)
 that evaluates as ``PPoly`` does, term by term, without its per-call overhead,
 equal to ``clamped_spline``'s to rounding (tests/engine/test_fastspline.py).
@@ -124,21 +124,33 @@ def _system(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     return knots, a, np.array(rows), np.array(values)
 
 
-_SYSTEMS: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+_SYSTEMS: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray, int]] = {}
+
+
+def _basis(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """The refined knots, and the solution's linear map: the coefficients are ``B @ w`` with w the data
+    values, then the end velocities and accelerations (B: A⁻¹'s columns of the rows that take them)."""
+    knots, a, rows, values = _system(t)
+    inverse = np.linalg.inv(a)
+    basis = np.empty((a.shape[0], t.size + 4))
+    basis[:, values] = inverse[:, rows]  # data value j's column: the row that takes it
+    basis[:, t.size :] = inverse[:, -4:]
+    return knots, basis, knots.size - 1
 
 
 def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceleration: tuple[float, float]) -> Cubic:
-    """The C² cubic spline through (t, y) with the given end velocities and accelerations."""
-    key = tuple(np.asarray(t, dtype=float).tolist())
+    """The C² cubic spline through (t, y) with the given end velocities and accelerations.
+
+    The system A c = b is linear with b zero but for the data values and the four end conditions, so
+    c = A⁻¹ b is a fixed linear map of those (built once per knot vector): one small product instead of a
+    solve per spline (equal to ``np.linalg.solve`` to ≈ 1e-15 on the engine's knots; cond(A) ≈ 1e5)."""
+    key = tuple(map(float, t))
     system = _SYSTEMS.get(key)
     if system is None:
         if len(_SYSTEMS) > 256:
             _SYSTEMS.clear()
-        system = _SYSTEMS[key] = _system(np.array(key))
-    knots, a, rows, values = system
-    b = np.zeros(a.shape[0])
-    b[rows] = np.asarray(y, dtype=float)[values]
-    b[-4:] = (velocity[0], velocity[1], acceleration[0], acceleration[1])
-    m = knots.size - 1
-    coefficients = np.linalg.solve(a, b).reshape(m, 4)[:, ::-1].T  # PPoly: highest power first
+        system = _SYSTEMS[key] = _basis(np.array(key))
+    knots, basis, m = system
+    w = [*map(float, y), float(velocity[0]), float(velocity[1]), float(acceleration[0]), float(acceleration[1])]
+    coefficients = (basis @ w).reshape(m, 4)[:, ::-1].T  # PPoly: highest power first
     return Cubic.of(coefficients, knots)

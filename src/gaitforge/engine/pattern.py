@@ -165,6 +165,13 @@ class HipSegment:
             return wx + self.frame.x, wy + self.frame.y, lyaw + self.frame.yaw
         return wx, wy, lyaw
 
+    def evaluate_xy(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World (x, y) of the hip at times ``t``: :meth:`evaluate`'s first two, without the yaw track."""
+        tau = np.clip(np.asarray(t, dtype=float) - self.t0, 0.0, self.duration)
+        lx, ly = self.x(tau), self.y(tau)
+        c, s = self._c, self._s
+        return (c * lx - s * ly) + self.frame.x, (s * lx + c * ly) + self.frame.y
+
     def end_state(self) -> tuple[State, State, State]:
         """World (x, y, yaw) states (position, velocity, acceleration) at the segment's end."""
         return self.state(self.t1)
@@ -214,6 +221,7 @@ class PatternGenerator:
         self._profiles: dict[tuple[float, float], SwingProfile] = {}
         self._ends: dict[tuple[float, float], tuple[State, State]] = {}
         self._end_basis: tuple | None = None  # for _periodic_end_linear, built on first use
+        self._corners: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # _sole_corners
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -336,44 +344,52 @@ class PatternGenerator:
         timing = profile.timing
         tau = t0 + np.linspace(timing.toe_off, timing.heel_strike, 13)
 
-        def gaps(swing: FootSwing, samples: slice = slice(None)) -> list[float]:
-            ankle, yaw, _, _ = swing.evaluate(tau[samples])
+        def gaps(ankle: np.ndarray, yaw: np.ndarray) -> list[float]:
             poses = (Pose2(x, y, w) for (x, y, _), w in zip(ankle.tolist(), yaw.tolist()))
             soles = (corner_list(self.foot, pose, step.foot) for pose in poses)
             return [sole_gap(support, sole) for sole in soles]
 
-        ends = gaps(plain, slice(0, 13, 12))
-        if self._apart_sideways(plain, tau[1:-1], step, min(self.min_gap, *ends) - 1e-9):
+        ankle, yaw = plain.plan_view(tau)  # one evaluation for the ends' gaps and the sideways test
+        ends = gaps(ankle[::12], yaw[::12])
+        if self._apart_sideways(ankle[1:-1], yaw[1:-1], step, support, min(self.min_gap, *ends) - 1e-9):
             return plain
-        current = gaps(plain)
+        current = gaps(ankle, yaw)
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
         need = min(self.min_gap, current[0], current[-1]) - 1e-9
         swing = plain
         for k in range(1, 17):
             if current is None:
-                current = gaps(swing)
+                current = gaps(*swing.plan_view(tau))
             if min(current[1:-1]) >= need:
                 return swing
             swing, current = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k), None
         return swing
 
-    def _apart_sideways(self, swing: FootSwing, tau: np.ndarray, step: Footstep, need: float) -> bool:
-        """Whether the swing's sole keeps at least ``need`` (+1e-12) from the support sole at ``tau`` along the
-        support foot's sideways axis alone. That axis is one of the separating-axis test's edge normals, so
-        the separation along it is a lower bound of :func:`~gaitforge.engine.footsteps.sole_gap`: when it
-        holds, the full test (13 soles) would pass too, and is skipped."""
-        foot, side = self.foot, 1.0 if step.foot == "L" else -1.0  # the swing is on the support's +y side if left
+    def _apart_sideways(self, ankle: np.ndarray, yaw: np.ndarray, step: Footstep, support: list,
+                        need: float) -> bool:  # fmt: skip
+        """Whether the swing's sole (at ankle positions ``ankle``, headings ``yaw``) keeps at least ``need``
+        (+1e-12) from the support sole (corners ``support``) along the support foot's sideways axis alone.
+        That axis is one of the separating-axis test's edge normals, so the separation along it is a lower
+        bound of :func:`~gaitforge.engine.footsteps.sole_gap`: when it holds, the full test (13 soles) would
+        pass too, and is skipped."""
+        side = 1.0 if step.foot == "L" else -1.0  # the swing is on the support's +y side if left
         sy, cy = math.sin(step.support.yaw), math.cos(step.support.yaw)
         nx, ny = -sy * side, cy * side  # outward from the support foot, toward the swing
-        support = corner_list(foot, step.support, "R" if step.foot == "L" else "L")
         reach = max(x * nx + y * ny for x, y in support)
-        ankle, yaw, _, _ = swing.evaluate(tau)
-        out = foot.lateral_offset if step.foot == "L" else -foot.lateral_offset
-        xs = np.array([-foot.heel, -foot.heel, foot.toe, foot.toe])
-        ys = np.array([out - foot.width / 2, out + foot.width / 2] * 2)
+        xs, ys = self._sole_corners(step.foot)
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         proj = (xs * c - ys * s + ankle[:, :1]) * nx + (xs * s + ys * c + ankle[:, 1:2]) * ny
         return bool((proj.min(axis=1) - reach).min() >= need + 1e-12)
+
+    def _sole_corners(self, foot: str) -> tuple[np.ndarray, np.ndarray]:
+        """The sole's corners (x, y) in the ankle's frame of ``foot`` (as ``corner_list`` places them), kept."""
+        corners = self._corners.get(foot)
+        if corners is None:
+            f = self.foot
+            out = f.lateral_offset if foot == "L" else -f.lateral_offset
+            corners = self._corners[foot] = (np.array([-f.heel, -f.heel, f.toe, f.toe]),
+                                             np.array([out - f.width / 2, out + f.width / 2] * 2))  # fmt: skip
+        return corners
 
     def shift_swing(self, foot: str, offset, landing: Pose2) -> None:
         """Re-plan ``foot``'s swing in flight: ``offset`` (t -> (n, 2) world, C², held after the heel strike,
@@ -430,8 +446,9 @@ class PatternGenerator:
     def evaluate(self, t: np.ndarray) -> PatternFrame:
         """The pattern at times ``t`` inside the current step."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        hx, hy, _ = self.segment.evaluate(t)
-        hip = np.column_stack([hx, hy, np.full(t.size, self.params.hip_height)])
+        hip = np.empty((t.size, 3))
+        hip[:, 0], hip[:, 1] = self.segment.evaluate_xy(t)
+        hip[:, 2] = self.params.hip_height
         la, lyaw, lp, lc = self.feet["L"].evaluate(t)
         ra, ryaw, rp, rc = self.feet["R"].evaluate(t)
         # The trunk's heading bisects the feet's at every instant: each leg then turns its foot by

@@ -72,6 +72,7 @@ class SensorGuard:
 
     def __init__(self) -> None:
         self._last: dict[str, object] = {}
+        self._good: tuple | None = None  # a full good record not yet in _last
         self._joints: dict[str, float] = {}
         self.held: dict[str, int] = {}
         self.holds = 0  # readings replaced so far (the sum of ``held``), so a caller sees a change cheaply
@@ -81,9 +82,29 @@ class SensorGuard:
         self.holds += 1
 
     def __call__(self, sensors: Sensors) -> Sensors:
+        values = _vectors(sensors)
+        if not sensors.joints and not self._joints:
+            # A full record of plain floats (a simulator's, every tick): one sum of all its values is a plain
+            # float, finite only if every value is (a NaN or ±inf carries through a sum; an overflow, a None
+            # or a non-number sends the record to the check field by field below, which decides as before).
+            try:
+                gyro, accel, orientation, foot_force, velocity = values
+                total = sum(gyro) + sum(accel) + sum(orientation) + sum(foot_force) + sum(velocity)
+            except TypeError:
+                total = None
+            if type(total) is float and total - total == 0.0:
+                self._good = values  # the last good readings, copied into _last when the check below needs them
+                return sensors
+        return self._check(sensors, values)
+
+    def _check(self, sensors: Sensors, values: tuple) -> Sensors:
+        """The guard field by field: each vector's readings, then the joints'."""
         changes: dict[str, object] = {}
         last = self._last
-        for name, value in zip(_VECTOR_FIELDS, _vectors(sensors)):
+        if self._good is not None:
+            last.update(zip(_VECTOR_FIELDS, self._good))
+            self._good = None
+        for name, value in zip(_VECTOR_FIELDS, values):
             if value is not None:
                 try:  # plain floats: their sum is a plain float, finite unless one is not (or it overflows)
                     total = sum(value)

@@ -17,8 +17,7 @@ import numpy as np
 
 from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import Footstep, Pose2
-from gaitforge.plan.splines import smoothstep5
-from gaitforge.plan.swing import FLAT, SwingProfile, SwingTiming
+from gaitforge.plan.swing import FLAT, HEEL, SWING, TOE, SwingProfile, SwingTiming
 from gaitforge.robot.schema import Foot
 
 __all__ = ["FastSwingProfile", "FootSwing", "FootTrack", "angle_diff"]
@@ -54,7 +53,40 @@ class FastSwingProfile(SwingProfile):
         once for both rotation phases (there: three times per phase, with its rates); derivatives as there."""
         if nu != 0:
             return super().evaluate(tau, nu)
+        return self.evaluate_contact(tau, codes=False)[:3]
+
+    def evaluate_contact(self, tau: np.ndarray, codes: bool = True):
+        """(x, z, pitch, contact codes or None) at local times ``tau``: :meth:`evaluate` and
+        :meth:`~gaitforge.plan.swing.SwingProfile.contact` at once. Sorted times (a step's table, a swing's
+        samples) fall into the phases in runs, found by one ``searchsorted``: slices instead of masks, the
+        same operations on the same values."""
         tau = np.asarray(tau, dtype=float)
+        if tau.ndim != 1 or not (tau[1:] >= tau[:-1]).all():  # unsorted (or NaN): by masks
+            return (*self._evaluate_masked(tau), self.contact(tau) if codes else None)
+        timing, foot = self.timing, self.foot
+        # the first τ > 0 (> 0 is ≥ the least positive float), ≥ τ1, ≥ τ3, ≥ τ4
+        i1, i2, i3, i4 = tau.searchsorted((5e-324, timing.toe_off, timing.heel_strike, timing.flat)).tolist()
+        x, z, q = np.zeros_like(tau), np.full_like(tau, foot.ankle_height), np.zeros_like(tau)
+        x[i4:] = self.travel
+        if i4 > i1:
+            q[i1:i4] = self.pitch(tau[i1:i4])
+        if i2 > i1:  # about the toe (3.7, 3.8)
+            angle = self._theta1 + q[i1:i2]
+            x[i1:i2], z[i1:i2] = foot.toe - self._l1 * np.cos(angle), self._l1 * np.sin(angle)
+        if i4 > i3:  # about the heel (3.9, 3.10)
+            angle = self._theta2 - q[i3:i4]
+            x[i3:i4], z[i3:i4] = (self.travel - foot.heel) + self._l2 * np.cos(angle), self._l2 * np.sin(angle)
+        if i3 > i2:
+            air = tau[i2:i3]
+            x[i2:i3], z[i2:i3] = self.x_air(air), self.z_air(air)
+        if not codes:
+            return x, z, q, None
+        contact = np.full(tau.shape, FLAT, dtype="<U1")
+        contact[i1:i2], contact[i2:i3], contact[i3:i4] = TOE, SWING, HEEL
+        return x, z, q, contact
+
+    def _evaluate_masked(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`evaluate` for times in any order, by boolean masks."""
         timing, foot = self.timing, self.foot
         x = np.zeros_like(tau)
         z = np.full_like(tau, foot.ankle_height)
@@ -114,27 +146,56 @@ class FootSwing:
         self.yaw1 = self.yaw0 + angle_diff(step.end.yaw, step.start.yaw)
         timing = profile.timing
         self._air = (timing.toe_off, timing.heel_strike)
+        self._flat = timing.flat
+        self._cos_sin = (math.cos(self.frame.yaw), math.sin(self.frame.yaw))
 
     def _blend(self, tau: np.ndarray) -> np.ndarray:
+        """smoothstep5 of the air phase's fraction, its arithmetic as there (v = u clipped to [0, 1])."""
         a, b = self._air
-        return smoothstep5((tau - a) / (b - a))
+        v = np.clip((tau - a) / (b - a), 0.0, 1.0)
+        return v * v * v * (10 - 15 * v + 6 * v * v)
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Ankle (n, 3), yaw (n,), pitch (n,) and contact codes (n,) at times ``t``."""
+        return self._evaluate(t, True)
+
+    def plan_view(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ankle (n, 3) and yaw (n,) at times ``t``, as :meth:`evaluate` gives them (no contact codes)."""
+        return self._evaluate(t, False)[:2]
+
+    def _evaluate(self, t: np.ndarray, codes: bool):
         tau = (np.asarray(t, dtype=float) if self.warp is None else self.warp(t)) - self.t0
-        x, z, pitch = self.profile.evaluate(tau)
-        blend = self._blend(tau)
+        n = tau.size
+        # Past τ4 every sample is the same (flat at the landing, the blends at 1): a table that runs past it
+        # (the previous swing, in the next step's double support) computes the first such row and repeats it.
+        # Not with an offset (a function of the clock) or out of order.
+        rows = n
+        if self.offset is None and n > 2 and tau[-1] >= self._flat and (tau[1:] >= tau[:-1]).all():
+            rows = min(n, int(tau.searchsorted(self._flat)) + 1)
+        head = tau[:rows] if rows < n else tau
+        profile = self.profile
+        if isinstance(profile, FastSwingProfile):
+            x, z, pitch, contact = profile.evaluate_contact(head, codes)
+        else:
+            (x, z, pitch), contact = profile.evaluate(head), profile.contact(head) if codes else None
+        blend = self._blend(head)
         ly = self.lateral * blend
         if self.bulge:
             a, b = self._air
-            u = np.clip((tau - a) / (b - a), 0.0, 1.0)
+            u = np.clip((head - a) / (b - a), 0.0, 1.0)
             ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
-        c, s = math.cos(self.frame.yaw), math.sin(self.frame.yaw)
-        ankle = np.column_stack([self.frame.x + c * x - s * ly, self.frame.y + s * x + c * ly, z])
+        frame = self.frame
+        c, s = self._cos_sin
+        ankle = np.empty((head.size, 3))
+        ankle[:, 0], ankle[:, 1], ankle[:, 2] = frame.x + c * x - s * ly, frame.y + s * x + c * ly, z
         if self.offset is not None:
             ankle[:, :2] += self.offset(np.asarray(t, dtype=float))
-        yaw = self.frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
-        return ankle, yaw, pitch, self.profile.contact(tau)
+        yaw = frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
+        if rows < n:
+            more = n - rows
+            ankle, yaw, pitch = (np.concatenate([v, np.repeat(v[-1:], more, axis=0)]) for v in (ankle, yaw, pitch))
+            contact = None if contact is None else np.concatenate([contact, np.repeat(contact[-1:], more)])
+        return ankle, yaw, pitch, contact
 
     @property
     def t_flat(self) -> float:
@@ -163,5 +224,6 @@ class FootTrack:
         if self.swing is not None and t.size and t.min() < self.swing.t_flat:
             return self.swing.evaluate(t)
         n = t.size
-        ankle = np.tile([self.pose.x, self.pose.y, self.ankle_height], (n, 1))
+        ankle = np.empty((n, 3))
+        ankle[:] = (self.pose.x, self.pose.y, self.ankle_height)
         return ankle, np.full(n, self.pose.yaw), np.zeros(n), np.full(n, FLAT, dtype="<U1")

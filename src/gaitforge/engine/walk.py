@@ -59,6 +59,14 @@ class JointTargets:
     def as_dict(self) -> dict[str, float]:
         return {n: float(a) for n, a in zip(self.names, self.angles)}
 
+    @classmethod
+    def of(cls, names: tuple[str, ...], angles: np.ndarray, velocities: np.ndarray) -> JointTargets:
+        """``JointTargets(names, angles, velocities)`` without the frozen dataclass' checked assignment of each
+        field: the engine makes one every control cycle."""
+        self = object.__new__(cls)
+        self.__dict__.update(names=names, angles=angles, velocities=velocities, kp=None, kd=None)
+        return self
+
 
 @dataclass
 class EngineReport:
@@ -245,18 +253,17 @@ class WalkEngine:
         if self.pattern_name == "preview" and self.walking and not self.stopping and self.pattern.follow(
                 self.time, self.planner, self.step_log[-1][1], self.command, self._stop_from()):  # fmt: skip
             self._table = None  # a new command: the preview pattern re-planned the rest of the step
-        table, i, angles, velocities = self._sample(dt)
+        table, i, angles, velocities, load = self._sample(dt)
         self._frame, self._frame_at = None, (table, i)
         if self._stepper is not None and self._adjust_swing(self.frame, sensors, dt):
             self._table = None  # the swing was re-planned from now: its IK too
-            table, i, angles, velocities = self._sample(dt)
+            table, i, angles, velocities, load = self._sample(dt)
             self._frame, self._frame_at = None, (table, i)
-        load = (float(table.lcontact[i] != "S"), float(table.rcontact[i] != "S"))
         angles = angles + self.stabiliser.corrections(sensors, load)
         if self._stepper is not None:
             angles = angles + self._level_swing(sensors, load)
         self.time += dt
-        return JointTargets(self.names, angles, velocities)
+        return JointTargets.of(self.names, angles, velocities)
 
     @property
     def frame(self) -> PatternFrame:
@@ -443,22 +450,23 @@ class WalkEngine:
         return out
 
     # -- sampling ------------------------------------------------------------------------
-    def _sample(self, dt: float) -> tuple[PatternFrame, int, np.ndarray, np.ndarray]:
-        """The step's table frame and the row of now, and the angles and velocities now: from the step's
-        table when on its grid."""
+    def _sample(self, dt: float) -> tuple[PatternFrame, int, np.ndarray, np.ndarray, tuple[float, float]]:
+        """The step's table frame and the row of now, the angles and velocities now, and the planned load of
+        each foot now (1.0 unless it swings): from the step's table when on its grid."""
         table = self._table
         if table is None or abs(table[1] - dt) > EPS:
             table = self._tabulate(dt)
         t0, _, frame, angles, velocities = table
+        loads = self._loads
         i = int(round((self.time - t0) / dt))
-        if i < 0 or i >= len(frame) or abs(t0 + i * dt - self.time) > 1e-6:
-            table = self._tabulate(dt)
-            t0, _, frame, angles, velocities = table
-            i = 0
-        return frame, i, angles[i], velocities[i]
+        if i < 0 or i >= len(loads) or abs(t0 + i * dt - self.time) > 1e-6:
+            t0, _, frame, angles, velocities = self._tabulate(dt)
+            loads, i = self._loads, 0
+        return frame, i, angles[i], velocities[i], loads[i]
 
     def _tabulate(self, dt: float) -> tuple[float, float, PatternFrame, np.ndarray, np.ndarray]:
-        """Sample the current step from now to its end (one sample past) and solve its IK in one batch."""
+        """Sample the current step from now to its end (one sample past) and solve its IK in one batch; the
+        feet's planned loads per row (:attr:`_loads`, a foot in the air carries none) beside it."""
         end = self.pattern.segment.t1
         n = 1 if not math.isfinite(end) else max(1, int(math.ceil((end - self.time) / dt - EPS)) + 1)
         n = min(n, 1000)
@@ -477,7 +485,10 @@ class WalkEngine:
         self.report.ik_clipped_samples = getattr(self.ik, "clipped", 0)
         self.report.ik_pulled_in = getattr(self.ik, "pulled_in", 0)
         velocities = np.gradient(angles, dt, axis=0) if len(times) > 2 else np.zeros_like(angles)
-        table = (self.time, dt, _slice(frame, 1), angles[1:], velocities[1:])
+        rows = _slice(frame, 1)
+        loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
+        self._loads = list(zip(*loads))
+        table = (self.time, dt, rows, angles[1:], velocities[1:])
         self._table = table
         return table
 
