@@ -222,6 +222,7 @@ class PatternGenerator:
         self._ends: dict[tuple[float, float], tuple[State, State]] = {}
         self._end_basis: tuple | None = None  # for _periodic_end_linear, built on first use
         self._corners: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # _sole_corners
+        self._air_grid: tuple[SwingTiming, np.ndarray] | None = None  # _air_samples
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -256,7 +257,7 @@ class PatternGenerator:
     def profile(self, travel: float) -> SwingProfile:
         """The swing profile of a step with forward ``travel``; pitches scaled by travel / Ds (up to 1)."""
         p = self.params
-        gain = float(np.clip(travel / p.step_length, 0.0, 1.0)) if p.step_length > 0 else 0.0
+        gain = min(max(travel / p.step_length, 0.0), 1.0) if p.step_length > 0 else 0.0  # np.clip's, in floats
         key = (round(travel, 9), round(gain, 9))
         if key not in self._profiles:
             if len(self._profiles) > 256:
@@ -341,8 +342,7 @@ class PatternGenerator:
         other = "R" if step.foot == "L" else "L"
         support = corner_list(self.foot, step.support, other)
         outward = 1.0 if step.foot == "L" else -1.0
-        timing = profile.timing
-        tau = t0 + np.linspace(timing.toe_off, timing.heel_strike, 13)
+        tau = t0 + self._air_samples(profile.timing)
 
         def gaps(ankle: np.ndarray, yaw: np.ndarray) -> list[float]:
             poses = (Pose2(x, y, w) for (x, y, _), w in zip(ankle.tolist(), yaw.tolist()))
@@ -350,8 +350,13 @@ class PatternGenerator:
             return [sole_gap(support, sole) for sole in soles]
 
         ankle, yaw = plain.plan_view(tau)  # one evaluation for the ends' gaps and the sideways test
+        # The test needs min(min_gap, the ends' gaps) − 1e-9; the bound holding for min_gap − 1e-9 (the most it
+        # can need) decides it without the ends' gaps, which the footsteps usually keep at min_gap or more.
+        inner = ankle[1:-1], yaw[1:-1]
+        if self._apart_sideways(*inner, step, support, self.min_gap - 1e-9):
+            return plain
         ends = gaps(ankle[::12], yaw[::12])
-        if self._apart_sideways(ankle[1:-1], yaw[1:-1], step, support, min(self.min_gap, *ends) - 1e-9):
+        if min(ends) < self.min_gap and self._apart_sideways(*inner, step, support, min(ends) - 1e-9):
             return plain
         current = gaps(ankle, yaw)
         # At lift-off and landing the soles are where the footsteps put them; in between keep at least that.
@@ -364,6 +369,12 @@ class PatternGenerator:
                 return swing
             swing, current = FootSwing(step, t0, profile, bulge=outward * 0.0025 * k), None
         return swing
+
+    def _air_samples(self, timing: SwingTiming) -> np.ndarray:
+        """13 times from toe-off to heel strike, local (``np.linspace``'s, kept per timing)."""
+        if self._air_grid is None or self._air_grid[0] is not timing:
+            self._air_grid = (timing, np.linspace(timing.toe_off, timing.heel_strike, 13))
+        return self._air_grid[1]
 
     def _apart_sideways(self, ankle: np.ndarray, yaw: np.ndarray, step: Footstep, support: list,
                         need: float) -> bool:  # fmt: skip

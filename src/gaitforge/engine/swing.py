@@ -47,6 +47,7 @@ class FastSwingProfile(SwingProfile):
                                               (0.0, 0.0))  # fmt: skip
         self.pitch = pitch
         self.x_air, self.z_air = self._air_splines(lift)
+        self._bounds = (5e-324, timing.toe_off, timing.heel_strike, timing.flat)  # for runs
 
     def evaluate(self, tau: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x, z, pitch) at local times ``tau`` as :meth:`SwingProfile.evaluate` gives them, the pitch evaluated
@@ -58,15 +59,22 @@ class FastSwingProfile(SwingProfile):
     def evaluate_contact(self, tau: np.ndarray, codes: bool = True):
         """(x, z, pitch, contact codes or None) at local times ``tau``: :meth:`evaluate` and
         :meth:`~gaitforge.plan.swing.SwingProfile.contact` at once. Sorted times (a step's table, a swing's
-        samples) fall into the phases in runs, found by one ``searchsorted``: slices instead of masks, the
-        same operations on the same values."""
+        samples) fall into the phases in runs (:meth:`runs`): slices instead of masks, the same operations on
+        the same values."""
         tau = np.asarray(tau, dtype=float)
         if tau.ndim != 1 or not (tau[1:] >= tau[:-1]).all():  # unsorted (or NaN): by masks
             return (*self._evaluate_masked(tau), self.contact(tau) if codes else None)
-        timing, foot = self.timing, self.foot
-        # the first τ > 0 (> 0 is ≥ the least positive float), ≥ τ1, ≥ τ3, ≥ τ4
-        i1, i2, i3, i4 = tau.searchsorted((5e-324, timing.toe_off, timing.heel_strike, timing.flat)).tolist()
-        x, z, q = np.zeros_like(tau), np.full_like(tau, foot.ankle_height), np.zeros_like(tau)
+        return self.evaluate_runs(tau, self.runs(tau), codes)
+
+    def runs(self, tau: np.ndarray) -> list[int]:
+        """For sorted ``tau``: the indices of the first τ > 0 (≥ the least positive float), ≥ τ1, ≥ τ3, ≥ τ4."""
+        return tau.searchsorted(self._bounds).tolist()
+
+    def evaluate_runs(self, tau: np.ndarray, runs: list[int], codes: bool = True):
+        """:meth:`evaluate_contact` for sorted ``tau`` whose phase runs (:meth:`runs`) are known."""
+        i1, i2, i3, i4 = runs
+        foot, n = self.foot, tau.size
+        x, z, q = np.zeros(n), np.full(n, foot.ankle_height), np.zeros(n)
         x[i4:] = self.travel
         if i4 > i1:
             q[i1:i4] = self.pitch(tau[i1:i4])
@@ -81,7 +89,7 @@ class FastSwingProfile(SwingProfile):
             x[i2:i3], z[i2:i3] = self.x_air(air), self.z_air(air)
         if not codes:
             return x, z, q, None
-        contact = np.full(tau.shape, FLAT, dtype="<U1")
+        contact = np.full(n, FLAT, dtype="<U1")
         contact[i1:i2], contact[i2:i3], contact[i3:i4] = TOE, SWING, HEEL
         return x, z, q, contact
 
@@ -146,7 +154,6 @@ class FootSwing:
         self.yaw1 = self.yaw0 + angle_diff(step.end.yaw, step.start.yaw)
         timing = profile.timing
         self._air = (timing.toe_off, timing.heel_strike)
-        self._flat = timing.flat
         self._cos_sin = (math.cos(self.frame.yaw), math.sin(self.frame.yaw))
 
     def _blend(self, tau: np.ndarray) -> np.ndarray:
@@ -165,36 +172,43 @@ class FootSwing:
 
     def _evaluate(self, t: np.ndarray, codes: bool):
         tau = (np.asarray(t, dtype=float) if self.warp is None else self.warp(t)) - self.t0
-        n = tau.size
+        profile, n = self.profile, tau.size
+        if not (isinstance(profile, FastSwingProfile) and tau.ndim == 1 and (tau[1:] >= tau[:-1]).all()):
+            (x, z, pitch), contact = profile.evaluate(tau), profile.contact(tau) if codes else None
+            return self._place(t, tau, x, z, pitch, self._blend(tau), contact)
+        runs = profile.runs(tau)
         # Past τ4 every sample is the same (flat at the landing, the blends at 1): a table that runs past it
-        # (the previous swing, in the next step's double support) computes the first such row and repeats it.
-        # Not with an offset (a function of the clock) or out of order.
-        rows = n
-        if self.offset is None and n > 2 and tau[-1] >= self._flat and (tau[1:] >= tau[:-1]).all():
-            rows = min(n, int(tau.searchsorted(self._flat)) + 1)
+        # (the previous swing, in the next step's double support) computes the first such row and repeats it
+        # (not with an offset, a function of the clock).
+        rows = n if self.offset is not None else min(n, runs[3] + 1)
         head = tau[:rows] if rows < n else tau
-        profile = self.profile
-        if isinstance(profile, FastSwingProfile):
-            x, z, pitch, contact = profile.evaluate_contact(head, codes)
-        else:
-            (x, z, pitch), contact = profile.evaluate(head), profile.contact(head) if codes else None
-        blend = self._blend(head)
-        ly = self.lateral * blend
-        if self.bulge:
-            a, b = self._air
-            u = np.clip((head - a) / (b - a), 0.0, 1.0)
-            ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
-        frame = self.frame
-        c, s = self._cos_sin
-        ankle = np.empty((head.size, 3))
-        ankle[:, 0], ankle[:, 1], ankle[:, 2] = frame.x + c * x - s * ly, frame.y + s * x + c * ly, z
-        if self.offset is not None:
-            ankle[:, :2] += self.offset(np.asarray(t, dtype=float))
-        yaw = frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
+        x, z, pitch, contact = profile.evaluate_runs(head, [min(i, rows) for i in runs], codes)
+        # The blend is 0 before lift-off and 1 from landing on (smoothstep5 of u clipped to 0 and to 1, exactly).
+        i2, i3 = min(runs[1], rows), min(runs[2], rows)
+        blend = np.zeros(rows)
+        blend[i3:] = 1.0
+        blend[i2:i3] = self._blend(head[i2:i3])
+        ankle, yaw, pitch, contact = self._place(t, head, x, z, pitch, blend, contact)
         if rows < n:
             more = n - rows
             ankle, yaw, pitch = (np.concatenate([v, np.repeat(v[-1:], more, axis=0)]) for v in (ankle, yaw, pitch))
             contact = None if contact is None else np.concatenate([contact, np.repeat(contact[-1:], more)])
+        return ankle, yaw, pitch, contact
+
+    def _place(self, t, tau, x, z, pitch, blend, contact):
+        """The profile's (x, z) with the lateral blend (and bulge) in the world; the yaw blended."""
+        ly = self.lateral * blend
+        if self.bulge:
+            a, b = self._air
+            u = np.clip((tau - a) / (b - a), 0.0, 1.0)
+            ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
+        frame = self.frame
+        c, s = self._cos_sin
+        ankle = np.empty((tau.size, 3))
+        ankle[:, 0], ankle[:, 1], ankle[:, 2] = frame.x + c * x - s * ly, frame.y + s * x + c * ly, z
+        if self.offset is not None:
+            ankle[:, :2] += self.offset(np.asarray(t, dtype=float))
+        yaw = frame.yaw + self.yaw0 + (self.yaw1 - self.yaw0) * blend
         return ankle, yaw, pitch, contact
 
     @property

@@ -484,11 +484,15 @@ class WalkEngine:
             angles = np.tile(held, (len(times), 1))
         self.report.ik_clipped_samples = getattr(self.ik, "clipped", 0)
         self.report.ik_pulled_in = getattr(self.ik, "pulled_in", 0)
-        velocities = np.gradient(angles, dt, axis=0) if len(times) > 2 else np.zeros_like(angles)
+        # np.gradient(angles, dt, axis=0)'s rows from 1 on, its operations written out: (q[k+1] − q[k−1]) / 2dt,
+        # the last one-sided (q[−1] − q[−2]) / dt (times has n + 2 ≥ 3 rows)
+        velocities = np.empty_like(angles[1:])
+        velocities[:-1] = (angles[2:] - angles[:-2]) / (2.0 * dt)
+        velocities[-1] = (angles[-1] - angles[-2]) / dt
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
         self._loads = list(zip(*loads))
-        table = (self.time, dt, rows, angles[1:], velocities[1:])
+        table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
 
