@@ -298,3 +298,23 @@ def test_a_leg_without_a_roll_joint_is_a_one_line_error():
     with pytest.raises(GaitforgeError) as info:
         feedback_joints(broken)
     assert "ankle roll" in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("robot_name", ["nao", "K1"])
+def test_corrected_angles_are_the_angles_plus_the_corrections_to_the_bit(robot_name):
+    """Each feedback target has a joint of its own, so adding the offsets into the angles' floats is the same
+    one addition per joint as adding the corrections' array (clipped and unclipped, either load, none)."""
+    robot = load_robot(robot_name)
+    stab = Stabiliser(robot, BalanceGains(ankle_pitch_kp=0.5, ankle_pitch_kd=0.1, ankle_roll_kd=0.1,
+                                          hip_pitch_kp=9.0, hip_roll_kp=1.0, hip_roll_kd=0.1))  # fmt: skip
+    joints = [name for side in feedback_joints(robot).values() for name, _ in side.values()]
+    assert len(set(joints)) == len(joints)
+    rng = np.random.default_rng(2)
+    for k in range(20):
+        stab.observe(Sensors(orientation=quat_axis_angle((1, 1, 0), 0.02 * k - 0.2)), 0.02)
+        angles = rng.normal(size=len(robot.leg_joint_names))
+        cases = ((Sensors(gyro=(0.3, -0.2, 0.0)), (1.0, 0.0)), (Sensors(foot_force=(5.0, 9.0)), (0.0, 1.0)),
+                 (Sensors(), (0.0, 0.0)))  # fmt: skip
+        for sensors, load in cases:
+            want = angles + stab.corrections(sensors, load)
+            np.testing.assert_array_equal(stab.corrected(angles, sensors, load), want)

@@ -45,8 +45,9 @@ class Sensors:
         without the frozen dataclass' checked assignment of each field: a simulator's driver makes one
         every control tick."""
         self = _new(cls)
-        self.__dict__.update(gyro=gyro, accel=accel, orientation=orientation, foot_force=foot_force, joints={},
-                             velocity=velocity)  # fmt: skip
+        fields = self.__dict__
+        fields["gyro"], fields["accel"], fields["orientation"] = gyro, accel, orientation
+        fields["foot_force"], fields["joints"], fields["velocity"] = foot_force, {}, velocity
         return self
 
 

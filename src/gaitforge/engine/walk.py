@@ -64,7 +64,9 @@ class JointTargets:
         """``JointTargets(names, angles, velocities)`` without the frozen dataclass' checked assignment of each
         field: the engine makes one every control cycle."""
         self = object.__new__(cls)
-        self.__dict__.update(names=names, angles=angles, velocities=velocities, kp=None, kd=None)
+        fields = self.__dict__
+        fields["names"], fields["angles"], fields["velocities"] = names, angles, velocities
+        fields["kp"] = fields["kd"] = None
         return self
 
 
@@ -259,7 +261,7 @@ class WalkEngine:
             self._table = None  # the swing was re-planned from now: its IK too
             table, i, angles, velocities, load = self._sample(dt)
             self._frame, self._frame_at = None, (table, i)
-        angles = angles + self.stabiliser.corrections(sensors, load)
+        angles = self.stabiliser.corrected(angles, sensors, load)
         if self._stepper is not None:
             angles = angles + self._level_swing(sensors, load)
         self.time += dt

@@ -23,6 +23,7 @@ from gaitforge.engine import Pose2, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.footsteps import ORIGIN, wrap
 from gaitforge.engine.navigate import (
     CommandSource,
+    ConstantCommand,
     ScheduledCommands,
     WaypointNavigator,
     heading_and_drift,
@@ -41,8 +42,6 @@ class EngineDriver:
     """Drives a :class:`WalkEngine` from a :class:`Simulator` (see the module docstring)."""
 
     def __init__(self, sim: Simulator, engine: WalkEngine, commands: CommandSource | WalkCommand) -> None:
-        from gaitforge.engine.navigate import ConstantCommand  # noqa: PLC0415
-
         m = sim.model
         if isinstance(commands, WalkCommand):
             commands = ConstantCommand(commands)
@@ -109,9 +108,12 @@ class EngineDriver:
         r = xmat.tolist()
         ox, oy, oyaw, c, sn = self._origin
         dx, dy = x - ox, y - oy
-        pose = Pose2(c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(r[3], r[0]) - oyaw))
+        pose = (c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(r[3], r[0]) - oyaw))
         t = tick * self.dt
-        command = self.commands(t, pose)  # the run's clock: a restart does not replay the commands
+        # the run's clock: a restart does not replay the commands; a constant one (its call returns its command
+        # whatever the time and pose) needs no Pose2 made
+        source = self.commands
+        command = source.command if type(source) is ConstantCommand else source(t, Pose2(*pose))
         engine = self.engine
         angles = engine.step(self.dt, command, sensors).angles
         ctrl[self.cols] = angles
@@ -122,7 +124,7 @@ class EngineDriver:
         self.ticks.append(tick)
         self._frames.append(engine.frame_at)
         self.command_log.append(_NO_COMMAND if clamped.stop else (clamped.vx, clamped.vy, clamped.vyaw))
-        self.pose_log.append((pose.x, pose.y, pose.yaw))
+        self.pose_log.append(pose)
 
     @property
     def frames(self) -> list:
@@ -131,7 +133,7 @@ class EngineDriver:
 
     def describe_commands(self) -> str:
         """The command source in words, for titles."""
-        from gaitforge.engine.navigate import ConstantCommand, RandomCommands  # noqa: PLC0415 - titles only
+        from gaitforge.engine.navigate import RandomCommands  # noqa: PLC0415 - titles only
 
         c = self.commands
         if isinstance(c, ConstantCommand):
@@ -209,7 +211,6 @@ def yaw_of(quat) -> float:
 def drive(sim: Simulator, engine: WalkEngine, commands: CommandSource | WalkCommand, duration: float,
           **run_options: Any):  # fmt: skip
     """Walk ``engine`` in ``sim`` for ``duration`` s under ``commands``; returns (SimResult, driver)."""
-    from gaitforge.engine.navigate import ConstantCommand  # noqa: PLC0415
     from gaitforge.sim.balance import chain  # noqa: PLC0415
 
     if isinstance(commands, WalkCommand):
