@@ -122,25 +122,37 @@ def test_the_linear_periodic_end_state_is_the_spline_s():
 
 
 def test_the_sideways_bound_skips_only_swings_the_full_clearance_test_passes(monkeypatch):
+    """The sideways bound (the exact one and the quick one of a plain swing, without world coordinates)
+    skips the full 13-sole test only where that test would pass; the quick one never disagrees with the
+    exact one and decides most turning steps."""
     robot = gf.load_robot("nao")
     params = gf.default_params(robot)
     engine = WalkEngine(robot, params, gains=DEFAULT_GAINS)
-    bound = PatternGenerator._apart_sideways
-    checked = []
+    bound, quick = PatternGenerator._apart_sideways, PatternGenerator._clearly_apart
+    checked, quick_checked = [], []
+
+    def full_test_passes(self, ankle, yaw, step, need):
+        support = sole_corners(self.foot, step.support, "R" if step.foot == "L" else "L")
+        gaps = [sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)]
+        return min(gaps) >= need
 
     def checking(self, ankle, yaw, step, corners, need):
         apart = bound(self, ankle, yaw, step, corners, need)
-        if apart:
-            support = sole_corners(self.foot, step.support, "R" if step.foot == "L" else "L")
-            gaps = [
-                sole_gap(support, sole_corners(self.foot, Pose2(a[0], a[1], w), step.foot)) for a, w in zip(ankle, yaw)
-            ]
-            assert min(gaps) >= need
+        assert not apart or full_test_passes(self, ankle, yaw, step, need)
         checked.append(apart)
         return apart
 
+    def quick_checking(self, swing, tau, step, corners, need):
+        apart = quick(self, swing, tau, step, corners, need)
+        ankle, yaw = swing.plan_view(tau)
+        assert not apart or bound(self, ankle, yaw, step, corners, need)
+        quick_checked.append(apart)
+        return apart
+
     monkeypatch.setattr(PatternGenerator, "_apart_sideways", checking)
+    monkeypatch.setattr(PatternGenerator, "_clearly_apart", quick_checking)
     source = RandomCommands(walk_limits(robot, params), seed=3, every=1.0)
     for k in range(1500):
         engine.step(0.02, source(k * 0.02, None))
-    assert sum(checked) > 20 and not all(checked)  # it skipped many turning steps' tests, not all
+    assert sum(quick_checked) > 20 and not all(quick_checked)  # it skipped many turning steps' tests, not all
+    assert checked and not all(checked)  # the exact bound and the full test still decide the close ones

@@ -157,7 +157,7 @@ class HipSegment:
 
     def evaluate(self, t: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World (x, y, yaw) of the hip at times ``t`` (clamped to the segment), or their ``nu``-th derivative."""
-        tau = np.clip(np.asarray(t, dtype=float) - self.t0, 0.0, self.duration)
+        tau = np.minimum(np.maximum(np.asarray(t, dtype=float) - self.t0, 0.0), self.duration)  # np.clip's
         lx, ly, lyaw = self.x(tau, nu), self.y(tau, nu), self.yaw(tau, nu)
         c, s = self._c, self._s
         wx, wy = c * lx - s * ly, s * lx + c * ly
@@ -167,7 +167,7 @@ class HipSegment:
 
     def evaluate_xy(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World (x, y) of the hip at times ``t``: :meth:`evaluate`'s first two, without the yaw track."""
-        tau = np.clip(np.asarray(t, dtype=float) - self.t0, 0.0, self.duration)
+        tau = np.minimum(np.maximum(np.asarray(t, dtype=float) - self.t0, 0.0), self.duration)  # np.clip's
         lx, ly = self.x(tau), self.y(tau)
         c, s = self._c, self._s
         return (c * lx - s * ly) + self.frame.x, (s * lx + c * ly) + self.frame.y
@@ -343,6 +343,8 @@ class PatternGenerator:
         support = corner_list(self.foot, step.support, other)
         outward = 1.0 if step.foot == "L" else -1.0
         tau = t0 + self._air_samples(profile.timing)
+        if self._clearly_apart(plain, tau[1:-1], step, support, self.min_gap - 1e-9):
+            return plain  # what the sideways test below would decide (the gaps' smallest need is at most this)
 
         def gaps(ankle: np.ndarray, yaw: np.ndarray) -> list[float]:
             poses = (Pose2(x, y, w) for (x, y, _), w in zip(ankle.tolist(), yaw.tolist()))
@@ -391,6 +393,27 @@ class PatternGenerator:
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         proj = (xs * c - ys * s + ankle[:, :1]) * nx + (xs * s + ys * c + ankle[:, 1:2]) * ny
         return bool((proj.min(axis=1) - reach).min() >= need + 1e-12)
+
+    def _clearly_apart(self, swing: FootSwing, tau: np.ndarray, step: Footstep, support: list, need: float) -> bool:
+        """:meth:`_apart_sideways` for a plain swing (no bulge, offset or warp) at ``tau``, decided only where it
+        is clear: with a margin of 1e-9 m, far beyond what rounding can move it.
+
+        The swing's frame has the support foot's heading ψ, so along the support's sideways axis n the ankle
+        lies at n·(frame origin) + side·l(τ) (the forward travel is along ψ, normal to n), with l = lateral·b(τ)
+        and b the blend; a sole corner (x_k, y_k) at the foot's heading ψ + φ(τ), φ = yaw0 + (yaw1 − yaw0)·b,
+        adds side·(x_k sin φ + y_k cos φ). That is the same projection without the world coordinates (whose
+        rounding, at metres from the origin, is ≈ 1e-15 m) and without the profile's x, z and pitch."""
+        side = 1.0 if step.foot == "L" else -1.0
+        sy, cy = math.sin(step.support.yaw), math.cos(step.support.yaw)
+        nx, ny = -sy * side, cy * side
+        reach = max(x * nx + y * ny for x, y in support)
+        blend = swing._blend(tau - swing.t0)
+        phi = swing.yaw0 + (swing.yaw1 - swing.yaw0) * blend
+        xs, ys = self._sole_corners(step.foot)
+        along = xs * np.sin(phi)[:, None] + ys * np.cos(phi)[:, None] + (swing.lateral * blend)[:, None]
+        lowest = float(along.min()) if side > 0 else -float(along.max())
+        origin = swing.frame.x * nx + swing.frame.y * ny
+        return origin + lowest - reach >= need + 1e-12 + 1e-9
 
     def _sole_corners(self, foot: str) -> tuple[np.ndarray, np.ndarray]:
         """The sole's corners (x, y) in the ankle's frame of ``foot`` (as ``corner_list`` places them), kept."""

@@ -157,9 +157,10 @@ class FootSwing:
         self._cos_sin = (math.cos(self.frame.yaw), math.sin(self.frame.yaw))
 
     def _blend(self, tau: np.ndarray) -> np.ndarray:
-        """smoothstep5 of the air phase's fraction, its arithmetic as there (v = u clipped to [0, 1])."""
+        """smoothstep5 of the air phase's fraction, its arithmetic as there (v = u clipped to [0, 1]; np.clip's
+        values by two ufuncs, which cost less than its wrapper)."""
         a, b = self._air
-        v = np.clip((tau - a) / (b - a), 0.0, 1.0)
+        v = np.minimum(np.maximum((tau - a) / (b - a), 0.0), 1.0)
         return v * v * v * (10 - 15 * v + 6 * v * v)
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -187,7 +188,8 @@ class FootSwing:
         i2, i3 = min(runs[1], rows), min(runs[2], rows)
         blend = np.zeros(rows)
         blend[i3:] = 1.0
-        blend[i2:i3] = self._blend(head[i2:i3])
+        if i3 > i2:
+            blend[i2:i3] = self._blend(head[i2:i3])
         ankle, yaw, pitch, contact = self._place(t, head, x, z, pitch, blend, contact)
         if rows < n:
             more = n - rows
@@ -200,7 +202,7 @@ class FootSwing:
         ly = self.lateral * blend
         if self.bulge:
             a, b = self._air
-            u = np.clip((tau - a) / (b - a), 0.0, 1.0)
+            u = np.minimum(np.maximum((tau - a) / (b - a), 0.0), 1.0)
             ly = ly + self.bulge * 64.0 * (u * (1.0 - u)) ** 3  # zero rate and acceleration at lift-off and landing
         frame = self.frame
         c, s = self._cos_sin
