@@ -83,7 +83,11 @@ class EngineDriver:
         """Keep the views of ``data`` read every tick (an MjData attribute costs a new view per access) and
         the first start's cos and sin (:meth:`pose`)."""
         root, origin = self.sim.root, self.first_origin or ORIGIN
-        self._views = (data, data.sensordata, data.xpos[root], data.xmat[root], data.ctrl)
+        ctrl, cols = data.ctrl, self.cols
+        first = int(cols[0]) if cols.size else 0
+        consecutive = bool(cols.size) and bool((cols == np.arange(first, first + cols.size)).all())
+        legs = ctrl[first : first + cols.size] if consecutive else None  # a view: no index array per tick
+        self._views = (data, data.sensordata, data.xpos[root], data.xmat[root], ctrl, legs)
         self._origin = (origin.x, origin.y, origin.yaw, math.cos(origin.yaw), math.sin(origin.yaw))
 
     def __call__(self, tick: int, data: Any) -> None:
@@ -97,7 +101,7 @@ class EngineDriver:
             self.restarts += 1
         if self._views is None or self._views[0] is not data:
             self._bind(data)
-        _, sensordata, xpos, xmat, ctrl = self._views
+        _, sensordata, xpos, xmat, ctrl, legs = self._views
         s = sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
         g, a, q, v = self._gyro, self._acc, self._quat, self._vel
         sensors = Sensors.of((s[g], s[g + 1], s[g + 2]), (s[a], s[a + 1], s[a + 2]),
@@ -116,7 +120,10 @@ class EngineDriver:
         command = source.command if type(source) is ConstantCommand else source(t, Pose2(*pose))
         engine = self.engine
         angles = engine.step(self.dt, command, sensors).angles
-        ctrl[self.cols] = angles
+        if legs is not None:
+            legs[:] = angles
+        else:
+            ctrl[self.cols] = angles
         if self.follower:
             ctrl[self.follower[0]] = angles[self.follower[1]]
         clamped = engine.command
