@@ -286,7 +286,7 @@ class PatternGenerator:
         start_world = self.hip_state(t0)
         sx, sy, _ = _to_frame(start_world, frame)
         swing_rel = frame.relative(step.end)
-        profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
+        profile = self.profile(swing_rel.x - frame.relative(step.start).x)
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
         # How much wider than W the feet stand (signed toward the swing side) at the step's end.

@@ -24,6 +24,7 @@ __all__ = ["FastSwingProfile", "FootSwing", "FootTrack", "angle_diff"]
 
 
 _PITCHES: dict[tuple, Cubic] = {}  # FastSwingProfile's pitch splines by (timing, toe-off and heel-strike pitch)
+_AIR: dict[tuple, tuple] = {}  # FastSwingProfile's air phase but for the travel: by pitch key, lift and foot
 
 
 class FastSwingProfile(SwingProfile):
@@ -37,7 +38,7 @@ class FastSwingProfile(SwingProfile):
         if not c2:
             raise ValueError("FastSwingProfile is the C² profile; use SwingProfile for C¹")
         self._set_geometry(foot, timing, travel, True)
-        key = (timing, float(toe_off_pitch), float(heel_strike_pitch))
+        key = self._pitch_key = (timing, float(toe_off_pitch), float(heel_strike_pitch))
         pitch = _PITCHES.get(key)  # the same for every step of a walk at full step length (its pitches cap there)
         if pitch is None:
             if len(_PITCHES) > 256:
@@ -118,7 +119,24 @@ class FastSwingProfile(SwingProfile):
 
     def _air_splines(self, lift: float) -> tuple[Cubic, Cubic]:
         """x and z through the toe-off pose, the apex and the heel-strike pose, clamped to the rotation phases'
-        velocities and accelerations there (3.7–3.10 and their derivatives, in plain floats)."""
+        velocities and accelerations there (3.7–3.10 and their derivatives, in plain floats). Only x depends on
+        the travel (the heel-strike x is travel − heel + l2 cos(θ2 − q)): z and the rest of x's data are kept
+        per timing, pitches, lift and foot (:data:`_AIR`)."""
+        timing, foot = self.timing, self.foot
+        key = (self._pitch_key, lift, foot.toe, foot.heel, foot.ankle_height)
+        cached = _AIR.get(key)
+        if cached is None:
+            if len(_AIR) > 256:
+                _AIR.clear()
+            cached = _AIR[key] = self._air_parts(lift)
+        toe, (heel_x, heel_v, heel_a), z_air = cached
+        knots = [timing.toe_off, timing.apex, timing.heel_strike]
+        x_air = c2_spline(knots, [toe[0], self.travel / 2, self.travel - foot.heel + heel_x], (toe[1], heel_v),
+                          (toe[2], heel_a))  # fmt: skip
+        return x_air, z_air
+
+    def _air_parts(self, lift: float) -> tuple[tuple[float, float, float], tuple[float, float, float], Cubic]:
+        """(the toe-off x state, the heel-strike x state less travel − heel, the z spline) of :meth:`_air_splines`."""
         timing, foot = self.timing, self.foot
         q, dq, ddq = self.pitch.state(timing.toe_off)
         c, s, l1 = math.cos(self._theta1 + q), math.sin(self._theta1 + q), self._l1
@@ -126,15 +144,12 @@ class FastSwingProfile(SwingProfile):
                (l1 * (c * dq**2 + s * ddq), l1 * (-s * dq**2 + c * ddq)))  # fmt: skip
         q, dq, ddq = self.pitch.state(timing.heel_strike)
         c, s, l2 = math.cos(self._theta2 - q), math.sin(self._theta2 - q), self._l2
-        heel = ((self.travel - foot.heel + l2 * c, l2 * s), (l2 * s * dq, -l2 * c * dq),
+        heel = ((l2 * c, l2 * s), (l2 * s * dq, -l2 * c * dq),
                 (l2 * (-c * dq**2 + s * ddq), l2 * (-s * dq**2 - c * ddq)))  # fmt: skip
         knots = [timing.toe_off, timing.apex, timing.heel_strike]
-        apex = (self.travel / 2, foot.ankle_height + lift)
-        return tuple(  # type: ignore[return-value]
-            c2_spline(knots, [toe[0][axis], apex[axis], heel[0][axis]], (toe[1][axis], heel[1][axis]),
-                      (toe[2][axis], heel[2][axis]))
-            for axis in range(2)
-        )  # fmt: skip
+        z_air = c2_spline(knots, [toe[0][1], foot.ankle_height + lift, heel[0][1]], (toe[1][1], heel[1][1]),
+                          (toe[2][1], heel[2][1]))  # fmt: skip
+        return (toe[0][0], toe[1][0], toe[2][0]), (heel[0][0], heel[1][0], heel[2][0]), z_air
 
 
 class FootSwing:
