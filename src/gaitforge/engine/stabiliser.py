@@ -209,16 +209,17 @@ class Stabiliser:
         """Offsets (n_leg_joints,) to add to the leg targets: the attitude PD on the stance legs."""
         return self._add([0.0] * self.n, sensors, planned_load)
 
-    def corrected(self, angles: np.ndarray, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
-        """``angles + corrections(sensors, planned_load)``, each corrected joint's sum the same one addition
-        (every correction has a joint of its own), made in plain floats."""
-        return self._add(angles.tolist(), sensors, planned_load)
+    def corrected(self, angles, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
+        """``angles + corrections(sensors, planned_load)`` (``angles``: an array or a list of floats, left as it
+        is), each corrected joint's sum the same one addition (every correction has a joint of its own), made
+        in plain floats."""
+        return self._add(angles.tolist() if isinstance(angles, np.ndarray) else list(angles), sensors, planned_load)
 
     def _add(self, out: list[float], sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """``out`` with the attitude PD's offsets added (clipped to ±max_correction), as an array."""
         weights = _load_shares(sensors, planned_load) if self._active else None
         if weights is None:
-            return np.array(out)
+            return np.array(out, dtype=np.float64)
         gyro = sensors.gyro
         wx, wy = (gyro[0], gyro[1]) if gyro is not None else (0.0, 0.0)
         limit = self.max_correction
@@ -229,7 +230,7 @@ class Stabiliser:
             left, right = sl * wl * u, sr * wr * u
             out[il] += limit if left > limit else (-limit if left < -limit else left)  # clipped to ±limit
             out[ir] += limit if right > limit else (-limit if right < -limit else right)
-        return np.array(out)
+        return np.array(out, dtype=np.float64)  # (the dtype spares NumPy the list's type discovery)
 
     def summary(self) -> dict[str, float]:
         """RMS and largest |pitch|, |roll| of the torso over the cycles observed (rad)."""

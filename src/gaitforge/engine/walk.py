@@ -452,23 +452,24 @@ class WalkEngine:
         return out
 
     # -- sampling ------------------------------------------------------------------------
-    def _sample(self, dt: float) -> tuple[PatternFrame, int, np.ndarray, np.ndarray, tuple[float, float]]:
-        """The step's table frame and the row of now, the angles and velocities now, and the planned load of
-        each foot now (1.0 unless it swings): from the step's table when on its grid."""
+    def _sample(self, dt: float) -> tuple[PatternFrame, int, list[float], np.ndarray, tuple[float, float]]:
+        """The step's table frame and the row of now, the angles (plain floats) and velocities now, and the
+        planned load of each foot now (1.0 unless it swings): from the step's table when on its grid."""
         table = self._table
         if table is None or abs(table[1] - dt) > EPS:
             table = self._tabulate(dt)
-        t0, _, frame, angles, velocities = table
-        loads = self._loads
+        t0, _, frame, _, velocities = table
+        rows, loads = self._rows
         i = int(round((self.time - t0) / dt))
         if i < 0 or i >= len(loads) or abs(t0 + i * dt - self.time) > 1e-6:
-            t0, _, frame, angles, velocities = self._tabulate(dt)
-            loads, i = self._loads, 0
-        return frame, i, angles[i], velocities[i], loads[i]
+            t0, _, frame, _, velocities = self._tabulate(dt)
+            (rows, loads), i = self._rows, 0
+        return frame, i, rows[i], velocities[i], loads[i]
 
     def _tabulate(self, dt: float) -> tuple[float, float, PatternFrame, np.ndarray, np.ndarray]:
-        """Sample the current step from now to its end (one sample past) and solve its IK in one batch; the
-        feet's planned loads per row (:attr:`_loads`, a foot in the air carries none) beside it."""
+        """Sample the current step from now to its end (one sample past) and solve its IK in one batch; beside
+        it (:attr:`_rows`) its angles as lists of floats and the feet's planned loads per row (a foot in the air
+        carries none)."""
         end = self.pattern.segment.t1
         n = 1 if not math.isfinite(end) else max(1, int(math.ceil((end - self.time) / dt - EPS)) + 1)
         n = min(n, 1000)
@@ -493,7 +494,7 @@ class WalkEngine:
         velocities[-1] = (angles[-1] - angles[-2]) / dt
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
-        self._loads = list(zip(*loads))
+        self._rows = (angles[1:].tolist(), list(zip(*loads)))
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
