@@ -223,6 +223,8 @@ class PatternGenerator:
         self._end_basis: tuple | None = None  # for _periodic_end_linear, built on first use
         self._corners: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # _sole_corners
         self._air_grid: tuple[SwingTiming, np.ndarray] | None = None  # _air_samples
+        self._base_params = params
+        self._timed: dict[float, tuple] = {}  # retime: each period's params, timing and caches
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -254,6 +256,26 @@ class PatternGenerator:
         return self.segment.state(t)
 
     # -- planning ------------------------------------------------------------------------
+    def retime(self, period: float) -> None:
+        """Plan the next steps with the gait cycle ``period`` (s) instead of the last one: a cadence that
+        follows the speed (:class:`~gaitforge.engine.cadence.Cadence`). The key times, the step's T/2 and the
+        start/stop rest scale with it (they are fractions of T); the thesis' key points, the lift and the foot
+        pitches stay. The steps already planned keep their own timing; each period keeps its own caches."""
+        period = float(period)
+        if period == self.params.period:
+            return
+        self._timed[self.params.period] = (self.params, self.timing, self._profiles, self._ends, self._end_basis)
+        if period in self._timed:
+            self.params, self.timing, self._profiles, self._ends, self._end_basis = self._timed[period]
+        else:
+            if len(self._timed) > 64:
+                self._timed.clear()
+            self.params = self._base_params.replace(period=period)
+            self.timing = SwingTiming.from_fractions(period, self.params.key_times)
+            self._profiles, self._ends, self._end_basis = {}, {}, None
+        self.half_period = period / 2
+        self.rest_time = self.params.start_time * period
+
     def profile(self, travel: float) -> SwingProfile:
         """The swing profile of a step with forward ``travel``; pitches scaled by travel / Ds (up to 1)."""
         p = self.params

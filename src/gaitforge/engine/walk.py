@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gaitforge.engine.cadence import Cadence
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
@@ -183,6 +184,10 @@ class WalkEngine:
         self.clamp = CommandClamp(self.limits)
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern_name = pattern_choice(pattern, params)
+        self.cadence = Cadence.from_params(self.params)
+        if self.cadence is not None and self.pattern_name != "spline":
+            raise GaitforgeError(f"extra.slow_period (a cadence that follows the speed) needs the spline pattern, "
+                                 f"not {self.pattern_name!r}")  # fmt: skip
         self.pattern = self._pattern_generator(geometry)
         self.ik = ik or leg_ik_for(robot)
         gains = gains if gains is not None else params.feedback
@@ -344,6 +349,7 @@ class WalkEngine:
         if stop and first:
             self.walking = False
             return
+        self._retime(WalkCommand() if stop else command)
         swing = self.next_foot
         support = "L" if swing == "R" else "R"
         feet = self.pattern.feet
@@ -361,6 +367,15 @@ class WalkEngine:
         self.step_log.append((t0, step))
         self.report.steps += 1
         self._table = None
+
+    def _retime(self, command: WalkCommand) -> None:
+        """The next step's period from the command's forward speed (:class:`~gaitforge.engine.cadence.Cadence`,
+        where the gait has one): the pattern, the footstep planner and the heading feedback use its T/2."""
+        if self.cadence is None:
+            return
+        period = self.cadence.period_for(command.vx)
+        self.pattern.retime(period)
+        self.half_period = self.planner.half_period = period / 2
 
     def _stop_from(self) -> tuple[float, float, float]:
         """The largest advance a stop step may come from: the stop may come from the gait's own step at once
@@ -403,7 +418,7 @@ class WalkEngine:
         contact = frame.lcontact[0] if step.foot == "L" else frame.rcontact[0]
         if swing is None or contact != "S":  # only a foot in the air moves (a toe on the floor would drag)
             return False
-        planned, t_strike = swing.step.end, swing.t0 + self.pattern.timing.heel_strike
+        planned, t_strike = swing.step.end, swing.t0 + swing.profile.timing.heel_strike
         quick = stepper.quick_strike(self.time, t_strike) if swing.warp is None else None
         if quick is not None:  # land early: the swing's rest played faster, the step's hip ends then too
             from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415

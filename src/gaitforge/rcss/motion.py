@@ -31,6 +31,7 @@ from gaitforge.engine.navigate import (
     switch_response,
     tracking_summary,
 )
+from gaitforge.errors import GaitParamsError
 from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
 from gaitforge.rcss.program import WalkProgram
@@ -121,6 +122,11 @@ def sensors_from(p: Perception, server: str, joints: Mapping[str, float] | None 
     )
 
 
+#: The agent's stop, in gait periods: the command ramped down to 0, then steps on the spot (:class:`EngineMotion`).
+STOP_RAMP = 2.0
+STOP_ON_THE_SPOT = 0.5
+
+
 @dataclass
 class EngineMotion:
     """The walk engine as the agent's motion: one engine step per 20 ms server cycle."""
@@ -130,9 +136,9 @@ class EngineMotion:
     hold: Mapping[str, float] = field(default_factory=dict)
     label: str = ""
     #: When the agent asks for a stop: gait periods to bring the command down to 0, then of steps of 0
-    #: on the spot before the stop step.
-    stop_ramp: float = 2.0
-    stop_on_the_spot: float = 0.5
+    #: on the spot before the stop step (a gait file's ``extra["stop_ramp"]`` and ``["stop_on_the_spot"]``).
+    stop_ramp: float = STOP_RAMP
+    stop_on_the_spot: float = STOP_ON_THE_SPOT
 
     def __post_init__(self) -> None:
         self.names = self.engine.names
@@ -235,4 +241,17 @@ def engine_motion(robot: Robot, params: GaitParams, commands: CommandSource | No
     engine = WalkEngine(robot, params)
     loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
     label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
-    return EngineMotion(engine, commands, hold=dict(robot.rest_pose), label=label)
+    if engine.cadence is not None:
+        label += f", T = {engine.cadence.slow_period:.3f} s when slow"
+    ramp, spot = (_stop_setting(params, key, default) for key, default in
+                  (("stop_ramp", STOP_RAMP), ("stop_on_the_spot", STOP_ON_THE_SPOT)))  # fmt: skip
+    return EngineMotion(engine, commands, hold=dict(robot.rest_pose), label=label, stop_ramp=ramp,
+                        stop_on_the_spot=spot)  # fmt: skip
+
+
+def _stop_setting(params: GaitParams, key: str, default: float) -> float:
+    """A stop setting of the gait file's ``extra`` (gait periods, 0–20), else ``default``."""
+    value = float(params.extra.get(key, default))
+    if not (math.isfinite(value) and 0.0 <= value <= 20.0):
+        raise GaitParamsError(f"extra.{key} must be a number of gait periods in [0, 20], got {value!r}")
+    return value
