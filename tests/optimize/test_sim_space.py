@@ -69,3 +69,16 @@ def test_key_times_follow_the_double_support_ratio():
     assert key_times_for(0.2) == pytest.approx((0.1, 0.3, 0.5, 0.6))  # the thesis' key times
     t1, t2, t3, t4 = key_times_for(0.5)
     assert (t1, t3, t4) == pytest.approx((0.25, 0.5, 0.75)) and t1 < t2 < t3
+
+
+def test_the_cadence_and_the_stop_ramp_are_searched_in_the_gaits_extra(nao):
+    robot, base = nao
+    assert vector_of(base, ("slow_period_ratio", "stop_ramp")).tolist() == [1.0, 2.0]  # none in the gait
+    gait = apply_vector(base, ("period", "slow_period_ratio", "stop_ramp"), [0.4, 1.5, 4.0])
+    assert gait.extra["slow_period"] == pytest.approx(0.6) and gait.extra["stop_ramp"] == 4.0
+    assert vector_of(gait, ("slow_period_ratio", "stop_ramp")).tolist() == pytest.approx([1.5, 4.0])
+    # A gait with a slow period keeps its ratio when only T is searched.
+    shorter = apply_vector(gait, ("period",), [0.3])
+    assert shorter.extra["slow_period"] == pytest.approx(0.45)
+    assert apply_vector(base, ("period",), [0.4]).extra == base.extra
+    assert optional_bounds(robot)["slow_period_ratio"] == (1.0, 2.0)

@@ -7,6 +7,7 @@ import pytest
 
 from gaitforge.engine import Pose2, WalkCommand
 from gaitforge.engine.navigate import ConstantCommand, ScheduledCommands
+from gaitforge.errors import GaitParamsError
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import (
@@ -161,3 +162,33 @@ def test_a_stop_slows_down_walks_on_the_spot_then_stands(ramp) -> None:
     assert np.all(np.diff(advances[:first_stop]) <= 1e-12)  # the steps only shorten
     zero = next(i for i, a in enumerate(advances) if a == 0.0)
     assert (first_stop - zero) * CYCLE_S >= motion.stop_on_the_spot * params.period - CYCLE_S
+
+
+def test_a_gait_file_sets_the_stop_and_a_bad_setting_is_refused_by_value() -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S)
+    plain = engine_motion(robot, params)
+    assert (plain.stop_ramp, plain.stop_on_the_spot) == (2.0, 0.5)
+    motion = engine_motion(robot, params.replace(extra={"stop_ramp": 4.0, "stop_on_the_spot": 0.0}))
+    assert (motion.stop_ramp, motion.stop_on_the_spot) == (4.0, 0.0)
+    for bad in (-1.0, float("nan"), 21.0):
+        with pytest.raises(GaitParamsError, match=r"stop_ramp.*got"):
+            engine_motion(robot, params.replace(extra={"stop_ramp": bad}))
+
+
+def test_a_cadence_gait_says_its_slow_period_and_stops_at_it() -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S)
+    params = params.replace(extra={"slow_period": 1.4 * params.period})
+    motion = engine_motion(robot, params)
+    assert f"T = {1.4 * params.period:.3f} s when slow" in motion.label
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    for _ in range(int(3 * params.period / CYCLE_S)):
+        motion.next(sensors, None, CYCLE_S)
+    motion.stop()
+    while not motion.stopped and motion.t < 20 * params.period:
+        motion.next(sensors, None, CYCLE_S)
+    assert motion.stopped
+    # The ramp's last steps and the stop at the slow cadence: longer steps than the gait's T/2.
+    durations = np.diff([t for t, _ in motion.engine.step_log])
+    assert durations.max() > 0.6 * params.period

@@ -8,7 +8,8 @@ thesis' 0.1, 0.3, 0.5, 0.6 at ds = 0.2), the five hip parameters — the lateral
 ``d_ys, d_ym, d_ye`` in metres, the sagittal ones as fractions of the step
 length, ``d_xs_ratio = d_xs / Ds`` and ``d_xe_ratio = d_xe / Ds`` (so a
 candidate's step length and hip shift always agree, as in the box (4.11)) —
-the foot pitches and the step width (off by default), and the closed-loop
+the foot pitches and the step width (off by default), the cadence's slow period as a ratio of T
+and the agent's stop ramp (off by default; kept in the gait's ``extra``), and the closed-loop
 feedback gains ``fb_ankle_pitch_kp`` … ``fb_hip_roll_kd`` of
 the walk engine's stabiliser (off by default; stored in ``GaitParams.feedback``,
 so ``best_gait.json`` plays closed loop in ``gaitforge simulate``).
@@ -47,7 +48,12 @@ PARAMETERS: dict[str, str] = {
     "toe_off_pitch": "foot pitch at toe-off (rad)",
     "heel_strike_pitch": "foot pitch at heel strike (rad)",
     "step_width": "lateral distance between the ankles (m, 0: the hip width)",
+    "slow_period_ratio": "the cadence's slow period over T (extra.slow_period = ratio·T; 1: one period)",
+    "stop_ramp": "the agent's stop: gait periods to bring the command down to 0 (extra.stop_ramp)",
 }
+
+#: Search parameters kept in the gait's ``extra``: name → (extra key, value when the gait has none).
+EXTRA_PARAMETERS = {"slow_period_ratio": ("slow_period", 1.0), "stop_ramp": ("stop_ramp", 2.0)}
 
 #: Searched unless a bounds file says ``null``; the others only when a file gives their bounds.
 DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support",
@@ -71,6 +77,11 @@ def _value_of(params: GaitParams, name: str) -> float:
         return round(params.d_xe / params.step_length, 9)
     if name.startswith(FEEDBACK_PREFIX):
         return float(getattr(params.feedback, name.removeprefix(FEEDBACK_PREFIX)))
+    if name == "slow_period_ratio":
+        return round(float(params.extra.get("slow_period", params.period)) / params.period, 9)
+    if name in EXTRA_PARAMETERS:
+        key, default = EXTRA_PARAMETERS[name]
+        return float(params.extra.get(key, default))
     return float(getattr(params, name))
 
 
@@ -91,16 +102,33 @@ def apply_vector(base: GaitParams, names: Sequence[str], x: Sequence[float]) -> 
             changes["d_xs"] = value * step
         elif name == "d_xe_ratio":
             changes["d_xe"] = value * step
-        elif not name.startswith(FEEDBACK_PREFIX):
+        elif not name.startswith(FEEDBACK_PREFIX) and name not in EXTRA_PARAMETERS:
             changes[name] = value
     # the base's sagittal hip parameters keep their fraction of the step length when only Ds moves
     if "step_length" in values:
         changes.setdefault("d_xs", base.d_xs / base.step_length * step)
         changes.setdefault("d_xe", base.d_xe / base.step_length * step)
+    extra = _extra_changes(base, values, changes.get("period", base.period))
+    if extra is not None:
+        changes["extra"] = extra
     gains = {n: v for n, v in values.items() if n.startswith(FEEDBACK_PREFIX)}
     if gains:
         changes["feedback"] = BalanceGains.from_mapping({**base.feedback.named(), **gains}, "search vector")
     return base.replace(**changes)
+
+
+def _extra_changes(base: GaitParams, values: dict[str, float], period: float) -> dict[str, float] | None:
+    """The gait's ``extra`` with the searched extra parameters set; None when none is searched. A slow
+    period is kept as its ratio of T: a candidate's T moves it along (``slow_period_ratio``)."""
+    extra = dict(base.extra)
+    ratio = values.get("slow_period_ratio")
+    if ratio is None and "slow_period" in base.extra and period != base.period:
+        ratio = float(base.extra["slow_period"]) / base.period
+    if ratio is not None:
+        extra["slow_period"] = ratio * period
+    if "stop_ramp" in values:
+        extra["stop_ramp"] = values["stop_ramp"]
+    return extra if extra != dict(base.extra) else None
 
 
 def feedback_gain_names() -> tuple[str, ...]:
@@ -135,7 +163,8 @@ def default_sim_bounds(robot: Robot, params: GaitParams, *,
       the midline at heel strike (no sway) and d > W_hip/2 already over the next support foot,
       which fast gaits want (searches in the thesis box end on its d_ys = W_hip/2 wall);
     * optional (``include_optional``, or named in a bounds file): toe_off_pitch and
-      heel_strike_pitch ∈ [0.005, 0.35] rad, step_width ∈ [0.5, 1.5]·W_hip;
+      heel_strike_pitch ∈ [0.005, 0.35] rad, step_width ∈ [0.5, 1.5]·W_hip, the cadence's
+      slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the agent's stop_ramp ∈ [0.5, 8] periods;
     * feedback gains (optional): :func:`_feedback_bounds`.
     """
     geometry = robot.leg_geometry()
@@ -167,6 +196,8 @@ def optional_bounds(robot: Robot) -> dict[str, tuple[float, float]]:
         "toe_off_pitch": (0.005, 0.35),
         "heel_strike_pitch": (0.005, 0.35),
         "step_width": (round(0.5 * w_hip, 6), round(1.5 * w_hip, 6)),
+        "slow_period_ratio": (1.0, 2.0),
+        "stop_ramp": (0.5, 8.0),
     }
     out.update(_feedback_bounds())
     return out
