@@ -18,7 +18,7 @@ SERVER_GAITS = {
 #: straight with 0 falls in that server (``experiment --server``'s ``best`` row; docs/rcss.md).
 BEST_SERVER_GAITS = {
     ("rcssservermj", "K1"): "K1-rcssservermj.json",
-    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-fast.json",
+    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-cadence.json",
 }
 
 

@@ -29,7 +29,10 @@ feedback           —       the closed-loop gains of the walk engine's
                            ankles and hips); all 0 = open loop, the planner
                            ignores them
 extra              —       named extra numbers for the engine: its walk
-                           limits ``limit_*``, ``heading_kp``, ``step_adjust``;
+                           limits ``limit_*``, ``heading_kp``, ``step_adjust``,
+                           ``slow_period`` (a cadence that follows the speed,
+                           :mod:`gaitforge.engine.cadence`), the agent's
+                           ``stop_ramp`` and ``stop_on_the_spot``;
                            a choice of :data:`EXTRA_CHOICES` by name
                            (``"pattern": "preview"``), kept as its index
 =================  ======  ===================================================

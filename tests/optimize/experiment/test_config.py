@@ -69,7 +69,7 @@ def test_the_best_row_is_a_servers_shipped_gait_and_runs_only_with_a_server():
     with pytest.raises(GaitforgeError, match=r"variant best is the best shipped gait of a RoboCup 3D server"):
         ExperimentConfig(variants=("splines", "best")).check()
     fast = best_server_gait("rcssserver3d", "nao-simspark")
-    assert BEST_SERVER_GAITS["rcssserver3d", "nao-simspark"] == "nao-simspark-rcssserver3d-fast.json"
+    assert BEST_SERVER_GAITS["rcssserver3d", "nao-simspark"] == "nao-simspark-rcssserver3d-cadence.json"
     assert fast.feedback.ankle_pitch_kd > 0 and fast.period < 0.6  # the file's own gait and damping
     base = default_params(load_robot("nao-simspark"))
     assert variant_params("best", base, None, fast) is fast
