@@ -15,6 +15,7 @@ command and the torso's pose for :func:`~gaitforge.engine.navigate.tracking_summ
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -55,6 +56,10 @@ class EngineDriver:
         self._gyro, self._acc, self._quat = adr("imu_gyro"), adr("imu_acc"), adr("imu_quat")
         self._vel = adr("imu_vel")
         self._touch = [adr(f"{side}_touch") for side in ("left", "right")]
+        g, a, q, v = self._gyro, self._acc, self._quat, self._vel
+        # each reading's values out of sensordata's floats in one call (gyro, accel, orientation, soles, velocity)
+        self._pick = (itemgetter(g, g + 1, g + 2), itemgetter(a, a + 1, a + 2), itemgetter(q, q + 1, q + 2, q + 3),
+                      itemgetter(*self._touch), itemgetter(v, v + 1, v + 2))  # fmt: skip
         self.dt = sim.control_dt
         self.first_origin: Pose2 | None = None
         self.t: list[float] = []
@@ -103,10 +108,8 @@ class EngineDriver:
             self._bind(data)
         _, sensordata, xpos, xmat, ctrl, legs = self._views
         s = sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
-        g, a, q, v = self._gyro, self._acc, self._quat, self._vel
-        sensors = Sensors.of((s[g], s[g + 1], s[g + 2]), (s[a], s[a + 1], s[a + 2]),
-                             (s[q], s[q + 1], s[q + 2], s[q + 3]), (s[self._touch[0]], s[self._touch[1]]),
-                             (s[v], s[v + 1], s[v + 2]))  # fmt: skip
+        gyro, accel, quat, touch, velocity = self._pick
+        sensors = Sensors.of(gyro(s), accel(s), quat(s), touch(s), velocity(s))
         # pose(data), with the first start's frame kept: the same operations as Pose2.relative
         x, y, _ = xpos.tolist()
         r = xmat.tolist()
