@@ -284,7 +284,7 @@ def test_side_step_sways_about_the_moving_point_between_the_feet():
 def test_side_step_limit_is_where_a_leg_reaches_its_roll_margin():
     """walk_limits' sideways limit: at it every leg's frontal roll is within 80 % of its ranges; 10 % more
     and one leg is beyond (the limit is the reach, not a guess); the Nao's is about twice the old one."""
-    from gaitforge.engine.pattern import side_step_legs  # noqa: PLC0415
+    from gaitforge.engine.limits import side_step_legs  # noqa: PLC0415
 
     robot = load_robot("nao")
     params = default_params(robot)

@@ -25,7 +25,7 @@ _HOMES = {
     "NaoLegIK": "gaitforge.engine.leg_ik",
     "NewtonLegIK": "gaitforge.engine.leg_ik",
     "leg_ik_for": "gaitforge.engine.leg_ik",
-    "PatternFrame": "gaitforge.engine.pattern",
+    "PatternFrame": "gaitforge.engine.frame",
     "PatternGenerator": "gaitforge.engine.pattern",
     "PreviewPattern": "gaitforge.engine.preview_pattern",
     "PATTERNS": "gaitforge.engine.walk",
@@ -38,7 +38,7 @@ _HOMES = {
     "EngineReport": "gaitforge.engine.walk",
     "JointTargets": "gaitforge.engine.walk",
     "WalkEngine": "gaitforge.engine.walk",
-    "walk_limits": "gaitforge.engine.walk",
+    "walk_limits": "gaitforge.engine.limits",
 }
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, _HOMES, globals())

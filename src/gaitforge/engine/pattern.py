@@ -48,13 +48,13 @@ what the Nao's one HipYawPitch motor can do; the feet's yaw blends are C², so i
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
 from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import ORIGIN, Footstep, Pose2, corner_list, sole_gap
+from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.swing import FastSwingProfile, FootSwing, FootTrack, angle_diff
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.splines import clamped_spline, periodic_spline
@@ -63,39 +63,6 @@ from gaitforge.robot.schema import Foot
 
 #: A track's state at one instant: (position, velocity, acceleration).
 State = tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class PatternFrame:
-    """The Cartesian pattern at n instants, in the world (the engine's odometry frame)."""
-
-    t: np.ndarray
-    hip: np.ndarray  # (n, 3) hip centre
-    hip_yaw: np.ndarray  # (n,)
-    lankle: np.ndarray  # (n, 3)
-    rankle: np.ndarray
-    lyaw: np.ndarray  # (n,) foot headings
-    ryaw: np.ndarray
-    lpitch: np.ndarray  # (n,) foot pitch, + toe down
-    rpitch: np.ndarray
-    lcontact: np.ndarray  # (n,) F, T, S or H
-    rcontact: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.t.size)
-
-    def row(self, i: int) -> PatternFrame:
-        """Sample ``i`` as a one-sample frame."""
-        j = i + 1
-        return PatternFrame(self.t[i:j], self.hip[i:j], self.hip_yaw[i:j], self.lankle[i:j], self.rankle[i:j],
-                            self.lyaw[i:j], self.ryaw[i:j], self.lpitch[i:j], self.rpitch[i:j], self.lcontact[i:j],
-                            self.rcontact[i:j])  # fmt: skip
-
-    @staticmethod
-    def concat(frames: list[PatternFrame]) -> PatternFrame:
-        """Frames one after the other."""
-        names = PatternFrame.__dataclass_fields__
-        return PatternFrame(*(np.concatenate([getattr(f, n) for f in frames]) for n in names))
 
 
 def periodic_end_state(params: GaitParams, advance_x: float, width: float, support_sign: float) -> tuple[State, State]:
@@ -429,7 +396,7 @@ class PatternGenerator:
         sy, cy = math.sin(step.support.yaw), math.cos(step.support.yaw)
         nx, ny = -sy * side, cy * side
         reach = max(x * nx + y * ny for x, y in support)
-        blend = swing._blend(tau - swing.t0)
+        blend = swing.blend(tau - swing.t0)
         phi = swing.yaw0 + (swing.yaw1 - swing.yaw0) * blend
         xs, ys = self._sole_corners(step.foot)
         along = xs * np.sin(phi)[:, None] + ys * np.cos(phi)[:, None] + (swing.lateral * blend)[:, None]
@@ -511,35 +478,3 @@ class PatternGenerator:
         # the same angle, toes out, which the Nao's shared HipYawPitch motor can give exactly.
         hyaw = lyaw + 0.5 * np.arctan2(np.sin(ryaw - lyaw), np.cos(ryaw - lyaw))
         return PatternFrame(t, hip, hyaw, la, ra, lyaw, ryaw, lp, rp, lc, rc)
-
-
-def side_step_legs(params: GaitParams, foot: Foot, width: float, hip_width: float, advance: float,
-                   steps: int = 5) -> dict[str, tuple[np.ndarray, np.ndarray]]:  # fmt: skip
-    """Each leg's sideways roll (rad) and hip-to-ankle distance (m) over a side step to the left with
-    the hip advance ``advance`` (m) per step, sampled through its last opening and closing steps.
-
-    The walk starts from standing; the left foot opens the feet to W + 2a, the right closes them to W.
-    A leg's roll is the angle of its hip point → ankle line in the frontal plane, + with the ankle to the
-    left of the hip point: the hip roll of that leg (upright trunk, flat foot) and minus its ankle roll.
-    """
-    gen = PatternGenerator(params, foot, width)
-    samples = []
-    t0 = 0.0
-    for k in range(steps):
-        swing, support = ("L", "R") if k % 2 == 0 else ("R", "L")
-        base = gen.feet[support].pose
-        lateral = width + 2 * advance if swing == "L" else -width
-        end = base.compose(Pose2(0.0, lateral, 0.0))
-        step = Footstep(swing, gen.feet[swing].pose, end, base, (0.0, advance, 0.0), (0.0, advance, 0.0))
-        gen.plan_step(t0, step, first=k == 0)
-        duration = gen.segment.duration
-        if k >= steps - 2:
-            samples.append(gen.evaluate(t0 + np.linspace(0.0, duration, 41)))
-        t0 += duration
-    frame = PatternFrame.concat(samples)
-    out = {}
-    for side, ankle, sign in (("L", frame.lankle, 1.0), ("R", frame.rankle, -1.0)):
-        hip_y = frame.hip[:, 1] + sign * hip_width / 2
-        dy, dz = ankle[:, 1] - hip_y, frame.hip[:, 2] - ankle[:, 2]
-        out[side] = (np.arctan2(dy, dz), np.hypot(dy, dz))
-    return out

@@ -171,7 +171,7 @@ class FootSwing:
         self._air = (timing.toe_off, timing.heel_strike)
         self._cos_sin = (math.cos(self.frame.yaw), math.sin(self.frame.yaw))
 
-    def _blend(self, tau: np.ndarray) -> np.ndarray:
+    def blend(self, tau: np.ndarray) -> np.ndarray:
         """smoothstep5 of the air phase's fraction, its arithmetic as there (v = u clipped to [0, 1]; np.clip's
         values by two ufuncs, which cost less than its wrapper)."""
         a, b = self._air
@@ -191,7 +191,7 @@ class FootSwing:
         profile, n = self.profile, tau.size
         if not (isinstance(profile, FastSwingProfile) and tau.ndim == 1 and (tau[1:] >= tau[:-1]).all()):
             (x, z, pitch), contact = profile.evaluate(tau), profile.contact(tau) if codes else None
-            return self._place(t, tau, x, z, pitch, self._blend(tau), contact)
+            return self._place(t, tau, x, z, pitch, self.blend(tau), contact)
         runs = profile.runs(tau)
         # Past τ4 every sample is the same (flat at the landing, the blends at 1): a table that runs past it
         # (the previous swing, in the next step's double support) computes the first such row and repeats it
@@ -204,7 +204,7 @@ class FootSwing:
         blend = np.zeros(rows)
         blend[i3:] = 1.0
         if i3 > i2:
-            blend[i2:i3] = self._blend(head[i2:i3])
+            blend[i2:i3] = self.blend(head[i2:i3])
         ankle, yaw, pitch, contact = self._place(t, head, x, z, pitch, blend, contact)
         if rows < n:
             more = n - rows

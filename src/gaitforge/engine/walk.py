@@ -34,6 +34,7 @@ from gaitforge.engine.cadence import Cadence
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
+from gaitforge.engine.limits import walk_limits
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import Stabiliser
@@ -102,70 +103,6 @@ class EngineReport:
             "ik_pulled_in": self.ik_pulled_in,
             "ik_failures": self.ik_failures,
         }
-
-
-def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
-    """The robot's walk limits: scaled from the gait and the legs' reach, then the gait file's ``limit_*``."""
-    geometry = robot.leg_geometry()
-    width = params.step_width or geometry.hip_width
-    limits = WalkLimits.for_gait(params.step_length, params.period, width)
-    half = params.period / 2
-    side_step = _lateral_reach(robot, params, width)
-    limits = dataclasses.replace(limits, max_vy=min(limits.max_vy, side_step / half),
-                                 max_step_change_y=min(limits.max_step_change_y, side_step / 2))  # fmt: skip
-    from_gait = {k: v for k, v in params.extra.items() if str(k).startswith("limit_")}
-    if from_gait:
-        limits = limits.with_overrides(from_gait, "gait file extra")
-    return limits
-
-
-def _lateral_reach(robot: Robot, params: GaitParams, width: float, margin: float = 0.8) -> float:
-    """The largest sideways advance per step (m) the legs reach: a side step opens the feet from W to
-    W + 2·a and closes them again, the hip swaying about the point between the feet as it moves
-    (:func:`~gaitforge.engine.pattern.side_step_legs` plans it). Through such a walk each leg's
-    frontal roll φ (hip point → ankle; the hip roll is φ, the ankle roll −φ with an upright trunk and a
-    flat foot) must stay within ``margin`` (80 %: the rest is the stabiliser's) of its hip and ankle
-    roll ranges on that side, and its hip-to-ankle distance within 97 % of its length; ``a`` is found
-    by bisection to 0.1 mm (cached per robot and gait)."""
-    from gaitforge.engine.pattern import side_step_legs  # noqa: PLC0415
-    from gaitforge.engine.stabiliser import feedback_joints  # noqa: PLC0415
-
-    geometry = robot.leg_geometry()
-    leg = 0.97 * geometry.leg_length
-    bounds = {}
-    for side, key in (("L", "left"), ("R", "right")):
-        joints = feedback_joints(robot)[key]
-        hip, hip_sign = joints["hip_roll"]
-        ankle, ankle_sign = joints["ankle_roll"]
-        # φ ≤ hip max and −φ ≥ ankle min (and the mirror): φ within the smaller of the two on each side.
-        hip_low, hip_high = sorted(hip_sign * v for v in robot.joint(hip).range)
-        ankle_low, ankle_high = sorted(-ankle_sign * v for v in robot.joint(ankle).range)
-        bounds[side] = (margin * max(hip_low, ankle_low), margin * min(hip_high, ankle_high))
-
-    key = (repr(geometry), repr(bounds), repr(params), width, leg)
-    if key in _REACH_CACHE:  # a bisection over planned walks (~0.2 s): once per robot and gait
-        return _REACH_CACHE[key]
-
-    def fits(advance: float) -> bool:
-        legs = side_step_legs(params, geometry.foot, width, geometry.hip_width, advance)
-        return all(
-            bounds[side][0] <= roll.min() and roll.max() <= bounds[side][1] and reach.max() <= leg
-            for side, (roll, reach) in legs.items()
-        )
-
-    low, high = 0.0, max(params.step_length, width)
-    if not fits(low):
-        high = 0.0
-    while high - low > 1e-4:
-        mid = (low + high) / 2
-        low, high = (mid, high) if fits(mid) else (low, mid)
-    if len(_REACH_CACHE) > 64:
-        _REACH_CACHE.clear()
-    _REACH_CACHE[key] = low
-    return low
-
-
-_REACH_CACHE: dict[tuple, float] = {}
 
 
 class WalkEngine:
