@@ -47,7 +47,7 @@ class Cubic(PPoly):
         t = np.asarray(t, dtype=float)
         i = self._piece(t)
         s = t - self._x[i]
-        c = self._c[:, i]
+        c = self._c.take(i, axis=1)  # the pieces' coefficients (ndarray.take: the same gather as [:, i], quicker)
         if nu == 0:
             s2 = s * s
             return ((c[3] + c[2] * s) + c[1] * s2) + c[0] * (s2 * s)

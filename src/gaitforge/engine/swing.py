@@ -206,10 +206,10 @@ class FootSwing:
         if i3 > i2:
             blend[i2:i3] = self.blend(head[i2:i3])
         ankle, yaw, pitch, contact = self._place(t, head, x, z, pitch, blend, contact)
-        if rows < n:
-            more = n - rows
-            ankle, yaw, pitch = (np.concatenate([v, np.repeat(v[-1:], more, axis=0)]) for v in (ankle, yaw, pitch))
-            contact = None if contact is None else np.concatenate([contact, np.repeat(contact[-1:], more)])
+        if rows < n:  # the rows, then the last one again up to n
+            index = np.minimum(np.arange(n), rows - 1)
+            ankle, yaw, pitch = ankle.take(index, axis=0), yaw.take(index), pitch.take(index)
+            contact = None if contact is None else contact.take(index)
         return ankle, yaw, pitch, contact
 
     def _place(self, t, tau, x, z, pitch, blend, contact):
