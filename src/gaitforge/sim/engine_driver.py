@@ -70,6 +70,7 @@ class EngineDriver:
         self.restarts = 0
         self._views: tuple | None = None  # see _bind
         self._origin = (0.0, 0.0, 0.0, 1.0, 0.0)
+        self._logged: tuple = (None, _NO_COMMAND)  # the last clamped command and its command_log entry
 
     def program(self) -> JointProgram:
         """The constant program the simulator plays under the engine: the engine's standing pose."""
@@ -112,10 +113,9 @@ class EngineDriver:
         sensors = Sensors.of(gyro(s), accel(s), quat(s), touch(s), velocity(s))
         # pose(data), with the first start's frame kept: the same operations as Pose2.relative
         x, y, _ = xpos.tolist()
-        r = xmat.tolist()
         ox, oy, oyaw, c, sn = self._origin
         dx, dy = x - ox, y - oy
-        pose = (c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(r[3], r[0]) - oyaw))
+        pose = (c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(float(xmat[3]), float(xmat[0])) - oyaw))
         t = tick * self.dt
         # the run's clock: a restart does not replay the commands; a constant one (its call returns its command
         # whatever the time and pose) needs no Pose2 made
@@ -130,10 +130,12 @@ class EngineDriver:
         if self.follower:
             ctrl[self.follower[0]] = angles[self.follower[1]]
         clamped = engine.command
+        if clamped is not self._logged[0]:  # the clamp returns the same record for a repeated command
+            self._logged = (clamped, _NO_COMMAND if clamped.stop else (clamped.vx, clamped.vy, clamped.vyaw))
         self.t.append(t)
         self.ticks.append(tick)
         self._frames.append(engine.frame_at)
-        self.command_log.append(_NO_COMMAND if clamped.stop else (clamped.vx, clamped.vy, clamped.vyaw))
+        self.command_log.append(self._logged[1])
         self.pose_log.append(pose)
 
     @property
