@@ -207,16 +207,13 @@ class Stabiliser:
 
     def corrections(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) to add to the leg targets: the attitude PD on the stance legs."""
-        return self._add([0.0] * self.n, sensors, planned_load)
+        return self.corrected([0.0] * self.n, sensors, planned_load)
 
     def corrected(self, angles, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """``angles + corrections(sensors, planned_load)`` (``angles``: an array or a list of floats, left as it
         is), each corrected joint's sum the same one addition (every correction has a joint of its own), made
-        in plain floats."""
-        return self._add(angles.tolist() if isinstance(angles, np.ndarray) else list(angles), sensors, planned_load)
-
-    def _add(self, out: list[float], sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
-        """``out`` with the attitude PD's offsets added (clipped to ±max_correction), as an array."""
+        in plain floats; the offsets clipped to ±max_correction."""
+        out = angles.tolist() if isinstance(angles, np.ndarray) else list(angles)
         weights = _load_shares(sensors, planned_load) if self._active else None
         if weights is None:
             return np.array(out, dtype=np.float64)
