@@ -122,6 +122,8 @@ class WalkEngine:
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern_name = pattern_choice(pattern, params)
         self.cadence = Cadence.from_params(self.params)
+        speed = self.params.extra.get("max_joint_speed")
+        self.max_joint_speed = None if speed is None else _positive(float(speed), "extra.max_joint_speed")
         if self.cadence is not None and self.pattern_name != "spline":
             raise GaitforgeError(f"extra.slow_period (a cadence that follows the speed) needs the spline pattern, "
                                  f"not {self.pattern_name!r}")  # fmt: skip
@@ -314,6 +316,20 @@ class WalkEngine:
         self.pattern.retime(period)
         self.half_period = self.planner.half_period = period / 2
 
+    def _speed_limited(self, angles: np.ndarray, frame: PatternFrame, dt: float) -> np.ndarray:
+        """The step's swing leg re-timed within ``extra["max_joint_speed"]``
+        (:func:`~gaitforge.engine.retime.retime_swing`), for a table made at the step's start only (a swing
+        re-planned in flight starts from where the joints are)."""
+        if not self.walking or not self.step_log or self.time - self.pattern.segment.t0 >= dt - EPS:
+            return angles
+        from gaitforge.engine.retime import retime_swing  # noqa: PLC0415
+
+        foot = self.step_log[-1][1].foot
+        n_left = len(self.robot.legs["left"])
+        columns = list(range(n_left)) if foot == "L" else list(range(n_left, len(self.names)))
+        codes = frame.lcontact if foot == "L" else frame.rcontact
+        return retime_swing(angles, codes, columns, self.max_joint_speed, dt)
+
     def _stop_from(self) -> tuple[float, float, float]:
         """The largest advance a stop step may come from: the stop may come from the gait's own step at once
         (the thesis' stop mirrors its start); a faster walk slows within the limits first."""
@@ -439,6 +455,8 @@ class WalkEngine:
             angles = np.tile(held, (len(times), 1))
         self.report.ik_clipped_samples = getattr(self.ik, "clipped", 0)
         self.report.ik_pulled_in = getattr(self.ik, "pulled_in", 0)
+        if self.max_joint_speed is not None:
+            angles = self._speed_limited(angles, frame, dt)
         # np.gradient(angles, dt, axis=0)'s rows from 1 on, its operations written out: (q[k+1] − q[k−1]) / 2dt,
         # the last one-sided (q[−1] − q[−2]) / dt (times has n + 2 ≥ 3 rows)
         velocities = np.empty_like(angles[1:])
@@ -450,6 +468,12 @@ class WalkEngine:
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
+
+
+def _positive(value: float, name: str) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise GaitforgeError(f"{name} must be a positive number (rad/s), got {value!r}")
+    return value
 
 
 def pattern_choice(pattern: str | None, params: GaitParams) -> str:
