@@ -38,13 +38,13 @@ def test_no_slow_period_is_the_thesis_single_period(robot):
 
 def test_period_falls_linearly_from_slow_to_the_gait_period(params):
     cadence = Cadence.from_params(params)
-    speed = 2 * params.step_length / params.period
-    assert cadence.period_for(0.0) == pytest.approx(1.5 * params.period, abs=QUANTUM)
-    assert cadence.period_for(speed) == params.period
-    assert cadence.period_for(-2 * speed) == params.period
-    half = cadence.period_for(speed / 2)
+    ds = params.step_length
+    assert cadence.period_for(0.0, ds) == pytest.approx(1.5 * params.period, abs=QUANTUM)
+    assert cadence.period_for(ds, ds) == params.period
+    assert cadence.period_for(-2 * ds, ds) == params.period
+    half = cadence.period_for(ds / 2, ds)
     assert half == pytest.approx(1.25 * params.period, abs=QUANTUM / 2 + 1e-12)
-    assert cadence.period_for(0.1 * speed) > half > cadence.period_for(0.9 * speed)
+    assert cadence.period_for(0.1 * ds, ds) > half > cadence.period_for(0.9 * ds, ds)
 
 
 @pytest.mark.parametrize("slow", [-1.0, 0.0, float("nan"), 100.0])
@@ -59,7 +59,7 @@ def test_slow_walk_takes_slower_and_longer_steps(robot, params):
     slow = WalkEngine(robot, params)
     durations = _step_durations(slow, WalkCommand(speed / 2, 0.0, 0.0), 6.0)
     steady = durations[3:]
-    expected = slow.cadence.period_for(speed / 2) / 2
+    expected = slow.cadence.period_for(params.step_length / 2, params.step_length) / 2
     assert steady == pytest.approx([expected] * len(steady), abs=1e-9)
     plain = WalkEngine(robot, default_params(robot))
     plain_steps = _step_durations(plain, WalkCommand(speed / 2, 0.0, 0.0), 6.0)[3:]
@@ -82,6 +82,16 @@ def test_full_speed_keeps_the_gait_period_and_the_stop_slows_it(robot, params):
     # The stop step (half a cycle, then the rest of start_time cycles) at the slow cadence.
     slow = engine.cadence.slow_period
     assert stop_step == pytest.approx(slow / 2 + params.start_time * slow, abs=QUANTUM)
+
+
+def test_a_walks_first_steps_are_slow_while_the_limits_keep_them_short(robot, params):
+    speed = 2 * params.step_length / params.period
+    limited = params.replace(extra={**params.extra, "limit_max_start_step": 0.25 * params.step_length,
+                                    "limit_max_step_change_x": 0.25 * params.step_length})  # fmt: skip
+    engine = WalkEngine(robot, limited)
+    durations = _step_durations(engine, WalkCommand(speed, 0.0, 0.0), 8.0)
+    assert durations[1] > durations[2] > durations[3]  # speeding up: the cadence too
+    assert durations[-1] == pytest.approx(params.period / 2, abs=1e-9)
 
 
 def test_cadence_walk_is_deterministic_and_finite(robot, params):

@@ -162,6 +162,11 @@ class FootstepPlanner:
             ay, ayaw = ay / (fy + fyaw), ayaw / (fy + fyaw)
         return ax, ay, ayaw
 
+    def preview_advance(self, command: WalkCommand, first: bool = False) -> tuple[float, float, float]:
+        """The advance :meth:`next_step` would give the next step for ``command`` (within the limits, from the
+        last advance), without taking it (0 for a stop)."""
+        return (0.0, 0.0, 0.0) if command.stop else self._limited_advance(command, 1.0, first)
+
     def next_step(self, swing: str, support: Pose2, swing_start: Pose2, command: WalkCommand, scale: float = 1.0,
                   extra_turn: float = 0.0, first: bool = False) -> Footstep:  # fmt: skip
         """The footstep of ``swing`` ('L' or 'R') from ``swing_start``, given the support foot's pose.

@@ -288,7 +288,7 @@ class WalkEngine:
         if stop and first:
             self.walking = False
             return
-        self._retime(WalkCommand() if stop else command)
+        self._retime(WalkCommand() if stop else command, first)
         swing = self.next_foot
         support = "L" if swing == "R" else "R"
         feet = self.pattern.feet
@@ -307,12 +307,16 @@ class WalkEngine:
         self.report.steps += 1
         self._table = None
 
-    def _retime(self, command: WalkCommand) -> None:
-        """The next step's period from the command's forward speed (:class:`~gaitforge.engine.cadence.Cadence`,
-        where the gait has one): the pattern, the footstep planner and the heading feedback use its T/2."""
+    def _retime(self, command: WalkCommand, first: bool) -> None:
+        """The next step's period from the forward advance the footstep planner would give it at the gait's own
+        period (:class:`~gaitforge.engine.cadence.Cadence`, where the gait has one), so a walk's first steps and
+        its slowing steps, short by the limits, are slow too; the pattern, the planner and the heading feedback
+        then use the step's T/2."""
         if self.cadence is None:
             return
-        period = self.cadence.period_for(command.vx)
+        self.planner.half_period = self.params.period / 2
+        advance = self.planner.preview_advance(command, first)[0]
+        period = self.cadence.period_for(advance, self.params.step_length)
         self.pattern.retime(period)
         self.half_period = self.planner.half_period = period / 2
 
