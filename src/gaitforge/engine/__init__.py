@@ -35,7 +35,7 @@ _HOMES = {
     "DEFAULT_GAINS": "gaitforge.engine.stabiliser",
     "BalanceGains": "gaitforge.plan.feedback",
     "Stabiliser": "gaitforge.engine.stabiliser",
-    "EngineReport": "gaitforge.engine.walk",
+    "EngineReport": "gaitforge.engine.report",
     "JointTargets": "gaitforge.engine.walk",
     "WalkEngine": "gaitforge.engine.walk",
     "walk_limits": "gaitforge.engine.limits",

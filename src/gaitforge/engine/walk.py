@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,8 +36,10 @@ from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
 from gaitforge.engine.limits import walk_limits
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
+from gaitforge.engine.report import EngineReport
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import Stabiliser
+from gaitforge.engine.stopping import StopRamp, stop_settings
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.feedback import BalanceGains
 from gaitforge.plan.params import EXTRA_CHOICES, GaitParams, validate
@@ -72,45 +74,13 @@ class JointTargets:
         return self
 
 
-@dataclass
-class EngineReport:
-    """What the engine did: steps planned, commands clamped, sensor readings held."""
-
-    steps: int = 0
-    clamped_commands: int = 0
-    clamp_reports: list[str] = field(default_factory=list)
-    sensors_held: dict[str, int] = field(default_factory=dict)
-    ik_clipped_samples: int = 0
-    steps_adjusted: int = 0
-    pushes_detected: int = 0
-    swing_replans: int = 0
-    quick_steps: int = 0
-    ik_pulled_in: int = 0
-    ik_failures: int = 0
-
-    def to_dict(self) -> dict:
-        return {
-            "steps_planned": self.steps,
-            "clamped_commands": self.clamped_commands,
-            "clamp_reports": list(self.clamp_reports),
-            "sensors_held": dict(self.sensors_held),
-            "sensors_held_total": int(sum(self.sensors_held.values())),
-            "ik_clipped_samples": self.ik_clipped_samples,
-            "steps_adjusted": self.steps_adjusted,
-            "pushes_detected": self.pushes_detected,
-            "swing_replans": self.swing_replans,
-            "quick_steps": self.quick_steps,
-            "ik_pulled_in": self.ik_pulled_in,
-            "ik_failures": self.ik_failures,
-        }
-
-
 class WalkEngine:
     """The walk engine for one robot and gait (see the module docstring)."""
 
     def __init__(self, robot: Robot, params: GaitParams, *, gains: BalanceGains | None = None,
                  limits: WalkLimits | None = None, ik: LegIK | None = None, heading_gain: float | None = None,
-                 step_adjust: bool | None = None, pattern: str | None = None) -> None:  # fmt: skip
+                 step_adjust: bool | None = None, pattern: str | None = None,
+                 stop: tuple[float, float] | None = None) -> None:  # fmt: skip
         self.robot = robot
         self.params = validate(params)
         geometry = robot.leg_geometry()
@@ -122,6 +92,8 @@ class WalkEngine:
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern_name = pattern_choice(pattern, params)
         self.cadence = Cadence.from_params(self.params)
+        stop = stop if stop is not None else stop_settings(self.params)  # (ramp, on the spot) in periods, or None
+        self.stop_ramp = None if stop is None else StopRamp(stop[0] * params.period, stop[1] * params.period)
         speed = self.params.extra.get("max_joint_speed")
         self.max_joint_speed = None if speed is None else _positive(float(speed), "extra.max_joint_speed")
         if self.cadence is not None and self.pattern_name != "spline":
@@ -162,7 +134,9 @@ class WalkEngine:
         self.next_foot = "R"
         self.stopping = False
         self.walking = False
-        self.command = WalkCommand()
+        self._asked = self.command = WalkCommand()
+        if self.stop_ramp is not None:
+            self.stop_ramp.reset()
         self._reference = (0.0, 0.0, 0.0)  # (step start, heading reference then, the step's planned turn)
         self.step_log: list[tuple[float, Footstep]] = []
         self._table: tuple[float, float, PatternFrame, np.ndarray, np.ndarray] | None = None
@@ -191,10 +165,12 @@ class WalkEngine:
         self.stabiliser.observe(sensors, dt)
         if command is not None:
             clamp = self.clamp
-            self.command = clamp(command)
+            self._asked = self.command = clamp(command)
             report.clamped_commands = clamp.clamped
             if len(clamp.reports) != len(report.clamp_reports):
                 report.clamp_reports = list(clamp.reports)
+        if self.stop_ramp is not None:  # a stop asked while walking, ramped down (engine/stopping.py)
+            self.command = self.stop_ramp(self._asked, self.time, self.walking, not any(self.planner.advance))
         self._boundary()
         if self.pattern_name == "preview" and self.walking and not self.stopping and self.pattern.follow(
                 self.time, self.planner, self.step_log[-1][1], self.command, self._stop_from()):  # fmt: skip

@@ -31,7 +31,7 @@ from gaitforge.engine.navigate import (
     switch_response,
     tracking_summary,
 )
-from gaitforge.errors import GaitParamsError
+from gaitforge.engine.stopping import AGENT_STOP, StopRamp, stop_settings
 from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
 from gaitforge.rcss.program import WalkProgram
@@ -122,11 +122,6 @@ def sensors_from(p: Perception, server: str, joints: Mapping[str, float] | None 
     )
 
 
-#: The agent's stop, in gait periods: the command ramped down to 0, then steps on the spot (:class:`EngineMotion`).
-STOP_RAMP = 2.0
-STOP_ON_THE_SPOT = 0.5
-
-
 @dataclass
 class EngineMotion:
     """The walk engine as the agent's motion: one engine step per 20 ms server cycle."""
@@ -135,10 +130,6 @@ class EngineMotion:
     commands: CommandSource
     hold: Mapping[str, float] = field(default_factory=dict)
     label: str = ""
-    #: When the agent asks for a stop: gait periods to bring the command down to 0, then of steps of 0
-    #: on the spot before the stop step (a gait file's ``extra["stop_ramp"]`` and ``["stop_on_the_spot"]``).
-    stop_ramp: float = STOP_RAMP
-    stop_on_the_spot: float = STOP_ON_THE_SPOT
 
     def __post_init__(self) -> None:
         self.names = self.engine.names
@@ -148,8 +139,9 @@ class EngineMotion:
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
         self._stop_t: float | None = None
-        self._zero_t: float | None = None
-        self._stop_from = (0.0, 0.0, 0.0)
+        if self.engine.stop_ramp is None:  # the agent always stops ramped down (engine/stopping.py)
+            period = self.engine.params.period
+            self.engine.stop_ramp = StopRamp(AGENT_STOP[0] * period, AGENT_STOP[1] * period)
         self._walks: list[list[tuple[float, ...]]] = [[]]  # per walk: (t, vx, vy, vyaw, x, y, yaw)
 
     def reset(self) -> None:
@@ -187,14 +179,23 @@ class EngineMotion:
         return {"command_tracking": pooled, **drift, "drift_walk_s": span,
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0, "switch_response": switches}  # fmt: skip
 
+    @property
+    def stop_ramp(self) -> float:
+        """Gait periods over which a stop brings the command down to 0 (the engine's :class:`StopRamp`)."""
+        return self.engine.stop_ramp.ramp / self.engine.params.period
+
+    @property
+    def stop_on_the_spot(self) -> float:
+        """Gait periods of steps on the spot before the stop step."""
+        return self.engine.stop_ramp.on_the_spot / self.engine.params.period
+
     def stop(self) -> bool:
-        """Come to a stand whatever the commands say: the last command brought down to 0 linearly over
-        ``stop_ramp`` gait periods, steps of 0 on the spot for ``stop_on_the_spot`` periods once the
-        footstep planner has reached them, then the stop step. The stop step straight from a fast
-        walk's full steps fell: nao-simspark in rcssserver3d at 0.42 m/s, 15 of 16 stops."""
+        """Come to a stand whatever the commands say: the engine's stop ramp (:mod:`~gaitforge.engine.stopping`:
+        the last command brought down to 0 over ``stop_ramp`` gait periods, steps on the spot for
+        ``stop_on_the_spot`` periods, then the stop step). The stop step straight from a fast walk's full
+        steps fell: nao-simspark in rcssserver3d at 0.42 m/s, 15 of 16 stops."""
         if self._stop_t is None:
-            self._stop_t, self._zero_t = self.t, None
-            self._stop_from = (0.0, 0.0, 0.0) if self.engine.command.stop else self.engine.command.as_tuple()
+            self._stop_t = self.t
         return True
 
     @property
@@ -202,16 +203,7 @@ class EngineMotion:
         return self._stop_t is not None and self.engine.standing
 
     def _command(self, pose: Pose2 | None) -> WalkCommand:
-        if self._stop_t is None:
-            return self.commands(self.t, pose)
-        period = self.engine.params.period
-        left = 1.0 - (self.t - self._stop_t) / (self.stop_ramp * period) if self.stop_ramp > 0 else 0.0
-        if left > 0.0:
-            return WalkCommand(*(left * v for v in self._stop_from))
-        if self._zero_t is None and not any(self.engine.planner.advance):
-            self._zero_t = self.t  # on the spot from here
-        on_the_spot = self._zero_t is None or self.t - self._zero_t < self.stop_on_the_spot * period
-        return WalkCommand(0.0, 0.0, 0.0) if on_the_spot else STOP
+        return self.commands(self.t, pose) if self._stop_t is None else STOP
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's (angles, velocities, a planned swing ended)."""
@@ -238,20 +230,9 @@ def engine_motion(robot: Robot, params: GaitParams, commands: CommandSource | No
     """
     if commands is None:
         commands = ConstantCommand(WalkCommand(2 * params.step_length / params.period, 0.0, 0.0))
-    engine = WalkEngine(robot, params)
+    engine = WalkEngine(robot, params, stop=stop_settings(params, AGENT_STOP))
     loop = "closed loop" if engine.stabiliser.gains.active else "open loop"
     label = f"walk engine ({loop}): T = {params.period:.3f} s, Ds = {params.step_length:.3f} m"
     if engine.cadence is not None:
         label += f", T = {engine.cadence.slow_period:.3f} s when slow"
-    ramp, spot = (_stop_setting(params, key, default) for key, default in
-                  (("stop_ramp", STOP_RAMP), ("stop_on_the_spot", STOP_ON_THE_SPOT)))  # fmt: skip
-    return EngineMotion(engine, commands, hold=dict(robot.rest_pose), label=label, stop_ramp=ramp,
-                        stop_on_the_spot=spot)  # fmt: skip
-
-
-def _stop_setting(params: GaitParams, key: str, default: float) -> float:
-    """A stop setting of the gait file's ``extra`` (gait periods, 0–20), else ``default``."""
-    value = float(params.extra.get(key, default))
-    if not (math.isfinite(value) and 0.0 <= value <= 20.0):
-        raise GaitParamsError(f"extra.{key} must be a number of gait periods in [0, 20], got {value!r}")
-    return value
+    return EngineMotion(engine, commands, hold=dict(robot.rest_pose), label=label)

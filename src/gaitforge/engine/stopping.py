@@ -1,0 +1,77 @@
+"""A stop ramped down: the walk slows to a stand over a few gait periods instead of one stop step.
+
+The thesis stops in one step, which is right for its slow walk. A fast walk that stops so falls forward
+(nao-simspark in rcssserver3d at 0.42 m/s: 15 of 16 stops; docs/rcss.md), so a stop asked while walking
+becomes, in the engine's own commands::
+
+    v(t) = (1 − (t − t_stop) / ramp) · v_last      for ramp seconds   (the last command, linearly to 0)
+    0                                               for on_the_spot seconds once the steps are in place
+    STOP                                            the stop step, then stand
+
+A gait file sets both in gait periods (``extra["stop_ramp"]``, ``extra["stop_on_the_spot"]``); the
+RoboCup agent stops so by default (2 and 0.5 periods); a gait that names neither stops in one step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from gaitforge.engine.command import STOP, WalkCommand
+from gaitforge.errors import GaitParamsError
+from gaitforge.plan.params import GaitParams
+
+#: The RoboCup agent's stop when the gait names none (gait periods): ramp, then steps on the spot.
+AGENT_STOP = (2.0, 0.5)
+
+
+def stop_settings(params: GaitParams, default: tuple[float, float] | None = None) -> tuple[float, float] | None:
+    """(ramp, on the spot) in gait periods from the gait's ``extra``, else ``default``; each in [0, 20]."""
+    extra = params.extra
+    if "stop_ramp" not in extra and "stop_on_the_spot" not in extra:
+        return default
+    base = default or AGENT_STOP
+    out = []
+    for key, fallback in (("stop_ramp", base[0]), ("stop_on_the_spot", base[1])):
+        value = float(extra.get(key, fallback))
+        if not (math.isfinite(value) and 0.0 <= value <= 20.0):
+            raise GaitParamsError(f"extra.{key} must be a number of gait periods in [0, 20], got {value!r}")
+        out.append(value)
+    return out[0], out[1]
+
+
+@dataclass
+class StopRamp:
+    """Turns a stop asked while walking into the ramp of the module docstring (times in seconds)."""
+
+    ramp: float
+    on_the_spot: float
+
+    def __post_init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._last = (0.0, 0.0, 0.0)  # the last command before the stop
+        self._t_stop: float | None = None
+        self._t_zero: float | None = None
+
+    def __call__(self, command: WalkCommand, t: float, walking: bool, in_place: bool) -> WalkCommand:
+        """The command in effect at time ``t`` for the asked ``command``; ``in_place``: the last step's
+        advance is 0."""
+        if not command.stop:
+            self._t_stop = self._t_zero = None
+            self._last = command.as_tuple()
+            return command
+        if not walking:
+            self._t_stop = self._t_zero = None
+            return command
+        if self._t_stop is None:
+            self._t_stop = t
+        left = 1.0 - (t - self._t_stop) / self.ramp if self.ramp > 0 else 0.0
+        if left > 0.0:
+            return WalkCommand(*(left * v for v in self._last))
+        if self._t_zero is None and in_place:
+            self._t_zero = t
+        if self._t_zero is None or t - self._t_zero < self.on_the_spot:
+            return WalkCommand(0.0, 0.0, 0.0)
+        return STOP
