@@ -25,6 +25,7 @@ __all__ = ["FastSwingProfile", "FootSwing", "FootTrack", "angle_diff"]
 
 _PITCHES: dict[tuple, Cubic] = {}  # FastSwingProfile's pitch splines by (timing, toe-off and heel-strike pitch)
 _AIR: dict[tuple, tuple] = {}  # FastSwingProfile's air phase but for the travel: by pitch key, lift and foot
+_CODES = np.array([FLAT, TOE, SWING, HEEL, FLAT], dtype="<U1")  # the phases' contact codes in their order
 
 
 class FastSwingProfile(SwingProfile):
@@ -90,9 +91,7 @@ class FastSwingProfile(SwingProfile):
             x[i2:i3], z[i2:i3] = self.x_air(air), self.z_air(air)
         if not codes:
             return x, z, q, None
-        contact = np.full(n, FLAT, dtype="<U1")
-        contact[i1:i2], contact[i2:i3], contact[i3:i4] = TOE, SWING, HEEL
-        return x, z, q, contact
+        return x, z, q, _CODES.repeat((i1, i2 - i1, i3 - i2, i4 - i3, n - i4))
 
     def _evaluate_masked(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`evaluate` for times in any order, by boolean masks."""
@@ -199,12 +198,14 @@ class FootSwing:
         rows = n if self.offset is not None else min(n, runs[3] + 1)
         head = tau[:rows] if rows < n else tau
         x, z, pitch, contact = profile.evaluate_runs(head, [min(i, rows) for i in runs], codes)
-        # The blend is 0 before lift-off and 1 from landing on (smoothstep5 of u clipped to 0 and to 1, exactly).
+        # The blend is 0 before lift-off and 1 from landing on (smoothstep5 of u clipped to 0 and to 1, exactly):
+        # without samples in the air it needs no evaluation.
         i2, i3 = min(runs[1], rows), min(runs[2], rows)
-        blend = np.zeros(rows)
-        blend[i3:] = 1.0
         if i3 > i2:
-            blend[i2:i3] = self.blend(head[i2:i3])
+            blend = self.blend(head)
+        else:
+            blend = np.zeros(rows)
+            blend[i3:] = 1.0
         ankle, yaw, pitch, contact = self._place(t, head, x, z, pitch, blend, contact)
         if rows < n:  # the rows, then the last one again up to n
             index = np.minimum(np.arange(n), rows - 1)
