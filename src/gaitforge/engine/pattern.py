@@ -396,13 +396,28 @@ class PatternGenerator:
         sy, cy = math.sin(step.support.yaw), math.cos(step.support.yaw)
         nx, ny = -sy * side, cy * side
         reach = max(x * nx + y * ny for x, y in support)
+        enough = need + 1e-12 + 1e-9 + reach - (swing.frame.x * nx + swing.frame.y * ny)  # what side·(l + ...) needs
+        if self._swing_bound(swing, step.foot, side) >= enough:
+            return True
         blend = swing.blend(tau - swing.t0)
         phi = swing.yaw0 + (swing.yaw1 - swing.yaw0) * blend
         xs, ys = self._sole_corners(step.foot)
         along = xs * np.sin(phi)[:, None] + ys * np.cos(phi)[:, None] + (swing.lateral * blend)[:, None]
         lowest = float(along.min()) if side > 0 else -float(along.max())
-        origin = swing.frame.x * nx + swing.frame.y * ny
-        return origin + lowest - reach >= need + 1e-12 + 1e-9
+        return lowest >= enough
+
+    def _swing_bound(self, swing: FootSwing, foot: str, side: float) -> float:
+        """A lower bound of side·(l + x_k sin φ + y_k cos φ) over the whole swing, in plain floats: b runs in [0, 1]
+        and φ between yaw0 and yaw1, so the lateral part is at least min(0, side·lateral) and each corner's
+        f(φ) = side·(x sin φ + y cos φ), whose |f″| = |f| ≤ R = |(x, y)|, lies above its chord less R·w²/8
+        (w = |yaw1 − yaw0|), the chord above the smaller end value."""
+        a, b = swing.yaw0, swing.yaw1
+        sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
+        sag = (b - a) ** 2 / 8.0
+        xs, ys = self._sole_corners(foot)
+        worst = min(min(side * (x * sa + y * ca), side * (x * sb + y * cb)) - math.hypot(x, y) * sag
+                    for x, y in zip(xs.tolist(), ys.tolist()))  # fmt: skip
+        return min(0.0, side * swing.lateral) + worst
 
     def _sole_corners(self, foot: str) -> tuple[np.ndarray, np.ndarray]:
         """The sole's corners (x, y) in the ankle's frame of ``foot`` (as ``corner_list`` places them), kept."""
