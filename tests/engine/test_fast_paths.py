@@ -10,11 +10,11 @@ import gaitforge as gf
 from gaitforge.engine import DEFAULT_GAINS, walk_limits
 from gaitforge.engine.command import CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.fastspline import Cubic, c2_spline
-from gaitforge.engine.footsteps import Pose2, corner_list, sole_corners, sole_gap
+from gaitforge.engine.footsteps import Footstep, Pose2, corner_list, sole_corners, sole_gap
 from gaitforge.engine.leg_ik import _NewtonChain, _targets
 from gaitforge.engine.navigate import RandomCommands
 from gaitforge.engine.pattern import HipSegment, PatternGenerator, periodic_end_state
-from gaitforge.engine.swing import FastSwingProfile
+from gaitforge.engine.swing import FastSwingProfile, FootSwing
 from gaitforge.engine.walk import WalkEngine
 from gaitforge.kinematics.ik_newton import newton_leg_ik
 from gaitforge.plan.swing import SwingProfile, SwingTiming
@@ -156,3 +156,32 @@ def test_the_sideways_bound_skips_only_swings_the_full_clearance_test_passes(mon
         engine.step(0.02, source(k * 0.02, None))
     assert sum(quick_checked) > 20 and not all(quick_checked)  # it skipped many turning steps' tests, not all
     assert checked and not all(checked)  # the exact bound and the full test still decide the close ones
+
+
+def test_the_swing_bound_is_below_the_sideways_projection_all_along():
+    """_swing_bound (plain floats, over the whole swing) is at most the sampled quick projection's least value
+    at any sample of turning swings (up to 3 rad: a corner's least value then falls inside the turn, which the
+    chord alone would miss), either foot, with lateral moves both ways; and it is not loose by much."""
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    gen = PatternGenerator(params, robot.leg_geometry().foot, 0.1)
+    rng = np.random.default_rng(7)
+    profile = gen.profile(0.05)
+    gaps = []
+    for _ in range(200):
+        foot = "L" if rng.random() < 0.5 else "R"
+        side = 1.0 if foot == "L" else -1.0
+        support = Pose2(*rng.normal(size=2), rng.uniform(-3, 3))
+        start = support.compose(Pose2(-0.04, side * 0.1 + rng.normal(scale=0.01), rng.uniform(-1.5, 1.5)))
+        end = support.compose(Pose2(0.05, side * 0.1 + rng.normal(scale=0.02), rng.uniform(-1.5, 1.5)))
+        step = Footstep(foot, start, end, support, (0.05, 0.0, 0.0), (0.05, 0.0, 0.0))
+        swing = FootSwing(step, 0.0, profile)
+        bound = gen._swing_bound(swing, foot, side)
+        tau = np.linspace(-0.1, 0.8, 400)
+        blend = swing.blend(tau)
+        phi = swing.yaw0 + (swing.yaw1 - swing.yaw0) * blend
+        xs, ys = gen._sole_corners(foot)
+        along = side * (xs * np.sin(phi)[:, None] + ys * np.cos(phi)[:, None] + (swing.lateral * blend)[:, None])
+        assert bound <= along.min() + 1e-15
+        gaps.append(along.min() - bound)
+    assert np.median(gaps) < 0.03  # m, for turns of up to 3 rad
