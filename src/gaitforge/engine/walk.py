@@ -19,7 +19,10 @@ cycle inside a step costs a table look-up and the stabiliser.
 
 States: *standing* (the rest pose, hip over the ankles) until a moving
 command comes; *walking*; on a stop command the walk slows within the
-per-step limits, brings the feet together and comes to rest, then stands.
+per-step limits (or first down a ramp, :mod:`~gaitforge.engine.stopping`, where
+the gait has one), brings the feet together and comes to rest, then stands.
+Where the gait file names a slow period, each step's period follows its
+advance (:mod:`~gaitforge.engine.cadence`).
 """
 
 from __future__ import annotations
@@ -264,7 +267,7 @@ class WalkEngine:
         if stop and first:
             self.walking = False
             return
-        self._retime(WalkCommand() if stop else command, first)
+        self._retime(STOP if stop else command, first)
         swing = self.next_foot
         support = "L" if swing == "R" else "R"
         feet = self.pattern.feet
