@@ -107,3 +107,12 @@ def test_cadence_walk_is_deterministic_and_finite(robot, params):
 def test_cadence_needs_the_spline_pattern(robot, params):
     with pytest.raises(GaitforgeError, match="slow_period.*preview"):
         WalkEngine(robot, params, pattern="preview")
+
+
+def test_at_the_gaits_own_speed_the_cadence_changes_nothing(robot, params):
+    speed = 2 * params.step_length / params.period
+    runs = []
+    for gait in (params, default_params(robot)):
+        engine = WalkEngine(robot, gait)
+        runs.append(np.array([engine.step(DT, WalkCommand(speed, 0.0, 0.0)).angles for _ in range(300)]))
+    assert np.array_equal(runs[0], runs[1])
