@@ -16,9 +16,9 @@ footstep planner would give the step at the gait's own period: v_x·T/2
 within the limits, so a walk's first steps and its slowing steps, short
 because the advance may change only so much a step, are slow too. The
 footstep's advance is then v·T_step/2 (within the same limits), so a slower
-cadence at the same speed takes longer steps. Below
-the gait's step T_step is rounded to :data:`QUANTUM` so that a ramped
-command reuses a few periods' plans instead of planning a new one each step.
+cadence at the same speed takes longer steps. Below a full step, T_step is
+rounded to :data:`QUANTUM`, so that a ramped command reuses a few periods'
+plans instead of planning a new one each step.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from gaitforge.errors import GaitParamsError
 from gaitforge.plan.params import GaitParams
 
-#: The step period's rounding below the gait's own step (s).
+#: The step period's rounding below a full step (s).
 QUANTUM = 0.002
 #: The longest slow period, as a multiple of the gait's own.
 MAX_SLOW_RATIO = 4.0
