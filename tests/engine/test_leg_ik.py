@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from gaitforge.engine import NaoLegIK, NewtonLegIK, WalkCommand, WalkEngine, leg_ik_for
+from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.offline import run_open_loop
-from gaitforge.engine.pattern import PatternFrame
 from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics import (
     angles_by_name,

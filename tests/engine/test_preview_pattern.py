@@ -7,8 +7,8 @@ import pytest
 
 from gaitforge.engine import STOP, WalkCommand, WalkEngine
 from gaitforge.engine.footsteps import Pose2
+from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.offline import straight_walk, to_cartesian
-from gaitforge.engine.pattern import PatternFrame
 from gaitforge.engine.preview_pattern import DeepestPoints, PreviewPattern, convex_hull
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import resolve_params

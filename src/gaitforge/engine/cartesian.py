@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitforge.engine.pattern import PatternFrame
+from gaitforge.engine.frame import PatternFrame
 from gaitforge.plan.knee import knee_positions
 from gaitforge.plan.trajectory import CartesianTrajectory
 from gaitforge.robot.schema import Robot

@@ -32,7 +32,7 @@ from typing import Protocol
 
 import numpy as np
 
-from gaitforge.engine.pattern import PatternFrame
+from gaitforge.engine.frame import PatternFrame
 from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics.ik import leg_ik
 from gaitforge.kinematics.ik_closed_form import held_leg_ik

@@ -24,7 +24,7 @@ import numpy as np
 from gaitforge.engine.cartesian import to_cartesian  # noqa: F401 - re-exported here, where callers find it
 from gaitforge.engine.command import STOP, WalkCommand
 from gaitforge.engine.footsteps import ORIGIN, Pose2
-from gaitforge.engine.pattern import PatternFrame
+from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.walk import WalkEngine
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
