@@ -60,8 +60,8 @@ def _paced(need: np.ndarray, total: float) -> np.ndarray | None:
     """Each interval's duration (samples): max(c, need) summing to ``total``; None when nothing is too fast."""
     if need.max() <= 1.0:
         return None
-    if need.sum() >= total:
-        return need if need.sum() > 0 else None
+    if need.sum() >= total:  # the mean speed itself is over the limit: a constant pace (rescaled by the caller)
+        return need
     low, high = 0.0, 1.0
     for _ in range(60):
         mid = 0.5 * (low + high)

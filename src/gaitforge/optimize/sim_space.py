@@ -9,7 +9,7 @@ thesis' 0.1, 0.3, 0.5, 0.6 at ds = 0.2), the five hip parameters — the lateral
 length, ``d_xs_ratio = d_xs / Ds`` and ``d_xe_ratio = d_xe / Ds`` (so a
 candidate's step length and hip shift always agree, as in the box (4.11)) —
 the foot pitches and the step width (off by default), the cadence's slow period as a ratio of T
-and the agent's stop ramp (off by default; kept in the gait's ``extra``), and the closed-loop
+and the stop ramp (off by default; kept in the gait's ``extra``), and the closed-loop
 feedback gains ``fb_ankle_pitch_kp`` … ``fb_hip_roll_kd`` of
 the walk engine's stabiliser (off by default; stored in ``GaitParams.feedback``,
 so ``best_gait.json`` plays closed loop in ``gaitforge simulate``).
@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from gaitforge.engine.stopping import AGENT_STOP
 from gaitforge.plan.feedback import GAIN_NAMES, PREFIX, BalanceGains
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
@@ -49,11 +50,11 @@ PARAMETERS: dict[str, str] = {
     "heel_strike_pitch": "foot pitch at heel strike (rad)",
     "step_width": "lateral distance between the ankles (m, 0: the hip width)",
     "slow_period_ratio": "the cadence's slow period over T (extra.slow_period = ratio·T; 1: one period)",
-    "stop_ramp": "the agent's stop: gait periods to bring the command down to 0 (extra.stop_ramp)",
+    "stop_ramp": "the stop: gait periods to bring the command down to 0 (extra.stop_ramp, engine/stopping.py)",
 }
 
-#: Search parameters kept in the gait's ``extra``: name → (extra key, value when the gait has none).
-EXTRA_PARAMETERS = {"slow_period_ratio": ("slow_period", 1.0), "stop_ramp": ("stop_ramp", 2.0)}
+#: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`).
+EXTRA_PARAMETERS = ("slow_period_ratio", "stop_ramp")
 
 #: Searched unless a bounds file says ``null``; the others only when a file gives their bounds.
 DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support",
@@ -79,9 +80,8 @@ def _value_of(params: GaitParams, name: str) -> float:
         return float(getattr(params.feedback, name.removeprefix(FEEDBACK_PREFIX)))
     if name == "slow_period_ratio":
         return round(float(params.extra.get("slow_period", params.period)) / params.period, 9)
-    if name in EXTRA_PARAMETERS:
-        key, default = EXTRA_PARAMETERS[name]
-        return float(params.extra.get(key, default))
+    if name == "stop_ramp":  # a gait that names none stops as the RoboCup agent does
+        return float(params.extra.get("stop_ramp", AGENT_STOP[0]))
     return float(getattr(params, name))
 
 
@@ -164,7 +164,7 @@ def default_sim_bounds(robot: Robot, params: GaitParams, *,
       which fast gaits want (searches in the thesis box end on its d_ys = W_hip/2 wall);
     * optional (``include_optional``, or named in a bounds file): toe_off_pitch and
       heel_strike_pitch ∈ [0.005, 0.35] rad, step_width ∈ [0.5, 1.5]·W_hip, the cadence's
-      slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the agent's stop_ramp ∈ [0.5, 8] periods;
+      slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the stop_ramp ∈ [0.5, 8] periods;
     * feedback gains (optional): :func:`_feedback_bounds`.
     """
     geometry = robot.leg_geometry()
