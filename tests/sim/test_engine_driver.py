@@ -193,3 +193,20 @@ def test_the_driver_reads_the_body_as_pose_and_the_sensor_names_say(nao, nao_sim
         assert sensors.joints == {}
     assert poses == [(p.x, p.y, p.yaw) for _, p in want] == driver.pose_log
     assert abs(poses[-1][2]) > 0.05  # it turned: the heading is the start frame's
+
+
+def test_a_constant_command_s_pose_log_is_the_torso_s_pose_at_each_tick(nao, nao_sim, params):
+    """Under a constant command the driver makes no pose in the loop, only when ``pose_log`` is read: the
+    same poses, to the bit, as ``EngineDriver.pose`` of the data at each tick (and read twice, the same)."""
+    want = []
+
+    def after(tick, data):  # after the driver, before the tick's physics: the data it read
+        if nao_sim.program_tick >= 0:
+            pose = driver.pose(data)
+            want.append((pose.x, pose.y, pose.yaw))
+
+    engine = WalkEngine(nao, params, gains=DEFAULT_GAINS)
+    driver = EngineDriver(nao_sim, engine, WalkCommand(0.08, 0.0, 0.2))
+    nao_sim.run(driver.program(), 2.0, control=chain(driver, after))
+    assert len(want) > 100 and driver.pose_log == want == driver.pose_log
+    assert abs(want[-1][2]) > 0.05 and want[-1][0] > 0.01  # it walked and turned

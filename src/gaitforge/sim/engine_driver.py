@@ -66,7 +66,8 @@ class EngineDriver:
         self.ticks: list[int] = []
         self._frames: list = []  # (the engine's table, row) at each tick it ran: see frames
         self.command_log: list[tuple[float, float, float]] = []
-        self.pose_log: list[tuple[float, float, float]] = []
+        self._torso: list[tuple] = []  # per tick ([x, y, z], xmat[3], xmat[0]) of the torso: see pose_log
+        self._poses: list[tuple[float, float, float]] = []  # pose_log as far as made
         self.restarts = 0
         self._views: tuple | None = None  # see _bind
         self._origin = (0.0, 0.0, 0.0, 1.0, 0.0)
@@ -111,16 +112,12 @@ class EngineDriver:
         s = sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
         gyro, accel, quat, touch, velocity = self._pick
         sensors = Sensors.of(gyro(s), accel(s), quat(s), touch(s), velocity(s))
-        # pose(data), with the first start's frame kept: the same operations as Pose2.relative
-        x, y, _ = xpos.tolist()
-        ox, oy, oyaw, c, sn = self._origin
-        dx, dy = x - ox, y - oy
-        pose = (c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(float(xmat[3]), float(xmat[0])) - oyaw))
+        torso = (xpos.tolist(), xmat[3], xmat[0])  # the pose is made from these when asked for (pose_log)
         t = tick * self.dt
         # the run's clock: a restart does not replay the commands; a constant one (its call returns its command
-        # whatever the time and pose) needs no Pose2 made
+        # whatever the time and pose) needs no pose made
         source = self.commands
-        command = source.command if type(source) is ConstantCommand else source(t, Pose2(*pose))
+        command = source.command if type(source) is ConstantCommand else source(t, Pose2(*self._pose_of(torso)))
         engine = self.engine
         angles = engine.step(self.dt, command, sensors).angles
         if legs is not None:
@@ -136,7 +133,24 @@ class EngineDriver:
         self.ticks.append(tick)
         self._frames.append(engine.frame_at)
         self.command_log.append(self._logged[1])
-        self.pose_log.append(pose)
+        self._torso.append(torso)
+
+    def _pose_of(self, torso: tuple) -> tuple[float, float, float]:
+        """(x, y, heading) of the torso in the first start's frame from a tick's readings: :meth:`pose` with the
+        frame's cos and sin kept, the same operations as ``Pose2.relative``."""
+        (x, y, _), r3, r0 = torso
+        ox, oy, oyaw, c, sn = self._origin
+        dx, dy = x - ox, y - oy
+        return (c * dx + sn * dy, -sn * dx + c * dy, wrap(math.atan2(float(r3), float(r0)) - oyaw))
+
+    @property
+    def pose_log(self) -> list[tuple[float, float, float]]:
+        """The torso's pose (x, y, heading) in the first start's frame at each tick the engine ran, made when
+        asked for (the loop keeps the readings: a constant command needs no pose per tick)."""
+        poses, torso = self._poses, self._torso
+        if len(poses) < len(torso):
+            poses.extend(map(self._pose_of, torso[len(poses) :]))
+        return poses
 
     @property
     def frames(self) -> list:
