@@ -289,3 +289,17 @@ def test_a_start_step_limit_ramps_the_first_steps_and_the_slowing_ones(setup):
         advances.append(step.advance[0])
     ramp_up_and_down = [0.25, 0.5, 0.75, 1.0, 1.0, 0.75, 0.5, 0.25, 0.0, 0.0]
     assert np.array(advances) / params.step_length == pytest.approx(ramp_up_and_down, abs=1e-9)
+
+
+def test_clip_is_numpy_s_clip_of_plain_floats_to_the_bit():
+    """The planner's scalar clip gives np.clip's value and sign, NaN and infinities included."""
+    import itertools  # noqa: PLC0415
+
+    from gaitforge.engine.footsteps import clip  # noqa: PLC0415
+
+    values = [-1.5, -0.0, 0.0, 0.3, 2.0, math.inf, -math.inf, math.nan]
+    for x, low, high in itertools.product(values, repeat=3):
+        got, want = clip(x, low, high), float(np.clip(x, low, high))
+        assert type(got) is float
+        same = got == want and math.copysign(1, got) == math.copysign(1, want)
+        assert same or (math.isnan(got) and math.isnan(want)), (x, low, high, got, want)

@@ -58,6 +58,17 @@ class Pose2:
 ORIGIN = Pose2(0.0, 0.0, 0.0)
 
 
+def clip(value: float, low: float, high: float) -> float:
+    """``float(np.clip(value, low, high))`` for plain floats without NumPy's ≈ 5 µs per scalar call: max with low,
+    then min with high, which is unambiguous but for a NaN or a zero met by a zero (whose sign NumPy picks by
+    its own rule: those go to np.clip)."""
+    if value != value or low != low or high != high or (value == 0.0 and (low == 0.0 or high == 0.0)) or (
+            low == 0.0 and high == 0.0):  # fmt: skip
+        return float(np.clip(value, low, high))
+    value = value if value > low else low
+    return float(value if value < high else high)
+
+
 def wrap(angle: float) -> float:
     """An angle in (−π, π]."""
     return math.atan2(math.sin(angle), math.cos(angle))
@@ -147,13 +158,13 @@ class FootstepPlanner:
         if first or slowing:  # the thesis' start (and stop): from standing to the gait's own step at once
             start = self.start_step if lim.max_start_step is None else lim.max_start_step
             steps = (max(steps[0], start), steps[1], steps[2])
-        ax, ay, ayaw = (float(np.clip(t, a - d, a + d)) for t, a, d in zip(target, self.advance, steps))
+        ax, ay, ayaw = (clip(t, a - d, a + d) for t, a, d in zip(target, self.advance, steps))
         # Turning while walking fast: the turn per step may use 1 − ½·(forward fraction) of its limit, since a
         # full-speed step that also turns at the full rate needs more ankle roll than the Nao has.
         top_x = (lim.max_vx if ax >= 0 else lim.max_vx_back) * self.half_period
         fx = min(1.0, abs(ax) / top_x) if top_x > 0 else 0.0
         top_yaw = (1.0 - 0.5 * fx) * lim.max_vyaw * self.half_period
-        ayaw = float(np.clip(ayaw, -top_yaw, top_yaw))
+        ayaw = clip(ayaw, -top_yaw, top_yaw)
         # A side step and a turn share the hip's roll: their fractions of the limits add up to at most 1.
         top_y = lim.max_vy * self.half_period
         fy = abs(ay) / top_y if top_y > 0 else 0.0
@@ -182,7 +193,7 @@ class FootstepPlanner:
         self.advance = advance
         top = self.limits.max_vyaw * self.half_period
         ax, ay = advance[0], advance[1]
-        ayaw = float(np.clip(advance[2] + extra_turn, -top, top)) if not command.stop else 0.0
+        ayaw = clip(advance[2] + extra_turn, -top, top) if not command.stop else 0.0
         advance = (ax, ay, ayaw)
         side = 1.0 if swing == "L" else -1.0
         lateral = 2.0 * ay if ay * side > 0 else 0.0
