@@ -115,12 +115,9 @@ class HipSegment:
 
     def __init__(self, t0: float, duration: float, frame: Pose2, x: PPoly, y: PPoly, yaw: PPoly) -> None:
         self.t0, self.duration, self.frame = float(t0), float(duration), frame
+        self.t1 = self.t0 + self.duration  # the end (an attribute: the engine reads it every cycle)
         self.x, self.y, self.yaw = x, y, yaw
         self._c, self._s = math.cos(frame.yaw), math.sin(frame.yaw)
-
-    @property
-    def t1(self) -> float:
-        return self.t0 + self.duration
 
     def evaluate(self, t: np.ndarray, nu: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World (x, y, yaw) of the hip at times ``t`` (clamped to the segment), or their ``nu``-th derivative."""
