@@ -148,3 +148,18 @@ def test_full_records_of_plain_floats_pass_at_once_and_are_what_is_held():
     out = guard(bad)
     assert out.gyro == huge.gyro and out.accel == huge.accel and out.foot_force == huge.foot_force
     assert out.orientation == bad.orientation and guard.held == {"gyro": 1, "accel": 1, "foot_force": 1}
+
+
+def test_a_record_its_maker_checked_passes_as_it_is_and_is_what_is_held():
+    """``Sensors.of(..., finite=True)`` (a driver that summed all its readings): the guard passes it without a
+    look, as the same record; a later bad reading holds its values; the mark is no field (equal records, the
+    same repr) and ``dataclasses.replace`` drops it, so a changed copy is checked."""
+    args = ((0.1, 0.2, 0.3), (0.0, 0.0, 9.81), (1.0, 0.0, 0.0, 0.0), (10.0, 12.0), (0.1, 0.0, 0.0))
+    checked = Sensors.of(*args, finite=True)
+    assert checked == Sensors.of(*args) and repr(checked) == repr(Sensors.of(*args))
+    guard = SensorGuard()
+    assert guard(checked) is checked and guard.total_held == 0
+    out = guard(Sensors.of((NAN, 0.0, 0.0), *args[1:]))
+    assert out.gyro == args[0] and guard.held == {"gyro": 1}
+    copy = dataclasses.replace(checked, accel=(NAN, 0.0, 0.0))
+    assert guard(copy).accel == args[1] and guard.held == {"gyro": 1, "accel": 1}

@@ -40,18 +40,24 @@ class Sensors:
 
     @classmethod
     def of(cls, gyro: Vec3 | None, accel: Vec3 | None, orientation: Quat | None,
-           foot_force: tuple[float, float] | None, velocity: Vec3 | None = None) -> Sensors:  # fmt: skip
+           foot_force: tuple[float, float] | None, velocity: Vec3 | None = None, *,
+           finite: bool = False) -> Sensors:  # fmt: skip
         """``Sensors(gyro=…, accel=…, orientation=…, foot_force=…, velocity=…)`` (no joint readings), made
         without the frozen dataclass' checked assignment of each field: a simulator's driver makes one
-        every control tick."""
+        every control tick. ``finite``: the caller has checked that every one of the five is given and all
+        their values are finite floats (:class:`SensorGuard` then passes the record without its own check);
+        a copy made by ``dataclasses.replace`` is checked again."""
         self = _new(cls)
         fields = self.__dict__
         fields["gyro"], fields["accel"], fields["orientation"] = gyro, accel, orientation
         fields["foot_force"], fields["joints"], fields["velocity"] = foot_force, {}, velocity
+        if finite:
+            fields[_FINITE] = True
         return self
 
 
 _new = object.__new__
+_FINITE = "_finite"  # Sensors.of(finite=True)'s mark: a key of the record's __dict__, not a field
 NO_SENSORS = Sensors()
 
 
@@ -73,7 +79,7 @@ class SensorGuard:
 
     def __init__(self) -> None:
         self._last: dict[str, object] = {}
-        self._good: tuple | None = None  # a full good record not yet in _last
+        self._good: Sensors | None = None  # a full good record not yet in _last
         self._joints: dict[str, float] = {}
         self.held: dict[str, int] = {}
         self.holds = 0  # readings replaced so far (the sum of ``held``), so a caller sees a change cheaply
@@ -83,6 +89,9 @@ class SensorGuard:
         self.holds += 1
 
     def __call__(self, sensors: Sensors) -> Sensors:
+        if _FINITE in sensors.__dict__ and not self._joints:  # its maker checked it: five vectors of finite floats
+            self._good = sensors
+            return sensors
         values = _vectors(sensors)
         if not sensors.joints and not self._joints:
             # A full record of plain floats (a simulator's, every tick): one sum of all its values is a plain
@@ -94,7 +103,7 @@ class SensorGuard:
             except TypeError:
                 total = None
             if type(total) is float and total - total == 0.0:
-                self._good = values  # the last good readings, copied into _last when the check below needs them
+                self._good = sensors  # the last good readings, copied into _last when the check below needs them
                 return sensors
         return self._check(sensors, values)
 
@@ -103,7 +112,7 @@ class SensorGuard:
         changes: dict[str, object] = {}
         last = self._last
         if self._good is not None:
-            last.update(zip(_VECTOR_FIELDS, self._good))
+            last.update(zip(_VECTOR_FIELDS, _vectors(self._good)))
             self._good = None
         for name, value in zip(_VECTOR_FIELDS, values):
             if value is not None:

@@ -111,7 +111,8 @@ class EngineDriver:
         _, sensordata, xpos, xmat, ctrl, legs = self._views
         s = sensordata.tolist()  # plain floats at once: per-element float() of NumPy scalars costs more
         gyro, accel, quat, touch, velocity = self._pick
-        sensors = Sensors.of(gyro(s), accel(s), quat(s), touch(s), velocity(s))
+        total = sum(s)  # finite only if every reading is (a NaN or ±inf carries through): the guard's check
+        sensors = Sensors.of(gyro(s), accel(s), quat(s), touch(s), velocity(s), finite=total - total == 0.0)
         torso = (xpos.tolist(), xmat[3], xmat[0])  # the pose is made from these when asked for (pose_log)
         t = tick * self.dt
         # the run's clock: a restart does not replay the commands; a constant one (its call returns its command
