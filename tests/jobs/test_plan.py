@@ -280,10 +280,18 @@ def test_zmp_judges_the_engine_plan_as_its_cartesian_csv(tmp_path, capsys):
     assert "warning" not in capsys.readouterr().out
 
 
-def test_zmp_warns_that_a_turning_plan_is_not_judged_right(tmp_path, capsys):
-    assert main(["zmp", "--command", "0,0,0.2", "--duration", "4", "--out", str(tmp_path / "z")]) == 0
+def test_zmp_judges_a_turning_engine_walk_with_turned_soles(tmp_path, capsys):
+    """`zmp --command` turns the soles; the same walk's cartesian.csv (no feet headings) is warned about."""
+    argv = ["--command", "0,0,0.2", "--duration", "4"]
+    assert main(["zmp", *argv, "--out", str(tmp_path / "z")]) == 0
     summary = json.loads((tmp_path / "z" / "summary.json").read_text())
-    assert summary["turned_soles_judged"] is True and summary["max_heading_rad"] > 0.5
+    assert summary["max_heading_rad"] > 0.5 and summary["turned_soles_judged"] is False
+    assert summary["soles"] == "turned by the feet's headings"
+    assert "warning" not in capsys.readouterr().out
+    plan_out, _ = _engine_plan(tmp_path, *argv, "--no-plots", name="plan")
+    assert main(["zmp", "--trajectory", str(plan_out / "cartesian.csv"), "--out", str(tmp_path / "t")]) == 0
+    other = json.loads((tmp_path / "t" / "summary.json").read_text())
+    assert other["turned_soles_judged"] is True and other["soles"] == "facing +x"
     assert "support regions take the soles as facing +x" in capsys.readouterr().out
 
 

@@ -6,6 +6,8 @@ importing the offline runner, which imports the engine.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from gaitforge.engine.frame import PatternFrame
@@ -13,7 +15,13 @@ from gaitforge.plan.knee import knee_positions
 from gaitforge.plan.trajectory import CartesianTrajectory
 from gaitforge.robot.schema import Robot
 
-__all__ = ["to_cartesian"]
+__all__ = ["thesis_frame", "to_cartesian"]
+
+
+def thesis_frame(robot: Robot, frame: PatternFrame) -> PatternFrame:
+    """``frame`` moved into the thesis' frame (origin midway between the heels): +heel along x."""
+    shift = np.array([robot.leg_geometry().foot.heel, 0.0, 0.0])
+    return dataclasses.replace(frame, hip=frame.hip + shift, lankle=frame.lankle + shift, rankle=frame.rankle + shift)
 
 
 def to_cartesian(robot: Robot, frame: PatternFrame) -> CartesianTrajectory:
@@ -22,11 +30,11 @@ def to_cartesian(robot: Robot, frame: PatternFrame) -> CartesianTrajectory:
     The hip points are the hip centre ± W_hip/2 across the hip's heading; knees by the two-link geometry.
     """
     g = robot.leg_geometry()
-    shift = np.array([g.foot.heel, 0.0, 0.0])
-    hip = frame.hip + shift
+    moved = thesis_frame(robot, frame)
+    hip = moved.hip
     across = np.column_stack([-np.sin(frame.hip_yaw), np.cos(frame.hip_yaw), np.zeros(len(frame))]) * g.hip_width / 2
     lhip, rhip = hip + across, hip - across
-    lankle, rankle = frame.lankle + shift, frame.rankle + shift
+    lankle, rankle = moved.lankle, moved.rankle
     return CartesianTrajectory(
         t=frame.t,
         hip=hip,

@@ -15,12 +15,16 @@ writes them), with ``--command``/``--waypoints`` the walk engine's plan (as
 The conventions (units of J, the penalty, the periodic cycle) are in
 :mod:`gaitforge.stability.judge` and ``docs/stability.md``.
 
-The support regions take the soles as facing +x (``plan/support_region.py``), as
-the thesis planner plans them: straight, backwards and side-stepping walks are
-judged as they are, a turning one is not. The hip's heading, ψ = atan2(−Δx, Δy)
-of the hip joints' difference Δ = lhip − rhip, tells them apart in any
-``cartesian.csv``; ``summary.json`` → ``max_heading_rad``, and beyond
-:data:`HEADING_TOLERANCE_RAD` a warning says the margins are not valid.
+A walk of the engine (``--command``/``--waypoints``) is judged as it turns
+(:mod:`gaitforge.stability.posed_walk`): its links by FK of the engine's own joint
+angles with the trunk turned, each sole turned by its heading (``summary.json`` →
+``soles``). A plan or a ``cartesian.csv`` has no feet headings: its support regions
+take the soles as facing +x (``plan/support_region.py``), as the thesis planner plans
+them, so straight, backwards and side-stepping walks are judged as they are and a
+turning one is not. The hip's heading, ψ = atan2(−Δx, Δy) of the hip joints'
+difference Δ = lhip − rhip, tells them apart; ``summary.json`` → ``max_heading_rad``,
+and beyond :data:`HEADING_TOLERANCE_RAD` with soles facing +x
+(``turned_soles_judged``) a warning says the margins are not valid.
 """
 
 from __future__ import annotations
@@ -72,8 +76,8 @@ def write_judgement(judgement: WalkJudgement, out: Path, files: list[str], **ext
     write_zmp_csv(judgement, out / "zmp.csv")
     write_zmp_png(judgement, out / "zmp.png")
     heading = max_heading(judgement.traj)
-    fields = {**extra, "max_heading_rad": heading, "turned_soles_judged": heading > HEADING_TOLERANCE_RAD,
-              **judgement.summary()}  # fmt: skip
+    unturned = judgement.foot_yaw is None and heading > HEADING_TOLERANCE_RAD
+    fields = {**extra, "max_heading_rad": heading, "turned_soles_judged": unturned, **judgement.summary()}
     return write_summary(out, "zmp", judgement.robot.name, [*files, "zmp.csv", "zmp.png"], **fields)
 
 
@@ -144,9 +148,9 @@ def run(args: argparse.Namespace) -> int:
 
 def _judge_engine(args: argparse.Namespace) -> dict[str, Any]:
     """``zmp --command …``: the engine's plan (``plan --command --no-plots``), judged from its samples."""
-    from gaitforge.engine.offline import to_cartesian  # noqa: PLC0415
+    from gaitforge.engine.cartesian import thesis_frame, to_cartesian  # noqa: PLC0415
     from gaitforge.errors import GaitforgeError  # noqa: PLC0415
-    from gaitforge.stability.judge import judge_trajectory  # noqa: PLC0415
+    from gaitforge.stability.posed_walk import judge_posed_walk  # noqa: PLC0415
 
     if args.trajectory or args.clamp_joints:
         raise GaitforgeError(f"{'--trajectory' if args.trajectory else '--clamp-joints'} and --command/--waypoints "
@@ -155,7 +159,9 @@ def _judge_engine(args: argparse.Namespace) -> dict[str, Any]:
     commands = args.walk_command or f"waypoints {args.waypoints}"
     walk, written = write_engine_plan(robot, params, command_source(args, robot, params), args.out,
                                       duration=args.duration, commands=commands, plots=False)  # fmt: skip
-    judgement = judge_trajectory(robot, to_cartesian(robot, walk.frame), rotational=args.rotational)
+    posed = thesis_frame(robot, walk.frame)  # where to_cartesian puts the tracks
+    judgement = judge_posed_walk(robot, posed, walk.angles, walk.names, to_cartesian(robot, walk.frame),
+                                 rotational=args.rotational)  # fmt: skip
     keys = ("planner", "commands", "command_duration_s", "duration_s", "steps", "distance_m", "displacement_m",
             "heading_turned_rad", "clamped")  # fmt: skip
     files = [f for f in written.get("files", []) if f != "summary.json"]

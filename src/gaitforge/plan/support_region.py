@@ -15,8 +15,11 @@ The region is the convex hull of all contact points (shapely's vectorised
 contacts in double support. A hull of one edge (single support on a toe or
 heel) is *degenerate*: a segment with no interior.
 
-Feet are taken as walking straight ahead (no yaw), as the planner plans them.
-The signed stability margin of a point in these regions is
+Feet face +x (no yaw), as the thesis planner plans them, unless their headings
+are given (``lyaw``/``ryaw``, the walk engine's turning walks): then each
+foot's points turn about its ankle by its heading ψ, p = a + R_z(ψ)·(p₀ − a),
+and a flat single-support sole keeps its rectangle in the sole's own frame
+(:attr:`SupportRegions.rect_yaw`). The signed stability margin of a point in these regions is
 :mod:`gaitforge.stability.margin`.
 """
 
@@ -48,6 +51,8 @@ class SupportRegions:
     foot's sole when it is flat (NaN otherwise), for the thesis' r_x, r_y.
     ``new_foot_sign`` (n,): in a double-support hand-over, +1 if the ZMP should
     move left (the left foot takes over), −1 if right, 0 where no hand-over is checked.
+    ``rect_yaw`` (n,) or None: the heading ψ of that sole; then ``rect`` bounds the points
+    R_z(−ψ)·p (the sole's frame turned about the origin), else it bounds p itself.
     """
 
     vertices: np.ndarray
@@ -56,6 +61,15 @@ class SupportRegions:
     support: np.ndarray
     rect: np.ndarray
     new_foot_sign: np.ndarray
+    rect_yaw: np.ndarray | None = None
+
+    def in_rect_frame(self, points: np.ndarray) -> np.ndarray:
+        """``points`` (..., n, 2) in the frame :attr:`rect` bounds (turned by −:attr:`rect_yaw`, if any)."""
+        p = np.asarray(points, dtype=float)
+        if self.rect_yaw is None:
+            return p
+        c, s = np.cos(self.rect_yaw), np.sin(self.rect_yaw)
+        return np.stack([c * p[..., 0] + s * p[..., 1], -s * p[..., 0] + c * p[..., 1]], axis=-1)
 
     def __len__(self) -> int:
         return int(self.vertices.shape[0])
@@ -77,7 +91,8 @@ class SupportRegions:
 
 
 def foot_contact_points(
-    foot: Foot, ankle: np.ndarray, pitch: np.ndarray, code: np.ndarray, side: str, *, edge_contact: bool = True
+    foot: Foot, ankle: np.ndarray, pitch: np.ndarray, code: np.ndarray, side: str, *, edge_contact: bool = True,
+    yaw: np.ndarray | None = None,
 ) -> np.ndarray:
     """Contact points (n, 4, 2) of one foot; rows of a swinging foot are NaN.
 
@@ -85,8 +100,20 @@ def foot_contact_points(
     ``side`` is 'left' or 'right' (the lateral offset points away from the
     midline). ``edge_contact=False`` counts a foot on its toe or heel as
     flat (its whole sole around the ankle's ground projection), a looser
-    reading of Fig. 2-5 kept for comparison.
+    reading of Fig. 2-5 kept for comparison. ``yaw`` (n,): the foot's heading;
+    the points turn about the ankle's ground projection by it.
     """
+    pts = _unturned_contact_points(foot, ankle, pitch, code, side, edge_contact)
+    if yaw is None:
+        return pts
+    a = np.asarray(ankle, dtype=float)[:, None, :2]
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    d = pts - a
+    return a + np.stack([c * d[..., 0] - s * d[..., 1], s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+
+def _unturned_contact_points(foot: Foot, ankle, pitch, code, side: str, edge_contact: bool) -> np.ndarray:
+    """The contact points of :func:`foot_contact_points` with the foot facing +x."""
     ankle = np.asarray(ankle, dtype=float)
     pitch = np.asarray(pitch, dtype=float)
     code = np.asarray(code)
@@ -206,25 +233,24 @@ def support_regions(
     *,
     periodic: bool = False,
     edge_contact: bool = True,
+    lyaw: np.ndarray | None = None,
+    ryaw: np.ndarray | None = None,
 ) -> SupportRegions:
     """The support region of every sample from the feet's poses and contact codes.
 
     ``periodic``: the samples are one cycle that wraps around (for the
     hand-over check at the ends). ``edge_contact``: see :func:`foot_contact_points`.
+    ``lyaw``/``ryaw`` (n,): the feet's headings (both or neither); without them the feet face +x.
     """
+    if (lyaw is None) != (ryaw is None):
+        raise GaitforgeError("support_regions needs both feet's headings (lyaw and ryaw) or neither")
     lcontact, rcontact = np.asarray(lcontact), np.asarray(rcontact)
-    left = foot_contact_points(foot, lankle, lpitch, lcontact, "left", edge_contact=edge_contact)
-    right = foot_contact_points(foot, rankle, rpitch, rcontact, "right", edge_contact=edge_contact)
+    left = foot_contact_points(foot, lankle, lpitch, lcontact, "left", edge_contact=edge_contact, yaw=lyaw)
+    right = foot_contact_points(foot, rankle, rpitch, rcontact, "right", edge_contact=edge_contact, yaw=ryaw)
     vertices, degenerate, empty = convex_hull_rings(np.concatenate([left, right], axis=1))
     ltouch, rtouch = lcontact != "S", rcontact != "S"
     support = np.where(ltouch & rtouch, "D", np.where(ltouch, "L", np.where(rtouch, "R", "N")))
-    rect = np.full((lcontact.size, 4), np.nan)
-    for side, pts, code in (("L", left, lcontact), ("R", right, rcontact)):
-        m = (support == side) & ((code == "F") if edge_contact else (code != "S"))
-        rect[m, 0] = pts[m, 0, 0]
-        rect[m, 1] = pts[m, 1, 0]
-        rect[m, 2] = pts[m, 0, 1]
-        rect[m, 3] = pts[m, 2, 1]
+    rect, rect_yaw = _single_support_rects(left, right, lcontact, rcontact, support, edge_contact, lyaw, ryaw)
     return SupportRegions(
         vertices=vertices,
         degenerate=degenerate,
@@ -232,7 +258,31 @@ def support_regions(
         support=support,
         rect=rect,
         new_foot_sign=_handover_signs(lcontact, rcontact, periodic),
+        rect_yaw=rect_yaw,
     )
+
+
+def _single_support_rects(left, right, lcontact, rcontact, support, edge_contact: bool, lyaw, ryaw):
+    """``rect`` (n, 4) and ``rect_yaw`` (n,) or None of :class:`SupportRegions`: a flat single-support
+    sole's x0, x1, y0, y1 from its corners (heel and toe at its low y, toe and heel at its high y), in the
+    frame turned by the sole's heading, where R_z(−ψ)·(a + R_z(ψ)·d) = R_z(−ψ)·a + d keeps it axis-aligned."""
+    n = lcontact.size
+    rect = np.full((n, 4), np.nan)
+    rect_yaw = None if lyaw is None else np.zeros(n)
+    for side, pts, code, yaw in (("L", left, lcontact, lyaw), ("R", right, rcontact, ryaw)):
+        m = (support == side) & ((code == "F") if edge_contact else (code != "S"))
+        if yaw is None:
+            corners = pts[m]
+        else:
+            rect_yaw[m] = yaw[m]
+            c, s = np.cos(yaw[m])[:, None], np.sin(yaw[m])[:, None]
+            p = pts[m]
+            corners = np.stack([c * p[..., 0] + s * p[..., 1], -s * p[..., 0] + c * p[..., 1]], axis=-1)
+        rect[m, 0] = corners[:, 0, 0]
+        rect[m, 1] = corners[:, 1, 0]
+        rect[m, 2] = corners[:, 0, 1]
+        rect[m, 3] = corners[:, 2, 1]
+    return rect, rect_yaw
 
 
 def trajectory_support(foot: Foot, traj, *, periodic: bool = False, edge_contact: bool = True) -> SupportRegions:

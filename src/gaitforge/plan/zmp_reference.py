@@ -233,6 +233,9 @@ def zmp_reference(
             rect = regions.rect[j]
             span = bounds[i] - bounds[i - 1]
             centre = np.array([(rect[0] + rect[1]) / 2, (rect[2] + rect[3]) / 2])
+            if regions.rect_yaw is not None:  # the rectangle is in the sole's turned frame
+                c, s = np.cos(regions.rect_yaw[j]), np.sin(regions.rect_yaw[j])
+                centre = np.array([c * centre[0] - s * centre[1], s * centre[0] + c * centre[1]])
             depth = min(rect[1] - rect[0], rect[3] - rect[2]) / 2
             times += [bounds[i - 1] + ss_shift * span, bounds[i] - ss_shift * span]
             points += [centre, centre]

@@ -23,6 +23,8 @@ class WalkJudgement:
     ``walk`` scores every sample of the walk (start and stop included, no
     wrap-around); ``cycle`` the periodic cycle (:func:`cycle_times`, the
     thesis' J) when the walk has one (a plan of at least 5 steps), else None.
+    ``foot_yaw``: the left and right soles' headings where the regions turn them
+    (:func:`gaitforge.stability.posed_walk.judge_posed_walk`); None: they face +x.
     """
 
     robot: Robot
@@ -33,6 +35,7 @@ class WalkJudgement:
     walk: StabilityScore
     cycle: StabilityScore | None
     cycle_window: tuple[float, float] | None
+    foot_yaw: tuple[np.ndarray, np.ndarray] | None = None  # the soles' headings (n,) each, where they turn
 
     @property
     def outside(self) -> list[tuple[float, float]]:
@@ -51,6 +54,7 @@ class WalkJudgement:
         zres = self.zmp
         out: dict[str, Any] = {
             "model": "seven-link" if self.robot.model == "seven-link" else "multibody",
+            "soles": "facing +x" if self.foot_yaw is None else "turned by the feet's headings",
             "accel": zres.accel,
             "rotational": zres.rotational,
             "samples": int(len(self.traj)),

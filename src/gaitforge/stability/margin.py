@@ -25,14 +25,15 @@ def signed_margin(regions: SupportRegions, points: np.ndarray) -> np.ndarray:
     Positive inside, negative outside; a degenerate region gives minus the
     distance to its segment; no contact gives −inf; a NaN point gives NaN.
     Leading axes of ``points`` broadcast (a batch of walks over the same feet).
-    Samples whose region is one flat sole (an axis-aligned rectangle) take a
+    Samples whose region is one flat sole (a rectangle, axis-aligned in the sole's
+    frame: :meth:`~gaitforge.plan.support_region.SupportRegions.in_rect_frame`) take a
     closed form; the others the polygon formula (:func:`polygon_margin`).
     """
     p = np.asarray(points, dtype=float)
     margin = np.empty(p.shape[:-1])
     rect = ~np.isnan(regions.rect[:, 0])
     if rect.any():
-        margin[..., rect] = rectangle_margin(regions.rect[rect], p[..., rect, :])
+        margin[..., rect] = rectangle_margin(regions.rect[rect], regions.in_rect_frame(p)[..., rect, :])
     other = ~rect
     if other.any():
         margin[..., other] = polygon_margin(
@@ -84,7 +85,7 @@ def rect_distances(regions: SupportRegions, points: np.ndarray) -> tuple[np.ndar
 
     NaN where the sample is not single support on a flat foot.
     """
-    p = np.asarray(points, dtype=float)
+    p = regions.in_rect_frame(points)
     r = regions.rect
     rx = np.minimum(p[..., 0] - r[:, 0], r[:, 1] - p[..., 0])
     ry = np.minimum(p[..., 1] - r[:, 2], r[:, 3] - p[..., 1])

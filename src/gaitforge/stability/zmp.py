@@ -116,7 +116,8 @@ def zmp_of_frames(model, frames: LinkFrames, first: LinkFrames, second: LinkFram
     return zmp_from_masses(model.masses, frames.com, second.com, g, ldot)
 
 
-def _result(model, t, frames: LinkFrames, first: LinkFrames, second: LinkFrames, accel, rotational, g) -> ZmpResult:
+def zmp_result(model, t, frames: LinkFrames, first: LinkFrames, second: LinkFrames, accel, rotational, g) -> ZmpResult:
+    """The :class:`ZmpResult` of link frames and their time derivatives at times ``t`` under ``model``."""
     zmp, fz = zmp_of_frames(model, frames, first, second, rotational=rotational, g=g)
     total = model.masses.sum()
     return ZmpResult(
@@ -155,7 +156,7 @@ def plan_zmp(
     else:
         frames = model.frames(plan.evaluate(t, 0), rotation=rotational)
         first, second = sample_derivatives(frames, t)
-    return _result(model, t, frames, first, second, accel, rotational, g)
+    return zmp_result(model, t, frames, first, second, accel, rotational, g)
 
 
 def trajectory_zmp(
@@ -178,4 +179,4 @@ def trajectory_zmp(
         frames = model.frames(state, rotation=rotational)
     t = np.asarray(traj.t, dtype=float)
     first, second = sample_derivatives(frames, t)
-    return _result(model, t, frames, first, second, "three-point", rotational, g)
+    return zmp_result(model, t, frames, first, second, "three-point", rotational, g)

@@ -26,17 +26,22 @@ DPI = 100
 
 
 def footprints(
-    foot: Foot, ankle: np.ndarray, contact: np.ndarray, side: str
-) -> list[tuple[float, float, float, float]]:
-    """Sole rectangles (x0, y0, width, height) of each place a foot stands flat (one per run of F samples)."""
+    foot: Foot, ankle: np.ndarray, contact: np.ndarray, side: str, yaw: np.ndarray | None = None
+) -> list[tuple[float, ...]]:
+    """Sole rectangles (x0, y0, width, height) of each place a foot stands flat (one per run of F samples);
+    with the foot's headings ``yaw``, (x0, y0, width, height, heading in degrees, ankle x, ankle y): the
+    rectangle of the sole facing +x, to be turned about the ankle."""
     flat = np.asarray(contact) == "F"
-    rects: list[tuple[float, float, float, float]] = []
+    rects: list[tuple[float, ...]] = []
     edges = np.diff(np.concatenate([[0], flat.astype(int), [0]]))
     outward = 1.0 if side == "left" else -1.0
     for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
         x, y = np.mean(ankle[start:stop, 0]), np.mean(ankle[start:stop, 1])
         y_mid = y + outward * foot.lateral_offset
-        rect = (float(x - foot.heel), float(y_mid - foot.width / 2), float(foot.length), float(foot.width))
+        rect: tuple[float, ...] = (float(x - foot.heel), float(y_mid - foot.width / 2), float(foot.length),
+                                   float(foot.width))  # fmt: skip
+        if yaw is not None:
+            rect += (float(np.degrees(np.mean(yaw[start:stop]))), float(x), float(y))
         if not rects or max(abs(a - b) for a, b in zip(rect, rects[-1])) > 1e-6:
             rects.append(rect)
     return rects
@@ -51,12 +56,15 @@ def zmp_figure(judgement, title: str = "") -> Figure:
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1, height_ratios=[1.25, 1.0])
 
-    for side, ankle, contact, colour in (
-        ("left", traj.lankle, traj.lcontact, LEFT),
-        ("right", traj.rankle, traj.rcontact, RIGHT),
+    yaws = judgement.foot_yaw or (None, None)
+    for side, ankle, contact, colour, yaw in (
+        ("left", traj.lankle, traj.lcontact, LEFT, yaws[0]),
+        ("right", traj.rankle, traj.rcontact, RIGHT, yaws[1]),
     ):
-        for x0, y0, w, h in footprints(foot, ankle, contact, side):
-            top.add_patch(Rectangle((x0, y0), w, h, facecolor=colour, alpha=0.12, edgecolor=colour, linewidth=1.0))
+        for x0, y0, w, h, *turn in footprints(foot, ankle, contact, side, yaw):
+            angle, pivot = (turn[0], (turn[1], turn[2])) if turn else (0.0, "xy")
+            top.add_patch(Rectangle((x0, y0), w, h, angle=angle, rotation_point=pivot, facecolor=colour, alpha=0.12,
+                                    edgecolor=colour, linewidth=1.0))  # fmt: skip
     top.plot(zres.com[:, 0], zres.com[:, 1], color=COM_COLOUR, linestyle="--", linewidth=1.2,
              label="centre of mass (ground projection)")
     top.plot(zres.zmp[:, 0], zres.zmp[:, 1], color=ZMP_COLOUR, linewidth=1.6, label="ZMP")
