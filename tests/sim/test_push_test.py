@@ -9,6 +9,7 @@ import pytest
 
 import gaitforge as gf
 from gaitforge.cli import main
+from gaitforge.engine import WalkEngine
 from gaitforge.errors import GaitforgeError
 from gaitforge.sim.push_test import (
     FallWatch,
@@ -16,7 +17,9 @@ from gaitforge.sim.push_test import (
     PushTestResult,
     RobotFell,
     Trial,
+    TrialRunner,
     check_inputs,
+    engine_params,
     planned_walk_figures,
     push_time,
     run_levels,
@@ -153,6 +156,21 @@ def test_the_planned_walk_is_judged_for_the_summary():
     assert figures["min_margin_m"] < 0 < figures["outside_samples"]  # the thesis' splines leave the region
     assert figures["planned_speed_mps"] == pytest.approx(2 * params.step_length / params.period)
     assert "preview" not in figures
+
+
+@pytest.mark.parametrize("pattern, planned", [("spline", "spline"), ("preview", "preview"), ("engine", "spline")])
+def test_the_step_stabiliser_walks_the_engine_with_the_named_pattern(pattern, planned):
+    """Stepping moves footsteps online: `--pattern spline|preview --stabiliser step` walks the engine."""
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    runner = TrialRunner(robot, params, pattern, "step")
+    assert runner.pattern == "engine" and runner.walk is None
+    assert WalkEngine(robot, runner.params).pattern_name == planned
+    figures = planned_walk_figures(robot, params, pattern, runner)
+    assert figures["engine_pattern"] == planned and figures["ik"] == "engine"
+    assert engine_params(params, "engine") is params
+    with pytest.raises(GaitforgeError, match="pattern"):
+        engine_params(params, "zigzag")
 
 
 @pytest.mark.slow

@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stabiliser", choices=STABILISERS, default="none",
                         help="none (open loop, default), feedback (IMU feedback on ankles and hips) or step "
                         "(feedback + capture-point stepping: the swing moved in flight, quick steps, the swing "
-                        "foot levelled; engine.step_adjust; needs --pattern engine)")
+                        "foot levelled; engine.step_adjust; it walks the engine, planning --pattern spline or preview)")
     parser.add_argument("--directions", type=int, default=8, metavar="N", help="push directions, evenly spaced (8)")
     parser.add_argument("--impulses", type=_impulses, default=[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], metavar="LIST",
                         help="impulses in N·s, comma-separated (default 1,2,3,4,5,6), each over --push-duration")

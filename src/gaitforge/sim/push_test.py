@@ -25,9 +25,11 @@ The walk is a planned straight walk long enough for the longest trial, played on
 from the spline planner or the preview-control pattern generator (:mod:`gaitforge.stability.preview_walk`);
 ``stabiliser`` "feedback" adds the IMU feedback of :mod:`gaitforge.sim.balance` with its default gains
 (those of the gait's ``extra`` win). ``pattern`` "engine" walks the walk engine instead
-(:mod:`gaitforge.engine`: the splines re-planned online, its own stabiliser on the simulated sensors),
-the only pattern with the ``stabiliser`` "step": feedback plus capture-point stepping (``WalkEngine(
-step_adjust=True)``, :mod:`gaitforge.engine.step_adjust`; the unpushed ``baseline`` has the engine's report).
+(:mod:`gaitforge.engine`: the splines re-planned online, its own stabiliser on the simulated sensors;
+the gait file's ``extra["pattern"]`` may name preview control). The ``stabiliser`` "step", feedback plus
+capture-point stepping (``WalkEngine(step_adjust=True)``, :mod:`gaitforge.engine.step_adjust`; the
+unpushed ``baseline`` has the engine's report), moves footsteps online, so it always walks the engine:
+with ``pattern`` "spline" or "preview" the engine plans that pattern (:func:`engine_params`).
 """
 
 from __future__ import annotations
@@ -151,6 +153,18 @@ def push_time(seed: int, direction_index: int, trial: int, window: tuple[float, 
     return float(rng.uniform(*window))
 
 
+def engine_params(params: Any, pattern: str) -> Any:
+    """The gait ``params`` for the walk engine planning ``pattern`` ("spline" or "preview"; "engine": the
+    gait file's own choice)."""
+    if pattern == "engine":
+        return params
+    if pattern not in PATTERNS:
+        raise UnknownChoiceError("pattern", pattern, PATTERNS)
+    from gaitforge.plan.params import EXTRA_CHOICES  # noqa: PLC0415
+
+    return params.replace(extra={**params.extra, "pattern": float(EXTRA_CHOICES["pattern"].index(pattern))})
+
+
 class TrialRunner:
     """A simulator, the walk and the stabiliser, ready to run trials (one per process)."""
 
@@ -162,8 +176,8 @@ class TrialRunner:
 
         if stabiliser not in STABILISERS:
             raise UnknownChoiceError("stabiliser", stabiliser, STABILISERS)
-        if stabiliser == "step" and pattern != "engine":
-            raise GaitforgeError("stabiliser step moves footsteps online: it needs --pattern engine")
+        if stabiliser == "step":
+            params, pattern = engine_params(params, pattern), "engine"
         self.robot, self.pattern, self.stabiliser = robot, pattern, stabiliser
         self.window, self.survive, self.push_duration = window, float(survive), float(push_duration)
         self.duration = window[1] + self.survive
@@ -369,10 +383,13 @@ def planned_walk_figures(robot: Any, params: Any, pattern: str, runner: TrialRun
 
     if runner.walk is None:
         from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
+        from gaitforge.plan.params import EXTRA_CHOICES  # noqa: PLC0415
 
+        params = runner.params
         walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
         judged = judge_trajectory(robot, to_cartesian(robot, walk.frame))
-        return {"pattern": pattern, "min_margin_m": float(judged.walk.min_margin),
+        planned = EXTRA_CHOICES["pattern"][int(params.extra.get("pattern", 0))]
+        return {"pattern": pattern, "engine_pattern": planned, "min_margin_m": float(judged.walk.min_margin),
                 "outside_samples": int(judged.walk.outside_samples),
                 "planned_speed_mps": 2 * params.step_length / params.period, "ik": "engine"}  # fmt: skip
     plan = runner.walk.plan
