@@ -95,9 +95,21 @@ def _lateral_spline(params: GaitParams, width: float) -> CubicSpline:
     return periodic_spline(params.period * np.array([0.0, k1, k2, 0.5, 0.5 + k1, 0.5 + k2, 1.0]), values)
 
 
-def _spline(t, y, velocity: tuple[float, float], acceleration: tuple[float, float]) -> PPoly:
-    """C²: :func:`~gaitforge.engine.fastspline.c2_spline`, ``clamped_spline`` with end accelerations, solved fast."""
-    return c2_spline(t, y, velocity, acceleration)
+_END_BASES: dict[tuple, tuple] = {}  # _end_basis by what it depends on (six floats a gait: never cleared)
+
+
+def _end_basis(params: GaitParams, width: float) -> tuple:
+    """:meth:`PatternGenerator._periodic_end_linear`'s rates and curvatures at T/2 (built once per gait timing, sway
+    keys and width: an engine per walk would otherwise build three scipy splines at its first step)."""
+    k1, half = params.key_times[0], params.period / 2
+    key = (params.period, tuple(params.key_times), params.d_ys, params.d_ym, params.d_ye, width)
+    if key not in _END_BASES:
+        knots = [0.0, k1 * params.period, half]
+        b0, b1 = periodic_spline(knots, [1.0, 0.0, 1.0]), periodic_spline(knots, [0.0, 1.0, 0.0])
+        hy = _lateral_spline(params, width)
+        _END_BASES[key] = ([float(b0(half, nu)) for nu in (1, 2)], [float(b1(half, nu)) for nu in (1, 2)],
+                           float(hy(half, 1)), float(hy(half, 2)))  # fmt: skip
+    return _END_BASES[key]
 
 
 def _c1_spline(t, y, velocity: tuple[float, float], acceleration: tuple[float, float]) -> CubicSpline:
@@ -301,7 +313,7 @@ class PatternGenerator:
                 x_knots, x_values = [0.0, k_toe, end], [sx[0], -p.d_xe * r, x_end[0]]
                 if recover:
                     x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
-        spline = _spline if p.smoothness == "C2" else _c1_spline
+        spline = c2_spline if p.smoothness == "C2" else _c1_spline  # C²: clamped_spline with end accelerations, fast
         x = spline(x_knots, x_values, (sx[1], x_end[1]), (sx[2], x_end[2]))
         # The sway keys about the point between the feet, which a side step moves uniformly through the step.
         shift = [0.0 if last else (side0 + (side1 - side0) * (k - delay) / self.half_period) / 2
@@ -452,12 +464,7 @@ class PatternGenerator:
         (1, 0, 1) and (0, 1, 0) (built once); y's do not depend on the advance. Equal to rounding."""
         p = self.params
         if self._end_basis is None:
-            k1, half = p.key_times[0], p.period / 2
-            knots = [0.0, k1 * p.period, half]
-            b0, b1 = periodic_spline(knots, [1.0, 0.0, 1.0]), periodic_spline(knots, [0.0, 1.0, 0.0])
-            hy = _lateral_spline(p, self.width)
-            self._end_basis = ([float(b0(half, nu)) for nu in (1, 2)], [float(b1(half, nu)) for nu in (1, 2)],
-                               float(hy(half, 1)), float(hy(half, 2)))  # fmt: skip
+            self._end_basis = _end_basis(p, self.width)
         (d0, dd0), (d1, dd1), y1, y2 = self._end_basis
         ds = p.step_length
         r = advance_x / ds if ds > 0 else 0.0
