@@ -263,8 +263,8 @@ def test_heading_and_drift():
     turning = np.tile([0.0, 0.0, 0.2], (500, 1))
     t, poses = _synthetic(turning, dt, offset=(0.0, 0.0, 0.01))
     out = heading_and_drift(poses, turning, dt)
-    # the commanded turn integrates over all 500 cycles, the body's over the 499 steps between poses
-    assert out["heading_drift_deg"] == pytest.approx(math.degrees(0.21 * 499 * dt - 0.2 * 500 * dt), abs=1e-6)
+    # the body turns 0.01 rad/s more than the commands before each pose: the last pose is 499 cycles in
+    assert out["heading_drift_deg"] == pytest.approx(math.degrees(0.01 * 499 * dt), abs=1e-6)
     assert heading_and_drift(np.zeros((0, 3)), np.zeros((0, 3)), dt) == {
         "heading_drift_deg": 0.0,
         "lateral_drift_m": 0.0,
@@ -272,6 +272,28 @@ def test_heading_and_drift():
     stop = np.full((10, 3), np.nan)
     assert heading_and_drift(np.zeros((10, 3)), stop, dt)["heading_drift_deg"] == 0.0
     assert STOP.stop
+
+
+def test_heading_drift_averages_the_steps_swing_over_a_period():
+    """A walk whose trunk swings ±10° each step about a heading that holds: no drift over a period,
+    the swing and the wander reported beside it; the last sample alone reads the swing's phase."""
+    dt, period = 0.01, 0.5
+    t = np.arange(1000) * dt
+    commands = np.tile([0.2, 0.0, 0.0], (t.size, 1))
+    creep = np.radians(1.0) * np.clip((t - 5.0) / 4.0, 0.0, 1.0)  # 1° of real drift between 5 s and 9 s
+    swing = np.radians(10.0) * np.clip(t - 0.5, 0.0, 1.0)  # standing, then the steps' swing grows to ±10°
+    yaw = swing * np.sin(2 * np.pi * t / period + 1.0) + creep
+    poses = np.column_stack([0.2 * t, np.zeros_like(t), yaw])
+    out = heading_and_drift(poses, commands, dt, period)
+    assert out["heading_drift_deg"] == pytest.approx(1.0, abs=0.01)
+    assert out["heading_final_deg"] == pytest.approx(math.degrees(yaw[-1] - yaw[0]), abs=1e-9)
+    assert abs(out["heading_final_deg"] - 1.0) > 5.0  # the swing's phase at the end
+    assert out["heading_swing_deg"] == pytest.approx(10.0, abs=0.1)
+    assert out["heading_wander_deg"] == pytest.approx(1.0, abs=0.3)  # the growing swing's means, and the creep
+    turning = np.tile([0.0, 0.0, 0.4], (t.size, 1))
+    spun = np.column_stack([np.zeros_like(t), np.zeros_like(t), 0.4 * t + yaw])
+    assert heading_and_drift(spun, turning, dt, period)["heading_drift_deg"] == pytest.approx(
+        out["heading_drift_deg"], abs=1e-6)
 
 
 @pytest.mark.parametrize("name", ["nao", "nao-simspark", pytest.param("K1", marks=pytest.mark.slow)])

@@ -13,7 +13,8 @@ from gaitforge.plan import default_params
 from gaitforge.sim.balance import chain
 from gaitforge.sim.engine_driver import EngineDriver, drive
 
-SUMMARY_KEYS = {"command_tracking", "heading_drift_deg", "lateral_drift_m", "engine"}
+SUMMARY_KEYS = {"command_tracking", "heading_drift_deg", "heading_final_deg", "heading_swing_deg", "heading_wander_deg",
+                "lateral_drift_m", "engine"}
 
 
 @pytest.fixture(scope="module")

@@ -266,17 +266,36 @@ def tracking_summary(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, per
             "samples": int(ok.sum())}  # fmt: skip
 
 
-def heading_and_drift(poses: np.ndarray, commands: np.ndarray, dt: float) -> dict[str, float]:
-    """Heading drift (final heading against the commanded turn's integral, degrees) and the lateral
-    drift (m) of the torso across its start heading, with the distance along it."""
+def heading_and_drift(poses: np.ndarray, commands: np.ndarray, dt: float,
+                      period: float | None = None) -> dict[str, float]:  # fmt: skip
+    """Heading drift (degrees) and the lateral drift (m) of the torso across its start heading, with the
+    distance along it.
+
+    The heading error at sample k is e_k = ψ_k − ψ_0 − Σ_{j<k} ω_j·dt (the commanded yaw rates ω before
+    it). Every step swings the trunk's yaw about the walk's heading (K1: ±15° while its heading holds
+    within 0.5°), so with the gait's ``period`` T the drift is e averaged over the last T
+    (``heading_drift_deg``); ``heading_final_deg`` is e at the last sample (the drift without ``period``),
+    ``heading_wander_deg`` the largest |e| averaged over any T of the walk, ``heading_swing_deg`` the
+    largest |e − its T-average| (the step's own swing).
+    """
     if poses.shape[0] == 0:
         return {"heading_drift_deg": 0.0, "lateral_drift_m": 0.0}
-    yaw_cmd = np.nansum(np.nan_to_num(commands[:, 2])) * dt
-    drift = wrap(float(poses[-1, 2] - poses[0, 2]) - yaw_cmd)
+    turn = np.nan_to_num(np.asarray(commands, dtype=float)[:, 2]) * dt
+    error = np.unwrap(poses[:, 2]) - poses[0, 2] - np.concatenate([[0.0], np.cumsum(turn)[:-1]])
+    final = wrap(float(error[-1]))
     c, s = math.cos(poses[0, 2]), math.sin(poses[0, 2])
     dx, dy = poses[-1, 0] - poses[0, 0], poses[-1, 1] - poses[0, 1]
-    return {"heading_drift_deg": math.degrees(drift), "lateral_drift_m": float(-s * dx + c * dy),
-            "along_m": float(c * dx + s * dy)}  # fmt: skip
+    out = {"heading_drift_deg": math.degrees(final), "lateral_drift_m": float(-s * dx + c * dy),
+           "along_m": float(c * dx + s * dy)}  # fmt: skip
+    if period is None:
+        return out
+    window = int(min(error.size, max(1, round(period / dt))))
+    mean = np.convolve(error, np.ones(window) / window, mode="valid")  # the T-averages, one per full window
+    middle = error[window // 2: window // 2 + mean.size]
+    out.update(heading_drift_deg=math.degrees(wrap(float(mean[-1]))), heading_final_deg=math.degrees(final),
+               heading_wander_deg=math.degrees(float(np.abs(mean).max())),
+               heading_swing_deg=math.degrees(float(np.abs(middle - mean).max())))  # fmt: skip
+    return out
 
 
 #: Below these the ±20 % band of a command is this wide instead (m/s, m/s, rad/s): a zero command's band.

@@ -173,7 +173,7 @@ class EngineMotion:
         switches = [dict(entry, walk=k) for k, w in enumerate(walks)
                     for entry in switch_response(w[:, 0], w[:, 1:4], w[:, 4:7], period)]  # fmt: skip
         longest = max(walks, key=len)
-        drift = heading_and_drift(longest[:, 4:7], longest[:, 1:4], float(np.median(np.diff(longest[:, 0]))))
+        drift = heading_and_drift(longest[:, 4:7], longest[:, 1:4], float(np.median(np.diff(longest[:, 0]))), period)
         span = float(longest[-1, 0] - longest[0, 0])
         turned = float(np.unwrap(longest[:, 6])[-1] - longest[0, 6])
         return {"command_tracking": pooled, **drift, "drift_walk_s": span,

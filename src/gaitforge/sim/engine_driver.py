@@ -182,7 +182,7 @@ class EngineDriver:
         out: dict[str, Any] = {
             "engine": self.engine.report.to_dict(),
             "command_tracking": tracking_summary(t, commands, poses, self.engine.params.period),
-            **heading_and_drift(poses, commands, self.dt),
+            **heading_and_drift(poses, commands, self.dt, self.engine.params.period),
             "engine_restarts": self.restarts,
         }
         out.update(self.engine.stabiliser.summary())
