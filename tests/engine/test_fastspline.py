@@ -40,3 +40,13 @@ def test_a_rest_to_rest_spline_of_equal_ends_is_zero():
     s = c2_spline([0.0, 1.0], [0.0, 0.0], (0.0, 0.0), (0.0, 0.0))
     assert s.c.shape == (4, 3)  # two free knots at the thirds: three pieces
     np.testing.assert_array_equal(s(np.linspace(-0.5, 1.5, 9)), 0.0)
+
+
+def test_value_and_state_at_one_time_are_the_call_s_to_the_bit():
+    """Cubic.value and Cubic.state (plain floats) give what evaluating the spline at that time gives, on and
+    between the knots and beyond the ends."""
+    spline = c2_spline([0.0, 0.2, 0.54], [0.01, -0.02, 0.03], (0.1, 0.2), (0.3, 0.4))
+    times = np.r_[-0.1, spline.x, np.linspace(0.0, 0.54, 23), 0.7]
+    for t in times.tolist():
+        assert spline.value(t) == float(spline(np.array([t]))[0])
+        assert spline.state(t) == tuple(float(spline(np.array([t]), nu)[0]) for nu in range(3))

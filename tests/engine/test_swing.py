@@ -71,3 +71,27 @@ def test_sorted_and_shuffled_times_give_the_same_swing_to_the_bit():
     x, z, q = profile.evaluate(t - 1.0)
     for a, b in zip((x, z, q), profile._evaluate_masked(t - 1.0)):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_few_rows_in_plain_floats_are_numpy_s_rows_to_the_bit(monkeypatch):
+    """A swing with at most FEW_ROWS rows to compute (a landing in a step's table, a clearance check's samples)
+    is evaluated in plain floats: the same bits as the NumPy path, in every phase and past τ4, codes included."""
+    from gaitforge.engine import swing as swing_module  # noqa: PLC0415
+
+    foot = gf.load_robot("nao").leg_geometry().foot
+    timing = SwingTiming.from_fractions(1.0, (0.1, 0.3, 0.5, 0.6))
+    support = Pose2(3.71, -2.13, 0.4)  # metres from the origin, turned: every operation's rounding shows
+    start, end = support.compose(Pose2(-0.05, 0.1, -0.1)), support.compose(Pose2(0.05, 0.13, 0.25))
+    profile = FastSwingProfile(foot, timing, 0.1, 0.02, 0.1, 0.08)
+    swing = FootSwing(Footstep("L", start, end, support, (0.05, 0.015, 0.17)), 1.0, profile)
+    grid = 1.0 + np.r_[np.linspace(-0.05, 0.8, 86), timing.toe_off, timing.heel_strike, timing.flat]
+    grid.sort()
+    windows = [grid[k : k + size] for size in (1, 2, 5, 13, 16) for k in range(0, grid.size - size, 3)]
+    windows.append(1.0 + timing.heel_strike - 0.004 + 0.01 * np.arange(40))  # past τ4: rows repeated up to n
+    few = [swing.evaluate(t) for t in windows]
+    monkeypatch.setattr(swing_module, "FEW_ROWS", 0)
+    for t, got in zip(windows, few):
+        want = swing.evaluate(t)
+        for a, b in zip(got, want):
+            assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes(), t
+    assert {c for _, _, _, codes in few for c in codes} == {"F", "T", "S", "H"}  # every phase was there

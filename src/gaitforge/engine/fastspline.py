@@ -61,16 +61,25 @@ class Cubic(PPoly):
             return np.zeros_like(s)
         return PPoly.__call__(self, t, nu)
 
-    def state(self, t: float) -> tuple[float, float, float]:
-        """(y, y', y'') at one time ``t``, as ``__call__`` gives them, in plain floats."""
+    def _local(self, t: float) -> tuple[list[float], float]:
+        """The piece's coefficients (c0, c1, c2, c3) and s = t − x_i at one time ``t`` (``__call__``'s piece)."""
         breaks = self._breaks
         i = len(breaks) - 2
         if t < breaks[i]:
             i = 0
             while i < len(breaks) - 2 and breaks[i + 1] <= t:
                 i += 1
-        c0, c1, c2, c3 = self._rows[i]
-        s = t - breaks[i]
+        return self._rows[i], t - breaks[i]
+
+    def value(self, t: float) -> float:
+        """y at one time ``t``, as ``__call__`` gives it, in plain floats."""
+        (c0, c1, c2, c3), s = self._local(t)
+        s2 = s * s
+        return ((c3 + c2 * s) + c1 * s2) + c0 * (s2 * s)
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        """(y, y', y'') at one time ``t``, as ``__call__`` gives them, in plain floats."""
+        (c0, c1, c2, c3), s = self._local(t)
         s2 = s * s
         return (((c3 + c2 * s) + c1 * s2) + c0 * (s2 * s), (c2 + (c1 * s) * 2.0) + (c0 * s2) * 3.0,
                 c1 * 2.0 + (c0 * s) * 6.0)  # fmt: skip

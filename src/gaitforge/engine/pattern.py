@@ -487,7 +487,8 @@ class PatternGenerator:
     # -- evaluation ----------------------------------------------------------------------
     def evaluate(self, t: np.ndarray) -> PatternFrame:
         """The pattern at times ``t`` inside the current step."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
+        t = np.asarray(t, dtype=float)
+        t = t.reshape(1) if t.ndim == 0 else t  # np.atleast_1d's, without its Python layer
         hip = np.empty((t.size, 3))
         hip[:, 0], hip[:, 1] = self.segment.evaluate_xy(t)
         hip[:, 2] = self.params.hip_height

@@ -26,6 +26,23 @@ __all__ = ["FastSwingProfile", "FootSwing", "FootTrack", "angle_diff"]
 _PITCHES: dict[tuple, Cubic] = {}  # FastSwingProfile's pitch splines by (timing, toe-off and heel-strike pitch)
 _AIR: dict[tuple, tuple] = {}  # FastSwingProfile's air phase but for the travel: by pitch key, lift and foot
 _CODES = np.array([FLAT, TOE, SWING, HEEL, FLAT], dtype="<U1")  # the phases' contact codes in their order
+# the ufuncs' reductions: ndarray.all and .min add a Python layer to each call
+_ALL, _MIN = np.logical_and.reduce, np.minimum.reduce
+#: A swing with at most this many rows to compute is evaluated in plain floats (FootSwing._evaluate_few): below
+#: ≈ 20 rows that costs less than NumPy's ≈ 60 calls (the previous swing's landing in a step's table: 7–13).
+FEW_ROWS = 16
+
+
+def _sorted(tau: np.ndarray) -> bool:
+    """Whether 1-D ``tau`` is sorted (and free of NaN)."""
+    return tau.ndim == 1 and bool(_ALL(tau[1:] >= tau[:-1]))
+
+
+def _filled(n: int, value: float) -> np.ndarray:
+    """``np.full(n, value)`` (a float), without its Python layer."""
+    out = np.empty(n)
+    out.fill(value)
+    return out
 
 
 class FastSwingProfile(SwingProfile):
@@ -64,7 +81,7 @@ class FastSwingProfile(SwingProfile):
         samples) fall into the phases in runs (:meth:`runs`): slices instead of masks, the same operations on
         the same values."""
         tau = np.asarray(tau, dtype=float)
-        if tau.ndim != 1 or not (tau[1:] >= tau[:-1]).all():  # unsorted (or NaN): by masks
+        if not _sorted(tau):  # unsorted (or NaN): by masks
             return (*self._evaluate_masked(tau), self.contact(tau) if codes else None)
         return self.evaluate_runs(tau, self.runs(tau), codes)
 
@@ -76,7 +93,7 @@ class FastSwingProfile(SwingProfile):
         """:meth:`evaluate_contact` for sorted ``tau`` whose phase runs (:meth:`runs`) are known."""
         i1, i2, i3, i4 = runs
         foot, n = self.foot, tau.size
-        x, z, q = np.zeros(n), np.full(n, foot.ankle_height), np.zeros(n)
+        x, z, q = np.zeros(n), _filled(n, foot.ankle_height), np.zeros(n)
         x[i4:] = self.travel
         if i4 > i1:
             q[i1:i4] = self.pitch(tau[i1:i4])
@@ -92,6 +109,27 @@ class FastSwingProfile(SwingProfile):
         if not codes:
             return x, z, q, None
         return x, z, q, _CODES.repeat((i1, i2 - i1, i3 - i2, i4 - i3, n - i4))
+
+    def rows(self, tau: list[float], runs: list[int]) -> list[tuple[float, float, float]]:
+        """(x, z, pitch) at each of sorted local times ``tau`` (plain floats, phase runs :meth:`runs`), as
+        :meth:`evaluate_runs` gives them: the same operations in the same order, one sample at a time (for a
+        few samples NumPy's cost per call is most of the work)."""
+        i1, i2, i3, i4 = runs
+        foot, travel, h = self.foot, self.travel, self.foot.ankle_height
+        l1, theta1, l2, theta2, back = self._l1, self._theta1, self._l2, self._theta2, self.travel - self.foot.heel
+        out = []
+        for k, u in enumerate(tau):
+            if k < i1 or k >= i4:
+                out.append((0.0 if k < i1 else travel, h, 0.0))
+                continue
+            q = self.pitch.value(u)
+            if k < i2:  # about the toe (3.7, 3.8)
+                out.append((foot.toe - l1 * math.cos(theta1 + q), l1 * math.sin(theta1 + q), q))
+            elif k >= i3:  # about the heel (3.9, 3.10)
+                out.append((back + l2 * math.cos(theta2 - q), l2 * math.sin(theta2 - q), q))
+            else:
+                out.append((self.x_air.value(u), self.z_air.value(u), q))
+        return out
 
     def _evaluate_masked(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`evaluate` for times in any order, by boolean masks."""
@@ -188,7 +226,7 @@ class FootSwing:
     def _evaluate(self, t: np.ndarray, codes: bool):
         tau = (np.asarray(t, dtype=float) if self.warp is None else self.warp(t)) - self.t0
         profile, n = self.profile, tau.size
-        if not (isinstance(profile, FastSwingProfile) and tau.ndim == 1 and (tau[1:] >= tau[:-1]).all()):
+        if not (isinstance(profile, FastSwingProfile) and _sorted(tau)):
             (x, z, pitch), contact = profile.evaluate(tau), profile.contact(tau) if codes else None
             return self._place(t, tau, x, z, pitch, self.blend(tau), contact)
         runs = profile.runs(tau)
@@ -196,6 +234,8 @@ class FootSwing:
         # (the previous swing, in the next step's double support) computes the first such row and repeats it
         # (not with an offset, a function of the clock).
         rows = n if self.offset is not None else min(n, runs[3] + 1)
+        if rows <= FEW_ROWS and self.offset is None and not self.bulge:
+            return self._evaluate_few(tau, runs, rows, codes)
         head = tau[:rows] if rows < n else tau
         x, z, pitch, contact = profile.evaluate_runs(head, [min(i, rows) for i in runs], codes)
         # The blend is 0 before lift-off and 1 from landing on (smoothstep5 of u clipped to 0 and to 1, exactly):
@@ -212,6 +252,34 @@ class FootSwing:
             ankle, yaw, pitch = ankle.take(index, axis=0), yaw.take(index), pitch.take(index)
             contact = None if contact is None else contact.take(index)
         return ankle, yaw, pitch, contact
+
+    def _evaluate_few(self, tau: np.ndarray, runs: list[int], rows: int, codes: bool):
+        """:meth:`_evaluate` of a plain swing (no bulge, no offset) with at most :data:`FEW_ROWS` rows to compute,
+        in plain floats: the profile's :meth:`~FastSwingProfile.rows`, the blend (0 before the air, 1 from the
+        landing on, smoothstep5 in it) and :meth:`_place`'s operations, each in the same order; then the last
+        row again up to n."""
+        a, b = self._air
+        frame, (c, s) = self.frame, self._cos_sin
+        lateral, yaw0, turn = self.lateral, frame.yaw + self.yaw0, self.yaw1 - self.yaw0
+        head = tau[:rows].tolist()
+        i2, i3 = runs[1], runs[2]
+        ankle, yaw, pitch = [], [], []
+        for k, (x, z, q) in enumerate(self.profile.rows(head, [min(i, rows) for i in runs])):
+            if k < i2 or k >= i3:
+                blend = 0.0 if k < i2 else 1.0
+            else:
+                v = min(max((head[k] - a) / (b - a), 0.0), 1.0)
+                blend = v * v * v * (10 - 15 * v + 6 * v * v)
+            ly = lateral * blend
+            ankle.append((frame.x + c * x - s * ly, frame.y + s * x + c * ly, z))
+            yaw.append(yaw0 + turn * blend)
+            pitch.append(q)
+        more = tau.size - rows
+        if more:
+            ankle, yaw, pitch = ankle + ankle[-1:] * more, yaw + yaw[-1:] * more, pitch + pitch[-1:] * more
+        i1, _, _, i4 = runs
+        contact = _CODES.repeat((i1, i2 - i1, i3 - i2, i4 - i3, tau.size - i4)) if codes else None
+        return np.array(ankle), np.array(yaw), np.array(pitch), contact
 
     def _place(self, t, tau, x, z, pitch, blend, contact):
         """The profile's (x, z) with the lateral blend (and bulge) in the world; the yaw blended."""
@@ -253,9 +321,9 @@ class FootTrack:
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
-        if self.swing is not None and t.size and t.min() < self.swing.t_flat:
+        if self.swing is not None and t.size and _MIN(t, axis=None) < self.swing.t_flat:
             return self.swing.evaluate(t)
         n = t.size
         ankle = np.empty((n, 3))
         ankle[:] = (self.pose.x, self.pose.y, self.ankle_height)
-        return ankle, np.full(n, self.pose.yaw), np.zeros(n), np.full(n, FLAT, dtype="<U1")
+        return ankle, _filled(n, self.pose.yaw), np.zeros(n), np.full(n, FLAT, dtype="<U1")
