@@ -257,3 +257,16 @@ def test_the_paired_solve_is_the_one_leg_solvers_with_the_same_counts(name):
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
         assert (paired.pulled_in, paired.clipped) == (general.pulled_in, general.clipped)
     assert paired.pulled_in > 0 and NaoLegIK(robot).paired is not None
+
+
+def test_solvers_of_one_robot_share_what_they_derive_from_it_but_not_their_counts():
+    """An engine per walk: the second solver of a robot reuses the first one's ranges, hip offset and paired
+    closed form (read-only), and keeps its own clip and pull-in counts."""
+    robot = load_robot("nao")
+    first, second = NaoLegIK(robot), NaoLegIK(robot)
+    assert first.paired is second.paired is not None and first.low is second.low
+    assert not first.low.flags.writeable and not first.hip_offset.flags.writeable
+    wide = first.clip(np.tile(first.high + 0.1, (3, 1)))
+    assert first.clipped == 3 and second.clipped == 0 and (wide == first.high).all()
+    other = NaoLegIK(load_robot("nao-simspark"))
+    assert other.paired is not first.paired and not np.array_equal(other.low, first.low)

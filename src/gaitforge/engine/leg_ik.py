@@ -28,6 +28,7 @@ Newton's does when a target is out of reach.
 
 from __future__ import annotations
 
+import weakref
 from typing import Protocol
 
 import numpy as np
@@ -87,16 +88,34 @@ def _targets(robot: Robot, frame: PatternFrame, counter: _Ranges):
     return root, root_rot, lankle, lrot, rankle, rrot
 
 
+#: Per robot (a frozen record, by identity), what its solvers derive from it once: the ranges, the hip
+#: offset and the paired closed form (an engine per walk made them again: ≈ 0.35 ms). Read-only, shared.
+_DERIVED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _derived(robot: Robot) -> dict:
+    derived = _DERIVED.get(robot)
+    if derived is None:
+        names = robot.leg_joint_names
+        hx, _, hz = robot.leg_geometry().hip_offset
+        derived = _DERIVED[robot] = {
+            "low": np.array([robot.joint(n).range[0] for n in names]),
+            "high": np.array([robot.joint(n).range[1] for n in names]),
+            "hip_offset": np.array([hx, 0.0, hz]),  # the hip centre in the root frame (kinematics.ik.root_from_hip)
+        }
+        for array in derived.values():
+            array.flags.writeable = False
+    return derived
+
+
 class _Ranges:
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
-        self.low = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
-        self.high = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
+        derived = _derived(robot)
+        self.low, self.high, self.hip_offset = derived["low"], derived["high"], derived["hip_offset"]
         self._low_tol, self._high_tol = self.low - 1e-9, self.high + 1e-9
         self.clipped = 0  # samples that needed a joint beyond its range
         self.pulled_in = 0  # foot targets beyond the leg's reach, pulled toward the hip
-        hx, _, hz = robot.leg_geometry().hip_offset
-        self.hip_offset = np.array([hx, 0.0, hz])  # the hip centre in the root frame (kinematics.ik.root_from_hip)
 
     def clip(self, angles: np.ndarray) -> np.ndarray:
         """The angles clipped to the ranges; the samples with a joint beyond one (by 1e-9 rad) counted."""
@@ -124,10 +143,13 @@ class NaoLegIK(_Ranges):
         names = robot.leg_joint_names
         self.hyp = [names.index(n) for n in HIP_YAW_PITCH]
         self.hyp_range = (max(self.low[self.hyp]), min(self.high[self.hyp]))
-        try:
-            self.paired: PairedNaoIK | None = PairedNaoIK(robot, REACH)
-        except GaitforgeError:  # an ankle roll offset sideways: the one-leg solvers (which then say why)
-            self.paired = None
+        derived = _derived(robot)
+        if "paired" not in derived:
+            try:
+                derived["paired"] = PairedNaoIK(robot, REACH)
+            except GaitforgeError:  # an ankle roll offset sideways: the one-leg solvers (which then say why)
+                derived["paired"] = None
+        self.paired: PairedNaoIK | None = derived["paired"]
 
     def solve(self, frame: PatternFrame) -> np.ndarray:
         paired = self.paired
