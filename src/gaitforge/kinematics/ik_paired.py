@@ -128,7 +128,23 @@ class PairedNaoIK:
         self.signs = None if (signs == 1.0).all() else signs
         self.longest = _pair(reach * m.reach[1] for m in models)
         self._minus_hip = [-h if _nonzero(h) else None for h in self.hip]
+        self._minus_axis = [-a for a in self.axis]
         self._flat_ankle = not any(_nonzero(a) for a in self.ankle_point)
+        self._wide: dict[tuple, np.ndarray] = {}  # see _at
+
+    def _at(self, c: float | np.ndarray, shape: tuple) -> float | np.ndarray:
+        """A per-leg constant of this solver (an attribute, not a temporary) as an operand of arrays of ``shape``:
+        a float as it is, a (2, 1) column broadcast into a full array, kept per shape. A NumPy call that
+        broadcasts costs ≈ 0.7 µs more than one on operands of one shape; the values are the same."""
+        if isinstance(c, float):
+            return c
+        key = (id(c), shape)
+        wide = self._wide.get(key)
+        if wide is None:
+            if len(self._wide) > 64:
+                self._wide.clear()
+            wide = self._wide[key] = np.ascontiguousarray(np.broadcast_to(c, shape))
+        return wide
 
     # -- targets --------------------------------------------------------------------------------
     @staticmethod
@@ -141,7 +157,8 @@ class PairedNaoIK:
     def hip_to_foot(self, ankle, trig) -> tuple[list[np.ndarray], list[np.ndarray], int]:
         """(p, the ankle points from the hip point, how many were pulled in), all in the root frame:
         p is the hip point → the foot frame's origin (ankle − R·ankle_point), pulled within reach."""
-        rel = [ankle[i] if h is None else ankle[i] + h for i, h in enumerate(self._minus_hip)]
+        shape = ankle[0].shape
+        rel = [ankle[i] if h is None else ankle[i] + self._at(h, shape) for i, h in enumerate(self._minus_hip)]
         if self._flat_ankle:  # the ankle point is the foot frame's origin: p = rel
             p = rel
         else:
@@ -176,7 +193,7 @@ class PairedNaoIK:
         self._cos_knee(ux, uz, lateral, times)  # only its reach check: q1 does not depend on the knee
         w = (-sd * c6 - cs * s6, cd * c6 - ss * s6, -ct * s6)  # Q e_y
         a = self.axis
-        big_b = _plus(_terms((a[2], w[1]), (-a[1], w[2])), 0.0, like=w[0])  # −(a × w)_x
+        big_b = _plus(_terms((self._at(a[2], w[0].shape), w[1]), (-a[1], w[2])), 0.0, like=w[0])  # −(a × w)_x
         if not _nonzero(a[0]):  # C = 0 (the Nao's axes): tan q1 = −A/B, the root in [−π/2, π/2]
             return np.arctan2(np.where(big_b <= 0.0, w[0], -w[0]), np.abs(big_b))
         cc = a[0] * _terms(*zip(a, w))  # A cos q1 + B sin q1 = −C
@@ -226,12 +243,15 @@ class PairedNaoIK:
         axis), for any stack of vectors v (components first); v itself where q1 is 0 throughout."""
         if not _any(q1):
             return v
-        a = self.axis
-        full = np.empty(v[0].shape)
-        full[...] = q1  # the angles over every vector and leg: the products below need no broadcasting
-        c1, s1 = np.cos(full), np.sin(full)
-        cross = (_terms((a[1], v[2]), (-a[2], v[1])), _terms((a[2], v[0]), (-a[0], v[2])),
-                 _terms((a[0], v[1]), (-a[1], v[0])))  # fmt: skip
+        shape = v[0].shape
+        # every operand of the shape of v (a broadcasting one costs more than the copy): cos q1 and sin q1 of
+        # each sample once, then over every vector and leg; the axis' per-leg components widened
+        c1, s1 = np.empty(shape), np.empty(shape)
+        c1[...], s1[...] = np.cos(q1), np.sin(q1)
+        a = [self._at(c, shape) for c in self.axis]
+        minus = [self._at(c, shape) for c in self._minus_axis]
+        cross = (_terms((a[1], v[2]), (minus[2], v[1])), _terms((a[2], v[0]), (minus[0], v[2])),
+                 _terms((a[0], v[1]), (minus[1], v[0])))  # fmt: skip
         along = (1.0 - c1) * _terms(*zip(a, v))
         out = []
         for i in range(3):
