@@ -30,11 +30,15 @@ class Cubic(PPoly):
     ``PPoly``'s checks; :meth:`state` gives (y, y', y'') at one time in plain floats."""
 
     @classmethod
-    def of(cls, c: np.ndarray, x: np.ndarray) -> Cubic:
-        self = cls.construct_fast(np.ascontiguousarray(c), np.ascontiguousarray(x, dtype=float), True)
+    def of(cls, c: np.ndarray, x: np.ndarray, breaks: tuple[list[float], np.ndarray] | None = None) -> Cubic:
+        """``PPoly.construct_fast(c, x, True)``, its attributes set directly (the array namespace it looks up
+        per call is NumPy's, looked up once); ``breaks``: ``x``'s (list, inner breakpoints) when known (a knot
+        vector's splines share them)."""
+        self = _new(cls)
+        self._c, self._x = np.ascontiguousarray(c), np.ascontiguousarray(x, dtype=float)
+        self.axis, self.extrapolate, self._asarray = 0, True, _NUMPY_ASARRAY
         self._rows = self._c.T.tolist()  # per piece (c0, c1, c2, c3), for :meth:`state`
-        self._breaks = self._x.tolist()
-        self._inner = np.ascontiguousarray(self._x[1:-1])
+        self._breaks, self._inner = breaks if breaks is not None else _breaks(self._x)
         return self
 
     def _piece(self, t):
@@ -85,6 +89,15 @@ class Cubic(PPoly):
                 c1 * 2.0 + (c0 * s) * 6.0)  # fmt: skip
 
 
+_new = object.__new__
+_NUMPY_ASARRAY = PPoly.construct_fast(np.zeros((4, 1)), np.zeros(2))._asarray
+
+
+def _breaks(x: np.ndarray) -> tuple[list[float], np.ndarray]:
+    """The breakpoints as floats and the inner ones (:meth:`Cubic._piece`'s)."""
+    return x.tolist(), np.ascontiguousarray(x[1:-1])
+
+
 def _knots(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The refined knots and, for each, the index of its data value (−1 for a free knot)."""
     if len(t) == 2:
@@ -133,18 +146,19 @@ def _system(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     return knots, a, np.array(rows), np.array(values)
 
 
-_SYSTEMS: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray, int]] = {}
+_SYSTEMS: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray, int, tuple]] = {}
 
 
-def _basis(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+def _basis(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, tuple]:
     """The refined knots, and the solution's linear map: the coefficients are ``B @ w`` with w the data
-    values, then the end velocities and accelerations (B: A⁻¹'s columns of the rows that take them)."""
+    values, then the end velocities and accelerations (B: A⁻¹'s columns of the rows that take them); the
+    pieces; the knots' :func:`_breaks`."""
     knots, a, rows, values = _system(t)
     inverse = np.linalg.inv(a)
     basis = np.empty((a.shape[0], t.size + 4))
     basis[:, values] = inverse[:, rows]  # data value j's column: the row that takes it
     basis[:, t.size :] = inverse[:, -4:]
-    return knots, basis, knots.size - 1
+    return knots, basis, knots.size - 1, _breaks(knots)
 
 
 def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceleration: tuple[float, float]) -> Cubic:
@@ -159,7 +173,7 @@ def c2_spline(t: ArrayLike, y: ArrayLike, velocity: tuple[float, float], acceler
         if len(_SYSTEMS) > 256:
             _SYSTEMS.clear()
         system = _SYSTEMS[key] = _basis(np.array(key))
-    knots, basis, m = system
+    knots, basis, m, breaks = system
     w = [*map(float, y), float(velocity[0]), float(velocity[1]), float(acceleration[0]), float(acceleration[1])]
     coefficients = (basis @ w).reshape(m, 4)[:, ::-1].T  # PPoly: highest power first
-    return Cubic.of(coefficients, knots)
+    return Cubic.of(coefficients, knots, breaks)
