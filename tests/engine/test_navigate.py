@@ -136,6 +136,55 @@ def test_waypoint_navigator_walks_the_square_on_a_kinematic_body():
     assert set(d) == {"target", "reached", "error_m", "error_deg", "time_s"}
 
 
+def _creeping_run(nav, duration: float, *, creep: float, swing_deg: float, x: float = 0.0, dt: float = 0.02,
+                  period: float = 0.5) -> None:  # fmt: skip
+    """A body that walks ``creep`` m/s further forward than it is told while it steps (K1 in MuJoCo: 2–3
+    cm/s) and whose torso swings each gait period about where it walks: its heading by ±``swing_deg``
+    (K1: ±4–8°), and sideways by ±4 cm a quarter period later; it stands still, unswung, on a stop."""
+    y = yaw = 0.0
+    walking = False
+    for k in range(int(round(duration / dt))):
+        t = k * dt
+        phase = 2 * math.pi * t / period
+        swing = math.radians(swing_deg) * math.sin(phase) if walking else 0.0
+        sway = 0.04 * math.cos(phase) if walking and swing_deg else 0.0
+        command = nav(t, Pose2(x - math.sin(yaw) * sway, y + math.cos(yaw) * sway, yaw + swing))
+        walking = not command.stop
+        if command.stop:
+            continue
+        vx = command.vx + creep
+        x += (math.cos(yaw) * vx - math.sin(yaw) * command.vy) * dt
+        y += (math.sin(yaw) * vx + math.cos(yaw) * command.vy) * dt
+        yaw += command.vyaw * dt
+
+
+@pytest.mark.parametrize("average_s", [0.5, 0.0])
+def test_the_stop_test_reads_the_pose_averaged_over_a_period(average_s):
+    """A torso swinging ±8° and ±4 cm each step: its pose of one instant is never within 3 cm and 3° together
+    while it walks."""
+    nav = WaypointNavigator([Pose2(1.0, 0.0, 0.0)], LIMITS, average_s=average_s, max_speed=0.2)
+    _creeping_run(nav, 30.0, creep=0.0, swing_deg=8.0)
+    assert nav.done == (average_s > 0)
+    if nav.done:
+        assert nav.results[0].reached and nav.results[0].error_m < nav.accept_m
+
+
+@pytest.mark.parametrize("integral_gain", [0.5, 0.0])
+def test_the_error_integral_takes_out_a_creep(integral_gain):
+    """Past the target, a body creeping 2.5 cm/s forward: the proportional term alone (0.6 /s this close)
+    holds it ≈ 4 cm out, beyond the 3 cm stop tolerance; the integral brings it in."""
+    nav = WaypointNavigator([Pose2(1.0, 0.0, 0.0)], LIMITS, integral_gain=integral_gain, max_speed=0.2)
+    _creeping_run(nav, 30.0, creep=0.025, swing_deg=0.0, x=1.06)
+    assert nav.done == (integral_gain > 0)
+    if nav.done:
+        assert nav.results[0].reached and nav.results[0].error_m < nav.tolerance_m
+
+
+def test_a_negative_averaging_time_is_a_one_line_error():
+    with pytest.raises(GaitforgeError, match="average_s must be a time >= 0 s, got -1"):
+        WaypointNavigator([Pose2(1.0, 0.0, 0.0)], LIMITS, average_s=-1)
+
+
 def test_waypoint_navigator_respects_max_speed():
     nav = WaypointNavigator([Pose2(3.0, 0.0, 0.0)], LIMITS, max_speed=0.05)
     _, commands = _kinematic_run(nav, 5.0)

@@ -7,10 +7,17 @@ All are plain Python on numbers, shared by MuJoCo and the RoboCup agents.
 
 :class:`WaypointNavigator` walks to each target pose in turn: a
 proportional controller on the position error in the robot's frame (vx, vy)
-and on the heading error (vyaw), slowed near the target, then a stop; once
+and on the heading error (vyaw), slowed near the target, where an integral
+of the position error takes out the creep of a body stepping in place (K1 in
+MuJoCo: 2–3 cm/s forward, which held it 4–6 cm past the target for 220 s under
+the proportional term alone), then a stop; once
 standing it reads the pose error: within ``accept_m`` / ``accept_rad`` the
 waypoint is reached, else it walks on to it again (``retries`` times at most,
-then it is recorded as not reached) and goes on to the next.
+then it is recorded as not reached) and goes on to the next. Walking, it
+stops once the pose *averaged over the last* ``average_s`` (the gait period)
+is within ``tolerance_m`` / ``tolerance_rad``: every step swings the torso
+(K1: ±4–8° of yaw and centimetres sideways), so the pose of one instant may
+never be within them together while the walk stands on the target.
 :func:`tracking_summary` scores how well the measured torso followed the
 commands (RMS of the velocity error per axis, measured over one gait period,
 after ``settle`` s of each new command). :class:`ScheduledCommands` plays
@@ -22,6 +29,7 @@ took to come and stay within ±20 % of the new command.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -164,13 +172,34 @@ class WaypointNavigator:
     accept_m: float = 0.04  # standing this close (and within accept_rad) counts as reached ...
     accept_rad: float = math.radians(4.0)
     retries: int = 4  # ... else it walks on to the pose again, this many times at most
+    average_s: float = 0.0  # walking, the stop test reads the pose averaged over this long (0: the pose now)
+    creep_m: float = 0.2  # within this of the target the speed gain is scaled down
+    integral_gain: float = 0.5  # 1/s²: the position error's integral within integral_m of the target, where
+    integral_m: float = 0.08  # the proportional term alone held K1 (stepping in place it creeps 2–3 cm/s)
     results: list[WaypointResult] = field(default_factory=list)
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.average_s) and self.average_s >= 0):
+            raise GaitforgeError(f"the waypoint navigator's average_s must be a time >= 0 s, got {self.average_s!r}")
         self.results = [WaypointResult(t) for t in self.targets]
         self._i = 0
         self._tries = 0
         self._stopped_at: float | None = None
+        self._recent: deque[tuple[float, float, float, float, float]] = deque()  # t, x, y, cos ψ, sin ψ
+        self._integral = [0.0, 0.0]  # ∫ e dt (m·s), robot frame, within creep_m
+        self._last_t: float | None = None
+
+    def _averaged(self, t: float, pose: Pose2) -> Pose2:
+        """``pose`` averaged over the last :attr:`average_s` (the heading as the mean of its unit vectors)."""
+        if self.average_s <= 0:
+            return pose
+        recent = self._recent
+        recent.append((t, pose.x, pose.y, math.cos(pose.yaw), math.sin(pose.yaw)))
+        while recent[0][0] < t - self.average_s + 1e-9:
+            recent.popleft()
+        n = len(recent)
+        sums = [sum(r[k] for r in recent) for k in range(1, 5)]
+        return Pose2(sums[0] / n, sums[1] / n, math.atan2(sums[3], sums[2]))
 
     @property
     def done(self) -> bool:
@@ -203,17 +232,35 @@ class WaypointNavigator:
             self._i += 1
             self._tries = 0
             return STOP if self.done else self(t, pose)
-        if distance < self.tolerance_m and abs(eyaw) < self.tolerance_rad:
+        mx, my, myaw = self._error(self._averaged(t, pose))
+        if math.hypot(mx, my) < self.tolerance_m and abs(myaw) < self.tolerance_rad:
             self._stopped_at = t
+            self._recent.clear()
+            self._integral, self._last_t = [0.0, 0.0], None
             return STOP
+        self._integrate(t, ex, ey)
         return self._drive(ex, ey, eyaw)
+
+    def _integrate(self, t: float, ex: float, ey: float) -> None:
+        """Add the error over the time since the last cycle to the integral, within ``integral_m`` of the target,
+        each axis' term held to what a third of the speed limit needs (no wind-up while turning on the spot)."""
+        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        self._last_t = t
+        if self.integral_gain <= 0 or math.hypot(ex, ey) > self.integral_m:
+            self._integral = [0.0, 0.0]
+            return
+        top = (self.limits.max_vx if self.max_speed is None else min(self.limits.max_vx, self.max_speed)) / 3
+        cap = top / self.integral_gain
+        self._integral = [float(np.clip(i + e * dt, -cap, cap)) for i, e in zip(self._integral, (ex, ey))]
 
     def _drive(self, ex: float, ey: float, eyaw: float) -> WalkCommand:
         lim = self.limits
         top = lim.max_vx if self.max_speed is None else min(lim.max_vx, self.max_speed)
         distance = math.hypot(ex, ey)
-        gain = self.gain if distance > 0.2 else self.gain * max(0.4, distance / 0.2)  # creep in: short last steps
-        vx, vy = gain * ex, gain * ey
+        creep = self.gain * max(0.4, distance / self.creep_m)  # creep in: short last steps
+        gain = self.gain if distance > self.creep_m else creep
+        vx = gain * ex + self.integral_gain * self._integral[0]
+        vy = gain * ey + self.integral_gain * self._integral[1]
         scale = max(1.0, vx / top if vx > 0 else -vx / max(lim.max_vx_back, 1e-9), abs(vy) / max(lim.max_vy, 1e-9))
         vyaw = float(np.clip(self.turn_gain * eyaw, -lim.max_vyaw, lim.max_vyaw))
         return WalkCommand(vx / scale, vy / scale, vyaw)

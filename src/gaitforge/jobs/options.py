@@ -147,7 +147,8 @@ def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
         raise GaitforgeError("--command and --waypoints exclude each other: give one")
     limits = walk_limits(robot, params)
     if waypoints:
-        return WaypointNavigator(parse_waypoints(waypoints), limits, max_speed=2 * params.step_length / params.period)
+        return WaypointNavigator(parse_waypoints(waypoints), limits, max_speed=2 * params.step_length / params.period,
+                                 average_s=params.period)  # fmt: skip
     if text and text.strip().lower() == "random":
         every = getattr(args, "command_every", 2.0)
         if not (math.isfinite(every) and every > 0):
