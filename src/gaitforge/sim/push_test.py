@@ -378,16 +378,20 @@ def check_inputs(directions: int, impulses: Sequence[float], trials: int, window
 def planned_walk_figures(robot: Any, params: Any, pattern: str, runner: TrialRunner) -> dict[str, Any]:
     """The judged plan of the walk the trials play: its pattern, ZMP margin and planned speed (``plan``).
 
-    The walk engine's pattern is judged by its open-loop straight walk (the same splines, online)."""
-    from gaitforge.stability.judge import judge_plan, judge_trajectory  # noqa: PLC0415
+    The walk engine's pattern is judged by its open-loop straight walk (the same pattern, online), from the
+    joint angles it plays (:mod:`gaitforge.stability.posed_walk`)."""
+    from gaitforge.stability.judge import judge_plan  # noqa: PLC0415
 
     if runner.walk is None:
+        from gaitforge.engine.cartesian import thesis_frame  # noqa: PLC0415
         from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
         from gaitforge.plan.params import EXTRA_CHOICES  # noqa: PLC0415
+        from gaitforge.stability.posed_walk import judge_posed_walk  # noqa: PLC0415
 
         params = runner.params
         walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
-        judged = judge_trajectory(robot, to_cartesian(robot, walk.frame))
+        judged = judge_posed_walk(robot, thesis_frame(robot, walk.frame), walk.angles, walk.names,
+                                  to_cartesian(robot, walk.frame))  # fmt: skip
         planned = EXTRA_CHOICES["pattern"][int(params.extra.get("pattern", 0))]
         return {"pattern": pattern, "engine_pattern": planned, "min_margin_m": float(judged.walk.min_margin),
                 "outside_samples": int(judged.walk.outside_samples),
