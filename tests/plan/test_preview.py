@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gaitforge.errors import GaitforgeError, GaitParamsError
-from gaitforge.plan.preview import PreviewController, preview_gains, preview_track
+from gaitforge.plan.preview import PreviewController, loop_response, preview_continue, preview_gains, preview_track
 
 # -- gains ------------------------------------------------------------------------------------
 
@@ -72,6 +72,34 @@ def test_online_controller_equals_the_offline_run():
     for k in range(len(t)):
         state = ctrl.step(ref[k : k + g.n_preview + 1])
         np.testing.assert_allclose(state, offline.state[k + 1], atol=1e-12)
+
+
+@pytest.mark.parametrize("steps", [1, 37, 64, 65, 130])
+def test_the_continued_run_equals_the_controller_stepped_far_from_the_origin(steps):
+    """preview_continue (one product with the loop's responses) against the law applied sample by sample, from
+    a running state and error sum 30 m out (a long walk's), across the response sizes (64, 128, 256)."""
+    g = preview_gains(0.26, 0.02)
+    rng = np.random.default_rng(steps)
+    ref = 30.0 + np.cumsum(rng.normal(0.0, 0.01, (steps + g.n_preview - 5, 2)), axis=0)  # short: held at the end
+    x0 = np.array([[30.01, 29.98], [0.1, -0.05], [0.3, 0.2]])
+    e0 = np.array([0.02, -0.01])
+    run, sums = preview_continue(g, ref, steps, x0, e0)
+    ctrl = PreviewController(g, x0)
+    ctrl.error_sum = e0.copy()
+    held = np.concatenate([ref, np.repeat(ref[-1:], 10, axis=0)])
+    for k in range(steps):
+        before = ctrl.state.copy()
+        np.testing.assert_allclose(run.state[k], before, rtol=0, atol=1e-9)
+        after = ctrl.step(held[k : k + g.n_preview + 1])
+        np.testing.assert_allclose(sums[k], ctrl.error_sum, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(run.jerk[k], (after[2] - before[2]) / g.dt, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(run.state[-1], ctrl.state, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(run.zmp, np.einsum("j,kjd->kd", g.c, run.state))
+
+
+def test_the_loop_response_needs_a_sample():
+    with pytest.raises(GaitforgeError, match="at least one sample, got 0"):
+        loop_response(preview_gains(0.26, 0.02), 0)
 
 
 # -- the plan ----------------------------------------------------------------------------------

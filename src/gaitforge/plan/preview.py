@@ -253,28 +253,87 @@ def preview_continue(
     (d,) (online re-planning: the CoM goes on from where it is, so every join is C²; only the jerk jumps).
 
     ``reference`` (m, d): p^ref at t_k = k·dt from the state's time on, held at its last row beyond its end.
-    The law is the one of :func:`preview_track`: e_k = c·x_k − p^ref_k, Σe += e_k,
-    u_k = −G_i·Σe − G_x·x_k − Σ_{j=1..N} G_d(j)·p^ref_{k+j}, x_{k+1} = A·x_k + b·u_k.
+    The law is the one of :func:`preview_track` (Kajita et al. 2003): e_k = c·x_k − p^ref_k, Σe += e_k,
+    u_k = −G_i·Σe − G_x·x_k − Σ_{j=1..N} G_d(j)·p^ref_{k+j}, x_{k+1} = A·x_k + b·u_k. The gains are
+    fixed, so the run is linear in (x_0, Σe, p^ref): one product with the loop's responses
+    (:func:`loop_response`) instead of a loop over the samples. It is taken about s = the CoM's position
+    now (x_0 − s·e₁ and p^ref − s, then s times the run of a unit shift added back), so the rounding is
+    that of the step's own motion, not of the walk's distance from the origin.
     Returns the run (states k = 0 … steps) and the error sums (steps, d) after each sample.
     """
     ref = np.asarray(reference, dtype=float)
     d = ref.shape[1]
-    N = gains.n_preview
-    need = steps + N + 1
+    need = steps + gains.n_preview + 1
     if ref.shape[0] < need:
         ref = np.concatenate([ref, np.repeat(ref[-1:], need - ref.shape[0], axis=0)])
-    windows = np.lib.stride_tricks.sliding_window_view(ref[1:need], N, axis=0)  # (steps, d, N)
-    feed = windows[:steps] @ gains.gd
-    A, b, c, gi, gx = gains.A, gains.b, gains.c, gains.gi, gains.gx
-    x = np.array(state, dtype=float).reshape(3, d)
-    err = np.array(error_sum, dtype=float).reshape(d)
-    states = np.empty((steps + 1, 3, d))
-    jerk = np.empty((steps, d))
-    sums = np.empty((steps, d))
-    states[0] = x
-    for k in range(steps):
-        err = err + (c @ x - ref[k])
-        u = -gi * err - gx @ x - feed[k]
-        x = A @ x + np.outer(b, u)
-        jerk[k], sums[k], states[k + 1] = u, err, x
-    return PreviewRun(gains.dt, states, jerk, np.einsum("j,kjd->kd", c, states)), sums
+    z0 = np.empty((5, d))
+    z0[:3] = np.asarray(state, dtype=float).reshape(3, d)
+    z0[3] = np.asarray(error_sum, dtype=float).reshape(d)
+    z0[4] = 0.0
+    shift = z0[0].copy()
+    z0[0] = 0.0
+    initial, to_ref, unit = loop_response(gains, steps)
+    z = (initial @ z0[:4] + to_ref @ (ref[:need] - shift)).reshape(steps + 1, 5, d) + unit[:, :, None] * shift
+    states = z[:, :3]
+    return PreviewRun(gains.dt, states, z[:-1, 4], np.einsum("j,kjd->kd", gains.c, states)), z[1:, 3]
+
+
+def closed_loop(gains: PreviewGains) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(M (4, 4), m_r (4,), m_f (4,), K (4,), k_r) of the closed loop in z_k = (x_k, Σe_{k−1}):
+    z_{k+1} = M z_k + m_r p^ref_k + m_f f_k, u_k = K·z_k + k_r p^ref_k − f_k, f_k = Σ_j G_d(j) p^ref_{k+j}.
+
+    From Σe_k = Σe_{k−1} + c·x_k − p^ref_k and u_k = −G_i Σe_k − G_x·x_k − f_k:
+    K = (−(G_i c + G_x), −G_i), k_r = G_i, M = [[A + b K_x, b K_e], [c, 1]], m_r = (k_r b, −1), m_f = (−b, 0).
+    """
+    K = np.append(-(gains.gi * gains.c + gains.gx), -gains.gi)
+    M = np.zeros((4, 4))
+    M[:3] = np.column_stack([gains.A, np.zeros(3)]) + np.outer(gains.b, K)
+    M[3, :3] = gains.c
+    M[3, 3] = 1.0
+    return M, np.append(gains.gi * gains.b, -1.0), np.append(-gains.b, 0.0), K, gains.gi
+
+
+@functools.lru_cache(maxsize=8)
+def _responses(gains: PreviewGains, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`loop_response` for ``size`` samples (kept per gains object and size, read-only): the loop run once
+    on every unit input (each component of z_0 and each reference sample) at the same time."""
+    M, m_r, m_f, K, k_r = closed_loop(gains)
+    N = gains.n_preview
+    cols = size + N + 1
+    feed = np.zeros((size, cols))  # f_k = Σ_j G_d(j) p^ref_{k+j}, a band
+    for j in range(N):
+        feed[np.arange(size), np.arange(size) + j + 1] = gains.gd[j]
+    z = np.zeros((4, 4 + cols))  # columns: z_0's four, then the reference samples
+    z[:, :4] = np.eye(4)
+    out = np.zeros((size + 1, 5, 4 + cols))
+    for k in range(size + 1):
+        out[k, :4] = z
+        if k < size:
+            drive = np.zeros(4 + cols)
+            drive[4 + k] = 1.0
+            f = np.concatenate([np.zeros(4), feed[k]])
+            out[k, 4] = K @ z + k_r * drive - f
+            z = M @ z + np.outer(m_r, drive) + np.outer(m_f, f)
+    flat = out.reshape(5 * (size + 1), 4 + cols)
+    shifted = preview_track(gains, np.ones(size), np.array([1.0, 0.0, 0.0]))  # the run of a unit shift
+    unit = np.zeros((size + 1, 5))
+    unit[:, :3] = shifted.state[:, :, 0]
+    unit[1:, 3] = np.cumsum(shifted.zmp[:-1, 0] - 1.0)
+    unit[:-1, 4] = shifted.jerk[:, 0]
+    res = (np.ascontiguousarray(flat[:, :4]), np.ascontiguousarray(flat[:, 4:]), unit)
+    for arr in res:
+        arr.setflags(write=False)
+    return res
+
+
+def loop_response(gains: PreviewGains, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The run's linear map for ``steps`` samples: rows (k, ·) for k = 0 … steps of (x_k, ẋ_k, ẍ_k, Σe_{k−1}, u_k)
+    (u_steps unused), as (from z_0 = (x_0, Σe) (5·(steps + 1), 4), from p^ref_0 … p^ref_{steps+N}
+    (5·(steps + 1), steps + N + 1), the run of a unit shift x_0 = e₁, p^ref ≡ 1 (steps + 1, 5)); views of the
+    ones for the next power of two ≥ 64 (the loop is causal: the first samples' responses are the same)."""
+    if steps < 1:
+        raise GaitforgeError(f"preview control: a run needs at least one sample, got {steps}")
+    size = max(64, 1 << (int(steps) - 1).bit_length())
+    initial, to_ref, unit = _responses(gains, size)
+    rows = 5 * (steps + 1)
+    return initial[:rows], to_ref[:rows, : steps + gains.n_preview + 1], unit[: steps + 1]
