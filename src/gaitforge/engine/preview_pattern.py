@@ -13,10 +13,11 @@ boundary t₀ (:meth:`PreviewPattern.plan_step`):
    the toe edge, S in the air, H on the heel edge); the support region is the convex hull of the
    contacts (the judge's edge contacts, :mod:`gaitforge.plan.support_region`, with the soles turned
    as the feet are). At each key time the reference passes the point deepest inside both the region
-   before and the region after (the Chebyshev centre of their intersection, :func:`deepest_inside`), in
-   single support the stance sole's centre for the middle of the phase, joined by minimum-jerk moves
-   s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: each phase's region is convex and holds both ends of each move, so the
-   reference stays inside the soles in single support and moves from sole to sole in double support.
+   before and the region after (the Chebyshev centre of their intersection,
+   :func:`~gaitforge.plan.zmp_reference.deepest_inside`), in single support the stance sole's centre
+   for the middle of the phase, joined by minimum-jerk moves s(τ) = 10τ³ − 15τ⁴ + 6τ⁵: each phase's
+   region is convex and holds both ends of each move, so the reference stays inside the soles in
+   single support and moves from sole to sole in double support.
    From standing it starts at the standing ZMP (the CoM), with a consistent start: the counter-swing
    a·sin²(πt/t_h) over the wait before the first heel-off, a chosen so that the reference's capture point
    ω∫e^{−ωs}p(s)ds is the resting CoM (:func:`~gaitforge.plan.zmp_reference.rest_consistent`);
@@ -48,8 +49,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import functools
-import itertools
 import math
 
 import numpy as np
@@ -59,10 +58,9 @@ from gaitforge.engine.cartesian import to_cartesian
 from gaitforge.engine.command import STOP, WalkCommand
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, corner_list
 from gaitforge.engine.pattern import ZERO_TRACK, HipSegment, PatternFrame, PatternGenerator
-from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.preview import HORIZON, preview_continue, preview_gains
-from gaitforge.plan.zmp_reference import SETTLE, ZmpReference, rest_consistent
+from gaitforge.plan.zmp_reference import SETTLE, DeepestPoints, ZmpReference, convex_hull, rest_consistent
 from gaitforge.robot.schema import Foot, Robot
 
 #: Fraction of a flat single support over which the reference moves to and from the sole's centre.
@@ -105,123 +103,17 @@ def contact_points(foot: Foot, side: str, code: str, pose: Pose2) -> list[tuple[
     return {"F": corners, "T": corners[2:], "H": corners[:2]}.get(code, [])
 
 
-def convex_hull(points: list[tuple[float, float]]) -> np.ndarray:
-    """The convex hull (k, 2) of ``points``, counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted(set(points))
-
-    def cross(o, a, b) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    chain: list[tuple[float, float]] = []
-    for sweep in (pts, pts[::-1]):
-        half: list[tuple[float, float]] = []
-        for p in sweep:
-            while len(half) >= 2 and cross(half[-2], half[-1], p) <= 1e-15:
-                half.pop()
-            half.append(p)
-        chain += half[:-1]
-    return np.array(chain, dtype=float)
-
-
-def half_planes(polygons) -> tuple[np.ndarray, np.ndarray]:
-    """(normals (k, 2), offsets (k,)) of counter-clockwise convex polygons: a point p is inside all when N·p ≥ o."""
-    normals, offsets = [], []
-    for poly in polygons:
-        a = np.asarray(poly, dtype=float)
-        e = np.roll(a, -1, axis=0) - a
-        length = np.hypot(e[:, 0], e[:, 1])
-        keep = length > 1e-12
-        normals.append(np.column_stack([-e[keep, 1], e[keep, 0]]) / length[keep, None])
-        offsets.append(np.einsum("ij,ij->i", normals[-1], a[keep]))
-    return np.concatenate(normals), np.concatenate(offsets)
-
-
-@functools.lru_cache(maxsize=64)
-def _combinations(k: int, r: int) -> np.ndarray:
-    """Every r-subset of range(k), (m, r) (the vertex enumerations' index sets, once per size)."""
-    return np.array(list(itertools.combinations(range(k), r)), dtype=int).reshape(-1, r)
-
-
-def _deepest_depth(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, float]:
-    """max r s.t. N·p − r ≥ o (the Chebyshev centre's LP in (p, r)): its optimum is a vertex where three
-    constraints hold with equality, so every triple is solved (3 × 3, batched) and the best feasible kept."""
-    idx = _combinations(len(offsets), 3)
-    mats = np.concatenate([normals[idx], -np.ones((len(idx), 3, 1))], axis=2)
-    ok = np.abs(np.linalg.det(mats)) > 1e-12
-    sol = np.linalg.solve(mats[ok], offsets[idx[ok]][..., None])[..., 0]  # (m, 3): px, py, r
-    feasible = (sol[:, :2] @ normals.T - sol[:, 2:3] >= offsets - 1e-12).all(axis=1)
-    if not feasible.any():
-        raise GaitforgeError("preview pattern: consecutive support regions do not overlap; no ZMP can cross")
-    best = sol[feasible][int(np.argmax(sol[feasible, 2]))]
-    return best[:2], float(best[2])
-
-
-def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """The point of {p : N·p ≥ o} nearest (Euclidean) to ``target``: the target itself when inside, else the
-    nearest point of the set's boundary (its vertices from every pair of lines, hulled)."""
-    if (normals @ target >= offsets - 1e-12).all():
-        return target
-    pairs = _combinations(len(offsets), 2)
-    mats = normals[pairs]
-    ok = np.abs(np.linalg.det(mats)) > 1e-12
-    corners = np.linalg.solve(mats[ok], offsets[pairs[ok]][..., None])[..., 0]
-    corners = corners[(corners @ normals.T >= offsets - 1e-9).all(axis=1)]
-    if len(corners) == 0:
-        return fallback
-    a = convex_hull([tuple(c) for c in np.round(corners, 12)])
-    edge = np.roll(a, -1, axis=0) - a
-    span = np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-30)
-    u = np.clip(np.einsum("ij,ij->i", target - a, edge) / span, 0.0, 1.0)
-    near = a + u[:, None] * edge
-    return near[int(np.argmin(np.hypot(*(near - target).T)))]
-
-
-def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
-    """The point deepest inside every convex polygon (CCW) and its depth (m): the Chebyshev centre r* of their
-    intersection (:func:`_deepest_depth`), then, among the points at least 0.99·r* deep, the one nearest to
-    the polygons' mean vertex, so it is unique (a rectangle's centre). The same choice as
-    :func:`~gaitforge.plan.zmp_reference.deepest_point` (two linear programmes, there) but with the Euclidean
-    distance for the tie, in closed form: 0.4 ms instead of 3 ms, since the engine re-plans at every step."""
-    normals, offsets = half_planes(polygons)
-    centre, depth = _deepest_depth(normals, offsets)
-    target = np.mean(np.concatenate([np.asarray(p, dtype=float) for p in polygons]), axis=0)
-    point = _nearest_inside(normals, offsets + 0.99 * depth, target, centre)
-    return point, float(np.min(normals @ point - offsets))
-
-
-class DeepestPoints:
-    """:func:`deepest_inside` cached by the polygons' shape in the left foot's frame (a steady walk repeats a few);
-    a region without area (both feet up, in a pushed quick step) is left out; with none, the left ankle's point."""
-
-    def __init__(self) -> None:
-        self._cache: dict[tuple, np.ndarray] = {}
-
-    def __call__(self, frame: Pose2, *polygons: np.ndarray) -> np.ndarray:
-        c, s = math.cos(frame.yaw), math.sin(frame.yaw)
-        rot = np.array([[c, s], [-s, c]])
-        polygons = [p for p in polygons if len(p) >= 3] or [np.array([[frame.x, frame.y]] * 3)]
-        local = [(np.asarray(p, dtype=float) - [frame.x, frame.y]) @ rot.T for p in polygons]
-        key = tuple(tuple(np.round(p, 6).ravel()) for p in local)
-        point = self._cache.get(key)
-        if point is None:
-            if len(self._cache) > 512:
-                self._cache.clear()
-            try:
-                point = deepest_inside(*local)[0]
-            except GaitforgeError:  # never mid-walk: no common interior, so the later region's own centre
-                point = np.mean(local[-1], axis=0)
-            self._cache[key] = point
-        return point @ rot + [frame.x, frame.y]
-
-
 class ContactPlan:
-    """Both feet's contacts over known steps (in heel-off order), from the swing's key times."""
+    """Both feet's contacts over known steps (in heel-off order), from the swing's key times; the regions are
+    kept in ``hulls`` by the contacts (codes and poses), which the pattern shares between its plans."""
 
-    def __init__(self, foot: Foot, timing, steps: list[TimedStep], rest: dict[str, Pose2]) -> None:
+    def __init__(self, foot: Foot, timing, steps: list[TimedStep], rest: dict[str, Pose2],
+                 hulls: dict | None = None) -> None:  # fmt: skip
         self.foot, self.steps = foot, steps
         self.keys = (timing.toe_off, timing.heel_strike, timing.flat)
         self.rest = {f: next((s.start for s in steps if s.foot == f), rest[f]) for f in ("L", "R")}
-        self._regions: dict[float, tuple[np.ndarray, Pose2, str | None]] = {}
+        self._regions: dict[float, tuple[np.ndarray, Pose2, str | None, tuple]] = {}
+        self.hulls = {} if hulls is None else hulls
 
     def contact(self, side: str, t: float) -> tuple[str, Pose2]:
         """(code, pose) of foot ``side`` at time ``t``."""
@@ -236,14 +128,19 @@ class ContactPlan:
             pose = s.end
         return "F", pose
 
-    def region(self, t: float) -> tuple[np.ndarray, Pose2, str | None]:
-        """The support region at ``t`` (CCW hull), the left foot's pose, and the foot of a flat single support
-        (kept by ``t``: a key time's region after is the next one's region before)."""
+    def region(self, t: float) -> tuple[np.ndarray, Pose2, str | None, tuple]:
+        """The support region at ``t`` (CCW hull), the left foot's pose, the foot of a flat single support and the
+        contacts it comes from (kept by ``t``: a key time's region after is the next one's region before)."""
         if t not in self._regions:
-            codes = {side: self.contact(side, t) for side in ("L", "R")}
-            points = [p for side, (code, pose) in codes.items() for p in contact_points(self.foot, side, code, pose)]
-            single = [side for side, (code, _) in codes.items() if code == "F"] if len(points) == 4 else []
-            self._regions[t] = (convex_hull(points), codes["L"][1], single[0] if single else None)
+            key = (self.contact("L", t), self.contact("R", t))
+            if key not in self.hulls:
+                if len(self.hulls) > 4096:
+                    self.hulls.clear()
+                points = [p for side, (code, pose) in zip("LR", key)
+                          for p in contact_points(self.foot, side, code, pose)]  # fmt: skip
+                single = [side for side, (code, _) in zip("LR", key) if code == "F"] if len(points) == 4 else []
+                self.hulls[key] = (convex_hull(points), key[0][1], single[0] if single else None, key)
+            self._regions[t] = self.hulls[key]
         return self._regions[t]
 
     def events(self) -> list[float]:
@@ -263,10 +160,10 @@ def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, star
     for i, e in enumerate(events):
         before = (events[i - 1] + e) / 2 if i else (t0 + e) / 2 if e > t0 + 1e-9 else e - 1e-6
         after = (e + events[i + 1]) / 2 if i + 1 < len(events) else e + 1e-6
-        region_before, _, _ = contacts.region(before)
-        region_after, left, single = contacts.region(after)
+        region_before, _, _, key_before = contacts.region(before)
+        region_after, left, single, key_after = contacts.region(after)
         times.append(e)
-        points.append(deepest(left, region_before, region_after))
+        points.append(deepest(left, region_before, region_after, key=(key_before, key_after)))
         if single is not None and i + 1 < len(events):
             span = events[i + 1] - e
             centre = np.mean(region_after, axis=0)
@@ -343,6 +240,7 @@ class PreviewPattern(PatternGenerator):
         self.gains = preview_gains(z_c, params.dt, horizon)
         self.settle = max(float(settle), params.start_time * params.period)
         self.deepest = DeepestPoints()
+        self.hulls: dict[tuple, tuple] = {}  # the support regions by their contacts (ContactPlan), over the walk
         super().__init__(params, foot, width, start_pose, min_gap)
 
     def window_steps(self, first: bool) -> int:
@@ -438,7 +336,7 @@ class PreviewPattern(PatternGenerator):
                    lead: float) -> ZmpReference:  # fmt: skip
         """The ZMP reference (local time from ``t0``) over the known steps; from standing, the consistent start."""
         rest = {side: self.feet[side].pose for side in ("L", "R")}
-        contacts = ContactPlan(self.foot, self.timing, steps, rest)
+        contacts = ContactPlan(self.foot, self.timing, steps, rest, self.hulls)
         finish = self._rest_point(contacts) if stopping else None
         start = self.gains.c @ now  # the cart's ZMP now
         times, points = zmp_waypoints(contacts, self.deepest, t0, start, finish, self.settle)

@@ -27,6 +27,9 @@ edge contacts), from the plan's feet only (:meth:`GaitPlan.foot_track`), not its
 
 from __future__ import annotations
 
+import functools
+import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -249,3 +252,157 @@ def zmp_reference(
     points.append(final)
     depths.append(depth)
     return ZmpReference(np.array(times), np.array(points), np.array(depths))
+
+
+# ---------------------------------------------------------------------------------------
+# The deepest point in closed form (the walk engine's preview pattern re-plans at every step)
+# ---------------------------------------------------------------------------------------
+
+
+def convex_hull(points: list[tuple[float, float]]) -> np.ndarray:
+    """The convex hull (k, 2) of ``points``, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted(set(points))
+
+    def cross(o, a, b) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    chain: list[tuple[float, float]] = []
+    for sweep in (pts, pts[::-1]):
+        half: list[tuple[float, float]] = []
+        for p in sweep:
+            while len(half) >= 2 and cross(half[-2], half[-1], p) <= 1e-15:
+                half.pop()
+            half.append(p)
+        chain += half[:-1]
+    return np.array(chain, dtype=float)
+
+
+def half_planes(polygons) -> tuple[np.ndarray, np.ndarray]:
+    """(normals (k, 2), offsets (k,)) of counter-clockwise convex polygons: a point p is inside all when N·p ≥ o.
+
+    Edge e_i = v_{i+1} − v_i (within each polygon), inward unit normal n_i = (−e_iy, e_ix)/|e_i|, offset n_i·v_i;
+    edges shorter than 1e-12 m are left out, and each line once (the regions before and after a key time
+    share edges; a repeated line adds no vertex). Plain floats: a few edges, where NumPy's overhead is most."""
+    rows: dict[tuple[float, float, float], None] = {}
+    for poly in polygons:
+        pts = np.asarray(poly, dtype=float).tolist()
+        for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1]):
+            ex, ey = bx - ax, by - ay
+            length = math.hypot(ex, ey)
+            if length > 1e-12:
+                nx, ny = -ey / length, ex / length
+                rows.setdefault((nx, ny, nx * ax + ny * ay), None)
+    table = np.array(list(rows), dtype=float).reshape(-1, 3)
+    return table[:, :2], table[:, 2]
+
+
+@functools.lru_cache(maxsize=64)
+def _triples(k: int) -> np.ndarray:
+    """Every 3-subset (a, b, c) of range(k) as flat (k, k) indices of its pairs (b, c), (c, a), (a, b), (m, 3),
+    and its members (m, 3) (the vertex enumeration's index sets, once per size)."""
+    idx = np.array(list(itertools.combinations(range(k), 3)), dtype=int).reshape(-1, 3)
+    a, b, c = idx.T
+    return np.column_stack([b * k + c, c * k + a, a * k + b]), idx
+
+
+def _deepest_depth(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, float]:
+    """max r s.t. N·p − r ≥ o (the Chebyshev centre's LP in (p, r)) and a point p where it is reached, by duality.
+
+    Each triple (a, b, c) of rows (x_i, y_i, −1)·(p_x, p_y, r) = o_i is solved by Cramer's rule, with the pair
+    terms C_ij = x_i y_j − y_i x_j, X_ij = x_i − x_j, Y_ij = y_i − y_j over the cyclic pairs (b, c), (c, a),
+    (a, b) (each against the third index's offset o_a, o_b, o_c): det = −ΣC, r = ΣC·o/det, p_x = −ΣY·o/det,
+    p_y = ΣX·o/det. The dual's basic solutions are the triples with λ ≥ 0, Σλ_i n_i = 0, Σλ_i = 1, i.e.
+    λ ∝ (C_bc, C_ca, C_ab) of one sign (the normals span the plane positively, or two of them are opposite):
+    each such triple's lines bound a triangle (or a strip) holding the set, so its r (the inradius) bounds r*
+    from above, and by strong duality r* is the least of them (no check of every vertex against every line)."""
+    pairs, idx = _triples(len(offsets))
+    x, y = normals[:, 0], normals[:, 1]
+    cross = np.multiply.outer(x, y) - np.multiply.outer(y, x)
+    terms = np.stack([cross, -np.subtract.outer(y, y), np.subtract.outer(x, x)]).reshape(3, -1)[:, pairs]  # (3, m, 3)
+    lam = terms[0]
+    det = -lam.sum(axis=1)
+    dual = ((lam >= -1e-12).all(axis=1) | (lam <= 1e-12).all(axis=1)) & (np.abs(det) > 1e-12)
+    if not dual.any():
+        raise GaitforgeError("preview pattern: consecutive support regions do not overlap; no ZMP can cross")
+    r, px, py = np.einsum("vmj,mj->vm", terms[:, dual], offsets[idx[dual]]) / det[dual]
+    best = int(np.argmin(r))
+    return np.array([px[best], py[best]]), float(r[best])
+
+
+def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """The point of the bounded convex set {p : N·p ≥ o} (unit normals) nearest (Euclidean) to ``target``: the
+    target itself when inside, else the nearest of the candidates the projection can be: the target's foot
+    on each line, q_i = t + (o_i − n_i·t) n_i, where inside (an edge's interior), and each vertex inside
+    (two lines' intersection by Cramer's rule: (o_i y_j − o_j y_i, o_j x_i − o_i x_j) / (x_i y_j − y_i x_j));
+    ``fallback`` when there is none."""
+    slack = normals @ target - offsets
+    if (slack >= -1e-12).all():
+        return target
+    x, y = normals[:, 0], normals[:, 1]
+    det = np.multiply.outer(x, y) - np.multiply.outer(y, x)
+    oy, ox = np.multiply.outer(offsets, y), np.multiply.outer(offsets, x)
+    ok = (np.abs(det) > 1e-12).ravel()
+    corners = np.stack([oy - oy.T, ox.T - ox], axis=-1).reshape(-1, 2)[ok] / det.ravel()[ok, None]
+    feet = target - slack[:, None] * normals
+    candidates = np.concatenate([feet, corners])
+    tolerance = np.concatenate([np.full(len(feet), 1e-12), np.full(len(corners), 1e-9)])
+    inside = (candidates @ normals.T >= offsets - tolerance[:, None]).all(axis=1)
+    if not inside.any():
+        return fallback
+    gap = candidates - target
+    return candidates[int(np.argmin(np.where(inside, np.einsum("ij,ij->i", gap, gap), np.inf)))]
+
+
+def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
+    """The point deepest inside every convex polygon (CCW) and its depth (m): the Chebyshev centre r* of their
+    intersection (:func:`_deepest_depth`), then, among the points at least 0.99·r* deep, the one nearest to
+    the polygons' mean vertex, so it is unique (a rectangle's centre). The same choice as :func:`deepest_point`
+    (two linear programmes, there) but with the Euclidean distance for the tie, in closed form: ~0.1 ms
+    instead of 3 ms, since the engine re-plans at every step."""
+    normals, offsets = half_planes(polygons)
+    centre, depth = _deepest_depth(normals, offsets)
+    target = np.concatenate([np.asarray(p, dtype=float) for p in polygons]).mean(axis=0)
+    point = _nearest_inside(normals, offsets + 0.99 * depth, target, centre)
+    return point, float(np.min(normals @ point - offsets))
+
+
+class DeepestPoints:
+    """:func:`deepest_inside` cached by the polygons' shape in a frame (x, y, yaw: the left foot's; a steady walk
+    repeats a few); a region without area (both feet up, in a pushed quick step) is left out; with none, the
+    frame's origin. The shape is the polygons' vertices v turned into the frame, R(−ψ)(v − o), rounded to µm.
+    A caller whose polygons and frame follow from a hashable ``key`` (the feet's contacts) also gets the world
+    point kept by that key: the same point, without turning the polygons again."""
+
+    def __init__(self) -> None:
+        self._cache: dict[tuple, np.ndarray] = {}
+        self._world: dict = {}  # key -> the world point; only while _cache keeps the shape it came from
+
+    def __call__(self, frame, *polygons: np.ndarray, key=None) -> np.ndarray:
+        point = self._world.get(key) if key is not None else None
+        if point is None:
+            point = self._world_point(frame, polygons)
+            if key is not None:
+                if len(self._world) > 4096:
+                    self._world.clear()
+                self._world[key] = point
+        return point
+
+    def _world_point(self, frame, polygons) -> np.ndarray:
+        c, s = math.cos(frame.yaw), math.sin(frame.yaw)
+        rot = np.array([[c, s], [-s, c]])
+        polygons = [p for p in polygons if len(p) >= 3] or [np.array([[frame.x, frame.y]] * 3)]
+        local = [(np.asarray(p, dtype=float) - [frame.x, frame.y]) @ rot.T for p in polygons]
+        shape = tuple(tuple(np.round(p, 6).ravel()) for p in local)
+        point = self._cache.get(shape)
+        if point is None:
+            if len(self._cache) > 512:
+                self._cache.clear()
+                self._world.clear()  # its points came from shapes no longer kept
+            try:
+                point = deepest_inside(*local)[0]
+            except GaitforgeError:  # never mid-walk: no common interior, so the later region's own centre
+                point = np.mean(local[-1], axis=0)
+            self._cache[shape] = point
+        world = point @ rot + [frame.x, frame.y]
+        world.setflags(write=False)
+        return world
