@@ -219,7 +219,12 @@ class Spliced:
 
     def __call__(self, tau, nu: int = 0):
         tau = np.asarray(tau, dtype=float)
-        return np.where(tau < self.split, self.old(tau, nu), self.new(np.maximum(tau - self.split, 0.0), nu))
+        before = tau < self.split
+        if before.all():  # one side only (a step's start, the rest of a step): evaluate that one
+            return self.old(tau, nu)
+        if not before.any():
+            return self.new(np.maximum(tau - self.split, 0.0), nu)
+        return np.where(before, self.old(tau, nu), self.new(np.maximum(tau - self.split, 0.0), nu))
 
 
 def rest_blend(base: PPoly, duration: float, span: float, target: float) -> BlendedTrack:
@@ -370,8 +375,7 @@ class PreviewPattern(PatternGenerator):
         values = reference(gains.dt * np.arange(n + gains.n_preview + 1))
         run, sums = preview_continue(gains, values, n, now, self._error_at(t0))
         self._sums = (t0, sums)
-        poly = run.ppoly()
-        axes = [PPoly(poly.c[:, :, axis], poly.x) for axis in range(2)]
+        axes = run.axes()
         if last:
             span = min(0.5, self.settle / 2)
             final = reference.points[-1]

@@ -172,6 +172,14 @@ class PreviewRun:
         breaks = t0 + self.dt * np.arange(self.jerk.shape[0] + 1)
         return PPoly(coeffs, breaks, extrapolate=True)
 
+    def axes(self, t0: float = 0.0) -> list[PPoly]:
+        """:meth:`ppoly` split per axis, [PPoly (values per time)] * d, the same pieces without its checks."""
+        x = self.state[:-1]
+        coeffs = np.stack([self.jerk / 6.0, x[:, 2] / 2.0, x[:, 1], x[:, 0]])  # (4, n, d)
+        breaks = t0 + self.dt * np.arange(self.jerk.shape[0] + 1)
+        return [PPoly.construct_fast(np.ascontiguousarray(coeffs[:, :, axis]), breaks, True)
+                for axis in range(coeffs.shape[2])]  # fmt: skip
+
 
 def preview_track(gains: PreviewGains, reference: np.ndarray, initial: np.ndarray | None = None) -> PreviewRun:
     """Run the preview control law over a whole reference (offline).

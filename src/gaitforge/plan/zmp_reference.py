@@ -388,21 +388,23 @@ class DeepestPoints:
         return point
 
     def _world_point(self, frame, polygons) -> np.ndarray:
-        c, s = math.cos(frame.yaw), math.sin(frame.yaw)
-        rot = np.array([[c, s], [-s, c]])
-        polygons = [p for p in polygons if len(p) >= 3] or [np.array([[frame.x, frame.y]] * 3)]
-        local = [(np.asarray(p, dtype=float) - [frame.x, frame.y]) @ rot.T for p in polygons]
-        shape = tuple(tuple(np.round(p, 6).ravel()) for p in local)
+        """The point in the world: the shape's (deepest inside its polygons in the frame) turned back, R(ψ)q + o."""
+        c, s, fx, fy = math.cos(frame.yaw), math.sin(frame.yaw), frame.x, frame.y
+        rings = [np.asarray(p, dtype=float).tolist() for p in polygons if len(p) >= 3] or [[[fx, fy]] * 3]
+        local = [[(c * (x - fx) + s * (y - fy), c * (y - fy) - s * (x - fx)) for x, y in ring] for ring in rings]
+        shape = tuple(tuple(round(v * 1e6) / 1e6 for xy in ring for v in xy) for ring in local)  # NumPy's round(·, 6)
         point = self._cache.get(shape)
         if point is None:
             if len(self._cache) > 512:
                 self._cache.clear()
                 self._world.clear()  # its points came from shapes no longer kept
+            arrays = [np.array(ring) for ring in local]
             try:
-                point = deepest_inside(*local)[0]
+                point = deepest_inside(*arrays)[0]
             except GaitforgeError:  # never mid-walk: no common interior, so the later region's own centre
-                point = np.mean(local[-1], axis=0)
-            self._cache[shape] = point
-        world = point @ rot + [frame.x, frame.y]
+                point = np.mean(arrays[-1], axis=0)
+            self._cache[shape] = point = (float(point[0]), float(point[1]))
+        qx, qy = point
+        world = np.array([c * qx - s * qy + fx, s * qx + c * qy + fy])
         world.setflags(write=False)
         return world
