@@ -297,7 +297,7 @@ def half_planes(polygons) -> tuple[np.ndarray, np.ndarray]:
 
 
 @functools.lru_cache(maxsize=64)
-def _triples(k: int) -> np.ndarray:
+def _triples(k: int) -> tuple[np.ndarray, np.ndarray]:
     """Every 3-subset (a, b, c) of range(k) as flat (k, k) indices of its pairs (b, c), (c, a), (a, b), (m, 3),
     and its members (m, 3) (the vertex enumeration's index sets, once per size)."""
     idx = np.array(list(itertools.combinations(range(k), 3)), dtype=int).reshape(-1, 3)
@@ -317,40 +317,47 @@ def _deepest_depth(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray
     from above, and by strong duality r* is the least of them (no check of every vertex against every line)."""
     pairs, idx = _triples(len(offsets))
     x, y = normals[:, 0], normals[:, 1]
-    cross = np.multiply.outer(x, y) - np.multiply.outer(y, x)
-    terms = np.stack([cross, -np.subtract.outer(y, y), np.subtract.outer(x, x)]).reshape(3, -1)[:, pairs]  # (3, m, 3)
-    lam = terms[0]
+    lam = (np.multiply.outer(x, y) - np.multiply.outer(y, x)).ravel()[pairs]  # (C_bc, C_ca, C_ab) per triple
     det = -lam.sum(axis=1)
-    dual = ((lam >= -1e-12).all(axis=1) | (lam <= 1e-12).all(axis=1)) & (np.abs(det) > 1e-12)
-    if not dual.any():
+    dual = ((lam.min(axis=1) >= -1e-12) | (lam.max(axis=1) <= 1e-12)) & (np.abs(det) > 1e-12)
+    r = np.where(dual, np.einsum("mj,mj->m", lam, offsets[idx]) / np.where(dual, det, 1.0), np.inf)
+    best = int(np.argmin(r)) if len(r) else 0
+    if not len(r) or not dual[best]:  # fewer than three lines, or none bounding: no interior
         raise GaitforgeError("preview pattern: consecutive support regions do not overlap; no ZMP can cross")
-    r, px, py = np.einsum("vmj,mj->vm", terms[:, dual], offsets[idx[dual]]) / det[dual]
-    best = int(np.argmin(r))
-    return np.array([px[best], py[best]]), float(r[best])
+    rows = idx[best]
+    (xa, xb, xc), (ya, yb, yc), (oa, ob, oc) = x[rows].tolist(), y[rows].tolist(), offsets[rows].tolist()
+    d = float(det[best])
+    px = -((yb - yc) * oa + (yc - ya) * ob + (ya - yb) * oc) / d
+    py = ((xb - xc) * oa + (xc - xa) * ob + (xa - xb) * oc) / d
+    return np.array([px, py]), float(r[best])
 
 
 def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """The point of the bounded convex set {p : N·p ≥ o} (unit normals) nearest (Euclidean) to ``target``: the
-    target itself when inside, else the nearest of the candidates the projection can be: the target's foot
-    on each line, q_i = t + (o_i − n_i·t) n_i, where inside (an edge's interior), and each vertex inside
-    (two lines' intersection by Cramer's rule: (o_i y_j − o_j y_i, o_j x_i − o_i x_j) / (x_i y_j − y_i x_j));
-    ``fallback`` when there is none."""
-    slack = normals @ target - offsets
-    if (slack >= -1e-12).all():
+    target itself when inside, else the nearest of the candidates the projection can be, each where inside:
+    the target's foot on a line it is outside of, q_i = t − (n_i·t − o_i) n_i (an edge's interior), and the
+    vertices on such a line (two lines' intersection by Cramer's rule:
+    (o_i y_j − o_j y_i, o_j x_i − o_i x_j) / (x_i y_j − y_i x_j)); the target is outside at least one of the
+    lines through its projection. ``fallback`` when there is none. Plain floats: a few lines, a few outside."""
+    rows = list(zip(normals[:, 0].tolist(), normals[:, 1].tolist(), offsets.tolist()))
+    tx, ty = float(target[0]), float(target[1])
+    slack = [nx * tx + ny * ty - o for nx, ny, o in rows]
+    outside = [i for i, v in enumerate(slack) if v < -1e-12]
+    if not outside:
         return target
-    x, y = normals[:, 0], normals[:, 1]
-    det = np.multiply.outer(x, y) - np.multiply.outer(y, x)
-    oy, ox = np.multiply.outer(offsets, y), np.multiply.outer(offsets, x)
-    ok = (np.abs(det) > 1e-12).ravel()
-    corners = np.stack([oy - oy.T, ox.T - ox], axis=-1).reshape(-1, 2)[ok] / det.ravel()[ok, None]
-    feet = target - slack[:, None] * normals
-    candidates = np.concatenate([feet, corners])
-    tolerance = np.concatenate([np.full(len(feet), 1e-12), np.full(len(corners), 1e-9)])
-    inside = (candidates @ normals.T >= offsets - tolerance[:, None]).all(axis=1)
-    if not inside.any():
-        return fallback
-    gap = candidates - target
-    return candidates[int(np.argmin(np.where(inside, np.einsum("ij,ij->i", gap, gap), np.inf)))]
+    candidates = [(tx - slack[i] * rows[i][0], ty - slack[i] * rows[i][1], 1e-12) for i in outside]
+    for i in outside:
+        xi, yi, oi = rows[i]
+        for j, (xj, yj, oj) in enumerate(rows):
+            det = xi * yj - yi * xj
+            if j != i and abs(det) > 1e-12:
+                candidates.append(((oi * yj - oj * yi) / det, (oj * xi - oi * xj) / det, 1e-9))
+    best, gap = None, math.inf
+    for px, py, tol in candidates:
+        d = (px - tx) ** 2 + (py - ty) ** 2
+        if d < gap and all(nx * px + ny * py >= o - tol for nx, ny, o in rows):
+            best, gap = (px, py), d
+    return fallback if best is None else np.array(best)
 
 
 def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
