@@ -44,52 +44,13 @@ from typing import Any
 import numpy as np
 
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
+from gaitforge.sim.push_walk import PATTERNS, engine_params, planned_walk_figures, walk_for
 
-PATTERNS = ("spline", "preview", "engine")
 STABILISERS = ("none", "feedback", "step")
 SURVIVAL_FRACTION = 0.9
 PUSH_DURATION = 0.1  # s
 SURVIVE = 3.0  # s after the push
 WINDOW = (2.0, 4.0)  # s: when the push comes
-
-
-# ---------------------------------------------------------------------------------------
-# The walk
-# ---------------------------------------------------------------------------------------
-
-
-def steps_for(params: Any, duration: float) -> int:
-    """Steps of a straight walk whose last heel-off comes after ``duration`` + 1 s (at least 10)."""
-    half = params.period / 2
-    return max(10, int(math.ceil((duration + 1.0 - params.start_time * params.period) / half)) + 1)
-
-
-def program_from_plan(robot: Any, plan: Any, *, ik: str = "auto") -> Any:
-    """A :class:`~gaitforge.sim.program.WalkProgram` playing ``plan`` once (every dt), as
-    :func:`gaitforge.sim.program.walk_program` does without ``loop``: the legs by
-    :func:`gaitforge.sim.numeric_ik.walk_angles`."""
-    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
-    from gaitforge.sim.program import JointProgram, WalkProgram  # noqa: PLC0415
-
-    times = plan.times()
-    solved = walk_angles(robot, plan.sample(times), ik)
-    program = JointProgram(times, robot.leg_joint_names, solved.angles, None)
-    return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
-
-
-def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str = "auto",
-             handover: str = "deepest") -> Any:
-    """The :class:`WalkProgram` of a ``pattern`` walk ("spline" or "preview") lasting past ``duration`` s
-    (``handover``: the preview reference's double-support rule, :func:`gaitforge.plan.zmp_reference.zmp_reference`)."""
-    import dataclasses  # noqa: PLC0415
-
-    from gaitforge.stability.preview_walk import plan_pattern  # noqa: PLC0415
-
-    if pattern not in PATTERNS:
-        raise UnknownChoiceError("pattern", pattern, PATTERNS)
-    params = dataclasses.replace(params, steps=max(params.steps, steps_for(params, duration)))
-    options = {"handover": handover} if pattern == "preview" else {}
-    return program_from_plan(robot, plan_pattern(robot, params, pattern, **options), ik=ik)
 
 
 # ---------------------------------------------------------------------------------------
@@ -151,18 +112,6 @@ def push_time(seed: int, direction_index: int, trial: int, window: tuple[float, 
     """The push time (s) of a trial: uniform in ``window``, from (seed, direction, trial) only."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(direction_index), int(trial), 0x9057]))
     return float(rng.uniform(*window))
-
-
-def engine_params(params: Any, pattern: str) -> Any:
-    """The gait ``params`` for the walk engine planning ``pattern`` ("spline" or "preview"; "engine": the
-    gait file's own choice)."""
-    if pattern == "engine":
-        return params
-    if pattern not in PATTERNS:
-        raise UnknownChoiceError("pattern", pattern, PATTERNS)
-    from gaitforge.plan.params import EXTRA_CHOICES  # noqa: PLC0415
-
-    return params.replace(extra={**params.extra, "pattern": float(EXTRA_CHOICES["pattern"].index(pattern))})
 
 
 class TrialRunner:
@@ -373,41 +322,6 @@ def check_inputs(directions: int, impulses: Sequence[float], trials: int, window
     if not (math.isfinite(survive) and survive > 0):
         raise GaitforgeError(f"survive must be a positive number of seconds, got {survive}")
     return sorted(float(j) for j in impulses)
-
-
-def planned_walk_figures(robot: Any, params: Any, pattern: str, runner: TrialRunner) -> dict[str, Any]:
-    """The judged plan of the walk the trials play: its pattern, ZMP margin and planned speed (``plan``).
-
-    The walk engine's pattern is judged by its open-loop straight walk (the same pattern, online), from the
-    joint angles it plays (:mod:`gaitforge.stability.posed_walk`)."""
-    from gaitforge.stability.judge import judge_plan  # noqa: PLC0415
-
-    if runner.walk is None:
-        from gaitforge.engine.cartesian import thesis_frame  # noqa: PLC0415
-        from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
-        from gaitforge.plan.params import EXTRA_CHOICES  # noqa: PLC0415
-        from gaitforge.stability.posed_walk import judge_posed_walk  # noqa: PLC0415
-
-        params = runner.params
-        walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
-        judged = judge_posed_walk(robot, thesis_frame(robot, walk.frame), walk.angles, walk.names,
-                                  to_cartesian(robot, walk.frame))  # fmt: skip
-        planned = EXTRA_CHOICES["pattern"][int(params.extra.get("pattern", 0))]
-        return {"pattern": pattern, "engine_pattern": planned, "min_margin_m": float(judged.walk.min_margin),
-                "outside_samples": int(judged.walk.outside_samples),
-                "planned_speed_mps": 2 * params.step_length / params.period, "ik": "engine"}  # fmt: skip
-    plan = runner.walk.plan
-    judged = judge_plan(plan)
-    return {
-        "pattern": pattern,
-        "steps": plan.params.steps,
-        "duration_s": plan.duration,
-        "min_margin_m": float(judged.walk.min_margin),
-        "outside_samples": int(judged.walk.outside_samples),
-        "planned_speed_mps": 2 * plan.params.step_length / plan.params.period,
-        "ik": runner.walk.ik_method,
-        **({"preview": plan.summary()} if hasattr(plan, "summary") else {}),
-    }
 
 
 def run_levels(res: PushTestResult, runner: TrialRunner, pool: ProcessPoolExecutor | None,
