@@ -1,14 +1,20 @@
 """The ZMP reference (gaitforge.plan.zmp_reference): LP waypoints, minimum-jerk moves, the start from rest."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 import gaitforge as gf
 from gaitforge.errors import GaitforgeError, GaitParamsError
 from gaitforge.plan.support_region import plan_regions
 from gaitforge.plan.walk import GaitPlan
 from gaitforge.plan.zmp_reference import (
+    DeepestPoints,
     ZmpReference,
+    convex_hull,
+    deepest_inside,
     deepest_point,
     lead_bump,
     min_jerk,
@@ -32,6 +38,71 @@ def test_deepest_point_of_two_overlapping_squares():
     assert depth == pytest.approx(0.5)
     with pytest.raises(GaitforgeError, match="do not overlap"):
         deepest_point(a, a + [5.0, 0.0])
+
+
+def _polygon(rng) -> np.ndarray:
+    """A random convex polygon: a turned rectangle (a sole) or the hull of 3-8 points."""
+    if rng.random() < 0.5:
+        yaw = rng.choice([0.0, rng.normal(0.0, 0.4)])
+        half = rng.uniform(0.01, 0.1, 2)
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half
+        c, s = np.cos(yaw), np.sin(yaw)
+        return corners @ np.array([[c, s], [-s, c]]) + rng.normal(0.0, 0.03, 2)
+    return convex_hull([tuple(p) for p in rng.normal(0.0, 0.06, (rng.integers(3, 9), 2))])
+
+
+def _inward(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    edge = np.roll(poly, -1, axis=0) - poly
+    unit = np.column_stack([-edge[:, 1], edge[:, 0]]) / np.hypot(edge[:, 0], edge[:, 1])[:, None]
+    return unit, np.einsum("ij,ij->i", unit, poly)
+
+
+def test_the_closed_form_deepest_point_is_the_chebyshev_depth_and_the_nearest_such_point():
+    """deepest_inside (duality, lines' feet and vertices) on random pairs of convex polygons (sharing an edge
+    in a fifth of them): its depth is the Chebyshev LP's r* (scipy's HiGHS), its point is 0.99·r* deep and no
+    point of a fine grid of such points is nearer to the polygons' mean vertex."""
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(300):
+        first = _polygon(rng)
+        second = first + rng.normal(0.0, 0.01, 2) if rng.random() < 0.2 else _polygon(rng)
+        normals, offsets = (np.concatenate(part) for part in zip(_inward(first), _inward(second)))
+        lp = linprog([0.0, 0.0, -1.0], A_ub=np.column_stack([-normals, np.ones(len(offsets))]), b_ub=-offsets,
+                     bounds=[(None, None)] * 3, method="highs")  # fmt: skip
+        if lp.x[2] <= 1e-4:
+            continue  # no common interior
+        point, depth = deepest_inside(first, second)
+        assert np.min(normals @ point - offsets) == pytest.approx(depth, abs=1e-12)
+        assert depth >= 0.99 * lp.x[2] - 1e-12
+        target = np.concatenate([first, second]).mean(axis=0)
+        span = 0.05 * lp.x[2]  # the 0.99·r* deep set is that small or smaller
+        grid = point + np.stack(np.meshgrid(*[np.linspace(-span, span, 81)] * 2), -1).reshape(-1, 2)
+        deep = (grid @ normals.T - offsets >= 0.99 * lp.x[2] + 1e-12).all(axis=1)
+        if deep.any():
+            assert np.hypot(*(point - target)) <= np.hypot(*(grid[deep] - target).T).min() + 1e-12
+            checked += 1
+    assert checked > 50
+
+
+def test_a_turned_rectangles_deepest_point_is_its_centre_and_no_overlap_is_a_clear_error():
+    c, s = np.cos(0.3), np.sin(0.3)
+    sole = np.array([[-0.08, -0.03], [0.08, -0.03], [0.08, 0.03], [-0.08, 0.03]]) @ np.array([[c, s], [-s, c]]) + 1.0
+    point, depth = deepest_inside(sole, sole)
+    np.testing.assert_allclose(point, [1.0, 1.0], atol=1e-12)
+    assert depth == pytest.approx(0.03, abs=1e-12)
+    with pytest.raises(GaitforgeError, match="do not overlap"):
+        deepest_inside(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]))  # no area: fewer than three lines
+
+
+def test_deepest_points_by_key_are_the_same_points():
+    """A caller's key (the feet's contacts) gives back the very point the shape gives, turned into the frame."""
+    rng = np.random.default_rng(3)
+    keyed, plain = DeepestPoints(), DeepestPoints()
+    for k in range(40):
+        frame = SimpleNamespace(x=rng.normal(), y=rng.normal(), yaw=rng.normal())  # any (x, y, yaw)
+        polys = (_polygon(rng) + [frame.x, frame.y], _polygon(rng) + [frame.x, frame.y])
+        for _ in range(2):  # the second time from the key alone
+            np.testing.assert_array_equal(keyed(frame, *polys, key=("contacts", k)), plain(frame, *polys))
 
 
 def test_monotone_pair_moves_forward_and_toward_the_new_foot():
