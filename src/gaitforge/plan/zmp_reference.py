@@ -282,18 +282,23 @@ def half_planes(polygons) -> tuple[np.ndarray, np.ndarray]:
 
     Edge e_i = v_{i+1} − v_i (within each polygon), inward unit normal n_i = (−e_iy, e_ix)/|e_i|, offset n_i·v_i;
     edges shorter than 1e-12 m are left out, and each line once (the regions before and after a key time
-    share edges; a repeated line adds no vertex). Plain floats: a few edges, where NumPy's overhead is most."""
+    share edges; a repeated line adds no vertex)."""
+    table = np.array(_line_rows([np.asarray(p, dtype=float).tolist() for p in polygons]), dtype=float).reshape(-1, 3)
+    return table[:, :2], table[:, 2]
+
+
+def _line_rows(rings: list[list[list[float]]]) -> list[tuple[float, float, float]]:
+    """:func:`half_planes` as (n_x, n_y, o) rows from vertex lists: plain floats, since a few edges are where
+    NumPy's overhead is most of the work."""
     rows: dict[tuple[float, float, float], None] = {}
-    for poly in polygons:
-        pts = np.asarray(poly, dtype=float).tolist()
+    for pts in rings:
         for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1]):
             ex, ey = bx - ax, by - ay
             length = math.hypot(ex, ey)
             if length > 1e-12:
                 nx, ny = -ey / length, ex / length
                 rows.setdefault((nx, ny, nx * ax + ny * ay), None)
-    table = np.array(list(rows), dtype=float).reshape(-1, 3)
-    return table[:, :2], table[:, 2]
+    return list(rows)
 
 
 @functools.lru_cache(maxsize=64)
@@ -332,15 +337,15 @@ def _deepest_depth(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray
     return np.array([px, py]), float(r[best])
 
 
-def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """The point of the bounded convex set {p : N·p ≥ o} (unit normals) nearest (Euclidean) to ``target``: the
-    target itself when inside, else the nearest of the candidates the projection can be, each where inside:
-    the target's foot on a line it is outside of, q_i = t − (n_i·t − o_i) n_i (an edge's interior), and the
-    vertices on such a line (two lines' intersection by Cramer's rule:
+def _nearest_inside(rows: list[tuple[float, float, float]], target: tuple[float, float],
+                    fallback: tuple[float, float]) -> tuple[float, float]:  # fmt: skip
+    """The point of the bounded convex set {p : n_i·p ≥ o_i} (``rows`` (n_x, n_y, o_i), unit normals) nearest
+    (Euclidean) to ``target``: the target itself when inside, else the nearest of the candidates the projection
+    can be, each where inside: the target's foot on a line it is outside of, q_i = t − (n_i·t − o_i) n_i (an
+    edge's interior), and the vertices on such a line (two lines' intersection by Cramer's rule:
     (o_i y_j − o_j y_i, o_j x_i − o_i x_j) / (x_i y_j − y_i x_j)); the target is outside at least one of the
     lines through its projection. ``fallback`` when there is none. Plain floats: a few lines, a few outside."""
-    rows = list(zip(normals[:, 0].tolist(), normals[:, 1].tolist(), offsets.tolist()))
-    tx, ty = float(target[0]), float(target[1])
+    tx, ty = target
     slack = [nx * tx + ny * ty - o for nx, ny, o in rows]
     outside = [i for i, v in enumerate(slack) if v < -1e-12]
     if not outside:
@@ -357,7 +362,7 @@ def _nearest_inside(normals: np.ndarray, offsets: np.ndarray, target: np.ndarray
         d = (px - tx) ** 2 + (py - ty) ** 2
         if d < gap and all(nx * px + ny * py >= o - tol for nx, ny, o in rows):
             best, gap = (px, py), d
-    return fallback if best is None else np.array(best)
+    return fallback if best is None else best
 
 
 def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
@@ -366,11 +371,22 @@ def deepest_inside(*polygons: np.ndarray) -> tuple[np.ndarray, float]:
     the polygons' mean vertex, so it is unique (a rectangle's centre). The same choice as :func:`deepest_point`
     (two linear programmes, there) but with the Euclidean distance for the tie, in closed form: ~0.1 ms
     instead of 3 ms, since the engine re-plans at every step."""
+    rings = [np.asarray(p, dtype=float).tolist() for p in polygons]
+    point = np.array(_deepest(rings))
     normals, offsets = half_planes(polygons)
-    centre, depth = _deepest_depth(normals, offsets)
-    target = np.concatenate([np.asarray(p, dtype=float) for p in polygons]).mean(axis=0)
-    point = _nearest_inside(normals, offsets + 0.99 * depth, target, centre)
     return point, float(np.min(normals @ point - offsets))
+
+
+def _deepest(rings: list[list[list[float]]]) -> tuple[float, float]:
+    """:func:`deepest_inside`'s point from vertex lists (the target, the mean vertex, summed in order as NumPy's
+    mean over the vertices does)."""
+    rows = _line_rows(rings)
+    table = np.array(rows, dtype=float).reshape(-1, 3)
+    centre, depth = _deepest_depth(table[:, :2], table[:, 2])
+    vertices = [v for ring in rings for v in ring]
+    target = (sum(v[0] for v in vertices) / len(vertices), sum(v[1] for v in vertices) / len(vertices))
+    shift = 0.99 * depth
+    return _nearest_inside([(nx, ny, o + shift) for nx, ny, o in rows], target, (float(centre[0]), float(centre[1])))
 
 
 class DeepestPoints:
@@ -405,12 +421,12 @@ class DeepestPoints:
             if len(self._cache) > 512:
                 self._cache.clear()
                 self._world.clear()  # its points came from shapes no longer kept
-            arrays = [np.array(ring) for ring in local]
             try:
-                point = deepest_inside(*arrays)[0]
+                point = _deepest(local)
             except GaitforgeError:  # never mid-walk: no common interior, so the later region's own centre
-                point = np.mean(arrays[-1], axis=0)
-            self._cache[shape] = point = (float(point[0]), float(point[1]))
+                last = np.mean(np.array(local[-1]), axis=0)
+                point = (float(last[0]), float(last[1]))
+            self._cache[shape] = point
         qx, qy = point
         world = np.array([c * qx - s * qy + fx, s * qx + c * qy + fy])
         world.setflags(write=False)
