@@ -112,15 +112,16 @@ class ContactPlan:
         self.foot, self.steps = foot, steps
         self.keys = (timing.toe_off, timing.heel_strike, timing.flat)
         self.rest = {f: next((s.start for s in steps if s.foot == f), rest[f]) for f in ("L", "R")}
-        self._regions: dict[float, tuple[np.ndarray, Pose2, str | None, tuple]] = {}
+        self._regions: dict[float, tuple] = {}
         self.hulls = {} if hulls is None else hulls
+        self._own = {f: [s for s in steps if s.foot == f] for f in ("L", "R")}  # each foot's steps, in order
 
     def contact(self, side: str, t: float) -> tuple[str, Pose2]:
         """(code, pose) of foot ``side`` at time ``t``."""
         pose = self.rest[side]
         toe_off, strike, flat = self.keys
-        for s in self.steps:
-            if s.foot != side or t < s.heel_off:
+        for s in self._own[side]:
+            if t < s.heel_off:
                 continue
             tau = t - s.heel_off
             if tau < flat:
@@ -128,9 +129,10 @@ class ContactPlan:
             pose = s.end
         return "F", pose
 
-    def region(self, t: float) -> tuple[np.ndarray, Pose2, str | None, tuple]:
-        """The support region at ``t`` (CCW hull), the left foot's pose, the foot of a flat single support and the
-        contacts it comes from (kept by ``t``: a key time's region after is the next one's region before)."""
+    def region(self, t: float) -> tuple[np.ndarray, Pose2, np.ndarray | None, tuple]:
+        """The support region at ``t`` (CCW hull), the left foot's pose, in a flat single support the sole's centre
+        (its corners' mean; None otherwise) and the contacts it comes from (kept by ``t``: a key time's region
+        after is the next one's region before)."""
         if t not in self._regions:
             key = (self.contact("L", t), self.contact("R", t))
             if key not in self.hulls:
@@ -138,8 +140,10 @@ class ContactPlan:
                     self.hulls.clear()
                 points = [p for side, (code, pose) in zip("LR", key)
                           for p in contact_points(self.foot, side, code, pose)]  # fmt: skip
-                single = [side for side, (code, _) in zip("LR", key) if code == "F"] if len(points) == 4 else []
-                self.hulls[key] = (convex_hull(points), key[0][1], single[0] if single else None, key)
+                hull = convex_hull(points)
+                single = len(points) == 4 and any(code == "F" for code, _ in key)
+                centre = np.mean(hull, axis=0) if single else None
+                self.hulls[key] = (hull, key[0][1], centre, key)
             self._regions[t] = self.hulls[key]
         return self._regions[t]
 
@@ -161,12 +165,11 @@ def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, star
         before = (events[i - 1] + e) / 2 if i else (t0 + e) / 2 if e > t0 + 1e-9 else e - 1e-6
         after = (e + events[i + 1]) / 2 if i + 1 < len(events) else e + 1e-6
         region_before, _, _, key_before = contacts.region(before)
-        region_after, left, single, key_after = contacts.region(after)
+        region_after, left, centre, key_after = contacts.region(after)
         times.append(e)
         points.append(deepest(left, region_before, region_after, key=(key_before, key_after)))
-        if single is not None and i + 1 < len(events):
+        if centre is not None and i + 1 < len(events):
             span = events[i + 1] - e
-            centre = np.mean(region_after, axis=0)
             times += [e + SS_SHIFT * span, events[i + 1] - SS_SHIFT * span]
             points += [centre, centre]
     at_t0 = [p for t, p in zip(times, points) if abs(t - t0) <= 1e-9]
