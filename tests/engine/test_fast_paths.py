@@ -1,5 +1,6 @@
 """The engine's fast paths (plain floats, cached systems, PPoly without its checks) against the slow originals."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -185,3 +186,32 @@ def test_the_swing_bound_is_below_the_sideways_projection_all_along():
         assert bound <= along.min() + 1e-15
         gaps.append(along.min() - bound)
     assert np.median(gaps) < 0.03  # m, for turns of up to 3 rad
+
+
+def test_the_engine_takes_a_repeated_command_from_the_clamp_and_counts_each_clamped_one():
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    engine = WalkEngine(robot, params)
+    fast, slow = WalkCommand(10.0, 0.0, 0.0), WalkCommand(0.01, 0.0, 0.0)
+    for command, want in ((slow, 0), (slow, 0), (fast, 1), (fast, 2), (fast, 3), (slow, 3), (slow, 3)):
+        engine.step(0.01, command)
+        assert engine.report.clamped_commands == want and len(engine.report.clamp_reports) == min(1, want)
+    assert engine.command is engine.clamp(slow) and engine.command == slow
+    engine.reset()
+    engine.step(0.01, slow)
+    assert engine.command == slow  # a reset's standing command is replaced by the repeated one
+
+
+def test_walk_limits_are_kept_per_robot_and_gait():
+    robot = gf.load_robot("nao")
+    params = gf.default_params(robot)
+    assert walk_limits(robot, params) is walk_limits(robot, params)
+    other = gf.load_robot("nao")
+    assert walk_limits(other, params) == walk_limits(robot, params)
+    custom = dataclasses.replace(params, extra={**params.extra, "limit_max_vx": 0.05})
+    assert walk_limits(robot, custom).max_vx == 0.05 and walk_limits(robot, params).max_vx != 0.05
+    params.extra["limit_max_vx"] = 0.04  # an edited extra is another gait
+    try:
+        assert walk_limits(robot, params).max_vx == 0.04
+    finally:
+        del params.extra["limit_max_vx"]

@@ -318,3 +318,33 @@ def test_corrected_angles_are_the_angles_plus_the_corrections_to_the_bit(robot_n
         for sensors, load in cases:
             want = angles + stab.corrections(sensors, load)
             np.testing.assert_array_equal(stab.corrected(angles, sensors, load), want)
+
+
+def test_an_array_s_corrections_are_the_list_s_to_the_bit_and_a_new_array(nao):
+    """The array path (one addition of an offset row, −0.0 where nothing is corrected) against the list path
+    (each corrected float's one addition), by their bytes: signed zeros among the angles stay as they were."""
+    stab = Stabiliser(nao, BalanceGains(ankle_pitch_kp=0.5, ankle_pitch_kd=0.1, ankle_roll_kd=0.1,
+                                        hip_pitch_kp=9.0, hip_roll_kp=1.0, hip_roll_kd=0.1))  # fmt: skip
+    rng = np.random.default_rng(5)
+    for k in range(20):
+        stab.observe(Sensors(orientation=quat_axis_angle((1, -1, 0), 0.03 * k - 0.3)), 0.02)
+        angles = rng.normal(size=stab.n)
+        angles[::3], angles[1::5] = -0.0, 0.0
+        before = angles.copy()
+        cases = ((Sensors(gyro=(0.3, -0.2, 0.0)), (1.0, 0.0)), (Sensors(foot_force=(5.0, 9.0)), (0.0, 1.0)),
+                 (Sensors(), (0.0, 0.0)), (Sensors(gyro=(-9.0, 9.0, 0.0)), (0.5, 0.5)))  # fmt: skip
+        for sensors, load in cases:
+            got = stab.corrected(angles, sensors, load)
+            want = stab.corrected(angles.tolist(), sensors, load)
+            assert got.tobytes() == want.tobytes() and got is not angles and got.dtype == np.float64
+            assert angles.tobytes() == before.tobytes()  # the caller's row (the step's table) untouched
+        got[:] = 7.0  # what the caller does with its copy does not reach the next cycle's
+        assert stab.corrected(angles, Sensors(), (1.0, 1.0)).tobytes() == stab.corrected(
+            angles.tolist(), Sensors(), (1.0, 1.0)).tobytes()  # fmt: skip
+
+
+def test_feedback_joints_are_kept_per_robot_as_copies(nao):
+    first = feedback_joints(nao)
+    first["left"]["hip_roll"] = ("nothing", 0.0)
+    again = feedback_joints(nao)
+    assert again["left"]["hip_roll"][0] != "nothing" and again == feedback_joints(load_robot("nao"))

@@ -149,17 +149,19 @@ class CommandClamp:
         self.reports: list[str] = []
         self.clamped = 0
         self._seen: set[str] = set()
-        self._last: tuple[WalkCommand, WalkCommand, bool, WalkLimits] | None = None  # command, clamped, changed?
+        # (command, clamped, changed?, limits) of the last call: a caller that sees the same command again with
+        # the same limits, unchanged, may take the clamped one from here without the call (the walk engine does)
+        self.last: tuple[WalkCommand, WalkCommand, bool, WalkLimits] | None = None
 
     def __call__(self, command: WalkCommand) -> WalkCommand:
-        last = self._last
+        last = self.last
         if last is not None and last[0] is command and last[3] is self.limits:  # a source repeats its (frozen) command
             if last[2]:
                 self.clamped += 1
             return last[1]
         out = self.limits.clamp(command)
         changed = [a for a in ("vx", "vy", "vyaw") if not abs(getattr(command, a) - getattr(out, a)) <= 1e-9]
-        self._last = (command, out, bool(changed), self.limits)
+        self.last = (command, out, bool(changed), self.limits)
         if changed:
             self.clamped += 1
             for axis, unit in (("vx", "m/s"), ("vy", "m/s"), ("vyaw", "rad/s")):

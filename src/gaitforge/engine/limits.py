@@ -18,7 +18,25 @@ from gaitforge.robot.schema import Foot, Robot
 
 
 def walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
-    """The robot's walk limits: scaled from the gait and the legs' reach, then the gait file's ``limit_*``."""
+    """The robot's walk limits: scaled from the gait and the legs' reach, then the gait file's ``limit_*``.
+
+    Kept per robot (frozen) and gait (by its repr, which an edited ``extra`` changes): every engine asks, and
+    the legs' geometry and its repr cost ≈ 0.25 ms; the limits are a frozen record, shared."""
+    key = (id(robot), repr(params))
+    kept = _LIMITS_CACHE.get(key)
+    if kept is not None and kept[0] is robot:
+        return kept[1]
+    limits = _walk_limits(robot, params)
+    if len(_LIMITS_CACHE) > 64:
+        _LIMITS_CACHE.clear()
+    _LIMITS_CACHE[key] = (robot, limits)
+    return limits
+
+
+_LIMITS_CACHE: dict[tuple[int, str], tuple[Robot, WalkLimits]] = {}  # the robot kept, so its id stays its
+
+
+def _walk_limits(robot: Robot, params: GaitParams) -> WalkLimits:
     geometry = robot.leg_geometry()
     width = params.step_width or geometry.hip_width
     limits = WalkLimits.for_gait(params.step_length, params.period, width)
@@ -45,8 +63,9 @@ def _lateral_reach(robot: Robot, params: GaitParams, width: float, margin: float
     geometry = robot.leg_geometry()
     leg = 0.97 * geometry.leg_length
     bounds = {}
+    feedback = feedback_joints(robot)
     for side, key in (("L", "left"), ("R", "right")):
-        joints = feedback_joints(robot)[key]
+        joints = feedback[key]
         hip, hip_sign = joints["hip_roll"]
         ankle, ankle_sign = joints["ankle_roll"]
         # φ ≤ hip max and −φ ≥ ankle min (and the mirror): φ within the smaller of the two on each side.

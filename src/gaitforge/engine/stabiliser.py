@@ -65,7 +65,22 @@ DEFAULT_GAINS = BalanceGains(
 def feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
     """{side: {"ankle_pitch": (joint name, sign), …}}: the leg's pitch and roll joints among its
     first three (hip) and last two (ankle), found by their axes; sign = the axis' y (pitch) or x
-    (roll) component's sign. A leg without them is a one-line error."""
+    (roll) component's sign. A leg without them is a one-line error.
+
+    Kept per robot (a robot is frozen; ≈ 0.4 ms of axis norms, asked for three times by every engine): each
+    call returns its own copy of the dicts."""
+    kept = _JOINTS.get(id(robot))
+    if kept is None or kept[0] is not robot:
+        if len(_JOINTS) > 64:
+            _JOINTS.clear()
+        kept = _JOINTS[id(robot)] = (robot, _feedback_joints(robot))
+    return {side: dict(found) for side, found in kept[1].items()}
+
+
+_JOINTS: dict[int, tuple[Robot, dict]] = {}  # id(robot): (the robot, so the id stays its, its joints)
+
+
+def _feedback_joints(robot: Robot) -> dict[str, dict[str, tuple[str, float]]]:
     out: dict[str, dict[str, tuple[str, float]]] = {}
     for side in SIDES:
         chain = list(robot.legs[side])
@@ -132,6 +147,10 @@ class Stabiliser:
                         *(v for i, g in zip(self.index[t], self.sign[t]) for v in (int(i), float(g))))
                        for t in FEEDBACK if self.kp[t] != 0.0 or self.kd[t] != 0.0]  # fmt: skip
         self._active = gains.active
+        # corrected()'s offset row for an array of angles: −0.0 where no term writes (see there); None where two
+        # terms share a joint (their corrections then add to the angle one after the other, as in a list)
+        joints = [j for term in self._terms for j in (term[3], term[5])]
+        self._offsets = np.full(self.n, -0.0) if len(set(joints)) == len(joints) else None
         self.reset()
 
     def reset(self) -> None:
@@ -211,22 +230,35 @@ class Stabiliser:
 
     def corrected(self, angles, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """``angles + corrections(sensors, planned_load)`` (``angles``: an array or a list of floats, left as it
-        is), each corrected joint's sum the same one addition (every correction has a joint of its own), made
-        in plain floats; the offsets clipped to ±max_correction."""
-        out = angles.tolist() if isinstance(angles, np.ndarray) else list(angles)
+        is), each corrected joint's sum the same one addition (every correction has a joint of its own); the
+        offsets clipped to ±max_correction.
+
+        An array comes back as one NumPy addition of an offset row kept between cycles: −0.0 at every joint
+        not corrected (x + (−0.0) is x to the bit, a −0.0 included), the cycle's correction at the others,
+        written as plain floats. Inside a simulator's loop (after its physics step) a list's copy and its
+        conversion back to an array cost several µs more than that."""
         weights = _load_shares(sensors, planned_load) if self._active else None
         if weights is None:
-            return np.array(out, dtype=np.float64)
+            return np.array(angles, dtype=np.float64)  # a copy: the caller owns what it gets
         gyro = sensors.gyro
         wx, wy = (gyro[0], gyro[1]) if gyro is not None else (0.0, 0.0)
         limit = self.max_correction
         pitch, roll = self.pitch, self.roll
         wl, wr = weights
+        fast = self._offsets is not None and isinstance(angles, np.ndarray)
+        out = self._offsets if fast else (angles.tolist() if isinstance(angles, np.ndarray) else list(angles))
         for is_pitch, kp, kd, il, sl, ir, sr in self._terms:
             u = kp * pitch + kd * wy if is_pitch else kp * roll + kd * wx
             left, right = sl * wl * u, sr * wr * u
-            out[il] += limit if left > limit else (-limit if left < -limit else left)  # clipped to ±limit
-            out[ir] += limit if right > limit else (-limit if right < -limit else right)
+            left = limit if left > limit else (-limit if left < -limit else left)  # clipped to ±limit
+            right = limit if right > limit else (-limit if right < -limit else right)
+            if fast:
+                out[il], out[ir] = left, right
+            else:
+                out[il] += left
+                out[ir] += right
+        if fast:
+            return angles + out
         return np.array(out, dtype=np.float64)  # (the dtype spares NumPy the list's type discovery)
 
     def summary(self) -> dict[str, float]:

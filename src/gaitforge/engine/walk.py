@@ -35,7 +35,7 @@ import numpy as np
 
 from gaitforge.engine.cadence import Cadence
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
-from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2
+from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, clip
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
 from gaitforge.engine.limits import walk_limits
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
@@ -49,6 +49,7 @@ from gaitforge.plan.params import EXTRA_CHOICES, GaitParams, validate
 from gaitforge.robot.schema import Robot
 
 EPS = 1e-9
+_new = object.__new__
 #: The pattern generators by name (``WalkEngine(..., pattern=...)``, a gait's ``extra["pattern"]``).
 PATTERNS = EXTRA_CHOICES["pattern"]
 
@@ -69,11 +70,11 @@ class JointTargets:
     @classmethod
     def of(cls, names: tuple[str, ...], angles: np.ndarray, velocities: np.ndarray) -> JointTargets:
         """``JointTargets(names, angles, velocities)`` without the frozen dataclass' checked assignment of each
-        field: the engine makes one every control cycle."""
-        self = object.__new__(cls)
+        field: the engine makes one every control cycle. ``kp`` and ``kd`` are left to their class defaults
+        (None: the dataclass keeps each field's default as a class attribute), two stores fewer a cycle."""
+        self = _new(cls)
         fields = self.__dict__
         fields["names"], fields["angles"], fields["velocities"] = names, angles, velocities
-        fields["kp"] = fields["kd"] = None
         return self
 
 
@@ -168,13 +169,18 @@ class WalkEngine:
         self.stabiliser.observe(sensors, dt)
         if command is not None:
             clamp = self.clamp
-            self._asked = self.command = clamp(command)
-            report.clamped_commands = clamp.clamped
-            if len(clamp.reports) != len(report.clamp_reports):
-                report.clamp_reports = list(clamp.reports)
+            last = clamp.last
+            if last is not None and last[0] is command and not last[2] and last[3] is clamp.limits:
+                self._asked = self.command = last[1]  # a repeated command within the limits: nothing to count
+            else:
+                self._asked = self.command = clamp(command)
+                report.clamped_commands = clamp.clamped
+                if len(clamp.reports) != len(report.clamp_reports):
+                    report.clamp_reports = list(clamp.reports)
         if self.stop_ramp is not None:  # a stop asked while walking, ramped down (engine/stopping.py)
             self.command = self.stop_ramp(self._asked, self.time, self.walking, not any(self.planner.advance))
-        self._boundary()
+        if not (self.walking and self.time < self.pattern.segment.t1 - EPS):  # else mid-step: spare the call
+            self._boundary()
         if self.pattern_name == "preview" and self.walking and not self.stopping and self.pattern.follow(
                 self.time, self.planner, self.step_log[-1][1], self.command, self._stop_from()):  # fmt: skip
             self._table = None  # a new command: the preview pattern re-planned the rest of the step
@@ -231,7 +237,7 @@ class WalkEngine:
             return 0.0
         rate = self.stabiliser.turn_correction(self._heading_reference())
         top = min(self.limits.max_vyaw, self.gait_turn_rate) / 3
-        return float(np.clip(rate, -top, top)) * self.half_period
+        return clip(rate, -top, top) * self.half_period  # np.clip's value, without its ≈ 5 µs a scalar
 
     def _boundary(self) -> None:
         """Start, re-plan or finish a step when the engine is at a step boundary."""
@@ -403,8 +409,8 @@ class WalkEngine:
         return out
 
     # -- sampling ------------------------------------------------------------------------
-    def _sample(self, dt: float) -> tuple[PatternFrame, int, list[float], np.ndarray, tuple[float, float]]:
-        """The step's table frame and the row of now, the angles (plain floats) and velocities now, and the
+    def _sample(self, dt: float) -> tuple[PatternFrame, int, np.ndarray, np.ndarray, tuple[float, float]]:
+        """The step's table frame and the row of now, the angles and velocities now (views), and the
         planned load of each foot now (1.0 unless it swings): from the step's table when on its grid."""
         table = self._table
         if table is None or abs(table[1] - dt) > EPS:
@@ -419,8 +425,7 @@ class WalkEngine:
 
     def _tabulate(self, dt: float) -> tuple[float, float, PatternFrame, np.ndarray, np.ndarray]:
         """Sample the current step from now to its end (one sample past) and solve its IK in one batch; beside
-        it (:attr:`_rows`) its angles as lists of floats and the feet's planned loads per row (a foot in the air
-        carries none)."""
+        it (:attr:`_rows`) its angles and the feet's planned loads per row (a foot in the air carries none)."""
         end = self.pattern.segment.t1
         n = 1 if not math.isfinite(end) else max(1, int(math.ceil((end - self.time) / dt - EPS)) + 1)
         n = min(n, 1000)
@@ -447,7 +452,7 @@ class WalkEngine:
         velocities[-1] = (angles[-1] - angles[-2]) / dt
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
-        self._rows = (angles[1:].tolist(), list(zip(*loads)))
+        self._rows = (angles[1:], list(zip(*loads)))
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
