@@ -415,17 +415,18 @@ class WalkEngine:
         table = self._table
         if table is None or abs(table[1] - dt) > EPS:
             table = self._tabulate(dt)
-        t0, _, frame, _, velocities = table
-        rows, loads = self._rows
+        t0, _, frame, _, _ = table
+        rows, speeds, loads = self._rows
         i = int(round((self.time - t0) / dt))
         if i < 0 or i >= len(loads) or abs(t0 + i * dt - self.time) > 1e-6:
-            t0, _, frame, _, velocities = self._tabulate(dt)
-            (rows, loads), i = self._rows, 0
-        return frame, i, rows[i], velocities[i], loads[i]
+            t0, _, frame, _, _ = self._tabulate(dt)
+            (rows, speeds, loads), i = self._rows, 0
+        return frame, i, rows[i], speeds[i], loads[i]
 
     def _tabulate(self, dt: float) -> tuple[float, float, PatternFrame, np.ndarray, np.ndarray]:
         """Sample the current step from now to its end (one sample past) and solve its IK in one batch; beside
-        it (:attr:`_rows`) its angles and the feet's planned loads per row (a foot in the air carries none)."""
+        it (:attr:`_rows`) its rows of angles and velocities as lists of views (made in one go, not one by one
+        after each physics step) and the feet's planned loads per row (a foot in the air carries none)."""
         end = self.pattern.segment.t1
         n = 1 if not math.isfinite(end) else max(1, int(math.ceil((end - self.time) / dt - EPS)) + 1)
         n = min(n, 1000)
@@ -452,7 +453,7 @@ class WalkEngine:
         velocities[-1] = (angles[-1] - angles[-2]) / dt
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
-        self._rows = (angles[1:], list(zip(*loads)))
+        self._rows = (list(angles[1:]), list(velocities), list(zip(*loads)))
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
