@@ -23,6 +23,11 @@ inside, with at least the smaller of the two waypoints' margins.
 
 The regions are the judged ones (:func:`gaitforge.plan.support_region.support_regions`,
 edge contacts), from the plan's feet only (:meth:`GaitPlan.foot_track`), not its hip.
+
+The walk engine's preview pattern (:mod:`gaitforge.engine.preview_pattern`) re-plans at every
+step, so it takes the same deepest point in closed form (:func:`deepest_inside`, by LP duality
+over the lines' triples, ~0.1 ms against the two LPs' ~3 ms) and caches it by the regions' shape
+(:class:`DeepestPoints`).
 """
 
 from __future__ import annotations
