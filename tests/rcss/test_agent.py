@@ -13,8 +13,10 @@ import re
 import numpy as np
 import pytest
 
+from gaitforge.engine import WalkCommand
+from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.errors import GaitforgeError
-from gaitforge.rcss.agent import Agent
+from gaitforge.rcss.agent import Agent, travel_angle
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.program import WalkProgram
@@ -206,6 +208,27 @@ class StoppingMotion:
         if self.left:
             self.left -= 1
         return self.first_pose, np.zeros(12), False
+
+
+class BackwardsMotion(StoppingMotion):
+    """A stopping player under a constant backwards command (what :func:`travel_angle` reads)."""
+
+    commands = ConstantCommand(WalkCommand(-0.2, 0.0, 0.0))
+
+
+def test_a_backwards_walk_faces_back_down_the_field_and_rebeams_at_its_end() -> None:
+    """Walking backwards the robot is beamed facing −x (180°), so it walks down the field toward +x, and the
+    field end is past ``rebeam_x`` along that direction of travel."""
+    assert travel_angle(BackwardsMotion(1)) == pytest.approx(math.pi)
+    assert travel_angle(StoppingMotion(1)) == 0.0  # no constant command: straight ahead
+    motion = BackwardsMotion(stop_cycles=2)
+    agent = Agent(config(duration_s=2.0, rebeam_x=-24.5), motion, mj_map())
+    facing_back = (0.0, 0.0, 0.0, 1.0)  # 180° about z
+    msgs = [mj_msg(0.02 * k, x=-25.0 + 0.02 * max(0, k - 6), quat=facing_back) for k in range(40)]
+    replies = drive(agent, msgs)
+    assert replies[0].startswith("(beam -25 4 -180)")
+    assert agent.result.rebeams == 1 and agent.result.walks[0]["ended"] == "field end"
+    assert agent.result.walks[0]["distance_m"] < 0  # along its start heading: backwards
 
 
 def test_at_the_end_of_the_field_the_walk_stops_and_stands_before_the_beam() -> None:

@@ -93,6 +93,7 @@ from collections import deque
 import numpy as np
 
 from gaitforge.engine import Pose2
+from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.errors import GaitforgeError
 from gaitforge.rcss.commands import SPARK_MAX_SPEED_RAD_S, mj_beam, mj_init, spark_beam, spark_init, spark_scene, syn
 from gaitforge.rcss.config import AgentConfig
@@ -177,6 +178,7 @@ class Agent:
         self._steps = StepCounter(config.min_swing_cycles)
         self._x_est = config.beam[0]
         self._beam_rng = np.random.default_rng(config.beam_seed)
+        self._travel = travel_angle(self.program)
         self._pending_beam = True
         self._spark_inited = False
         self._stopping_cycles: int | None = None  # cycles standing after the field end's stop
@@ -276,8 +278,11 @@ class Agent:
         return mj_beam(x, y, theta) if self.mj else spark_beam(x, y, theta)
 
     def _beam_pose(self) -> tuple[float, float, float]:
-        """The start pose, with this beam's draw of the seeded jitter (none when ``beam_jitter`` is 0)."""
+        """The start pose, with this beam's draw of the seeded jitter (none when ``beam_jitter`` is 0), turned
+        by the walk's direction of travel (:func:`travel_angle`) so that a constant command walks down the
+        field from the start whichever way it steps: backwards the robot faces back down it."""
         x, y, theta = self.config.beam
+        theta -= self._travel
         xy, heading = self.config.beam_jitter
         if xy == 0 and heading == 0:
             return x, y, theta
@@ -422,10 +427,11 @@ class Agent:
         self._walk_steps += 1
 
     def _past_field_end(self, p: Perception) -> bool:
-        """Past ``rebeam_x`` along the walk's start heading (rcssservermj), or by the estimate (SimSpark)."""
+        """Past ``rebeam_x`` along the walk's direction of travel from its start heading (by the ground truth),
+        or by the estimate (SimSpark without it)."""
         position = p.torso_pos if p.torso_pos is not None else self._truth
         if position is not None and self._walk_start is not None:
-            heading = self._walk_start[2]
+            heading = self._walk_start[2] + self._travel
             ahead = position[0] * math.cos(heading) + position[1] * math.sin(heading)
             return ahead > self.config.rebeam_x
         if self.mj:
@@ -463,6 +469,16 @@ class Agent:
         self.done = True
         self.result.complete = complete
         self.result.reason = reason
+
+
+def travel_angle(program) -> float:
+    """The direction (rad, in the robot's frame) a constant command walks: atan2(vy, vx); 0 (ahead) for any
+    other command source, a stop or a turn in place."""
+    source = getattr(program, "commands", None)
+    if not isinstance(source, ConstantCommand) or source.command.stop:
+        return 0.0
+    vx, vy = source.command.vx, source.command.vy
+    return math.atan2(vy, vx) if math.hypot(vx, vy) > 1e-9 else 0.0
 
 
 def _heading(quat: tuple[float, float, float, float] | None) -> float:
