@@ -196,6 +196,23 @@ def test_heading_feedback_turns_against_a_drift(nao, params):
     assert all(step.advance[2] == 0.0 for _, step in plain.step_log)
 
 
+def test_the_heading_cap_bounds_the_feedback_turn(nao, params):
+    """A large drift: each step's feedback turn is at its cap, a share ``heading_cap`` of the gait's turn rate."""
+    turns = {}
+    for cap in (None, 1.0):
+        gait = params if cap is None else params.replace(extra={**params.extra, "heading_cap": cap})
+        engine = WalkEngine(nao, gait)
+        for k in range(300):
+            engine.step(DT, WalkCommand(0.1, 0.0, 0.0), Sensors(orientation=_yaw_quat(min(0.6, 0.01 * k))))
+        top = min(engine.limits.max_vyaw, engine.gait_turn_rate) * engine.half_period
+        turns[cap] = (max(-step.advance[2] for _, step in engine.step_log), top)
+    assert turns[None][0] == pytest.approx(turns[None][1] / 3)
+    assert turns[1.0][0] == pytest.approx(turns[1.0][1]) and turns[1.0][0] > 2.5 * turns[None][0]
+    message = r"extra.heading_cap must be a share of the gait's turn rate in \[0, 1\], got 2.0"
+    with pytest.raises(GaitforgeError, match=message):
+        WalkEngine(nao, params.replace(extra={"heading_cap": 2.0}))
+
+
 def test_the_control_period_may_change(nao, params):
     engine = WalkEngine(nao, params)
     for _ in range(50):

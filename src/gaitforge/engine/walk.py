@@ -49,6 +49,8 @@ from gaitforge.plan.params import EXTRA_CHOICES, GaitParams, validate
 from gaitforge.robot.schema import Robot
 
 EPS = 1e-9
+#: The heading feedback's largest turn, as a share of the gait's own turn rate (a gait's ``extra["heading_cap"]``).
+HEADING_CAP = 1.0 / 3.0
 _new = object.__new__
 #: The pattern generators by name (``WalkEngine(..., pattern=...)``, a gait's ``extra["pattern"]``).
 PATTERNS = EXTRA_CHOICES["pattern"]
@@ -109,6 +111,10 @@ class WalkEngine:
         extra_heading = params.extra.get("heading_kp")
         heading = heading_gain if heading_gain is not None else (1.0 if extra_heading is None else float(extra_heading))
         self.stabiliser = Stabiliser(robot, gains, heading_gain=heading)
+        cap = float(params.extra.get("heading_cap", HEADING_CAP))
+        if not (math.isfinite(cap) and 0.0 <= cap <= 1.0):
+            raise GaitforgeError(f"extra.heading_cap must be a share of the gait's turn rate in [0, 1], got {cap!r}")
+        self.heading_cap = cap
         self.guard = SensorGuard()
         # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
         self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
@@ -224,9 +230,10 @@ class WalkEngine:
 
     def _extra_turn(self) -> float:
         """The heading feedback's turn (rad) for the next step: k·(reference − heading)·T/2, at most a
-        third of the gait's own turn rate (0.15 rad a step, :meth:`WalkLimits.for_gait`), so the feedback
-        corrects drift but cannot drive the turn by itself — however far a gait file raises the turn limit
-        (a sharper correction made the rcssserver3d gait fall walking straight).
+        share ``extra["heading_cap"]`` (default a third) of the gait's own turn rate (:meth:`WalkLimits.
+        for_gait`), so the feedback corrects drift but cannot drive the turn by itself — however far a gait
+        file raises the turn limit (a sharper correction made the rcssserver3d gait fall walking straight;
+        side-stepping there, ``-faster.json`` turns 0.28 rad/s by itself, past a third of its rate).
 
         It holds a heading: while the command turns (|vyaw| above a tenth of that rate) there is none
         to hold, the reference follows the measured heading, and it is held from where the turn ends."""
@@ -236,7 +243,9 @@ class WalkEngine:
             self._reference = (self.time, self.stabiliser.heading, 0.0)
             return 0.0
         rate = self.stabiliser.turn_correction(self._heading_reference())
-        top = min(self.limits.max_vyaw, self.gait_turn_rate) / 3
+        rate_limit = min(self.limits.max_vyaw, self.gait_turn_rate)
+        # the default's division by 3 as it always was (a product with 1/3 may differ in the last bit)
+        top = rate_limit / 3 if self.heading_cap == HEADING_CAP else rate_limit * self.heading_cap
         return clip(rate, -top, top) * self.half_period  # np.clip's value, without its ≈ 5 µs a scalar
 
     def _boundary(self) -> None:
