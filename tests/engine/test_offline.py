@@ -7,8 +7,10 @@ import pytest
 
 import gaitforge as gf
 from gaitforge.engine import STOP, WalkCommand, WalkEngine
+from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.engine.offline import (
     footprints,
+    judge_walk,
     play_commands,
     run_open_loop,
     straight_walk,
@@ -95,6 +97,18 @@ def test_to_cartesian_shifts_by_the_heel_and_keeps_the_hip_width():
     # knees on the two links
     assert np.allclose(np.linalg.norm(traj.lknee - traj.lhip, axis=1), g.thigh)
     assert np.allclose(np.linalg.norm(traj.lankle - traj.lknee, axis=1), g.shank)
+
+
+def test_judge_walk_judges_the_walk_as_it_turns_in_the_thesis_frame():
+    """The walk's judgement from its joint angles, soles turned, where to_cartesian puts its tracks."""
+    robot = load_robot("nao")
+    params = default_params(robot)
+    walk = play_commands(robot, params, ConstantCommand(WalkCommand(0.05, 0.0, 0.3)), 3.0)
+    judged = judge_walk(robot, walk)
+    traj = to_cartesian(robot, walk.frame)
+    assert judged.traj.t.size == traj.t.size and judged.foot_yaw is not None
+    assert np.abs(judged.zmp.com[:, :2] - traj.hip[:, :2]).max() < 0.05  # the CoM near the hip, same frame
+    assert judged.summary()["soles"] == "turned by the feet's headings"
 
 
 def test_run_open_loop_follows_the_schedule():

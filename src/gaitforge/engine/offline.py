@@ -7,8 +7,8 @@ thesis' walk of ``params.steps`` steps (the gait's own speed 2·Ds/T, then a
 stop), and :func:`to_cartesian` turns a pattern into the planner's
 :class:`~gaitforge.plan.trajectory.CartesianTrajectory` (origin midway
 between the heels, as the thesis' figures have it) for the ZMP judge and
-the CSV files. Under a constant command the engine's periodic part is the
-thesis' periodic splines exactly (tests/engine/test_offline.py). :func:`play_commands` plays a
+the CSV files, and :func:`judge_walk` judges a walk as it turns. Under a constant command the
+engine's periodic part is the thesis' periodic splines exactly (tests/engine/test_offline.py). :func:`play_commands` plays a
 command source (``plan --command``, ``--waypoints``) and stops it to standing; :func:`footprints`
 lists where the feet stood.
 """
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitforge.engine.cartesian import to_cartesian  # noqa: F401 - re-exported here, where callers find it
+from gaitforge.engine.cartesian import thesis_frame, to_cartesian
 from gaitforge.engine.command import STOP, WalkCommand
 from gaitforge.engine.footsteps import ORIGIN, Pose2
 from gaitforge.engine.frame import PatternFrame
@@ -106,6 +106,16 @@ def play_commands(robot: Robot, params: GaitParams, source: Callable[[float, Pos
             break
         walks.append(run_open_loop(engine, lambda t: STOP, params.period / 2, params.dt))
     return trim_standing(join_walks(walks), params.start_time * params.period)
+
+
+def judge_walk(robot: Robot, walk: OfflineWalk, **options):
+    """``walk`` judged as the engine plays it, turns included (:func:`gaitforge.stability.posed_walk.
+    judge_posed_walk`: its joint angles, its soles turned), in the thesis' frame where :func:`to_cartesian`
+    puts its tracks; ``options`` as that function's (``rotational``, ``edge_contact``, J's weights)."""
+    from gaitforge.stability.posed_walk import judge_posed_walk  # noqa: PLC0415 - shapely only when judging
+
+    return judge_posed_walk(robot, thesis_frame(robot, walk.frame), walk.angles, walk.names,
+                            to_cartesian(robot, walk.frame), **options)  # fmt: skip
 
 
 def join_walks(walks: list[OfflineWalk]) -> OfflineWalk:

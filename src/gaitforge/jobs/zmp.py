@@ -148,9 +148,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _judge_engine(args: argparse.Namespace) -> dict[str, Any]:
     """``zmp --command …``: the engine's plan (``plan --command --no-plots``), judged from its samples."""
-    from gaitforge.engine.cartesian import thesis_frame, to_cartesian  # noqa: PLC0415
+    from gaitforge.engine.offline import judge_walk  # noqa: PLC0415
     from gaitforge.errors import GaitforgeError  # noqa: PLC0415
-    from gaitforge.stability.posed_walk import judge_posed_walk  # noqa: PLC0415
 
     if args.trajectory or args.clamp_joints:
         raise GaitforgeError(f"{'--trajectory' if args.trajectory else '--clamp-joints'} and --command/--waypoints "
@@ -159,9 +158,7 @@ def _judge_engine(args: argparse.Namespace) -> dict[str, Any]:
     commands = args.walk_command or f"waypoints {args.waypoints}"
     walk, written = write_engine_plan(robot, params, command_source(args, robot, params), args.out,
                                       duration=args.duration, commands=commands, plots=False)  # fmt: skip
-    posed = thesis_frame(robot, walk.frame)  # where to_cartesian puts the tracks
-    judgement = judge_posed_walk(robot, posed, walk.angles, walk.names, to_cartesian(robot, walk.frame),
-                                 rotational=args.rotational)  # fmt: skip
+    judgement = judge_walk(robot, walk, rotational=args.rotational)
     keys = ("planner", "commands", "command_duration_s", "duration_s", "steps", "distance_m", "displacement_m",
             "heading_turned_rad", "clamped")  # fmt: skip
     files = [f for f in written.get("files", []) if f != "summary.json"]

@@ -65,16 +65,13 @@ def planned_walk_figures(robot: Any, params: Any, pattern: str, runner: Any) -> 
     from gaitforge.stability.judge import judge_plan  # noqa: PLC0415
 
     if runner.walk is None:
-        from gaitforge.engine.cartesian import thesis_frame  # noqa: PLC0415
-        from gaitforge.engine.offline import straight_walk, to_cartesian  # noqa: PLC0415
-        from gaitforge.plan.params import EXTRA_CHOICES  # noqa: PLC0415
-        from gaitforge.stability.posed_walk import judge_posed_walk  # noqa: PLC0415
+        from gaitforge.engine.offline import judge_walk, straight_walk  # noqa: PLC0415
+        from gaitforge.engine.walk import pattern_choice  # noqa: PLC0415
 
         params = runner.params
         walk = straight_walk(robot, params.replace(steps=steps_for(params, runner.duration)))
-        judged = judge_posed_walk(robot, thesis_frame(robot, walk.frame), walk.angles, walk.names,
-                                  to_cartesian(robot, walk.frame))  # fmt: skip
-        planned = EXTRA_CHOICES["pattern"][int(params.extra.get("pattern", 0))]
+        judged = judge_walk(robot, walk)
+        planned = pattern_choice(None, params)
         return {"pattern": pattern, "engine_pattern": planned, "min_margin_m": float(judged.walk.min_margin),
                 "outside_samples": int(judged.walk.outside_samples),
                 "planned_speed_mps": 2 * params.step_length / params.period, "ik": "engine"}  # fmt: skip
