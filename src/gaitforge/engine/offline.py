@@ -8,8 +8,8 @@ stop), and :func:`to_cartesian` turns a pattern into the planner's
 :class:`~gaitforge.plan.trajectory.CartesianTrajectory` (origin midway
 between the heels, as the thesis' figures have it) for the ZMP judge and
 the CSV files, and :func:`judge_walk` judges a walk as it turns. Under a constant command the
-engine's periodic part is the thesis' periodic splines exactly (tests/engine/test_offline.py). :func:`play_commands` plays a
-command source (``plan --command``, ``--waypoints``) and stops it to standing; :func:`footprints`
+engine's periodic part is the thesis' periodic splines exactly (tests/engine/test_offline.py).
+:func:`play_commands` plays a command source (``plan --command``, ``--waypoints``) and stops it to standing; :func:`footprints`
 lists where the feet stood.
 """
 
