@@ -7,10 +7,11 @@ thesis' walk of ``params.steps`` steps (the gait's own speed 2·Ds/T, then a
 stop), and :func:`to_cartesian` turns a pattern into the planner's
 :class:`~gaitforge.plan.trajectory.CartesianTrajectory` (origin midway
 between the heels, as the thesis' figures have it) for the ZMP judge and
-the CSV files, and :func:`judge_walk` judges a walk as it turns. Under a constant command the
-engine's periodic part is the thesis' periodic splines exactly (tests/engine/test_offline.py).
-:func:`play_commands` plays a command source (``plan --command``, ``--waypoints``) and stops it to standing; :func:`footprints`
-lists where the feet stood.
+the CSV files; :func:`judge_walk` judges a walk as it turns. Under a
+constant command the engine's periodic part is the thesis' periodic splines
+exactly (tests/engine/test_offline.py). :func:`play_commands` plays a
+command source (``plan --command``, ``--waypoints``) and stops it to
+standing; :func:`footprints` lists where the feet stood.
 """
 
 from __future__ import annotations
