@@ -10,6 +10,7 @@ import pytest
 from gaitforge.engine import STOP, WalkCommand, WalkEngine, walk_limits
 from gaitforge.engine.footsteps import FootstepPlanner, Pose2
 from gaitforge.engine.pattern import HipSegment, PatternFrame, PatternGenerator, periodic_end_state
+from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
 from gaitforge.plan.splines import periodic_spline
 from gaitforge.robot import load_robot
@@ -302,3 +303,41 @@ def test_side_step_limit_is_where_a_leg_reaches_its_roll_margin():
 
     assert max(worst(advance)) <= 1.0 + 1e-9
     assert max(worst(1.1 * advance)) > 1.0
+
+
+def _apex_heights(params, command, duration=6.0):
+    """The highest swing-ankle height of each foot over a walk of the engine under ``command``."""
+    robot = load_robot("nao-simspark")
+    engine = WalkEngine(robot, params)
+    top = 0.0
+    for _ in range(int(round(duration / DT))):
+        engine.step(DT, command)
+        top = max(top, float(engine.frame.lankle[:, 2].max()), float(engine.frame.rankle[:, 2].max()))
+    return top - robot.foot.ankle_height
+
+
+def test_lift_slow_lowers_short_forward_and_side_steps_only():
+    params = default_params(load_robot("nao-simspark"))
+    slow = params.replace(extra={**params.extra, "lift_slow": 0.01})
+    gen = PatternGenerator(slow, load_robot("nao-simspark").foot, 0.1)
+    ds, h = slow.step_length, slow.lift
+    assert gen.lift(0.0) == pytest.approx(0.01)
+    assert gen.lift(ds) == pytest.approx(0.01 + (h - 0.01) / 2)  # half-way at half a full step's travel
+    assert gen.lift(2 * ds) == gen.lift(5 * ds) == pytest.approx(h)
+    assert gen.lift(-0.01) == pytest.approx(h)  # stepping back keeps the full lift
+    assert gen.lift(0.0, turn=0.05) == pytest.approx(0.01 + (h - 0.01) / 2)  # a commanded turn lifts
+    plain = PatternGenerator(params, load_robot("nao-simspark").foot, 0.1)
+    assert plain.lift(0.0) == plain.lift(-0.02) == params.lift  # without the key: the gait's lift always
+    # In a walk: stepping sideways swings lower, straight at the gait's speed as high as without the key.
+    side = WalkCommand(0.0, 0.05, 0.0)
+    assert _apex_heights(slow, side) < 0.6 * _apex_heights(params, side)
+    full = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    assert _apex_heights(slow, full) == pytest.approx(_apex_heights(params, full), abs=1e-3)
+
+
+@pytest.mark.parametrize("value", [-0.01, 1.0, math.nan])
+def test_lift_slow_out_of_range_is_named(value):
+    params = default_params(load_robot("nao-simspark"))
+    bad = params.replace(extra={**params.extra, "lift_slow": value})
+    with pytest.raises(GaitforgeError, match="lift_slow"):
+        PatternGenerator(bad, load_robot("nao-simspark").foot, 0.1)

@@ -56,10 +56,14 @@ from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import ORIGIN, Footstep, Pose2, corner_list, sole_gap
 from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.swing import FastSwingProfile, FootSwing, FootTrack, angle_diff
+from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import GaitParams
 from gaitforge.plan.splines import clamped_spline, periodic_spline
 from gaitforge.plan.swing import SwingProfile, SwingTiming
 from gaitforge.robot.schema import Foot
+
+#: A step whose foot turns this much (rad) swings at the gait's full lift (:meth:`PatternGenerator.lift`).
+FULL_LIFT_TURN = 0.1
 
 #: A track's state at one instant: (position, velocity, acceleration).
 State = tuple[float, float, float]
@@ -201,6 +205,9 @@ class PatternGenerator:
         self._air_grid: tuple[SwingTiming, np.ndarray] | None = None  # _air_samples
         self._base_params = params
         self._timed: dict[float, tuple] = {}  # retime: each period's params, timing and caches
+        slow = params.extra.get("lift_slow")
+        if slow is not None and not (math.isfinite(slow) and 0.0 <= slow <= max(params.lift, 0.0)):
+            raise GaitforgeError(f"extra.lift_slow must be a lift in [0, lift = {params.lift}] m, got {slow!r}")
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -252,20 +259,41 @@ class PatternGenerator:
         self.half_period = period / 2
         self.rest_time = self.params.start_time * period
 
-    def profile(self, travel: float) -> SwingProfile:
-        """The swing profile of a step with forward ``travel``; pitches scaled by travel / Ds (up to 1)."""
+    def profile(self, travel: float, turn: float = 0.0) -> SwingProfile:
+        """The swing profile of a step with forward ``travel`` (m) and the commanded ``turn`` (rad, the step's
+        planned yaw advance, without the heading feedback's); pitches scaled by travel / Ds (up to 1), the
+        lift by :meth:`lift`."""
         p = self.params
         gain = min(max(travel / p.step_length, 0.0), 1.0) if p.step_length > 0 else 0.0  # np.clip's, in floats
-        key = (round(travel, 9), round(gain, 9))
+        lift = self.lift(travel, turn)
+        key = (round(travel, 9), round(gain, 9), round(lift, 12))
         if key not in self._profiles:
             if len(self._profiles) > 256:
                 self._profiles.clear()
             kind = FastSwingProfile if p.smoothness == "C2" else SwingProfile
             self._profiles[key] = kind(
-                self.foot, self.timing, travel, p.lift, gain * p.toe_off_pitch, gain * p.heel_strike_pitch,
+                self.foot, self.timing, travel, lift, gain * p.toe_off_pitch, gain * p.heel_strike_pitch,
                 c2=p.smoothness == "C2",
             )  # fmt: skip
         return self._profiles[key]
+
+    def lift(self, travel: float, turn: float = 0.0) -> float:
+        """The swing's apex for a step with forward ``travel`` turning by ``turn``: the gait's ``lift`` h, or with
+        ``extra["lift_slow"]`` = h₀ a lower swing for short steps forward or sideways,
+
+            h = h₀ + (h − h₀)·s,   s = max(travel / (2·Ds), |turn| / θ_full) up to 1, s = 1 stepping back,
+
+        (θ_full = :data:`FULL_LIFT_TURN`; the heading feedback's small turns do not count). Why: a fast gait's
+        high swing pushes the walk backwards when its steps are short (nao-simspark in rcssserver3d, lift
+        0.045 m: asked 0.05 m/s forwards it walked
+        −0.093 m/s, with 0.02 m +0.042 m/s), while low swings turn less (0.29 against 0.40 rad/s asked 0.45)
+        and fall stepping back (1 fall in 30 s at −0.25 m/s, against none)."""
+        p = self.params
+        slow = p.extra.get("lift_slow")
+        if slow is None or p.step_length <= 0:
+            return p.lift
+        share = 1.0 if travel < 0 else min(max(travel / (2 * p.step_length), abs(turn) / FULL_LIFT_TURN), 1.0)
+        return slow + (p.lift - slow) * share
 
     def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False,
                   recover: bool = False) -> HipSegment:  # fmt: skip
@@ -284,7 +312,7 @@ class PatternGenerator:
         start_world = self.hip_state(t0)
         sx, sy, _ = _to_frame(start_world, frame)
         swing_rel = frame.relative(step.end)
-        profile = self.profile(swing_rel.x - frame.relative(step.start).x)
+        profile = self.profile(swing_rel.x - frame.relative(step.start).x, step.planned[2])
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         s = 1.0 if step.foot == "R" else -1.0  # +1: the left foot supports
         # How much wider than W the feet stand (signed toward the swing side) at the step's end.

@@ -306,7 +306,8 @@ class PreviewPattern(PatternGenerator):
         ``recover`` is the spline hip's and has no use here (the reference follows the moved landing)."""
         delay = self.rest_time if first else 0.0
         frame = step.support
-        profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x)
+        profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x,
+                               step.planned[2])
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         duration = delay + self.half_period + (self.settle if last else 0.0)
         current = TimedStep(step.foot, step.start, step.end, t0 + delay)
