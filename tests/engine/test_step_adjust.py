@@ -11,6 +11,7 @@ import pytest
 from gaitforge.engine import Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.footsteps import Pose2
 from gaitforge.engine.step_adjust import (
+    GAIN_BACK,
     CaptureError,
     CaptureStepper,
     PushDetector,
@@ -20,6 +21,9 @@ from gaitforge.engine.step_adjust import (
     capture_landing,
     level_correction,
     quick_segment,
+    reach_ground,
+    sole_pivot,
+    tilt_rotation,
 )
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
@@ -116,6 +120,79 @@ def test_settings_check_their_values_and_read_the_gait_file():
         StepAdjustSettings(gain=math.nan)
     s = StepAdjustSettings.from_extra({"step_threshold_x": 0.05, "step_gain": 0.7, "step_quick_level": 3})
     assert s.threshold[0] == 0.05 and s.gain == 0.7 and s.quick_level == 3.0
+    assert s.gain_back is None and s.reach_gain == 0.0 and s.cross_reach is None and not s.outward_only
+    s = StepAdjustSettings.from_extra({"step_gain_back": 0.5, "step_reach": 1, "step_reach_pitch": 0,
+                                       "step_cross_quick_level": 1, "step_cross_quick_time": 0.08,
+                                       "step_cross_reach": 0.02, "step_outward_only": 1})  # fmt: skip
+    assert (s.gain_back, s.reach_gain, s.reach_pitch, s.cross_quick_level, s.cross_quick_time, s.cross_reach,
+            s.outward_only) == (0.5, 1.0, False, 1.0, 0.08, 0.02, True)  # fmt: skip
+
+
+def test_a_backward_error_moves_the_landing_by_its_own_gain():
+    stepper = CaptureStepper(Z_C, LIMITS, StepAdjustSettings(gain=0.5, gain_back=GAIN_BACK))
+    support, landing = Pose2(0.0, -0.05, 0.0), Pose2(0.04, 0.05, 0.0)
+    for pitch, gain in ((0.2, 0.5), (-0.12, 0.5), (0.0, 0.5), (-0.2, 1.0), (0.12, 1.0)):
+        # pushed from behind (tipped forward: detected), the error then swings back within the same push (still
+        # 0.5); released, a push from the front (1.0), which its swing forward does not turn into one from behind
+        stepper.observe(pitch, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0), 0.0)
+        offset = stepper.target(0.0, 0.2, support, landing, "L")
+        assert offset == pytest.approx([gain * Z_C * math.sin(pitch), 0.0])  # horizon 0: Δ = gain·e
+    assert stepper.detector.pushes == 2
+
+
+def test_a_push_toward_the_stance_side_is_a_crossing_one():
+    stepper = CaptureStepper(Z_C, LIMITS, StepAdjustSettings(axes=(1.0, 1.0)))
+    stepper.observe(0.0, 0.2, None, (0.0, 0.0), 0.0)  # rolled to the right: e_y = −z_c·sin φ < 0, 5 cm
+    assert stepper.crossing("L") and not stepper.crossing("R")
+    stepper.observe(0.5, 0.2, None, (0.0, 0.0), 0.0)  # mostly forward (3 thresholds, 2 sideways): not sideways
+    assert not stepper.crossing("L")
+    stepper.observe(0.0, 0.05, None, (0.0, 0.0), 0.0)  # 1.2 cm sideways: inside the 2.5 cm threshold
+    assert not stepper.crossing("L")
+
+
+def test_a_crossing_push_lands_the_swing_soon_short_and_narrow():
+    settings = StepAdjustSettings(axes=(1.0, 1.0), gain=1.0, cross_quick_level=1.0, cross_quick_time=0.08,
+                                  cross_reach=0.02)  # fmt: skip
+    stepper = CaptureStepper(Z_C, LIMITS, settings)
+    stepper.observe(0.0, 0.15, None, (0.0, 0.0), 0.0)  # level ≈ 1.5: below the quick_level 2 of other pushes
+    support, landing = Pose2(0.0, -0.05, 0.0), Pose2(0.08, 0.05, 0.0)
+    assert stepper.quick_strike(1.0, 1.25, "L") == pytest.approx(max(1.08, (1.0 + 1.25 * 1.25) / 2.25))
+    assert stepper.quick_strike(1.0, 1.25, "R") is None and stepper.quick_strike(1.0, 1.25) is None
+    moved = np.array([landing.x, landing.y]) + stepper.target(1.0, 1.2, support, landing, "L")
+    assert moved == pytest.approx([0.02, -0.05 + LIMITS.min_width])
+    # the pushed side's foot (the right one, after the left has landed) steps wide as before
+    wide = stepper.target(1.0, 1.2, Pose2(0.0, 0.05, 0.0), Pose2(0.08, -0.05, 0.0), "R")
+    assert wide[1] < -0.03
+
+
+def test_outward_only_never_moves_a_landing_toward_the_stance_foot():
+    settings = StepAdjustSettings(axes=(1.0, 1.0), gain=1.0, outward_only=True)
+    stepper = CaptureStepper(Z_C, LIMITS, settings)
+    support, landing = Pose2(0.0, -0.05, 0.0), Pose2(0.08, 0.05, 0.0)
+    stepper.error = np.array([0.0, -0.03])
+    assert stepper.target(0.0, 0.2, support, landing, "L") == pytest.approx([0.0, 0.0])
+    stepper.error = np.array([0.0, 0.03])
+    assert stepper.target(0.0, 0.2, support, landing, "L") == pytest.approx([0.0, 0.03])
+
+
+def test_tilt_rotation_pivot_and_reach_ground():
+    rot = tilt_rotation(0.2, -0.1, 0.0)
+    assert rot @ rot.T == pytest.approx(np.eye(3), abs=1e-12)
+    up = rot @ np.array([0.0, 0.0, 1.0])
+    assert up[0] > 0 and up[1] > 0  # tipped forward (θ > 0) and to the left (φ < 0): e's directions
+    turned = tilt_rotation(0.2, 0.0, math.pi / 2)  # heading +y: tipped forward leans toward +y
+    assert (turned @ np.array([0.0, 0.0, 1.0]))[:2] == pytest.approx([0.0, math.sin(0.2)], abs=1e-12)
+    foot = ROBOT.leg_geometry().foot
+    pivot = sole_pivot((0.1, 0.05, foot.ankle_height), 0.0, foot, "L", -0.1, -0.2)  # back and left: heel, outside
+    assert pivot == pytest.approx([0.1 - foot.heel, 0.05 + foot.lateral_offset + foot.width / 2, 0.0])
+    pivot = sole_pivot((0.1, -0.05, 0.0), 0.0, foot, "R", 0.1, 0.2)  # forward and right: toe, outside
+    assert pivot == pytest.approx([0.1 + foot.toe, -0.05 - foot.lateral_offset - foot.width / 2, 0.0])
+    target = np.array([0.05, -0.05, foot.ankle_height])
+    planned = reach_ground(target, pivot, rot)
+    assert pivot + rot @ (planned - pivot) == pytest.approx(target, abs=1e-12)  # the tipped body puts it there
+    rolled = tilt_rotation(0.0, -0.13, 0.0)  # rolled left about the left sole's outer edge
+    left_edge = np.array([0.0, 0.1, 0.0])
+    assert reach_ground(target, left_edge, rolled)[2] < target[2] - 0.015  # the right foot planned lower
 
 
 def test_stepper_target_stays_in_the_limits_and_never_crosses():
@@ -229,3 +306,22 @@ def test_a_tipped_body_levels_the_swing_foot_only():
     names = ROBOT.leg_joint_names
     assert {names[i] for i in np.flatnonzero(diff > 1e-6)} == {"LAnklePitch"}
     assert diff.max() == pytest.approx(0.15, abs=1e-9)  # the tilt beyond the 0.05 rad dead band
+
+
+def test_a_tipped_body_plans_the_swing_foot_onto_the_floor():
+    # as above, with step_reach: the swing leg's other joints move too (its foot lower, toward the tilt), the
+    # stance leg's not at all
+    base = {**PARAMS.extra, "step_gain": 0.0, "step_quick_level": 1e9}
+    level = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, pitch=0.2, at=2.2,
+                  params=PARAMS.replace(extra=base))[1]  # fmt: skip
+    engine, reach = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, pitch=0.2, at=2.2,
+                          params=PARAMS.replace(extra={**base, "step_reach": 1.0}))  # fmt: skip
+    diff = np.abs(reach - level)[-1]
+    names = ROBOT.leg_joint_names
+    moved = {names[i] for i in np.flatnonzero(diff > 1e-4)}
+    assert moved and all(n.startswith("L") for n in moved) and "LKneePitch" in moved
+    assert engine.report.ik_failures == 0
+    unpushed = _walk(
+        (0.0, 0.0), step_adjust=True, seconds=2.5, params=PARAMS.replace(extra={**base, "step_reach": 1.0})
+    )
+    assert unpushed[1] == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)

@@ -73,11 +73,15 @@ REPLAN_TOLERANCE = 0.004
 GAIN = 0.5
 HORIZON = 0.0
 AXES = (1.0, 0.0)
+#: A gait's ``step_gain_back`` (Δ's gain for a push from the front): 1.0 on nao-omni.json in MuJoCo, where the
+#: stiff robot absorbs much of a push from behind but not of one from the front (docs/balance.md, 2026-12-24).
+GAIN_BACK = 1.0
 #: A push QUICK_LEVEL thresholds strong lands the swing QUICK_TIME s after it is seen (if that is earlier).
 QUICK_LEVEL = 2.0
 QUICK_TIME = 0.2
 #: ... but the swing's rest plays at most this many times faster than planned (the joints' speed grows as much).
 MAX_SPEEDUP = 2.5
+LEVEL_DEADBAND_DEFAULT = 0.05  # rad: see LEVEL_DEADBAND
 
 
 @dataclass(frozen=True)
@@ -100,6 +104,16 @@ class StepAdjustSettings:
     quick_level: float = QUICK_LEVEL  # a push this many thresholds strong lands the swing early (SwingWarp)
     quick_time: float = QUICK_TIME  # s from the decision to the quick step's heel strike
     max_speedup: float = MAX_SPEEDUP  # the quick step's largest φ′ (SwingWarp), > 1
+    reach_gain: float = 0.0  # the swing foot planned onto the floor of a tipped body (reach_ground), 0: off
+    reach_deadband: float = LEVEL_DEADBAND_DEFAULT  # ... for the tilt beyond this (rad)
+    reach_pitch: bool = True  # ... pitch and roll, or (False) the roll alone
+    gain_back: float | None = None  # ``gain`` for a push from the front (its error backwards as it is
+    # detected, heading frame), None: ``gain``
+    outward_only: bool = False  # a landing never moves sideways toward the stance foot
+    cross_quick_level: float | None = None  # pushed toward the stance foot's side: quick steps from this level
+    cross_quick_time: float | None = None  # ... landing this soon (s), None: ``quick_time``
+    cross_reach: float | None = None  # ... and no farther ahead of the stance ankle than this (m), as narrow as
+    # the limits allow: the shortest safe step, so that the next one, by the pushed side's foot, comes soon
 
     def __post_init__(self) -> None:
         values = (*self.threshold, self.release, self.min_time_left, self.replan_tolerance, self.gain)
@@ -125,7 +139,19 @@ class StepAdjustSettings:
                    level_gain=float(extra.get("step_level_gain", 1.0)),
                    level_deadband=float(extra.get("step_level_deadband", 0.05)),
                    quick_level=float(extra.get("step_quick_level", QUICK_LEVEL)),
-                   quick_time=float(extra.get("step_quick_time", QUICK_TIME)))
+                   quick_time=float(extra.get("step_quick_time", QUICK_TIME)),
+                   reach_gain=float(extra.get("step_reach", 0.0)),
+                   reach_deadband=float(extra.get("step_reach_deadband", LEVEL_DEADBAND_DEFAULT)),
+                   reach_pitch=bool(extra.get("step_reach_pitch", 1)),
+                   gain_back=_optional(extra, "step_gain_back"),
+                   outward_only=bool(extra.get("step_outward_only", 0)),
+                   cross_quick_level=_optional(extra, "step_cross_quick_level"),
+                   cross_quick_time=_optional(extra, "step_cross_quick_time"),
+                   cross_reach=_optional(extra, "step_cross_reach"))
+
+
+def _optional(extra: dict, key: str) -> float | None:
+    return None if extra.get(key) is None else float(extra[key])
 
 
 def _rotate(v: np.ndarray, yaw: float) -> np.ndarray:
@@ -258,24 +284,44 @@ class CaptureStepper:
         self.owner: object | None = None  # the swing the shift belongs to
         self.replans = 0
         self.level = 0.0
+        self.backward = False  # the push now on came from the front: its error pointed backwards when detected
+        self.heading_error = np.zeros(2)  # the last error, heading frame, before the axes' weights
 
     def observe(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float) -> bool:
         """This cycle's error (kept in :attr:`error`, engine frame); whether a push is on."""
         e = self.estimate.heading_frame(pitch, roll, velocity, planned_velocity, planned_yaw)
         self.error = self.estimate.world(e * np.asarray(self.settings.axes), planned_yaw)
+        self.heading_error = e
         self.level = self.detector.level(e)
-        return self.detector.update(e)
+        was = self.detector.active
+        on = self.detector.update(e)
+        if on and not was:  # the push's direction is its error's as it is detected, for as long as it lasts
+            self.backward = bool(e[0] < 0.0)
+        return on
 
-    def quick_strike(self, now: float, t_strike: float) -> float | None:
+    def crossing(self, foot: str) -> bool:
+        """Whether the push drives the body toward the stance foot's side (away from the swing ``foot``), its
+        sideways error beyond the sideways threshold and, in units of the thresholds, beyond the forward one: a
+        capture step there would cross the legs."""
+        side = 1.0 if foot == "L" else -1.0
+        tx, ty = self.settings.threshold
+        ex, ey = float(self.heading_error[0]) / tx, float(self.heading_error[1]) / ty
+        return side * ey < -max(1.0, abs(ex))
+
+    def quick_strike(self, now: float, t_strike: float, foot: str | None = None) -> float | None:
         """The earlier heel strike of a quick step when the push is at least ``quick_level`` thresholds strong:
         ``quick_time`` from now, but no earlier than the swing's top speed-up allows (φ′ ≤ 1 + 1.875·δ/D ≤
         ``max_speedup``, :class:`SwingWarp`: t_new ≥ (now + c·t_strike)/(1 + c), c = 1.875/(max_speedup − 1)),
         and only when that is earlier than ``t_strike`` by 30 ms; else None."""
         s = self.settings
-        if self.level < s.quick_level:
+        level, soon = s.quick_level, s.quick_time
+        if s.cross_quick_level is not None and foot is not None and self.crossing(foot):
+            level = s.cross_quick_level
+            soon = s.cross_quick_time if s.cross_quick_time is not None else soon
+        if self.level < level:
             return None
         c = 1.875 / max(s.max_speedup - 1.0, 1e-9)
-        t_new = max(now + s.quick_time, (now + c * t_strike) / (1.0 + c))
+        t_new = max(now + soon, (now + c * t_strike) / (1.0 + c))
         return t_new if t_new < t_strike - 0.03 else None
 
     def target(self, now: float, t_strike: float, support, landing, foot: str) -> np.ndarray:
@@ -283,9 +329,17 @@ class CaptureStepper:
 
         ``support`` / ``landing``: the stance foot's and the planned landing's :class:`Pose2`."""
         t_left = min(t_strike - now, self.settings.horizon)
-        want = capture_landing(self.error, t_left, self.estimate.omega, self.settings.gain)
+        s = self.settings
+        gain = s.gain_back if s.gain_back is not None and self.backward else s.gain
+        want = capture_landing(self.error, t_left, self.estimate.omega, gain)
         local = support.relative(Pose2(landing.x + want[0], landing.y + want[1], support.yaw))
-        x, y = self.limits.clamp((0.0, 0.0), (local.x, local.y), foot)
+        x, y = local.x, local.y
+        if s.cross_reach is not None and self.crossing(foot):
+            x, y = min(x, s.cross_reach), 0.0  # the clamp below makes it the narrowest step
+        elif s.outward_only:
+            planned = support.relative(landing).y
+            y = max(y, planned) if foot == "L" else min(y, planned)
+        x, y = self.limits.clamp((0.0, 0.0), (x, y), foot)
         moved = support.compose(Pose2(x, y, 0.0))
         return np.array([moved.x - landing.x, moved.y - landing.y])
 
@@ -363,3 +417,36 @@ def quick_segment(segment, now: float, t_end: float):
         stop = [float(spline(end, nu)) for nu in range(3)]
         tracks.append(c2_spline([0.0, duration], [start[0], stop[0]], (start[1], stop[1]), (start[2], stop[2])))
     return HipSegment(now, duration, segment.frame, tracks[0], tracks[1], segment.yaw)
+
+
+def tilt_rotation(pitch: float, roll: float, yaw: float) -> np.ndarray:
+    """The body's tilt in the engine's frame: R = R_z(ψ)·R_y(θ)·R_x(φ)·R_z(−ψ) (ψ the planned heading; θ, φ the
+    torso's pitch and roll, the convention of :class:`CaptureError`: θ > 0 tips it forward, φ > 0 to its right)."""
+    cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+    tilt = np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+    c, s = math.cos(yaw), math.sin(yaw)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return turn @ tilt @ turn.T
+
+
+def sole_pivot(ankle, yaw: float, foot, side: str, pitch: float, roll: float) -> np.ndarray:
+    """The point on the floor (z = 0) that a body tipped by (``pitch``, ``roll``) turns about: the corner of the
+    stance sole (``foot``: a :class:`~gaitforge.robot.schema.Foot`, ``side`` "L" or "R", its ankle at ``ankle``
+    with heading ``yaw``) toward the tilt, the toe when tipped forward (θ > 0) else the heel, its outer or
+    inner edge by the roll's sign (φ < 0 tips the body to its left, +y)."""
+    out = foot.lateral_offset if side == "L" else -foot.lateral_offset
+    x = foot.toe if pitch > 0 else -foot.heel
+    y = out + (foot.width / 2 if roll < 0 else -foot.width / 2)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([ankle[0] + c * x - s * y, ankle[1] + s * x + c * y, 0.0])
+
+
+def reach_ground(target, pivot: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """Where to plan a swing foot's ankle on a body tipped rigidly by ``rotation`` about ``pivot`` so that it
+    reaches ``target`` (engine frame) all the same: the tipped body puts a planned point q at c + R(q − c), so
+    the plan asks q′ = c + Rᵀ(target − c).
+
+    Pushed sideways toward its stance foot, a Nao rolls about that sole's outer edge; the swing foot, planned on
+    an upright body, then hangs centimetres above the floor (measured: 2.3 cm at 0.13 rad) and never takes the
+    weight, so the stance foot can never lift for the capture step. Planned here, it lands."""
+    return pivot + rotation.T @ (np.asarray(target, dtype=float) - pivot)

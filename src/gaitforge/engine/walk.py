@@ -370,7 +370,7 @@ class WalkEngine:
         if swing is None or contact != "S":  # only a foot in the air moves (a toe on the floor would drag)
             return False
         planned, t_strike = swing.step.end, swing.t0 + swing.profile.timing.heel_strike
-        quick = stepper.quick_strike(self.time, t_strike) if swing.warp is None else None
+        quick = stepper.quick_strike(self.time, t_strike, step.foot) if swing.warp is None else None
         if quick is not None:  # land early: the swing's rest played faster, the step's hip ends then too
             from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415
 
@@ -400,13 +400,21 @@ class WalkEngine:
         """Offsets (n_leg_joints,) that land a swing foot flat on a tipped body
         (:func:`~gaitforge.engine.step_adjust.level_correction`): each ankle turns back by the torso's tilt
         beyond its dead band, weighted by how unloaded its foot is (measured, else planned), so the
-        correction fades in as a foot lifts and out as it takes the weight."""
+        correction fades in as a foot lifts and out as it takes the weight; where the gait asks for it
+        (``step_reach``), the foot is also planned onto the floor of the tipped body (:meth:`_reach_ground`)."""
         from gaitforge.engine.step_adjust import level_correction  # noqa: PLC0415
 
         st, settings = self.stabiliser, self._stepper.settings
         pitch, roll = (settings.level_gain * level_correction(v, settings.level_deadband) for v in (st.pitch, st.roll))
+        reach = (0.0, 0.0)
+        if settings.reach_gain > 0.0:
+            gain, band = settings.reach_gain, settings.reach_deadband
+            reach = (
+                gain * level_correction(st.pitch, band) if settings.reach_pitch else 0.0,
+                gain * level_correction(st.roll, band),
+            )
         out = np.zeros(len(self.names))
-        if pitch == 0.0 and roll == 0.0:
+        if pitch == 0.0 and roll == 0.0 and reach == (0.0, 0.0):
             return out
         force = sensors.foot_force
         loads = np.array([max(0.0, float(f)) for f in force] if force is not None else planned_load)
@@ -415,6 +423,42 @@ class WalkEngine:
         free = 1.0 - loads / loads.sum()
         for target, tilt in (("ankle_pitch", pitch), ("ankle_roll", roll)):
             out[st.index[target]] -= st.sign[target] * free * tilt
+        if reach != (0.0, 0.0):
+            out += self._reach_ground(*reach, free)
+        return out
+
+    def _reach_ground(self, pitch: float, roll: float, free: np.ndarray) -> np.ndarray:
+        """Offsets (n_leg_joints,) that plan the less loaded foot's ankle where the body, tipped by (``pitch``,
+        ``roll``) about the loaded sole's edge, puts it on its planned place
+        (:func:`~gaitforge.engine.step_adjust.reach_ground`): the leg's IK solved for that point and for the
+        planned one, the difference weighted by how unloaded the foot is (``free``, per foot)."""
+        from gaitforge.engine.step_adjust import reach_ground, sole_pivot, tilt_rotation  # noqa: PLC0415
+
+        frame = self.frame
+        swing = "L" if free[0] > free[1] else "R"
+        stance_ankle, stance_yaw = (
+            (frame.rankle[0], frame.ryaw[0]) if swing == "L" else (frame.lankle[0], frame.lyaw[0])
+        )
+        pivot = sole_pivot(stance_ankle, float(stance_yaw), self.robot.leg_geometry().foot,
+                           "R" if swing == "L" else "L", pitch, roll)  # fmt: skip
+        rotation = tilt_rotation(pitch, roll, float(frame.hip_yaw[0]))
+        both = PatternFrame.concat([frame, frame])
+        ankles = both.lankle if swing == "L" else both.rankle
+        ankles[1] = reach_ground(ankles[1], pivot, rotation)
+        ik = self.ik
+        counts = (getattr(ik, "clipped", 0), getattr(ik, "pulled_in", 0))
+        try:
+            solved = ik.solve(both)
+        except GaitforgeError:
+            return np.zeros(len(self.names))
+        finally:
+            if hasattr(ik, "clipped"):
+                ik.clipped, ik.pulled_in = counts
+        n_left = len(self.robot.legs["left"])
+        delta = solved[1] - solved[0]
+        keep = slice(0, n_left) if swing == "L" else slice(n_left, len(self.names))
+        out = np.zeros(len(self.names))
+        out[keep] = delta[keep] * free[0 if swing == "L" else 1]
         return out
 
     # -- sampling ------------------------------------------------------------------------
