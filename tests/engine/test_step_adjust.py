@@ -14,6 +14,7 @@ from gaitforge.engine.step_adjust import (
     GAIN_BACK,
     CaptureError,
     CaptureStepper,
+    Crouch,
     PushDetector,
     StepAdjustSettings,
     SwingShift,
@@ -126,6 +127,24 @@ def test_settings_check_their_values_and_read_the_gait_file():
                                        "step_cross_reach": 0.02, "step_outward_only": 1})  # fmt: skip
     assert (s.gain_back, s.reach_gain, s.reach_pitch, s.cross_quick_level, s.cross_quick_time, s.cross_reach,
             s.outward_only) == (0.5, 1.0, False, 1.0, 0.08, 0.02, True)  # fmt: skip
+    s = StepAdjustSettings.from_extra({"step_crouch": 0.02, "step_crouch_down": 0.1, "step_max_speedup": 4})
+    assert (s.crouch, s.crouch_down, s.crouch_up, s.max_speedup) == (0.02, 0.1, 0.6, 4.0)
+
+
+def test_crouch_lowers_and_raises_the_hip_smoothly():
+    crouch = Crouch(0.03, 0.15, 0.6)
+    assert crouch(np.array([0.0, 1.0])) == pytest.approx([0.0, 0.0])  # nothing before a push
+    assert crouch.update(1.0, True) and not crouch.update(1.05, True)  # a re-plan only when the push comes or goes
+    assert crouch(np.array([1.0, 1.15, 2.0])) == pytest.approx([0.0, 0.03, 0.03])
+    t = np.linspace(1.0, 1.8, 801)
+    before = crouch(t)
+    assert crouch.update(1.1, False)  # over before the hip was down: raised from where it is, at its rate
+    drop = np.where(t < 1.1, before, crouch(t))  # each plan from its start on
+    assert drop[-1] == pytest.approx(0.0, abs=1e-12) and drop.max() < 0.035  # a few mm on while it turns
+    rate = np.diff(drop) / np.diff(t)
+    assert np.abs(np.diff(rate)).max() < 0.01  # no jump in the rate at the re-plan (C²: SwingShift's quintic)
+    with pytest.raises(GaitforgeError, match="crouch"):
+        Crouch(-0.01, 0.1, 0.1)
 
 
 def test_a_backward_error_moves_the_landing_by_its_own_gain():
@@ -325,3 +344,16 @@ def test_a_tipped_body_plans_the_swing_foot_onto_the_floor():
         (0.0, 0.0), step_adjust=True, seconds=2.5, params=PARAMS.replace(extra={**base, "step_reach": 1.0})
     )
     assert unpushed[1] == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)
+
+
+def test_a_push_lowers_the_hip_and_unpushed_it_stays():
+    params = PARAMS.replace(extra={**PARAMS.extra, "step_crouch": 0.02})
+    engine, angles = _walk((0.3, 0.0), step_adjust=True, at=2.05, seconds=2.6, params=params)
+    assert engine.frame.hip[0, 2] == pytest.approx(PARAMS.hip_height - 0.02, abs=1e-9)
+    plain = _walk((0.3, 0.0), step_adjust=True, at=2.05, seconds=2.6)[1]
+    names = ROBOT.leg_joint_names
+    knees = [names.index(n) for n in ("LKneePitch", "RKneePitch")]
+    assert (angles[-1, knees] > plain[-1, knees] + 0.02).all()  # both knees bent further
+    assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # no step in the joints' rates
+    unpushed = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, params=params)[1]
+    assert unpushed == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)

@@ -107,6 +107,9 @@ class StepAdjustSettings:
     reach_gain: float = 0.0  # the swing foot planned onto the floor of a tipped body (reach_ground), 0: off
     reach_deadband: float = LEVEL_DEADBAND_DEFAULT  # ... for the tilt beyond this (rad)
     reach_pitch: bool = True  # ... pitch and roll, or (False) the roll alone
+    crouch: float = 0.0  # the hip lowered by this much (m) while a push is on (Crouch), 0: off
+    crouch_down: float = 0.15  # s to lower it
+    crouch_up: float = 0.6  # s to raise it again once the push is over
     gain_back: float | None = None  # ``gain`` for a push from the front (its error backwards as it is
     # detected, heading frame), None: ``gain``
     outward_only: bool = False  # a landing never moves sideways toward the stance foot
@@ -140,10 +143,14 @@ class StepAdjustSettings:
                    level_deadband=float(extra.get("step_level_deadband", 0.05)),
                    quick_level=float(extra.get("step_quick_level", QUICK_LEVEL)),
                    quick_time=float(extra.get("step_quick_time", QUICK_TIME)),
+                   max_speedup=float(extra.get("step_max_speedup", MAX_SPEEDUP)),
                    reach_gain=float(extra.get("step_reach", 0.0)),
                    reach_deadband=float(extra.get("step_reach_deadband", LEVEL_DEADBAND_DEFAULT)),
                    reach_pitch=bool(extra.get("step_reach_pitch", 1)),
                    gain_back=_optional(extra, "step_gain_back"),
+                   crouch=float(extra.get("step_crouch", 0.0)),
+                   crouch_down=float(extra.get("step_crouch_down", 0.15)),
+                   crouch_up=float(extra.get("step_crouch_up", 0.6)),
                    outward_only=bool(extra.get("step_outward_only", 0)),
                    cross_quick_level=_optional(extra, "step_cross_quick_level"),
                    cross_quick_time=_optional(extra, "step_cross_quick_time"),
@@ -450,3 +457,37 @@ def reach_ground(target, pivot: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     an upright body, then hangs centimetres above the floor (measured: 2.3 cm at 0.13 rad) and never takes the
     weight, so the stance foot can never lift for the capture step. Planned here, it lands."""
     return pivot + rotation.T @ (np.asarray(target, dtype=float) - pivot)
+
+
+class Crouch:
+    """The hip lowered by ``depth`` (m) over ``down`` s when a push is detected, raised again over ``up`` s once it
+    is over: a :class:`SwingShift` (its first axis) from the drop's current state each time, so the hip's height
+    stays C² (a push over while the hip is still going down: it goes on a few mm before it rises). A lower hip
+    gives the legs more reach for the capture steps (Koolen et al. 2012: the capture region grows with the
+    step's reach), at a faster pendulum (ω = √(g/z))."""
+
+    def __init__(self, depth: float, down: float, up: float) -> None:
+        if not (math.isfinite(depth) and depth >= 0 and down > 0 and up > 0):
+            raise GaitforgeError(f"step adjustment: a crouch needs depth >= 0 and positive times, got {depth}, "
+                                 f"{down}, {up}")  # fmt: skip
+        self.depth, self.down, self.up = float(depth), float(down), float(up)
+        self.reset()
+
+    def reset(self) -> None:
+        self.low = False
+        self.shift: SwingShift | None = None
+
+    def update(self, now: float, pushed: bool) -> bool:
+        """Lower or raise the hip from ``now`` as the push comes or goes; True when the drop was re-planned."""
+        if pushed == self.low:
+            return False
+        self.low = pushed
+        start = self.shift.state(now) if self.shift is not None else (np.zeros(2), np.zeros(2), np.zeros(2))
+        duration = self.down if pushed else self.up
+        self.shift = SwingShift(now, now + duration, start, np.array([self.depth if pushed else 0.0, 0.0]))
+        return True
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """The drop (m, ≥ 0 down) at times ``t``."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        return np.zeros(t.shape) if self.shift is None else self.shift(t)[:, 0]

@@ -119,6 +119,7 @@ class WalkEngine:
         # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
         self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
         self._stepper = self._capture_stepper() if self.step_adjust else None
+        self._crouch = self._stepper_crouch()
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
         self._holds_seen = -1  # the guard's hold count the report last copied
@@ -154,6 +155,8 @@ class WalkEngine:
         self._landing_moved = False  # the step now landing was moved in flight: the next hip recovers
         if self._stepper is not None:
             self._stepper.reset()
+        if self._crouch is not None:
+            self._crouch.reset()
         self._last_angles: np.ndarray | None = None
 
     @property
@@ -349,6 +352,15 @@ class WalkEngine:
         limits = StepLimits.for_robot(self.robot, self.params)
         return CaptureStepper(self.params.hip_height, limits, StepAdjustSettings.from_extra(self.params.extra))
 
+    def _stepper_crouch(self):
+        """The hip's drop while pushed (:class:`~gaitforge.engine.step_adjust.Crouch`), where the gait asks."""
+        settings = self._stepper.settings if self._stepper is not None else None
+        if settings is None or settings.crouch <= 0.0:
+            return None
+        from gaitforge.engine.step_adjust import Crouch  # noqa: PLC0415
+
+        return Crouch(settings.crouch, settings.crouch_down, settings.crouch_up)
+
     def _adjust_swing(self, frame: PatternFrame, sensors: Sensors, dt: float) -> bool:
         """Capture-point stepping (:mod:`~gaitforge.engine.step_adjust`): the capture point's error from the
         attitude and the velocity every cycle; while a push is on and the step's swing foot is in the air,
@@ -362,6 +374,11 @@ class WalkEngine:
         pushed = stepper.observe(self.stabiliser.pitch, self.stabiliser.roll, sensors.velocity, (hip - last) / dt,
                                  float(frame.hip_yaw[0]))  # fmt: skip
         self.report.pushes_detected = stepper.detector.pushes
+        crouched = self._crouch is not None and self._crouch.update(self.time, pushed)
+        return self._move_swing(stepper, pushed, frame) or crouched
+
+    def _move_swing(self, stepper, pushed: bool, frame: PatternFrame) -> bool:
+        """:meth:`_adjust_swing`'s swing: moved, or landed early, while a push is on."""
         if not pushed or self.stopping or not self.step_log:
             return False
         t0, step = self.step_log[-1]
@@ -485,6 +502,8 @@ class WalkEngine:
         n = min(n, 1000)
         times = self.time + dt * np.arange(-1, n + 1)
         frame = self.pattern.evaluate(times)
+        if self._crouch is not None and self._crouch.shift is not None:
+            frame.hip[:, 2] -= self._crouch(times)
         try:
             if isinstance(self.ik, NewtonLegIK):  # its warm start follows the step's phase
                 angles = self.ik.solve(frame, start=self.pattern.segment.t0)
