@@ -25,6 +25,7 @@ from gaitforge.plan import default_params, load_gait
 from gaitforge.plan.params import params_from_dict
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send
+from gaitforge.rcss.program import planned_program
 from gaitforge.robot import load_robot
 
 LEGS = [f"{side}lj{i}" for side in "lr" for i in range(1, 7)]
@@ -110,7 +111,7 @@ def test_contradicting_options_are_refused_before_connecting(argv: list[str], me
 def test_the_planned_program_is_one_row_a_cycle_with_its_swings() -> None:
     robot = load_robot("nao-simspark")
     params = default_params(robot, dt=CYCLE_S, steps=8)
-    program = job.walk_program(robot, params, "analytic")
+    program = planned_program(robot, params, lambda traj: job._leg_angles(robot, traj, "analytic"))
     assert program.names == tuple(robot.leg_joint_names) and program.dt == CYCLE_S
     assert program.velocities == pytest.approx(np.gradient(program.angles, CYCLE_S, axis=0))
     assert len(program.swing_ends) == 8 and "analytic IK" in program.label  # one planned swing per step

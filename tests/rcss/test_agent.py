@@ -19,7 +19,7 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.rcss.agent import Agent, travel_angle
 from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.servermap import JointMap
 from gaitforge.robot.schema import ServerJoint, ServerMap
 
@@ -41,10 +41,10 @@ def spark_map() -> JointMap:
     return JointMap.from_server_map(ServerMap("rcssserver3d", "0", joints), NAMES)
 
 
-def program(n: int = 50) -> WalkProgram:
+def program(n: int = 50) -> CycleProgram:
     t = np.arange(n) * CYCLE_S
     angles = 0.3 + 0.1 * np.sin(2 * np.pi * t[:, None] / (n * CYCLE_S) + np.arange(12))
-    return WalkProgram(
+    return CycleProgram(
         names=NAMES,
         angles=angles,
         velocities=np.gradient(angles, CYCLE_S, axis=0),
@@ -323,7 +323,7 @@ def test_the_summary_leads_with_the_table_row() -> None:
 
 def test_a_program_the_map_cannot_drive_is_rejected() -> None:
     with pytest.raises(GaitforgeError, match="has no joints"):
-        Agent(config(), WalkProgram(names=("nope",), angles=np.zeros((2, 1)), velocities=np.zeros((2, 1))), mj_map())
+        Agent(config(), CycleProgram(names=("nope",), angles=np.zeros((2, 1)), velocities=np.zeros((2, 1))), mj_map())
 
 
 def _beams(replies: list[str]) -> list[tuple[float, float, float]]:

@@ -18,7 +18,7 @@ from gaitforge.rcss.motion import (
     to_robot_frame,
 )
 from gaitforge.rcss.perception import FRP, Perception
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.robot import load_robot
 
 
@@ -42,7 +42,7 @@ def test_sensors_of_a_perception() -> None:
 
 def test_a_program_is_played_row_by_row_and_loops() -> None:
     angles = np.arange(6.0).reshape(3, 2)
-    program = WalkProgram(names=("a", "b"), angles=angles, velocities=-angles, swing_ends=(2,), step_length=0.04,
+    program = CycleProgram(names=("a", "b"), angles=angles, velocities=-angles, swing_ends=(2,), step_length=0.04,
                           hold={"arm": 1.0}, label="three rows")  # fmt: skip
     motion = ProgramMotion(program)
     assert motion.names == ("a", "b") and motion.hold == {"arm": 1.0} and motion.label == "three rows"

@@ -7,12 +7,12 @@ import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.program import WalkProgram, resample
+from gaitforge.rcss.program import CycleProgram, resample
 
 
 def test_a_program_is_float_rows_one_cycle_apart() -> None:
     angles = [[0, 1], [2, 3], [4, 5]]  # integers and lists are accepted and stored as float arrays
-    program = WalkProgram(names=("a", "b"), angles=angles, velocities=np.zeros((3, 2)))
+    program = CycleProgram(names=("a", "b"), angles=angles, velocities=np.zeros((3, 2)))
     assert isinstance(program.angles, np.ndarray) and program.angles.dtype == float
     assert len(program) == 3 and program.duration == pytest.approx(3 * CYCLE_S)
 
@@ -30,7 +30,7 @@ def test_a_program_is_float_rows_one_cycle_apart() -> None:
 )
 def test_bad_programs_are_one_line_errors(angles, velocities, dt: float, message: str) -> None:
     with pytest.raises(GaitforgeError, match=message):
-        WalkProgram(names=("a",), angles=angles, velocities=velocities, dt=dt)
+        CycleProgram(names=("a",), angles=angles, velocities=velocities, dt=dt)
 
 
 def test_resample_to_the_cycle() -> None:

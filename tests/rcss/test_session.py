@@ -15,7 +15,7 @@ from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.errors import ServerUnavailable
 from gaitforge.rcss.fakeserver import Close, Expect, FakeServer, Send, SendRaw, Sleep, bad_length_header, raw_frame
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.servermap import JointMap
 from gaitforge.rcss.session import run_agent
 from gaitforge.robot.schema import ServerJoint, ServerMap
@@ -35,10 +35,10 @@ def spark_map() -> JointMap:
     return JointMap.from_server_map(ServerMap("rcssserver3d", "0", joints), NAMES)
 
 
-def program(n: int = 50) -> WalkProgram:
+def program(n: int = 50) -> CycleProgram:
     t = np.arange(n) * CYCLE_S
     angles = 0.3 + 0.1 * np.sin(2 * np.pi * t[:, None] / (n * CYCLE_S) + np.arange(12))
-    return WalkProgram(names=NAMES, angles=angles, velocities=np.gradient(angles, CYCLE_S, axis=0),
+    return CycleProgram(names=NAMES, angles=angles, velocities=np.gradient(angles, CYCLE_S, axis=0),
                        swing_ends=(10, 35), step_length=0.05, label="test program")  # fmt: skip
 
 
@@ -59,7 +59,7 @@ def spark_msg(t: float) -> str:
     return f"(time (now {t:.2f}))(GS (sl 0) (sr 0) (t 0.00) (pm BeforeKickOff))(ACC (n torso) (a 0 0 9.81)){joints}"
 
 
-def run(server: FakeServer, cfg: AgentConfig, prog: WalkProgram | None = None, joint_map: JointMap | None = None):
+def run(server: FakeServer, cfg: AgentConfig, prog: CycleProgram | None = None, joint_map: JointMap | None = None):
     cfg = AgentConfig(**{**cfg.__dict__, "port": server.port})
     return run_agent(cfg, prog or program(), joint_map or (mj_map() if cfg.server == "rcssservermj" else spark_map()))
 

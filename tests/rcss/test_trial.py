@@ -10,7 +10,7 @@ import pytest
 
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.trial import linear_program, server_trial
 from gaitforge.robot import load_robot
 
@@ -25,7 +25,7 @@ def test_the_straight_line_baseline_is_a_program_within_the_joint_ranges(nao) ->
     robot, params = nao
     duration = 4.0
     program = linear_program(robot, params, duration)
-    assert isinstance(program, WalkProgram) and program.names == tuple(robot.leg_joint_names)
+    assert isinstance(program, CycleProgram) and program.names == tuple(robot.leg_joint_names)
     assert program.label == "straight-line baseline (fixed program)" and program.hold == robot.rest_pose
     lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
     highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])

@@ -37,66 +37,17 @@ from gaitforge.jobs.options import add_command_options, add_plan_options, comman
 from gaitforge.plan import GaitParams, load_gait, save_gait
 from gaitforge.rcss.config import LAUNCHED_BEAM_JITTER, AgentConfig, beam_fields
 from gaitforge.rcss.cycle import CYCLE_S
-from gaitforge.rcss.program import WalkProgram, resample
+from gaitforge.rcss.program import planned_program
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVER3D, RCSSSERVERMJ, SERVERS, JointMap, server_map
 from gaitforge.results import format_summary, prepare_out_dir, write_summary
 from gaitforge.robot.schema import Robot
-from gaitforge.sim.numeric_ik import walk_angles
 
 SUMMARY_KEYS = ["time_s", "steps", "falls", "distance_m", "speed_mps", "complete", "server", "cycles"]
 
 DEFAULT_ROBOT = {RCSSSERVERMJ: "K1", RCSSSERVER3D: "nao-simspark"}
 DEFAULT_PORT = {RCSSSERVERMJ: 60000, RCSSSERVER3D: 3100}
 MAX_AUTO_STEPS = 1000
-
-
-
-# --- the program: planner + IK ----------------------------------------------------------------
-
-
-def leg_angles(robot: Robot, traj: Any, method: str = "auto") -> tuple[np.ndarray, str]:
-    """The 12 leg angles of a Cartesian trajectory and the IK used.
-
-    :func:`gaitforge.sim.numeric_ik.walk_angles`: closed form where the legs
-    fit it, numerical otherwise (``method``: auto, analytic, numeric).
-    """
-    result = walk_angles(robot, traj, method)
-    return result.angles, result.method
-
-
-def walk_program(robot: Robot, params: GaitParams, ik: str = "auto") -> WalkProgram:
-    """The planned walk as a :class:`WalkProgram`: one row of leg angles per 20 ms cycle.
-
-    Velocities are central differences of the angles; a step is counted
-    where a planned swing ends (a foot's contact code leaves ``S``).
-    """
-    from gaitforge.plan import plan_walk  # noqa: PLC0415 - the planner's SciPy splines only for --player program
-
-    plan = plan_walk(robot, params)
-    traj = plan.sample()
-    angles, method = leg_angles(robot, traj, ik)
-    t = np.asarray(traj.t, dtype=float)
-    swing_ends: list[int] = []
-    for contact in (traj.lcontact, traj.rcontact):
-        swinging = np.asarray(contact) == "S"
-        swing_ends += [int(i) for i in np.flatnonzero(swinging[:-1] & ~swinging[1:]) + 1]
-    if abs(params.dt - CYCLE_S) > 1e-12:
-        scale = params.dt / CYCLE_S
-        swing_ends = [int(round(i * scale)) for i in swing_ends]
-        angles = resample(t, angles)
-    velocities = np.gradient(angles, CYCLE_S, axis=0) if len(angles) > 1 else np.zeros_like(angles)
-    hold = dict(robot.rest_pose)
-    label = f"planned gait: {params.steps} steps of {params.step_length:.3f} m, T = {params.period:.3f} s, {method} IK"
-    return WalkProgram(
-        names=tuple(robot.leg_joint_names),
-        angles=angles,
-        velocities=velocities,
-        swing_ends=tuple(sorted(swing_ends)),
-        step_length=params.step_length,
-        hold=hold,
-        label=label,
-    )
 
 
 def auto_steps(params: GaitParams, duration_s: float) -> int:
@@ -209,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.walk_command or args.waypoints:
             raise GaitforgeError("--command and --waypoints drive the walk engine: leave out --player program")
-        program = walk_program(robot, params, args.ik)
+        program = planned_program(robot, params, lambda traj: _leg_angles(robot, traj, args.ik))
     joint_map = JointMap.from_server_map(server_map(robot, config.server), program.names)
     out = prepare_out_dir(args.out)
     save_gait(out / "gait.json", robot, params)
@@ -233,6 +184,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"gaitforge agent: error: {result.reason}; partial results in {out / 'summary.json'}", file=sys.stderr)
         return 1
     return 0
+
+
+def _leg_angles(robot: Robot, traj: Any, ik: str) -> tuple[np.ndarray, str]:
+    """``--player program``'s legs: :func:`~gaitforge.sim.numeric_ik.walk_angles` (the closed form where the
+    legs fit it, numerical otherwise), imported here since the agent itself must not need MuJoCo."""
+    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
+
+    solved = walk_angles(robot, traj, ik)
+    return solved.angles, solved.method
 
 
 def _engine_summary(program: Any) -> dict[str, Any]:

@@ -1,7 +1,7 @@
 """A walking agent for the RoboCup 3D servers: rcssservermj (MuJoCo; K1, T1) and rcssserver3d (SimSpark; Nao).
 
 The agent plays a :class:`~gaitforge.rcss.motion.Motion` (the walk engine, or
-a fixed :class:`~gaitforge.rcss.program.WalkProgram`: joint targets for every
+a fixed :class:`~gaitforge.rcss.program.CycleProgram`: joint targets for every
 20 ms cycle) on the server and measures the walk the way Table 5-2 of the thesis does:
 time, steps, falls, distance and speed.
 
@@ -102,7 +102,7 @@ from gaitforge.rcss.errors import ProtocolError
 from gaitforge.rcss.falls import FallDetector
 from gaitforge.rcss.motion import Motion, ProgramMotion, sensors_from
 from gaitforge.rcss.perception import Perception, parse_perception
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVERMJ, JointMap
 from gaitforge.rcss.sexpr import number
@@ -127,9 +127,9 @@ class Agent:
     >>> reply = agent.on_message(text)                 # every cycle; None once the run is over
     """
 
-    def __init__(self, config: AgentConfig, program: WalkProgram | Motion, joint_map: JointMap) -> None:
+    def __init__(self, config: AgentConfig, program: CycleProgram | Motion, joint_map: JointMap) -> None:
         self.config = config
-        self.program = program if not isinstance(program, WalkProgram) else ProgramMotion(program)
+        self.program = program if not isinstance(program, CycleProgram) else ProgramMotion(program)
         self.map = joint_map
         self.mj = config.server == RCSSSERVERMJ
         self.result = AgentResult(server=config.server, robot=config.robot_type, program=program.label)

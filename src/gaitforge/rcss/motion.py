@@ -1,6 +1,6 @@
 """What the agent plays each cycle: the :class:`Motion` protocol and its two players.
 
-:class:`ProgramMotion` plays a fixed :class:`~gaitforge.rcss.program.WalkProgram`,
+:class:`ProgramMotion` plays a fixed :class:`~gaitforge.rcss.program.CycleProgram`,
 looped, open loop. :class:`EngineMotion` (the agent's default) turns each :class:`~gaitforge.rcss.perception.Perception`
 into the engine's plain :class:`~gaitforge.engine.sensors.Sensors` (gyro and
 accelerometer in the robot frame — x forward, y left, z up — the torso's
@@ -34,7 +34,7 @@ from gaitforge.engine.navigate import (
 from gaitforge.engine.stopping import AGENT_STOP, StopRamp, stop_settings
 from gaitforge.plan import GaitParams
 from gaitforge.rcss.perception import Perception
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.servermap import RCSSSERVER3D
 from gaitforge.robot.schema import Robot
 
@@ -49,7 +49,7 @@ class Motion(Protocol):
     """What the agent plays: joint names, the pose to stand in, and one row of targets per cycle.
 
     :class:`EngineMotion` (the walk engine, the agent's default) and
-    :class:`ProgramMotion` (a fixed :class:`~gaitforge.rcss.program.WalkProgram`, looped) implement it.
+    :class:`ProgramMotion` (a fixed :class:`~gaitforge.rcss.program.CycleProgram`, looped) implement it.
     """
 
     names: tuple[str, ...]
@@ -73,9 +73,9 @@ class Motion(Protocol):
 
 
 class ProgramMotion:
-    """A :class:`~gaitforge.rcss.program.WalkProgram` played row by row, looping, open loop (sensors unread)."""
+    """A :class:`~gaitforge.rcss.program.CycleProgram` played row by row, looping, open loop (sensors unread)."""
 
-    def __init__(self, program: WalkProgram) -> None:
+    def __init__(self, program: CycleProgram) -> None:
         self.program = program
         self.names, self.hold, self.label = program.names, program.hold, program.label
         self.first_pose = program.angles[0]

@@ -17,14 +17,14 @@ from gaitforge.rcss.config import AgentConfig
 from gaitforge.rcss.errors import ProtocolError, ServerClosed, ServerError, ServerTimeout
 from gaitforge.rcss.framing import Connection
 from gaitforge.rcss.motion import Motion
-from gaitforge.rcss.program import WalkProgram
+from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import JointMap
 
 
 def run_agent(
     config: AgentConfig,
-    program: WalkProgram | Motion,
+    program: CycleProgram | Motion,
     joint_map: JointMap,
     *,
     on_cycle: Callable[[Agent], None] | None = None,

@@ -21,14 +21,14 @@ from gaitforge.plan import GaitParams, save_gait
 from gaitforge.rcss.config import LAUNCHED_BEAM_JITTER, AgentConfig, beam_fields
 from gaitforge.rcss.cycle import CYCLE_S
 from gaitforge.rcss.motion import engine_motion
-from gaitforge.rcss.program import WalkProgram, resample
+from gaitforge.rcss.program import CycleProgram, resample
 from gaitforge.rcss.servermap import JointMap, server_map
 from gaitforge.rcss.session import run_agent
 from gaitforge.results import write_summary
 from gaitforge.robot.schema import Robot
 
 
-def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkProgram:
+def linear_program(robot: Robot, params: GaitParams, duration: float) -> CycleProgram:
     """The thesis' straight-line baseline (:mod:`gaitforge.plan.linear`) as a fixed 20 ms program."""
     from gaitforge.kinematics.ik import trajectory_ik  # noqa: PLC0415
     from gaitforge.plan.linear import plan_linear_walk  # noqa: PLC0415
@@ -45,7 +45,7 @@ def linear_program(robot: Robot, params: GaitParams, duration: float) -> WalkPro
     for contact in (traj.lcontact, traj.rcontact):
         swinging = np.asarray(contact) == "S"
         swing_ends += [int(round(i * scale)) for i in np.flatnonzero(swinging[:-1] & ~swinging[1:]) + 1]
-    return WalkProgram(names=tuple(robot.leg_joint_names), angles=angles,
+    return CycleProgram(names=tuple(robot.leg_joint_names), angles=angles,
                        velocities=np.gradient(angles, CYCLE_S, axis=0), swing_ends=tuple(sorted(swing_ends)),
                        step_length=params.step_length, hold=dict(robot.rest_pose),
                        label="straight-line baseline (fixed program)")  # fmt: skip
