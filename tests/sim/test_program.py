@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from gaitforge.errors import GaitforgeError
-from gaitforge.plan import default_params
-from gaitforge.sim.program import JointProgram, constant_program, walk_program
+from gaitforge.plan import default_params, plan_walk
+from gaitforge.robot import load_robot
+from gaitforge.sim.program import JointProgram, constant_program, program_from_plan, repeated_cycle, walk_program
 
 
 def test_a_walk_program_repeats_one_gait_cycle(nao):
@@ -72,3 +73,20 @@ def test_an_unlooped_walk_plays_its_steps_once(nao):
     assert walk.program.loop is None and walk.plan.params.steps == 4
     assert walk.program.t[-1] == pytest.approx(walk.plan.times()[-1])
     assert walk.program.names == nao.leg_joint_names and walk.ik_max_error < 1e-6
+
+
+def test_program_from_plan_plays_a_plan_once_or_loops_its_cycle():
+    robot = load_robot("nao")
+    params = default_params(robot, steps=8)
+    plan = plan_walk(robot, params)
+    once = program_from_plan(robot, plan)
+    assert once.program.loop is None and np.array_equal(once.program.t, plan.times())
+    start, period = repeated_cycle(plan, params.period)
+    assert start == plan.footsteps[2].heel_off and period == params.period
+    looped = program_from_plan(robot, plan, cycle=(start, period), dt=params.dt)
+    assert looped.program.loop == (start, start + period)
+    assert looped.program.t[-1] == pytest.approx(start + period) and np.diff(looped.program.t).max() <= params.dt + 1e-9
+    # the same plan and IK: before the cycle both sample every dt from 0, so their angles agree there
+    n = int(start / params.dt) - 1
+    assert np.allclose(looped.program.t[:n], once.program.t[:n])
+    assert np.allclose(looped.program.angles[:n], once.program.angles[:n], atol=1e-9)

@@ -135,23 +135,13 @@ def make_walk_program(robot, params, *, planner: str = "spline", ik: str = "auto
     if planner != "linear":
         raise UnknownChoiceError("planner", planner, PLANNERS)
     from gaitforge.plan.linear import plan_linear_walk  # noqa: PLC0415
-    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
-    from gaitforge.sim.program import JointProgram, WalkProgram  # noqa: PLC0415
+    from gaitforge.sim.program import program_from_plan, repeated_cycle  # noqa: PLC0415
 
     if loop and params.steps < 8:
         params = dataclasses.replace(params, steps=8)
     plan = plan_linear_walk(robot, params)
-    dt = params.dt
-    if loop:
-        start, period = plan.footsteps[2].heel_off, params.period
-        times = np.concatenate([np.arange(0.0, start, dt), start + np.arange(0.0, period, dt), [start + period]])
-        times = np.unique(np.round(times, 12))
-    else:
-        times = plan.times()
-    solved = walk_angles(robot, plan.sample(times), ik)
-    window = (float(start), float(start + period)) if loop else None
-    program = JointProgram(times, robot.leg_joint_names, solved.angles, window)
-    return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
+    cycle = repeated_cycle(plan, params.period) if loop else None
+    return program_from_plan(robot, plan, ik=ik, cycle=cycle, dt=params.dt)
 
 
 def simulate_walk(robot, params, out_dir, options: SimOptions) -> tuple[dict[str, Any], Any, dict[str, Any]]:

@@ -2,8 +2,8 @@
 
 :class:`JointProgram` holds joint targets over time, of which one periodic
 window (one gait cycle) repeats after the first pass, so a walk of any
-duration is *start + cycles, forever*; :func:`walk_program` makes one from a
-planned walk (the spline planner, then the legs' IK). Joints a program does
+duration is *start + cycles, forever*; :func:`program_from_plan` makes one from a
+planned walk (the legs by IK), :func:`walk_program` from the spline planner's. Joints a program does
 not name hold the robot's rest pose (``Robot.rest_pose``: arms hanging
 down). :class:`~gaitforge.sim.runner.Simulator` plays programs.
 """
@@ -87,42 +87,57 @@ class WalkProgram:
     ik_foot_yaw: float = 0.0
 
 
+def program_from_plan(robot: Robot, plan: Any, *, ik: str = "auto", cycle: tuple[float, float] | None = None,
+                      dt: float | None = None) -> WalkProgram:  # fmt: skip
+    """A planned walk (any planner's: ``times()``, ``sample(times)``) made playable: its legs by
+    :func:`~gaitforge.sim.numeric_ik.walk_angles` (``ik``). Without ``cycle`` the program plays the plan
+    once at its own samples; with ``cycle = (start, period)`` it plays the plan up to ``start`` every ``dt``,
+    then the gait cycle ``[start, start + period)`` for ever."""
+    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
+
+    window = None
+    if cycle is None:
+        times = plan.times()
+    else:
+        start, period = cycle
+        times = np.concatenate([np.arange(0.0, start, dt), start + np.arange(0.0, period, dt), [start + period]])
+        times = np.unique(np.round(times, 12))
+        window = (float(start), float(start + period))
+    solved = walk_angles(robot, plan.sample(times), ik)
+    program = JointProgram(times, robot.leg_joint_names, solved.angles, window)
+    return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
+
+
+def repeated_cycle(plan: Any, period: float) -> tuple[float, float]:
+    """The gait cycle a looped program repeats: from the heel-off of step 2 to that of step 4 (both inside
+    the periodic part), as ``(start, period)``."""
+    return plan.footsteps[2].heel_off, period
+
+
 def walk_program(robot: Robot, params: Any, *, ik: str = "auto", loop: bool = True, min_steps: int = 8) -> WalkProgram:
     """Plan a straight walk, solve its legs, and make a :class:`JointProgram`.
 
     With ``loop`` the plan has at least ``min_steps`` steps and the program
-    repeats one gait cycle, from the heel-off of step 2 to that of step 4
-    (both inside the periodic part), after the start: the robot walks for
+    repeats one gait cycle (:func:`repeated_cycle`) after the start: the robot walks for
     as long as it is simulated. Without, it plays the walk of
     ``params.steps`` steps once and then stands.
     """
     import dataclasses  # noqa: PLC0415
 
     from gaitforge.plan import plan_walk  # noqa: PLC0415
-    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
 
     if loop and params.steps < min_steps:
         params = dataclasses.replace(params, steps=min_steps)
     plan = plan_walk(robot, params)
-    dt = params.dt
-    if loop:
-        start = plan.footsteps[2].heel_off
-        period = params.period
-        times = np.concatenate([np.arange(0.0, start, dt), start + np.arange(0.0, period, dt), [start + period]])
-        times = np.unique(np.round(times, 12))
-    else:
-        times = plan.times()
-    traj = plan.sample(times)
-    solved = walk_angles(robot, traj, ik)
-    window = None
-    if loop:
-        window = (float(start), float(start + period))
-        first = solved.angles[int(np.argmin(np.abs(times - start)))]
-        mismatch = float(np.abs(solved.angles[-1] - first).max())
+    cycle = repeated_cycle(plan, params.period) if loop else None
+    walk = program_from_plan(robot, plan, ik=ik, cycle=cycle, dt=params.dt)
+    if cycle is not None:
+        program = walk.program
+        first = program.angles[int(np.argmin(np.abs(program.t - cycle[0])))]
+        mismatch = float(np.abs(program.angles[-1] - first).max())
         if mismatch > 1e-6:
             raise GaitforgeError(
                 f"{robot.name}: the planned gait cycle is not periodic in joint space ({mismatch:.3g} rad); "
                 f"use more steps"
             )
-    program = JointProgram(times, robot.leg_joint_names, solved.angles, window)
-    return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
+    return walk
