@@ -26,8 +26,8 @@ def test_the_k1_omni_gait_is_the_server_gait_with_its_mujoco_limits():
                                                                       server.hip_height)  # fmt: skip
     assert params.lift == pytest.approx(0.055) and params.lift > server.lift
     lim = walk_limits(robot, params)
-    assert (lim.max_vx, lim.max_vx_back, lim.max_step_change_x, lim.max_start_step) == pytest.approx(
-        (0.33, 0.2, 0.02, 0.03))
+    limits = (lim.max_vx, lim.max_vx_back, lim.max_step_change_x, lim.max_start_step)
+    assert limits == pytest.approx((0.33, 0.2, 0.02, 0.03))
     assert walk_limits(robot, server).max_vx > 0.48  # the scaled limit K1 could not walk in MuJoCo
     engine = WalkEngine(robot, params)
     assert engine.heading_cap == 1.0 and engine.stabiliser.heading_gain == 2.0

@@ -80,3 +80,38 @@ def test_a_missing_json_file_is_an_unknown_robot(tmp_path):
     missing = Path(tmp_path, "nothing.json")
     with pytest.raises(RobotDescriptionError, match="not a preset .* and no such file"):
         load_robot(missing)
+
+
+@pytest.mark.skipif(not HAS_RCSSSMJ, reason="rcsssmj (the rcss extra: Booster K1/T1 MJCF files) is not installed")
+def test_a_robot_given_a_shipped_gait_walks_it_by_default_and_plan_takes_it():
+    """K1 with gaits/K1-omni-slow.json as its default: default_params is that file's gait, a gait file on top
+    still replaces what it states, and the thesis planner's walk keeps within K1's joint ranges and speeds."""
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+    from gaitforge.kinematics import joint_trajectory  # noqa: PLC0415
+    from gaitforge.kinematics.foot_pitch import fit_foot_pitch  # noqa: PLC0415
+    from gaitforge.plan import default_params, plan_walk  # noqa: PLC0415
+    from gaitforge.plan.params import params_from_dict, resolve_params  # noqa: PLC0415
+    from gaitforge.robot.load import RCSSSMJ_DEFAULT_GAITS, with_default_gait  # noqa: PLC0415
+
+    k1 = load_robot("K1")
+    assert "K1" not in RCSSSMJ_DEFAULT_GAITS and k1.fit_foot_pitch  # not switched on yet (see load.py)
+    robot = with_default_gait(k1, "K1-omni-slow.json")
+    assert not robot.fit_foot_pitch and fit_foot_pitch(robot) is robot  # the file states its foot pitches
+    assert "K1-omni-slow.json" in robot.sources["gait_defaults"]
+    shipped = json.loads(gait_path("K1-omni-slow.json").read_text())["params"]
+    assert default_params(robot) == params_from_dict(shipped)
+    server = resolve_params(robot, gait_path("K1-rcssservermj.json"))
+    assert server == resolve_params(fit_foot_pitch(k1), gait_path("K1-rcssservermj.json"))  # a full file: as before
+    joint_trajectory(plan_walk(robot, default_params(robot)))  # no joint beyond its range or speed: no error
+    assert default_params(robot).period == pytest.approx(0.6) and default_params(k1).period > 1.5
+
+
+@pytest.mark.skipif(not HAS_RCSSSMJ, reason="rcsssmj (the rcss extra: Booster K1/T1 MJCF files) is not installed")
+def test_a_default_gait_that_is_not_the_robots_gait_file_is_named():
+    from gaitforge.robot.load import with_default_gait  # noqa: PLC0415
+
+    k1 = load_robot("K1")
+    with pytest.raises(RobotDescriptionError, match=r"'nao-omni.json' is not a gait file for it"):
+        with_default_gait(k1, "nao-omni.json")
+    with pytest.raises(RobotDescriptionError, match=r"cannot read its default gait 'K1-absent.json'"):
+        with_default_gait(k1, "K1-absent.json")

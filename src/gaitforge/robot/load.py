@@ -38,6 +38,14 @@ def rcsssmj_robot_path(name: str) -> Path:
     return path
 
 
+#: The shipped gait file a robot read from rcsssmj walks when no gait file is given (``plan``, ``export``,
+#: ``simulate --robot K1``), its parameters the description's ``gait_defaults`` (:func:`with_default_gait`); a robot
+#: not named keeps the planner's scaled gait and the foot-pitch fit. Empty for now: ``gaits/K1-omni-slow.json``
+#: (within K1's joint speed limits, 0 falls in MuJoCo) is ready for K1, and the tests that state K1's fitted
+#: default pitch (tests/kinematics/test_foot_pitch.py) and judge its default walk to 1e-6 m
+#: (tests/stability/test_posed_walk.py) move with it (docs/engine_k1.md).
+RCSSSMJ_DEFAULT_GAITS: dict[str, str] = {}
+
 #: The arms of rcsssmj's Booster robots hang down: shoulder roll ±1.3 rad (Booster's standing
 #: initial state in booster_train); their MJCF files state no pose.
 BOOSTER_REST_POSE = {"Left_Shoulder_Roll": -1.3, "Right_Shoulder_Roll": 1.3}
@@ -49,7 +57,29 @@ def _load_rcsssmj(name: str) -> Robot:
 
     robot = mjcf.robot_from_mjcf(rcsssmj_robot_path(name))
     sources = {**robot.sources, "rest_pose": "Booster's standing initial state in booster_train (arms down)"}
-    return dataclasses.replace(robot, rest_pose=dict(BOOSTER_REST_POSE), sources=sources)
+    robot = dataclasses.replace(robot, rest_pose=dict(BOOSTER_REST_POSE), sources=sources)
+    gait = RCSSSMJ_DEFAULT_GAITS.get(name)
+    return robot if gait is None else with_default_gait(robot, gait)
+
+
+def with_default_gait(robot: Robot, gait: str) -> Robot:
+    """``robot`` walking the shipped gait file ``gait`` by default: its ``params`` as the ``gait_defaults``
+    (every value, so ``default_params`` is that file's gait and a gait file given on top of it replaces what it
+    states), no foot-pitch fit, the file named in ``sources``. A file that is not a gait file is a one-line
+    error naming it."""
+    from gaitforge.gaits import gait_path  # noqa: PLC0415 - the shipped gaits only for a robot that has one
+
+    path = gait_path(gait)
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise RobotDescriptionError(f"robot {robot.name!r}: cannot read its default gait {gait!r}: {exc}") from None
+    params = data.get("params") if isinstance(data, dict) else None
+    if not isinstance(params, dict) or data.get("robot") != robot.name:
+        raise RobotDescriptionError(f"robot {robot.name!r}: its default gait {gait!r} is not a gait file for it")
+    sources = {k: v for k, v in robot.sources.items() if k != "fit_foot_pitch"}
+    sources["gait_defaults"] = f"the shipped gait file gaits/{gait} (docs/engine_k1.md)"
+    return dataclasses.replace(robot, gait_defaults=dict(params), fit_foot_pitch=False, sources=sources)
 
 
 def load_robot(spec: str | Path) -> Robot:

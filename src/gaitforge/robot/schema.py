@@ -16,7 +16,9 @@ simulators and RoboCup servers, and the ``rest_pose`` of the joints a walk does 
 arms hang down), held alike by the simulator, the ZMP model and the agents.
 
 ``gait_defaults`` are gait values the planner takes instead of its scaling
-rules. ``fit_foot_pitch`` (MJCF robots: their files state no gait) asks for
+rules (numbers in a description file; a robot given a shipped gait file as its default,
+:func:`gaitforge.robot.load.with_default_gait`, holds that file's parameters, key times,
+feedback gains and ``extra`` included). ``fit_foot_pitch`` (MJCF robots: their files state no gait) asks for
 the default foot pitches to be fitted to the joint ranges before walking
 (:func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch`; a description only
 states it, since fitting plans a walk).
@@ -194,7 +196,7 @@ class Robot:
     legs: Mapping[str, tuple[str, ...]]
     foot: Foot
     control_dt: float = 0.02
-    gait_defaults: Mapping[str, float] = field(default_factory=dict)
+    gait_defaults: Mapping[str, Any] = field(default_factory=dict)
     servers: Mapping[str, ServerMap] = field(default_factory=dict)
     sources: Mapping[str, str] = field(default_factory=dict)
     model: str = "multibody"
