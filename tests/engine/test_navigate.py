@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 import numpy as np
@@ -20,6 +21,7 @@ from gaitforge.engine.navigate import (
     tracking_summary,
 )
 from gaitforge.errors import GaitforgeError
+from gaitforge.jobs.options import command_source
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
 
@@ -133,7 +135,33 @@ def test_waypoint_navigator_walks_the_square_on_a_kinematic_body():
     assert np.isnan(commands[-10:]).all()
     d = nav.results[0].to_dict()
     assert d["target"] == [1.0, 0.0, 0.0] and d["reached"] is True
-    assert set(d) == {"target", "reached", "error_m", "error_deg", "time_s"}
+    assert set(d) == {"target", "reached", "error_m", "error_deg", "time_s", "how"} and d["how"] == "standing"
+
+
+def test_pass_through_stops_on_the_last_waypoint_only():
+    square = parse_waypoints("1,0,0;1,1,90;0,1,180;0,0,270")
+    stopping = WaypointNavigator(square, LIMITS, average_s=0.5)
+    _, stopped = _kinematic_run(stopping, 90.0)
+    passing = WaypointNavigator(square, LIMITS, average_s=0.5, pass_through=True)
+    poses, commands = _kinematic_run(passing, 90.0)
+    assert passing.done and all(r.reached for r in passing.results)
+    assert [r.walking for r in passing.results] == [True, True, True, False]
+    assert [r.to_dict()["how"] for r in passing.results] == ["walking"] * 3 + ["standing"]
+    for r in passing.results:
+        assert r.error_m < passing.tolerance_m and r.error_deg < math.degrees(passing.tolerance_rad)
+    # no stop before the last waypoint's: the walk goes on from one target to the next
+    last = passing.results[-1].time_s
+    first_stop = int(np.argmax(np.isnan(commands).any(axis=1)))
+    assert first_stop * 0.02 > passing.results[2].time_s
+    assert last <= stopping.results[-1].time_s - 3 * stopping.settle_s + 1e-9  # it saved the three settles
+    assert math.hypot(poses[-1][0], poses[-1][1]) < 0.03
+
+
+def test_pass_through_without_waypoints_is_a_one_line_error():
+    args = argparse.Namespace(walk_command="0.1,0,0", waypoints=None, pass_through=True, seed=0)
+    robot = load_robot("nao")
+    with pytest.raises(GaitforgeError, match="--pass-through walks through --waypoints"):
+        command_source(args, robot, default_params(robot))
 
 
 def _creeping_run(nav, duration: float, *, creep: float, swing_deg: float, x: float = 0.0, dt: float = 0.02,

@@ -13,7 +13,8 @@ MuJoCo: 2–3 cm/s forward, which held it 4–6 cm past the target for 220 s und
 the proportional term alone), then a stop; once
 standing it reads the pose error: within ``accept_m`` / ``accept_rad`` the
 waypoint is reached, else it walks on to it again (``retries`` times at most,
-then it is recorded as not reached) and goes on to the next. Walking, it
+then it is recorded as not reached) and goes on to the next; with ``pass_through`` it stops only on
+the last waypoint and counts each other one reached as it walks through it. Walking, it
 stops once the pose *averaged over the last* ``average_s`` (the gait period)
 is within ``tolerance_m`` / ``tolerance_rad``: every step swings the torso
 (K1: ±4–8° of yaw and centimetres sideways), so the pose of one instant may
@@ -151,10 +152,12 @@ class WaypointResult:
     error_m: float = math.nan
     error_deg: float = math.nan
     time_s: float = math.nan
+    walking: bool = False  # reached walking through (the pose averaged over a period), not standing on it
 
     def to_dict(self) -> dict:
         return {"target": [self.target.x, self.target.y, math.degrees(self.target.yaw)], "reached": self.reached,
-                "error_m": self.error_m, "error_deg": self.error_deg, "time_s": self.time_s}  # fmt: skip
+                "error_m": self.error_m, "error_deg": self.error_deg, "time_s": self.time_s,
+                "how": "walking" if self.walking else "standing"}  # fmt: skip
 
 
 @dataclass
@@ -176,6 +179,7 @@ class WaypointNavigator:
     creep_m: float = 0.2  # within this of the target the speed gain is scaled down
     integral_gain: float = 0.5  # 1/s²: the position error's integral within integral_m of the target, where
     integral_m: float = 0.08  # the proportional term alone held K1 (stepping in place it creeps 2–3 cm/s)
+    pass_through: bool = False  # walk through every waypoint but the last instead of stopping on each
     results: list[WaypointResult] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -234,12 +238,24 @@ class WaypointNavigator:
             return STOP if self.done else self(t, pose)
         mx, my, myaw = self._error(self._averaged(t, pose))
         if math.hypot(mx, my) < self.tolerance_m and abs(myaw) < self.tolerance_rad:
+            if self.pass_through and self._i < len(self.targets) - 1:
+                return self._pass(t, pose, math.hypot(mx, my), myaw)
             self._stopped_at = t
             self._recent.clear()
             self._integral, self._last_t = [0.0, 0.0], None
             return STOP
         self._integrate(t, ex, ey)
         return self._drive(ex, ey, eyaw)
+
+    def _pass(self, t: float, pose: Pose2, distance: float, eyaw: float) -> WalkCommand:
+        """Count the waypoint reached walking (its averaged pose within the tolerances) and head for the next."""
+        result = self.results[self._i]
+        result.reached, result.walking = True, True
+        result.error_m, result.error_deg, result.time_s = distance, abs(math.degrees(eyaw)), t
+        self._i += 1
+        self._tries = 0
+        self._integral, self._last_t = [0.0, 0.0], None
+        return self._drive(*self._error(pose))
 
     def _integrate(self, t: float, ex: float, ey: float) -> None:
         """Add the error over the time since the last cycle to the integral, within ``integral_m`` of the target,

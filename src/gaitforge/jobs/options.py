@@ -97,6 +97,9 @@ def add_command_options(parser: argparse.ArgumentParser) -> None:
                        help="with --command random: seconds between commands (default 2)")
     group.add_argument("--waypoints", metavar="X,Y,THETA;...",
                        help="walk to each pose in turn (m, m, degrees, in the start frame)")
+    group.add_argument("--pass-through", action="store_true",
+                       help="with --waypoints: stop on the last pose only, each other one counts as reached when "
+                       "the walk's pose averaged over a gait period comes within 3 cm and 3 degrees of it")  # fmt: skip
 
 
 #: A value that starts with "-" but is a list of numbers ("-0.1,0,0"), not an option.
@@ -145,10 +148,13 @@ def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
     waypoints = getattr(args, "waypoints", None)
     if text and waypoints:
         raise GaitforgeError("--command and --waypoints exclude each other: give one")
+    if getattr(args, "pass_through", False) and not waypoints:
+        raise GaitforgeError("--pass-through walks through --waypoints: give them")
     limits = walk_limits(robot, params)
     if waypoints:
         return WaypointNavigator(parse_waypoints(waypoints), limits, max_speed=2 * params.step_length / params.period,
-                                 average_s=params.period)  # fmt: skip
+                                 average_s=params.period,
+                                 pass_through=bool(getattr(args, "pass_through", False)))  # fmt: skip
     if text and text.strip().lower() == "random":
         every = getattr(args, "command_every", 2.0)
         if not (math.isfinite(every) and every > 0):
