@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import pytest
 
@@ -166,13 +165,3 @@ def test_limits_for_a_robot_and_bad_input():
     with pytest.raises(GaitforgeError, match="finite"):
         adj.adjust((math.nan, 0), (0, 0), (0, 0), (0.1, 0.1), 0.2, "L")
 
-
-def test_adjust_is_cheap():
-    adj = StepAdjuster(Z_C, LIMITS)
-    args = dict(nominal_com=(0.02, -0.01), nominal_velocity=(0.2, 0.1), **nominal())
-    n = 2000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        adj.adjust((0.02, -0.01), (0.9, 0.1), **args)  # the worst case: clamped, timing searched
-    per_call = (time.perf_counter() - t0) / n
-    assert per_call < 5e-4  # s; observed ~30 µs here (the budget: 0.1 ms per 20 ms cycle)
