@@ -75,3 +75,16 @@ def test_k1_switches_from_full_speed_forward_to_turning_without_a_fall():
     summary, driver = _walk(params, robot, ScheduledCommands.parse("0.33,0,0@0;0,0,0.599@6"), 10.0)
     assert summary["falls"] == 0
     assert driver.pose_log[-1][0] > 1.0  # it walked forward before it turned
+
+
+@pytest.mark.parametrize("ramp, falls", [(True, 0), (False, 1)])
+def test_k1_stops_from_full_speed_down_its_stop_ramp(ramp, falls):
+    """Stopping from 0.33 m/s: down the gait's stop ramp without a fall; in one step (no ramp) it falls."""
+    from gaitforge.engine.navigate import ScheduledCommands  # noqa: PLC0415
+
+    robot, params = _gait()
+    assert (params.extra["stop_ramp"], params.extra["stop_on_the_spot"]) == (2.0, 0.5)
+    if not ramp:
+        params = params.replace(extra={k: v for k, v in params.extra.items() if not k.startswith("stop_")})
+    summary, _ = _walk(params, robot, ScheduledCommands.parse("0.33,0,0@0;stop@4"), 8.0)
+    assert min(summary["falls"], 1) == falls
