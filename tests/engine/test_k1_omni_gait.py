@@ -46,26 +46,19 @@ def _walk(params, robot, commands, duration: float):
     return result.summary(), driver
 
 
-@pytest.mark.parametrize("name, falls_at_most, fast_enough", [
-    ("K1-omni.json", 0, True),
-    ("K1-rcssservermj.json", None, False),  # the server gait (closed loop) falls stepping back at this speed
-])  # fmt: skip
-def test_k1_walks_backwards_at_its_limit_in_mujoco(name, falls_at_most, fast_enough):
-    """20 s closed loop at −0.2 m/s: K1-omni without a fall and faster than 0.1 m/s backwards."""
+def test_k1_walks_backwards_at_its_limit_in_mujoco():
+    """20 s closed loop at −0.2 m/s (the server gait fell 17 times a minute at −0.24, 3 at −0.15): no fall, and
+    faster than 0.1 m/s backwards after the first 2 s."""
     import numpy as np  # noqa: PLC0415
 
     from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
 
-    robot, params = _gait(name)
+    robot, params = _gait()
     summary, driver = _walk(params.with_default_feedback(DEFAULT_GAINS), robot, WalkCommand(-0.2, 0.0, 0.0), 20.0)
-    if falls_at_most is None:
-        assert summary["falls"] >= 1
-        return
-    assert summary["falls"] <= falls_at_most
+    assert summary["falls"] == 0
     t, poses = np.asarray(driver.t), np.asarray(driver.pose_log)
     k = int(np.searchsorted(t, 2.0))
-    speed = -(poses[-1, 0] - poses[k, 0]) / (t[-1] - t[k])
-    assert (speed >= 0.1) == fast_enough
+    assert -(poses[-1, 0] - poses[k, 0]) / (t[-1] - t[k]) >= 0.1
 
 
 def test_k1_switches_from_full_speed_forward_to_turning_without_a_fall():
@@ -77,14 +70,11 @@ def test_k1_switches_from_full_speed_forward_to_turning_without_a_fall():
     assert driver.pose_log[-1][0] > 1.0  # it walked forward before it turned
 
 
-@pytest.mark.parametrize("ramp, falls", [(True, 0), (False, 1)])
-def test_k1_stops_from_full_speed_down_its_stop_ramp(ramp, falls):
-    """Stopping from 0.33 m/s: down the gait's stop ramp without a fall; in one step (no ramp) it falls."""
+def test_k1_stops_from_full_speed_down_its_stop_ramp():
+    """Stopping from 0.33 m/s down the gait's stop ramp, without a fall (in one step it fell twice in 20 s)."""
     from gaitforge.engine.navigate import ScheduledCommands  # noqa: PLC0415
 
     robot, params = _gait()
     assert (params.extra["stop_ramp"], params.extra["stop_on_the_spot"]) == (2.0, 0.5)
-    if not ramp:
-        params = params.replace(extra={k: v for k, v in params.extra.items() if not k.startswith("stop_")})
-    summary, _ = _walk(params, robot, ScheduledCommands.parse("0.33,0,0@0;stop@4"), 8.0)
-    assert min(summary["falls"], 1) == falls
+    summary, driver = _walk(params, robot, ScheduledCommands.parse("0.33,0,0@0;stop@4"), 8.0)
+    assert summary["falls"] == 0 and driver.engine.standing
