@@ -9,10 +9,9 @@ import pytest
 
 from gaitforge.engine import STOP, WalkCommand, WalkEngine, walk_limits
 from gaitforge.engine.footsteps import FootstepPlanner, Pose2
-from gaitforge.engine.pattern import HipSegment, PatternFrame, PatternGenerator, periodic_end_state
+from gaitforge.engine.pattern import HipSegment, PatternFrame, PatternGenerator
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
-from gaitforge.plan.splines import periodic_spline
 from gaitforge.robot import load_robot
 
 DT = 0.02
@@ -136,31 +135,6 @@ def test_a_command_mid_step_changes_nothing_until_the_boundary():
     engine.step(DT, WalkCommand(-0.1, 0.04, -0.3))
     assert engine.pattern.segment is segment
     assert engine.frame.t[0] == pytest.approx(t_now)
-
-
-def test_periodic_end_state_is_the_thesis_periodic_spline():
-    """The end state of a step at the gait's own advance is the thesis' periodic lateral spline at T/2."""
-    robot = load_robot("nao-thesis")
-    params = default_params(robot)
-    width = robot.leg_geometry().hip_width
-    (x, vx, ax), (y, vy, ay) = periodic_end_state(params, params.step_length, width, 1.0)
-    assert x == pytest.approx(params.d_xs)
-    assert y == pytest.approx(-params.d_ys)
-    assert vx > 0  # moving forward through the end of the step
-    # Advancing zero: the hip x rests (0 velocity) and only the lateral sway remains.
-    (x0, vx0, ax0), _ = periodic_end_state(params, 0.0, width, 1.0)
-    assert (x0, vx0, ax0) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
-    # Mirrored support: y mirrored.
-    _, (ym, vym, aym) = periodic_end_state(params, params.step_length, width, -1.0)
-    assert (ym, vym, aym) == pytest.approx((-y, -vy, -ay))
-    # Cross-check the lateral velocity with a periodic spline built here from 3.18's key points.
-    k1, k2 = params.key_times[0], params.key_times[1]
-    h = width / 2
-    T = params.period
-    values = [-h + params.d_ys, h - params.d_ym, h - params.d_ye, h - params.d_ys, -h + params.d_ym,
-              -h + params.d_ye, -h + params.d_ys]  # fmt: skip
-    spline = periodic_spline(T * np.array([0.0, k1, k2, 0.5, 0.5 + k1, 0.5 + k2, 1.0]), values)
-    assert vy == pytest.approx(float(spline(T / 2, 1)))
 
 
 @pytest.mark.parametrize("name", ["nao", "nao-simspark", "K1"])

@@ -1,5 +1,6 @@
 """Capture-point stepping (engine.step_adjust): the error estimate, the push detector, the swing re-planned
-in flight (C², within the limits), the quick step, the foot levelling, and the engine using them."""
+in flight (C², within the limits), the quick step, the foot levelling (the engine using them:
+test_capture_stepping.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitforge.engine import Sensors, WalkCommand, WalkEngine
+from gaitforge.engine import WalkCommand, WalkEngine
 from gaitforge.engine.footsteps import Pose2
 from gaitforge.engine.step_adjust import (
     GAIN_BACK,
@@ -243,117 +244,3 @@ def test_quick_segment_starts_where_the_hip_is_and_ends_as_planned():
         assert np.array(quick.evaluate(np.array([now + 0.1]), nu))[:2, 0] == pytest.approx(
             np.array(seg.evaluate(np.array([seg.t1]), nu))[:2, 0], abs=1e-9)  # fmt: skip
     assert quick.t1 == pytest.approx(now + 0.1)
-
-
-# -- in the engine ------------------------------------------------------------------------
-
-
-def _walk(push: tuple[float, float], step_adjust: bool, seconds: float = 4.0, at: float = 2.0,
-          pitch: float = 0.0, params=PARAMS):  # fmt: skip
-    """Step an engine whose body moves exactly as planned, plus ``push`` (m/s, robot frame) and a forward
-    ``pitch`` (rad) from ``at`` s on; returns the engine and the joint targets of every cycle."""
-    engine = WalkEngine(ROBOT, params, step_adjust=step_adjust)
-    dt, last, angles = 0.01, None, []
-    quat = (math.cos(pitch / 2), 0.0, math.sin(pitch / 2), 0.0)
-    for k in range(int(seconds / dt)):
-        velocity = (0.0, 0.0, 0.0)
-        pushed = k * dt >= at
-        if last is not None:
-            hip = engine.frame.hip[0, :2]
-            planned = (hip - last) / dt
-            extra = push if pushed else (0.0, 0.0)
-            velocity = (planned[0] + extra[0], planned[1] + extra[1], 0.0)  # straight walk: robot = world axes
-        if k:
-            last = engine.frame.hip[0, :2].copy()
-        orientation = quat if pushed else (1.0, 0.0, 0.0, 0.0)
-        angles.append(engine.step(dt, GO, Sensors(velocity=velocity, orientation=orientation)).angles)
-    return engine, np.array(angles)
-
-
-def _landings(engine) -> np.ndarray:
-    return np.array([[s.end.x, s.end.y] for _, s in engine.step_log])
-
-
-def test_unpushed_the_step_stabiliser_changes_nothing():
-    plain, plain_angles = _walk((0.0, 0.0), step_adjust=False)
-    stepped, angles = _walk((0.0, 0.0), step_adjust=True)
-    assert stepped.report.pushes_detected == 0 and stepped.report.steps_adjusted == 0
-    assert _landings(stepped) == pytest.approx(_landings(plain), abs=1e-12)
-    assert angles == pytest.approx(plain_angles, abs=1e-12)
-    engine = WalkEngine(ROBOT, PARAMS, step_adjust=True)
-    for _ in range(300):
-        engine.step(0.01, GO)  # no sensors at all: nothing to adjust from
-    assert engine.report.pushes_detected == 0
-
-
-@pytest.mark.parametrize("at", [2.05, 2.3])
-def test_a_forward_push_moves_the_swing_in_flight_smoothly(at):
-    plain = _landings(_walk((0.0, 0.0), step_adjust=False)[0])
-    engine, angles = _walk((0.3, 0.0), step_adjust=True, at=at, seconds=3.0)
-    moved = _landings(engine)
-    assert engine.report.pushes_detected == 1 and engine.report.steps_adjusted >= 1
-    changed = np.flatnonzero(np.abs(moved - plain[: len(moved)]).max(axis=1) > 1e-9)
-    assert moved[changed[0], 0] > plain[changed[0], 0] + 0.005  # the foot goes where the body is pushed
-    # re-planned in flight, not at a boundary: that step had begun before the push
-    t_step = engine.step_log[changed[0]][0]
-    assert t_step < at
-    # no joint jumps: the largest change per 10 ms cycle stays that of the plan's own swing
-    plain_angles = _walk((0.0, 0.0), step_adjust=False, seconds=3.0)[1]
-    assert np.abs(np.diff(angles, axis=0)).max() < 1.5 * np.abs(np.diff(plain_angles, axis=0)).max()
-
-
-def test_a_strong_push_lands_the_swing_early_and_moves_it():
-    engine, angles = _walk((1.0, 0.0), step_adjust=True, at=2.05, seconds=3.0)
-    assert engine.report.quick_steps >= 1
-    starts = np.array([t for t, _ in engine.step_log])
-    half = PARAMS.period / 2
-    assert np.diff(starts).min() < half - 0.05  # a step shorter than T/2
-    # continuous joints: the swing's rest plays at most 2.5 times faster (max_speedup) while it also moves,
-    # so a joint may turn ~3.5 times as fast as the plan's fastest, but never jumps
-    plain_angles = _walk((0.0, 0.0), step_adjust=False, seconds=3.0)[1]
-    assert np.abs(np.diff(angles, axis=0)).max() < 4.0 * np.abs(np.diff(plain_angles, axis=0)).max()
-    assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # no step in the joints' rates either
-
-
-def test_a_tipped_body_levels_the_swing_foot_only():
-    # the steps themselves left alone (no shift, no quick step), to see the levelling alone
-    params = PARAMS.replace(extra={**PARAMS.extra, "step_gain": 0.0, "step_quick_level": 1e9})
-    plain = _walk((0.0, 0.0), step_adjust=False, seconds=2.5, pitch=0.2, at=2.2, params=params)[1]
-    engine, level = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, pitch=0.2, at=2.2, params=params)
-    assert engine.report.pushes_detected == 1 and engine.report.steps_adjusted == 0
-    diff = np.abs(level - plain)[-1]  # at 2.5 s the left foot is in the air (no foot forces: planned load)
-    names = ROBOT.leg_joint_names
-    assert {names[i] for i in np.flatnonzero(diff > 1e-6)} == {"LAnklePitch"}
-    assert diff.max() == pytest.approx(0.15, abs=1e-9)  # the tilt beyond the 0.05 rad dead band
-
-
-def test_a_tipped_body_plans_the_swing_foot_onto_the_floor():
-    # as above, with step_reach: the swing leg's other joints move too (its foot lower, toward the tilt), the
-    # stance leg's not at all
-    base = {**PARAMS.extra, "step_gain": 0.0, "step_quick_level": 1e9}
-    level = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, pitch=0.2, at=2.2,
-                  params=PARAMS.replace(extra=base))[1]  # fmt: skip
-    engine, reach = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, pitch=0.2, at=2.2,
-                          params=PARAMS.replace(extra={**base, "step_reach": 1.0}))  # fmt: skip
-    diff = np.abs(reach - level)[-1]
-    names = ROBOT.leg_joint_names
-    moved = {names[i] for i in np.flatnonzero(diff > 1e-4)}
-    assert moved and all(n.startswith("L") for n in moved) and "LKneePitch" in moved
-    assert engine.report.ik_failures == 0
-    unpushed = _walk(
-        (0.0, 0.0), step_adjust=True, seconds=2.5, params=PARAMS.replace(extra={**base, "step_reach": 1.0})
-    )
-    assert unpushed[1] == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)
-
-
-def test_a_push_lowers_the_hip_and_unpushed_it_stays():
-    params = PARAMS.replace(extra={**PARAMS.extra, "step_crouch": 0.02})
-    engine, angles = _walk((0.3, 0.0), step_adjust=True, at=2.05, seconds=2.6, params=params)
-    assert engine.frame.hip[0, 2] == pytest.approx(PARAMS.hip_height - 0.02, abs=1e-9)
-    plain = _walk((0.3, 0.0), step_adjust=True, at=2.05, seconds=2.6)[1]
-    names = ROBOT.leg_joint_names
-    knees = [names.index(n) for n in ("LKneePitch", "RKneePitch")]
-    assert (angles[-1, knees] > plain[-1, knees] + 0.02).all()  # both knees bent further
-    assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # no step in the joints' rates
-    unpushed = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, params=params)[1]
-    assert unpushed == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)

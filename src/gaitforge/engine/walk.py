@@ -27,13 +27,13 @@ advance (:mod:`~gaitforge.engine.cadence`).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from gaitforge.engine.cadence import Cadence
+from gaitforge.engine.capture_stepping import CaptureStepping
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, clip
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
@@ -80,7 +80,7 @@ class JointTargets:
         return self
 
 
-class WalkEngine:
+class WalkEngine(CaptureStepping):
     """The walk engine for one robot and gait (see the module docstring)."""
 
     def __init__(self, robot: Robot, params: GaitParams, *, gains: BalanceGains | None = None,
@@ -342,141 +342,6 @@ class WalkEngine:
         if self.pattern_name != "preview" or stop:
             return {}
         return {"upcoming": self.pattern.upcoming(self.planner, step, self.command, stop_from, first)}
-
-    def _capture_stepper(self):
-        """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
-        hip height as the pendulum's, the step limits of the legs' reach (never crossing)."""
-        from gaitforge.engine.step_adjust import CaptureStepper, StepAdjustSettings  # noqa: PLC0415
-        from gaitforge.stability.capture import StepLimits  # noqa: PLC0415
-
-        limits = StepLimits.for_robot(self.robot, self.params)
-        return CaptureStepper(self.params.hip_height, limits, StepAdjustSettings.from_extra(self.params.extra))
-
-    def _stepper_crouch(self):
-        """The hip's drop while pushed (:class:`~gaitforge.engine.step_adjust.Crouch`), where the gait asks."""
-        settings = self._stepper.settings if self._stepper is not None else None
-        if settings is None or settings.crouch <= 0.0:
-            return None
-        from gaitforge.engine.step_adjust import Crouch  # noqa: PLC0415
-
-        return Crouch(settings.crouch, settings.crouch_down, settings.crouch_up)
-
-    def _adjust_swing(self, frame: PatternFrame, sensors: Sensors, dt: float) -> bool:
-        """Capture-point stepping (:mod:`~gaitforge.engine.step_adjust`): the capture point's error from the
-        attitude and the velocity every cycle; while a push is on and the step's swing foot is in the air,
-        its remaining path is re-planned (C²) to land where it captures the error, within the step limits
-        and the soles' gap. True when the swing changed (the step's IK is then solved again from now)."""
-        hip = frame.hip[0, :2].copy()
-        last, self._last_hip = self._last_hip, hip
-        stepper = self._stepper
-        if last is None or not self.walking or stepper is None:
-            return False
-        pushed = stepper.observe(self.stabiliser.pitch, self.stabiliser.roll, sensors.velocity, (hip - last) / dt,
-                                 float(frame.hip_yaw[0]))  # fmt: skip
-        self.report.pushes_detected = stepper.detector.pushes
-        crouched = self._crouch is not None and self._crouch.update(self.time, pushed)
-        return self._move_swing(stepper, pushed, frame) or crouched
-
-    def _move_swing(self, stepper, pushed: bool, frame: PatternFrame) -> bool:
-        """:meth:`_adjust_swing`'s swing: moved, or landed early, while a push is on."""
-        if not pushed or self.stopping or not self.step_log:
-            return False
-        t0, step = self.step_log[-1]
-        swing = self.pattern.feet[step.foot].swing
-        contact = frame.lcontact[0] if step.foot == "L" else frame.rcontact[0]
-        if swing is None or contact != "S":  # only a foot in the air moves (a toe on the floor would drag)
-            return False
-        planned, t_strike = swing.step.end, swing.t0 + swing.profile.timing.heel_strike
-        quick = stepper.quick_strike(self.time, t_strike, step.foot) if swing.warp is None else None
-        if quick is not None:  # land early: the swing's rest played faster, the step's hip ends then too
-            from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415
-
-            swing.warp = SwingWarp(self.time, quick, t_strike - quick)
-            self.pattern.segment = quick_segment(self.pattern.segment, self.time, quick)
-            self.report.quick_steps += 1
-            self._landing_moved = stepper.settings.recover
-        if swing.warp is not None:
-            t_strike = swing.warp.t1
-        target = stepper.target(self.time, t_strike, step.support, planned, step.foot)
-        side = 1.0 if step.foot == "L" else -1.0
-        landing = Pose2(planned.x + float(target[0]), planned.y + float(target[1]), planned.yaw)
-        landing = self.planner.keep_apart(step.foot, step.support, landing, side)
-        first = stepper.owner is not swing
-        offset = np.array([landing.x - planned.x, landing.y - planned.y])
-        shift = stepper.replan(self.time, t_strike, swing, offset, force=quick is not None)
-        if shift is None:
-            return quick is not None
-        self.pattern.shift_swing(step.foot, shift, landing)
-        self._landing_moved = stepper.settings.recover
-        self.step_log[-1] = (t0, dataclasses.replace(step, end=landing))
-        self.report.steps_adjusted += int(first)
-        self.report.swing_replans = stepper.replans
-        return True
-
-    def _level_swing(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
-        """Offsets (n_leg_joints,) that land a swing foot flat on a tipped body
-        (:func:`~gaitforge.engine.step_adjust.level_correction`): each ankle turns back by the torso's tilt
-        beyond its dead band, weighted by how unloaded its foot is (measured, else planned), so the
-        correction fades in as a foot lifts and out as it takes the weight; where the gait asks for it
-        (``step_reach``), the foot is also planned onto the floor of the tipped body (:meth:`_reach_ground`)."""
-        from gaitforge.engine.step_adjust import level_correction  # noqa: PLC0415
-
-        st, settings = self.stabiliser, self._stepper.settings
-        pitch, roll = (settings.level_gain * level_correction(v, settings.level_deadband) for v in (st.pitch, st.roll))
-        reach = (0.0, 0.0)
-        if settings.reach_gain > 0.0:
-            gain, band = settings.reach_gain, settings.reach_deadband
-            reach = (
-                gain * level_correction(st.pitch, band) if settings.reach_pitch else 0.0,
-                gain * level_correction(st.roll, band),
-            )
-        out = np.zeros(len(self.names))
-        if pitch == 0.0 and roll == 0.0 and reach == (0.0, 0.0):
-            return out
-        force = sensors.foot_force
-        loads = np.array([max(0.0, float(f)) for f in force] if force is not None else planned_load)
-        if loads.sum() <= 1e-6:
-            return out
-        free = 1.0 - loads / loads.sum()
-        for target, tilt in (("ankle_pitch", pitch), ("ankle_roll", roll)):
-            out[st.index[target]] -= st.sign[target] * free * tilt
-        if reach != (0.0, 0.0):
-            out += self._reach_ground(*reach, free)
-        return out
-
-    def _reach_ground(self, pitch: float, roll: float, free: np.ndarray) -> np.ndarray:
-        """Offsets (n_leg_joints,) that plan the less loaded foot's ankle where the body, tipped by (``pitch``,
-        ``roll``) about the loaded sole's edge, puts it on its planned place
-        (:func:`~gaitforge.engine.step_adjust.reach_ground`): the leg's IK solved for that point and for the
-        planned one, the difference weighted by how unloaded the foot is (``free``, per foot)."""
-        from gaitforge.engine.step_adjust import reach_ground, sole_pivot, tilt_rotation  # noqa: PLC0415
-
-        frame = self.frame
-        swing = "L" if free[0] > free[1] else "R"
-        stance_ankle, stance_yaw = (
-            (frame.rankle[0], frame.ryaw[0]) if swing == "L" else (frame.lankle[0], frame.lyaw[0])
-        )
-        pivot = sole_pivot(stance_ankle, float(stance_yaw), self.robot.leg_geometry().foot,
-                           "R" if swing == "L" else "L", pitch, roll)  # fmt: skip
-        rotation = tilt_rotation(pitch, roll, float(frame.hip_yaw[0]))
-        both = PatternFrame.concat([frame, frame])
-        ankles = both.lankle if swing == "L" else both.rankle
-        ankles[1] = reach_ground(ankles[1], pivot, rotation)
-        ik = self.ik
-        counts = (getattr(ik, "clipped", 0), getattr(ik, "pulled_in", 0))
-        try:
-            solved = ik.solve(both)
-        except GaitforgeError:
-            return np.zeros(len(self.names))
-        finally:
-            if hasattr(ik, "clipped"):
-                ik.clipped, ik.pulled_in = counts
-        n_left = len(self.robot.legs["left"])
-        delta = solved[1] - solved[0]
-        keep = slice(0, n_left) if swing == "L" else slice(n_left, len(self.names))
-        out = np.zeros(len(self.names))
-        out[keep] = delta[keep] * free[0 if swing == "L" else 1]
-        return out
 
     # -- sampling ------------------------------------------------------------------------
     def _sample(self, dt: float) -> tuple[PatternFrame, int, np.ndarray, np.ndarray, tuple[float, float]]:

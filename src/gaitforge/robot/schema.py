@@ -15,13 +15,11 @@ per-server joint mappings (names, signs, offsets and PD gains) for the
 simulators and RoboCup servers, and the ``rest_pose`` of the joints a walk does not drive (the
 arms hang down), held alike by the simulator, the ZMP model and the agents.
 
-``gait_defaults`` are gait values the planner takes instead of its scaling
-rules (numbers in a description file; a robot given a shipped gait file as its default,
-:func:`gaitforge.robot.load.with_default_gait`, holds that file's parameters, key times,
-feedback gains and ``extra`` included). ``fit_foot_pitch`` (MJCF robots: their files state no gait) asks for
-the default foot pitches to be fitted to the joint ranges before walking
-(:func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch`; a description only
-states it, since fitting plans a walk).
+``gait_defaults`` are gait values the planner takes instead of its scaling rules (a shipped gait file's
+whole parameters where :func:`gaitforge.robot.load.with_default_gait` made it the default). ``fit_foot_pitch``
+(MJCF robots: their files state no gait) asks for the default foot pitches to be fitted to the joint ranges
+before walking (:func:`gaitforge.kinematics.foot_pitch.fit_foot_pitch`; a description only states it, since
+fitting plans a walk).
 
 Every number carries a source in ``sources`` (a free-form mapping from a
 dotted field path or topic to its citation), so a reader can check it.
