@@ -12,9 +12,10 @@ from gaitforge.engine import DEFAULT_GAINS, walk_limits
 from gaitforge.engine.command import CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import Footstep, Pose2, corner_list, sole_corners, sole_gap
+from gaitforge.engine.hip_track import HipSegment, periodic_end_state
 from gaitforge.engine.leg_ik import _NewtonChain, _targets
 from gaitforge.engine.navigate import RandomCommands
-from gaitforge.engine.pattern import HipSegment, PatternGenerator, periodic_end_state
+from gaitforge.engine.pattern import PatternGenerator
 from gaitforge.engine.swing import FastSwingProfile, FootSwing
 from gaitforge.engine.walk import WalkEngine
 from gaitforge.kinematics.ik_newton import newton_leg_ik

@@ -415,7 +415,7 @@ def quick_segment(segment, now: float, t_end: float):
     ``t_end`` instead: from its position, velocity and acceleration at ``now`` to its planned end state,
     one C² cubic per axis (:func:`~gaitforge.engine.fastspline.c2_spline`), in the same support frame."""
     from gaitforge.engine.fastspline import c2_spline  # noqa: PLC0415
-    from gaitforge.engine.pattern import HipSegment  # noqa: PLC0415
+    from gaitforge.engine.hip_track import HipSegment  # noqa: PLC0415
 
     tau, end, duration = now - segment.t0, segment.duration, t_end - now
     tracks = []
