@@ -8,6 +8,7 @@ import json
 import pytest
 
 from gaitforge.cli import build_parser, main
+from gaitforge.gaits import SIM_GAITS, gait_path
 
 
 def _args(*argv):
@@ -137,3 +138,18 @@ def test_the_preview_pattern_needs_the_walk_engine(tmp_path, capsys):
     argv = ["simulate", "--robot", "nao", "--pattern", "preview", "--player", "program", "--out", str(tmp_path / "o")]
     assert main(argv) == 2
     assert "--pattern preview is the walk engine's" in capsys.readouterr().err
+
+
+def test_k1_without_a_gait_file_walks_its_shipped_one(tmp_path):
+    shipped = json.loads(gait_path(SIM_GAITS["K1"]).read_text())["params"]
+    out = tmp_path / "k1"
+    assert main(["simulate", "--robot", "K1", "--duration", "6", "--out", str(out)]) == 0
+    walked = json.loads((out / "gait.json").read_text())["params"]
+    assert walked["period"] == shipped["period"] and walked["lift"] == shipped["lift"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["falls"] == 0 and summary["speed_mps"] > 0.15  # the scaled default gait fell here
+    # a gait file given wins over the shipped one
+    other = tmp_path / "k1-server"
+    assert main(["simulate", "--robot", "K1", "--duration", "2", "--out", str(other),
+                 "--params", str(gait_path("K1-rcssservermj.json"))]) == 0  # fmt: skip
+    assert json.loads((other / "gait.json").read_text())["params"]["period"] != shipped["period"]

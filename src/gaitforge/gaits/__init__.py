@@ -14,6 +14,10 @@ SERVER_GAITS = {
     ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d.json",
 }
 
+#: robot → the shipped gait file ``simulate`` walks when no --params is given: the planner's gait scaled to K1
+#: falls in MuJoCo; this one keeps within K1's joint speed limits and walks (docs/engine_k1.md).
+SIM_GAITS = {"K1": "K1-omni-slow.json"}
+
 #: (server, robot) → the project's best walk there: the fastest shipped gait file that walked 300 s
 #: straight with 0 falls in that server (``experiment --server``'s ``best`` row; docs/rcss.md).
 BEST_SERVER_GAITS = {

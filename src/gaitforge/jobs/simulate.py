@@ -18,6 +18,9 @@ Options beyond the plan:
 * ``--pushes`` adds random pushes on the torso (every 5–10 s, ``--push-force`` N for 0.1 s, random
   direction, from ``--seed``: :class:`~gaitforge.sim.balance.PushSchedule`), listed in the summary;
 * ``--mass-scale`` scales every mass and inertia, ``--friction`` the floor's friction.
+
+Without ``--params`` a robot named in :data:`gaitforge.gaits.SIM_GAITS` walks its shipped gait file
+(``K1``: ``K1-omni-slow.json``; the planner's gait scaled to it falls), as ``agent`` walks the server's.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.gaits import SIM_GAITS, gait_path
 from gaitforge.jobs.options import add_command_options, add_plan_options, command_source, plan_inputs
 from gaitforge.plan.params import EXTRA_CHOICES
 from gaitforge.results import format_summary
@@ -152,6 +156,9 @@ def _stabilised(args: argparse.Namespace, params: Any) -> Any:
 def run_simulation(args: argparse.Namespace) -> tuple[dict[str, Any], Any]:
     """Everything ``simulate`` does; returns the summary and the :class:`SimResult`."""
     _check(args)
+    shipped = SIM_GAITS.get(args.robot)
+    if args.params is None and shipped and not args.joints:
+        args.params = str(gait_path(shipped))  # the robot's scaled default gait falls in MuJoCo (docs/engine_k1.md)
     robot, params = plan_inputs(args)
     params = _patterned(args, _stabilised(args, params))
     options = SimOptions(
