@@ -1,0 +1,51 @@
+"""The shipped K1 rcssservermj gait with the swing re-timed (gaits/K1-rcssservermj-retimed.json, docs/rcss.md):
+what it is built of, and that the engine plays its joints within the file's speed limit."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from gaitforge.engine import WalkCommand, WalkEngine
+from gaitforge.gaits import BEST_SERVER_GAITS, SERVER_GAITS, gait_path
+from gaitforge.plan.params import resolve_params
+from gaitforge.robot import load_robot
+
+NAME = "K1-rcssservermj-retimed.json"
+
+
+def _params():
+    robot = load_robot("K1")
+    return robot, resolve_params(robot, gait_path(NAME))
+
+
+def test_the_retimed_gait_is_faster_than_the_default_and_says_what_it_measured():
+    robot, params = _params()
+    default = resolve_params(robot, gait_path("K1-rcssservermj.json"))
+    assert 2 * params.step_length / params.period > 2 * default.step_length / default.period
+    assert params.extra["max_joint_speed"] == 7.0
+    assert params.period < params.extra["slow_period"] < 1.3 * params.period
+    assert (params.extra["limit_max_start_step"], params.extra["limit_max_step_change_x"]) == (0.03, 0.02)
+    notes = json.loads(gait_path(NAME).read_text())["notes"]
+    assert "300 s" in notes and "0.4707 m/s" in notes and "0 falls" in notes
+    # measured clean in three 300 s runs, but the default stays the file CI and the other docs name
+    assert SERVER_GAITS[("rcssservermj", "K1")] == BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj.json"
+
+
+def _peak_joint_speed(robot, params, seconds: float = 8.0, dt: float = 0.02) -> float:
+    """The largest joint speed (rad/s) between successive targets of a straight walk at the gait's own speed,
+    after its first 2 s (the start's short steps)."""
+    engine = WalkEngine(robot, params)
+    command = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
+    angles = np.array([engine.step(dt, command).angles for _ in range(int(round(seconds / dt)))])
+    speed = np.abs(np.diff(angles, axis=0)) / dt
+    return float(speed[int(round(2.0 / dt)):].max())
+
+
+def test_the_engine_keeps_the_retimed_swing_within_its_joint_speed():
+    robot, params = _params()
+    assert _peak_joint_speed(robot, params) == pytest.approx(7.0, abs=1e-6)
+    unlimited = params.replace(extra={k: v for k, v in params.extra.items() if k != "max_joint_speed"})
+    assert _peak_joint_speed(robot, unlimited) > 7.1  # the same plan without the re-timing outruns it
