@@ -49,3 +49,14 @@ def test_the_engine_keeps_the_retimed_swing_within_its_joint_speed():
     assert _peak_joint_speed(robot, params) == pytest.approx(7.0, abs=1e-6)
     unlimited = params.replace(extra={k: v for k, v in params.extra.items() if k != "max_joint_speed"})
     assert _peak_joint_speed(robot, unlimited) > 7.1  # the same plan without the re-timing outruns it
+
+
+def test_the_second_search_gait_is_faster_still_with_a_slower_stop_and_the_same_cap():
+    robot = load_robot("K1")
+    fast = resolve_params(robot, gait_path("K1-rcssservermj-retimed-fast.json"))
+    retimed = _params()[1]
+    assert 2 * fast.step_length / fast.period > 2 * retimed.step_length / retimed.period
+    assert fast.extra["stop_ramp"] == 4 and fast.extra["max_joint_speed"] == 7.0
+    notes = json.loads(gait_path("K1-rcssservermj-retimed-fast.json").read_text())["notes"]
+    assert "300 s" in notes and "0.498 m/s" in notes and "0 falls" in notes
+    assert _peak_joint_speed(robot, fast) <= 7.0 + 1e-6
