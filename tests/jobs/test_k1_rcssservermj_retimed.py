@@ -30,8 +30,9 @@ def test_the_retimed_gait_is_faster_than_the_default_and_says_what_it_measured()
     assert (params.extra["limit_max_start_step"], params.extra["limit_max_step_change_x"]) == (0.03, 0.02)
     notes = json.loads(gait_path(NAME).read_text())["notes"]
     assert "300 s" in notes and "0.4707 m/s" in notes and "0 falls" in notes
-    # measured clean in three 300 s runs, but the default stays the file CI and the other docs name
-    assert SERVER_GAITS[("rcssservermj", "K1")] == BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj.json"
+    # the agent's default stays the file CI's 60 s walk and the other docs name; the best row is the fastest clean walk
+    assert SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj.json"
+    assert BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj-retimed-fast.json"
 
 
 def _peak_joint_speed(robot, params, seconds: float = 8.0, dt: float = 0.02) -> float:
