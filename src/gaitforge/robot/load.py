@@ -40,10 +40,9 @@ def rcsssmj_robot_path(name: str) -> Path:
 
 #: The shipped gait file a robot read from rcsssmj walks when no gait file is given (``plan``, ``export``,
 #: ``simulate --robot K1``), its parameters the description's ``gait_defaults`` (:func:`with_default_gait`); a robot
-#: not named keeps the planner's scaled gait and the foot-pitch fit. Empty for now: ``gaits/K1-omni-slow.json``
-#: (within K1's joint speed limits, 0 falls in MuJoCo) is ready for K1, and the tests that state K1's fitted
-#: default pitch (tests/kinematics/test_foot_pitch.py) and judge its default walk to 1e-6 m
-#: (tests/stability/test_posed_walk.py) move with it (docs/engine_k1.md).
+#: not named keeps the planner's scaled gait and the foot-pitch fit. Empty: ``simulate`` walks
+#: :data:`gaitforge.gaits.SIM_GAITS` instead (K1: ``K1-omni-slow.json``); naming it here made 12 tests that are
+#: written for K1's scaled gait fail, the recorded K1 walk among them (docs/engine_k1.md).
 RCSSSMJ_DEFAULT_GAITS: dict[str, str] = {}
 
 #: The arms of rcsssmj's Booster robots hang down: shoulder roll ±1.3 rad (Booster's standing
