@@ -5,6 +5,7 @@ test_capture_stepping.py)."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -23,9 +24,6 @@ from gaitforge.engine.step_adjust import (
     capture_landing,
     level_correction,
     quick_segment,
-    reach_ground,
-    sole_pivot,
-    tilt_rotation,
 )
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
@@ -132,6 +130,18 @@ def test_settings_check_their_values_and_read_the_gait_file():
     assert (s.crouch, s.crouch_down, s.crouch_up, s.max_speedup) == (0.02, 0.1, 0.6, 4.0)
 
 
+@pytest.mark.parametrize("key, value, message", [
+    ("step_max_speedup", 1.0, "step_max_speedup must be a finite number > 1, got 1.0"),
+    ("step_gain_back", -0.5, "step_gain_back must be a finite number >= 0, got -0.5"),
+    ("step_reach", math.nan, "step_reach must be a finite number >= 0, got nan"),
+    ("step_cross_quick_time", 0.0, "step_cross_quick_time must be a finite number > 0, got 0.0"),
+    ("step_crouch_up", -1, "step_crouch_up must be a finite number > 0, got -1.0"),
+])  # fmt: skip
+def test_a_knob_out_of_range_in_a_gait_file_is_named(key, value, message):
+    with pytest.raises(GaitforgeError, match=re.escape(message)):
+        StepAdjustSettings.from_extra({key: value})
+
+
 def test_crouch_lowers_and_raises_the_hip_smoothly():
     crouch = Crouch(0.03, 0.15, 0.6)
     assert crouch(np.array([0.0, 1.0])) == pytest.approx([0.0, 0.0])  # nothing before a push
@@ -193,26 +203,6 @@ def test_outward_only_never_moves_a_landing_toward_the_stance_foot():
     assert stepper.target(0.0, 0.2, support, landing, "L") == pytest.approx([0.0, 0.0])
     stepper.error = np.array([0.0, 0.03])
     assert stepper.target(0.0, 0.2, support, landing, "L") == pytest.approx([0.0, 0.03])
-
-
-def test_tilt_rotation_pivot_and_reach_ground():
-    rot = tilt_rotation(0.2, -0.1, 0.0)
-    assert rot @ rot.T == pytest.approx(np.eye(3), abs=1e-12)
-    up = rot @ np.array([0.0, 0.0, 1.0])
-    assert up[0] > 0 and up[1] > 0  # tipped forward (θ > 0) and to the left (φ < 0): e's directions
-    turned = tilt_rotation(0.2, 0.0, math.pi / 2)  # heading +y: tipped forward leans toward +y
-    assert (turned @ np.array([0.0, 0.0, 1.0]))[:2] == pytest.approx([0.0, math.sin(0.2)], abs=1e-12)
-    foot = ROBOT.leg_geometry().foot
-    pivot = sole_pivot((0.1, 0.05, foot.ankle_height), 0.0, foot, "L", -0.1, -0.2)  # back and left: heel, outside
-    assert pivot == pytest.approx([0.1 - foot.heel, 0.05 + foot.lateral_offset + foot.width / 2, 0.0])
-    pivot = sole_pivot((0.1, -0.05, 0.0), 0.0, foot, "R", 0.1, 0.2)  # forward and right: toe, outside
-    assert pivot == pytest.approx([0.1 + foot.toe, -0.05 - foot.lateral_offset - foot.width / 2, 0.0])
-    target = np.array([0.05, -0.05, foot.ankle_height])
-    planned = reach_ground(target, pivot, rot)
-    assert pivot + rot @ (planned - pivot) == pytest.approx(target, abs=1e-12)  # the tipped body puts it there
-    rolled = tilt_rotation(0.0, -0.13, 0.0)  # rolled left about the left sole's outer edge
-    left_edge = np.array([0.0, 0.1, 0.0])
-    assert reach_ground(target, left_edge, rolled)[2] < target[2] - 0.015  # the right foot planned lower
 
 
 def test_stepper_target_stays_in_the_limits_and_never_crosses():

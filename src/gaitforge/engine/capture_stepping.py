@@ -126,9 +126,9 @@ class CaptureStepping:
     def _reach_ground(self, pitch: float, roll: float, free: np.ndarray) -> np.ndarray:
         """Offsets (n_leg_joints,) that plan the less loaded foot's ankle where the body, tipped by (``pitch``,
         ``roll``) about the loaded sole's edge, puts it on its planned place
-        (:func:`~gaitforge.engine.step_adjust.reach_ground`): the leg's IK solved for that point and for the
+        (:func:`~gaitforge.engine.tipped.reach_ground`): the leg's IK solved for that point and for the
         planned one, the difference weighted by how unloaded the foot is (``free``, per foot)."""
-        from gaitforge.engine.step_adjust import reach_ground, sole_pivot, tilt_rotation  # noqa: PLC0415
+        from gaitforge.engine.tipped import reach_ground, sole_pivot, tilt_rotation  # noqa: PLC0415
 
         frame = self.frame
         swing = "L" if free[0] > free[1] else "R"

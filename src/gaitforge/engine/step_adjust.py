@@ -81,7 +81,8 @@ QUICK_LEVEL = 2.0
 QUICK_TIME = 0.2
 #: ... but the swing's rest plays at most this many times faster than planned (the joints' speed grows as much).
 MAX_SPEEDUP = 2.5
-LEVEL_DEADBAND_DEFAULT = 0.05  # rad: see LEVEL_DEADBAND
+#: Torso tilt (rad) the swing foot's levelling leaves alone: an unpushed walk's trunk pitches and rolls by ±0.03.
+LEVEL_DEADBAND = 0.05
 
 
 @dataclass(frozen=True)
@@ -100,12 +101,12 @@ class StepAdjustSettings:
     axes: tuple[float, float] = AXES  # per heading-frame axis (forward, sideways): 0 leaves it alone
     recover: bool = True
     level_gain: float = 1.0  # the swing foot's levelling (level_correction), 0: off
-    level_deadband: float = 0.05
+    level_deadband: float = LEVEL_DEADBAND
     quick_level: float = QUICK_LEVEL  # a push this many thresholds strong lands the swing early (SwingWarp)
     quick_time: float = QUICK_TIME  # s from the decision to the quick step's heel strike
     max_speedup: float = MAX_SPEEDUP  # the quick step's largest φ′ (SwingWarp), > 1
-    reach_gain: float = 0.0  # the swing foot planned onto the floor of a tipped body (reach_ground), 0: off
-    reach_deadband: float = LEVEL_DEADBAND_DEFAULT  # ... for the tilt beyond this (rad)
+    reach_gain: float = 0.0  # the swing foot planned onto the floor of a tipped body (tipped.reach_ground), 0: off
+    reach_deadband: float = LEVEL_DEADBAND  # ... for the tilt beyond this (rad)
     reach_pitch: bool = True  # ... pitch and roll, or (False) the roll alone
     crouch: float = 0.0  # the hip lowered by this much (m) while a push is on (Crouch), 0: off
     crouch_down: float = 0.15  # s to lower it
@@ -128,6 +129,26 @@ class StepAdjustSettings:
                 f"threshold {self.threshold}, release {self.release}, gain {self.gain}, "
                 f"min_time_left {self.min_time_left}"
             )
+        self._check_knobs()
+
+    def _check_knobs(self) -> None:
+        """The gait file's optional knobs: each a finite number in its range, else a one-line error naming it."""
+        above = {"step_max_speedup": (self.max_speedup, 1.0), "step_quick_time": (self.quick_time, 0.0),
+                 "step_crouch_down": (self.crouch_down, 0.0), "step_crouch_up": (self.crouch_up, 0.0),
+                 "step_cross_quick_time": (self.cross_quick_time, 0.0)}  # key: (value, it must exceed)
+        at_least = {"step_level_gain": self.level_gain, "step_level_deadband": self.level_deadband,
+                    "step_reach": self.reach_gain, "step_reach_deadband": self.reach_deadband,
+                    "step_crouch": self.crouch, "step_gain_back": self.gain_back,
+                    "step_cross_quick_level": self.cross_quick_level, "step_cross_reach": self.cross_reach}  # >= 0
+        checks = [(key, value, low, ">") for key, (value, low) in above.items()]
+        checks += [(key, value, 0.0, ">=") for key, value in at_least.items()]
+        for key, value, low, relation in checks:
+            if value is None:
+                continue
+            finite = isinstance(value, (int, float)) and math.isfinite(value)
+            if not (finite and (value > low if relation == ">" else value >= low)):
+                raise GaitforgeError(f"step adjustment: {key} must be a finite number {relation} {low:g}, "
+                                     f"got {value!r}")  # fmt: skip
 
     @classmethod
     def from_extra(cls, extra: dict) -> StepAdjustSettings:
@@ -140,12 +161,12 @@ class StepAdjustSettings:
                    axes=(float(extra.get("step_axis_x", AXES[0])), float(extra.get("step_axis_y", AXES[1]))),
                    recover=bool(extra.get("step_recover", 1)),
                    level_gain=float(extra.get("step_level_gain", 1.0)),
-                   level_deadband=float(extra.get("step_level_deadband", 0.05)),
+                   level_deadband=float(extra.get("step_level_deadband", LEVEL_DEADBAND)),
                    quick_level=float(extra.get("step_quick_level", QUICK_LEVEL)),
                    quick_time=float(extra.get("step_quick_time", QUICK_TIME)),
                    max_speedup=float(extra.get("step_max_speedup", MAX_SPEEDUP)),
                    reach_gain=float(extra.get("step_reach", 0.0)),
-                   reach_deadband=float(extra.get("step_reach_deadband", LEVEL_DEADBAND_DEFAULT)),
+                   reach_deadband=float(extra.get("step_reach_deadband", LEVEL_DEADBAND)),
                    reach_pitch=bool(extra.get("step_reach_pitch", 1)),
                    gain_back=_optional(extra, "step_gain_back"),
                    crouch=float(extra.get("step_crouch", 0.0)),
@@ -370,10 +391,6 @@ class CaptureStepper:
         return self.shift
 
 
-#: Torso tilt (rad) the swing foot's levelling leaves alone: an unpushed walk's trunk pitches and rolls by ±0.03.
-LEVEL_DEADBAND = 0.05
-
-
 def level_correction(tilt: float, deadband: float = LEVEL_DEADBAND) -> float:
     """The part of a torso tilt (pitch or roll, rad) beyond ``deadband``, continuous in the tilt: what a
     swing foot turns back by to land flat.
@@ -424,39 +441,6 @@ def quick_segment(segment, now: float, t_end: float):
         stop = [float(spline(end, nu)) for nu in range(3)]
         tracks.append(c2_spline([0.0, duration], [start[0], stop[0]], (start[1], stop[1]), (start[2], stop[2])))
     return HipSegment(now, duration, segment.frame, tracks[0], tracks[1], segment.yaw)
-
-
-def tilt_rotation(pitch: float, roll: float, yaw: float) -> np.ndarray:
-    """The body's tilt in the engine's frame: R = R_z(ψ)·R_y(θ)·R_x(φ)·R_z(−ψ) (ψ the planned heading; θ, φ the
-    torso's pitch and roll, the convention of :class:`CaptureError`: θ > 0 tips it forward, φ > 0 to its right)."""
-    cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
-    tilt = np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
-    c, s = math.cos(yaw), math.sin(yaw)
-    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return turn @ tilt @ turn.T
-
-
-def sole_pivot(ankle, yaw: float, foot, side: str, pitch: float, roll: float) -> np.ndarray:
-    """The point on the floor (z = 0) that a body tipped by (``pitch``, ``roll``) turns about: the corner of the
-    stance sole (``foot``: a :class:`~gaitforge.robot.schema.Foot`, ``side`` "L" or "R", its ankle at ``ankle``
-    with heading ``yaw``) toward the tilt, the toe when tipped forward (θ > 0) else the heel, its outer or
-    inner edge by the roll's sign (φ < 0 tips the body to its left, +y)."""
-    out = foot.lateral_offset if side == "L" else -foot.lateral_offset
-    x = foot.toe if pitch > 0 else -foot.heel
-    y = out + (foot.width / 2 if roll < 0 else -foot.width / 2)
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([ankle[0] + c * x - s * y, ankle[1] + s * x + c * y, 0.0])
-
-
-def reach_ground(target, pivot: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """Where to plan a swing foot's ankle on a body tipped rigidly by ``rotation`` about ``pivot`` so that it
-    reaches ``target`` (engine frame) all the same: the tipped body puts a planned point q at c + R(q − c), so
-    the plan asks q′ = c + Rᵀ(target − c).
-
-    Pushed sideways toward its stance foot, a Nao rolls about that sole's outer edge; the swing foot, planned on
-    an upright body, then hangs centimetres above the floor (measured: 2.3 cm at 0.13 rad) and never takes the
-    weight, so the stance foot can never lift for the capture step. Planned here, it lands."""
-    return pivot + rotation.T @ (np.asarray(target, dtype=float) - pivot)
 
 
 class Crouch:
