@@ -81,6 +81,8 @@ QUICK_LEVEL = 2.0
 QUICK_TIME = 0.2
 #: ... but the swing's rest plays at most this many times faster than planned (the joints' speed grows as much).
 MAX_SPEEDUP = 2.5
+#: A crouch's times (s): lowering the hip when a push is seen, raising it once the push is over.
+CROUCH_DOWN, CROUCH_UP = 0.15, 0.6
 #: Torso tilt (rad) the swing foot's levelling leaves alone: an unpushed walk's trunk pitches and rolls by ±0.03.
 LEVEL_DEADBAND = 0.05
 
@@ -109,8 +111,8 @@ class StepAdjustSettings:
     reach_deadband: float = LEVEL_DEADBAND  # ... for the tilt beyond this (rad)
     reach_pitch: bool = True  # ... pitch and roll, or (False) the roll alone
     crouch: float = 0.0  # the hip lowered by this much (m) while a push is on (Crouch), 0: off
-    crouch_down: float = 0.15  # s to lower it
-    crouch_up: float = 0.6  # s to raise it again once the push is over
+    crouch_down: float = CROUCH_DOWN  # s to lower it
+    crouch_up: float = CROUCH_UP  # s to raise it again once the push is over
     gain_back: float | None = None  # ``gain`` for a push from the front (its error backwards as it is
     # detected, heading frame), None: ``gain``
     outward_only: bool = False  # a landing never moves sideways toward the stance foot
@@ -170,8 +172,8 @@ class StepAdjustSettings:
                    reach_pitch=bool(extra.get("step_reach_pitch", 1)),
                    gain_back=_optional(extra, "step_gain_back"),
                    crouch=float(extra.get("step_crouch", 0.0)),
-                   crouch_down=float(extra.get("step_crouch_down", 0.15)),
-                   crouch_up=float(extra.get("step_crouch_up", 0.6)),
+                   crouch_down=float(extra.get("step_crouch_down", CROUCH_DOWN)),
+                   crouch_up=float(extra.get("step_crouch_up", CROUCH_UP)),
                    outward_only=bool(extra.get("step_outward_only", 0)),
                    cross_quick_level=_optional(extra, "step_cross_quick_level"),
                    cross_quick_time=_optional(extra, "step_cross_quick_time"),
