@@ -153,6 +153,23 @@ def test_a_real_rollout_scores_finite_and_repeats(nao, built):
 
 
 @pytest.mark.slow
+def test_a_rollout_under_a_side_step_command_scores_its_sideways_progress(built):
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+
+    robot = load_robot("nao-simspark")
+    params = resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=0.02)
+    commands = ((0.0, 0.15, 0.0), (0.0, -0.15, 0.0))
+    objective = so.ServerObjective(robot, params, ("step_length", "period"),
+                                   so.ServerSettings(horizon=4.0, rollouts=2, commands=commands))
+    result = objective.evaluate_params(objective.base, 3)
+    assert result.walkable and result.failed == 0 and result.falls == 0
+    for rollout in result.rollouts:
+        # sideways either way near the command (0.15 m/s), less the drift backwards the score subtracts
+        # (this gait side-steps 0.22 m/s at 0.2 drifting back 0.12 m/s over 60 s; here 0.08 m/s over 4 s)
+        assert 0.02 < rollout.score < 0.25 and abs(rollout.distance_m) < 0.5
+
+
+@pytest.mark.slow
 def test_a_server_killed_mid_rollout_is_retried_on_a_fresh_one(nao, built, tmp_path):
     objective = _objective(nao, tmp_path, horizon=8.0, rollouts=1)
     x = vector_of(objective.base, objective.names)

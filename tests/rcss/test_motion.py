@@ -114,6 +114,23 @@ def test_tracking_comes_from_the_ground_truth_poses_walk_by_walk() -> None:
     assert out["drift_walk_s"] == pytest.approx(399 * CYCLE_S)
 
 
+def test_poses_are_the_ground_truth_of_each_walk_with_the_heading_unwrapped() -> None:
+    robot = load_robot("nao-simspark")
+    motion = engine_motion(robot, default_params(robot, dt=CYCLE_S, steps=20), ConstantCommand(WalkCommand(0, 0, 0.5)))
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    assert motion.poses() == []
+    for walk in range(2):
+        motion.reset()
+        for k in range(300):  # 6 s at 0.5 rad/s: 3 rad, past pi, as the server reports it (wrapped)
+            yaw = 0.5 * k * CYCLE_S
+            motion.next(sensors, Pose2(0.01 * k, -0.02 * walk, (yaw + np.pi) % (2 * np.pi) - np.pi), CYCLE_S)
+    walks = motion.poses()
+    assert len(walks) == 2 and all(w.shape == (300, 4) for w in walks)
+    assert walks[1][-1, 1] == pytest.approx(0.01 * 299) and walks[1][-1, 2] == pytest.approx(-0.02)
+    assert walks[0][-1, 3] == pytest.approx(0.5 * 299 * CYCLE_S)  # 2.99 rad, not wrapped to -3.29
+    assert walks[0][0, 0] == 0.0 and walks[0][-1, 0] == pytest.approx(299 * CYCLE_S)
+
+
 def test_each_walks_switches_are_timed_from_the_ground_truth() -> None:
     robot = load_robot("nao-simspark")
     params = default_params(robot, dt=CYCLE_S)

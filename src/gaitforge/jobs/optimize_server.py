@@ -2,7 +2,8 @@
 
     gaitforge optimize --objective server-speed --server rcssserver3d|rcssservermj [--robot R] \\
         --optimizer cma --backend process|ray|serial --workers N --budget N --seed S --out DIR \\
-        [--closed-loop] [--param-bounds FILE] [--horizon S] [--rollouts N] [--eval-duration S] [plan options]
+        [--closed-loop] [--param-bounds FILE] [--horizon S] [--rollouts N] [--eval-duration S] \\
+        [--command "VX,VY,VYAW;..."] [plan options]
     gaitforge optimize --resume DIR [--backend ...]
 
 The objective, its roll-outs (a beam with a seeded start-pose jitter, the walk
@@ -89,6 +90,10 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
                                       "--confirm-top)")
     group.add_argument("--server", choices=("rcssserver3d", "rcssservermj"), default=None,
                        help="the server each worker launches (default rcssserver3d)")
+    group.add_argument("--command", dest="server_commands", metavar="VX,VY,VYAW[;...]", default=None,
+                       help="walk each roll-out under one of these commands in turn (m/s, m/s, rad/s; e.g. "
+                       "'0,0.4,0;0,-0.4,0' for side steps both ways), scored by the progress along it less the "
+                       "drift across it, or by the turn (default: the gait's own speed 2·Ds/T straight ahead)")
     group.add_argument("--closed-loop", action="store_true", default=None,
                        help="start from the stabiliser's default feedback gains and search the fb_* gains too")
 
@@ -99,9 +104,10 @@ def wants_server(args: argparse.Namespace) -> bool:
     if objective is None and getattr(args, "resume", None):
         objective = load_checkpoint(args.resume, ())["config"].get("objective")
     if objective not in OBJECTIVES:
-        for flag in ("server", "closed_loop"):
+        for flag in ("server", "closed_loop", "server_commands"):
             if getattr(args, flag, None) is not None:
-                raise GaitforgeError(f"--{flag.replace('_', '-')} is for --objective {', '.join(OBJECTIVES)}")
+                option = "command" if flag == "server_commands" else flag.replace("_", "-")
+                raise GaitforgeError(f"--{option} is for --objective {', '.join(OBJECTIVES)}")
         return False
     for flag in _SIM_ONLY:
         if getattr(args, flag, None) is not None:
@@ -132,6 +138,7 @@ def _setup(args: argparse.Namespace):
     from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
     from gaitforge.gaits import SERVER_GAITS, gait_path  # noqa: PLC0415
     from gaitforge.jobs.agent import DEFAULT_ROBOT  # noqa: PLC0415
+    from gaitforge.optimize.server_commands import parse_commands  # noqa: PLC0415
     from gaitforge.optimize.server_objectives import ServerSettings  # noqa: PLC0415
     from gaitforge.rcss.cycle import CYCLE_S  # noqa: PLC0415
 
@@ -155,7 +162,12 @@ def _setup(args: argparse.Namespace):
     robot_source, robot, params = robot_and_gait(args, saved, DEFAULT_ROBOT[server], server_gait)
     name, budget, seed = pick("optimizer"), pick("budget"), pick("seed")
     check_seed_and_budget(seed, budget)
-    settings = ServerSettings(server=server, horizon=float(pick("horizon")), rollouts=int(pick("rollouts")))
+    if args.server_commands is not None:
+        commands = parse_commands(args.server_commands)
+    else:
+        commands = tuple(tuple(c) for c in ((saved or {}).get("settings") or {}).get("commands", ()))
+    settings = ServerSettings(server=server, horizon=float(pick("horizon")), rollouts=int(pick("rollouts")),
+                              commands=commands)
     eval_duration = check_eval_duration(float(pick("eval_duration")))
     if args.param_bounds or saved is None:
         bounds = search_bounds(args.param_bounds, robot, params, closed_loop)
@@ -213,7 +225,10 @@ def execute(args: argparse.Namespace, *, on_generation: Callable[[Optimizer], No
 
 
 def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict[str, Any]:
-    """Before/after: an agent run of ``duration`` s with re-beams (ground truth), plus the objective's score."""
+    """Before/after: an agent run of ``duration`` s with re-beams (ground truth), plus the objective's score;
+    with commands, the run walks the first one and ``command_score`` is its score over the run's time."""
+    from gaitforge.optimize.server_commands import command_score, scored_poses  # noqa: PLC0415
+
     point: dict[str, Any] = {"params": params.to_dict(),
                              "vector": dict(zip(score.names, vector_of(params, score.names).tolist()))}
     judged = score.evaluate_params(params, seed)
@@ -221,7 +236,9 @@ def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict
                   "reason": judged.reason, "objective_failed_rollouts": judged.failed})
     if not judged.walkable:
         return point
-    result, attempts, fault = score.walk(params, score.config(duration, stop_on_fall=False), what="evaluation walk")
+    command = score.settings.command(0)
+    result, motion, attempts, fault = score.walk_command(params, score.config(duration, stop_on_fall=False), command,
+                                                         what="evaluation walk")
     if result is None:
         point.update({"complete": False, "reason": f"the server failed twice: {fault}"})
         return point
@@ -232,6 +249,9 @@ def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict
     point["steps_per_s"] = result.steps / result.time_s if result.time_s else None
     point["planned_speed_mps"] = 2 * params.step_length / params.period
     point["attempts"] = attempts
+    if command is not None:  # the first command's score per second of the walk (falls not subtracted)
+        point["command"] = list(command)
+        point["command_score"] = command_score(scored_poses(motion, False, 0), command, max(result.walking_cycles * 0.02, 1e-9))
     return point
 
 

@@ -56,6 +56,11 @@ One roll-out (seed s, roll-out r)
   falls above earlier ones). The candidate's score is the mean over its
   ``rollouts`` seeds.
 
+Other commands
+--------------
+``ServerSettings.commands`` (``optimize --command "VX,VY,VYAW;…"``): roll-out r walks command r mod n,
+scored by :func:`gaitforge.optimize.server_commands.command_score`; a fall subtracts 1 as above.
+
 Faults
 ------
 A roll-out whose server dies, hangs (no message within ``timeout`` s), refuses
@@ -95,6 +100,7 @@ from gaitforge.engine import NO_SENSORS, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import ConstantCommand
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.optimize.rollout import FALL_PENALTY
+from gaitforge.optimize.server_commands import checked_command, command_score, scored_poses
 from gaitforge.optimize.sim_objectives import WORST_SCORE
 from gaitforge.optimize.sim_space import apply_vector
 from gaitforge.plan.params import GaitParams
@@ -146,10 +152,12 @@ class ServerSettings:
     jitter_xy: float = 0.03  # m
     jitter_heading_deg: float = 3.0
     timeout: float = 5.0  # s without a server message = a hung server
+    commands: tuple[tuple[float, float, float], ...] = ()  # (vx, vy, vyaw) per roll-out in turn; () = 2·Ds/T ahead
 
     def __post_init__(self) -> None:
         if self.server not in SERVERS:
             raise UnknownChoiceError("server", self.server, SERVERS)
+        object.__setattr__(self, "commands", tuple(checked_command(c) for c in self.commands))
         if not (math.isfinite(self.horizon) and self.horizon >= 1.0):
             raise GaitforgeError(f"horizon must be at least 1 s, got {self.horizon}")
         if isinstance(self.rollouts, bool) or not isinstance(self.rollouts, int) or self.rollouts < 1:
@@ -162,7 +170,13 @@ class ServerSettings:
             raise GaitforgeError(f"server timeout must be positive, got {self.timeout}")
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(self)
+        out["commands"] = [list(c) for c in self.commands]  # as JSON reads it back (a resumed run compares)
+        return out
+
+    def command(self, index: int) -> tuple[float, float, float] | None:
+        """Roll-out ``index``'s command (None: the gait's own speed straight ahead)."""
+        return self.commands[index % len(self.commands)] if self.commands else None
 
 
 @dataclass(frozen=True)
@@ -360,24 +374,28 @@ class ServerObjective:
 
     def precheck(self, params: GaitParams) -> str | None:
         """Why the engine cannot walk ``params`` (offline, open loop, :data:`PRECHECK_S` s), or None."""
-        try:
-            engine = WalkEngine(self.robot, params)
-            command = self._command(params)
-            for _ in range(int(round(PRECHECK_S / CYCLE_S))):
-                engine.step(CYCLE_S, command, NO_SENSORS)
-        except (GaitforgeError, FloatingPointError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            return f"cannot be walked: {exc}"
-        report = engine.report
-        if report.ik_failures or report.ik_pulled_in:
-            return f"out of reach: {report.ik_failures} IK failures, {report.ik_pulled_in} targets pulled in"
-        if report.ik_clipped_samples:
-            return f"joint limits: {report.ik_clipped_samples} samples clipped to a joint range"
+        commands = [WalkCommand(*c) for c in self.settings.commands] or [self._command(params)]
+        for command in commands:
+            try:
+                engine = WalkEngine(self.robot, params)
+                for _ in range(int(round(PRECHECK_S / CYCLE_S))):
+                    engine.step(CYCLE_S, command, NO_SENSORS)
+            except (GaitforgeError, FloatingPointError, ArithmeticError, np.linalg.LinAlgError) as exc:
+                return f"cannot be walked: {exc}"
+            report = engine.report
+            where = f" under the command {command.as_tuple()}" if self.settings.commands else ""
+            if report.ik_failures or report.ik_pulled_in:
+                return (f"out of reach{where}: {report.ik_failures} IK failures, "
+                        f"{report.ik_pulled_in} targets pulled in")
+            if report.ik_clipped_samples:
+                return f"joint limits{where}: {report.ik_clipped_samples} samples clipped to a joint range"
         return None
 
     # -- roll-outs ----------------------------------------------------------------------
-    def motion(self, params: GaitParams) -> EngineMotion:
-        """A fresh walk engine under the roll-out's command, as the agent's motion."""
-        return engine_motion(self.robot, params, ConstantCommand(self._command(params)))
+    def motion(self, params: GaitParams, command: Sequence[float] | None = None) -> EngineMotion:
+        """A fresh walk engine under the roll-out's command (default: the gait's own speed), as the agent's motion."""
+        walk_command = WalkCommand(*command) if command is not None else self._command(params)
+        return engine_motion(self.robot, params, ConstantCommand(walk_command))
 
     def config(self, duration_s: float, beam: tuple[float, float, float] | None = None,
                stop_on_fall: bool = True) -> AgentConfig:
@@ -392,8 +410,15 @@ class ServerObjective:
              what: str = "walk") -> tuple[AgentResult | None, int, str]:
         """Run the agent on this process's server: (result or None, attempts, the last fault or '').
 
-        A fault (see the module docstring) is retried once on a fresh server.
+        A fault (see the module docstring) is retried once on a fresh server. The walk is the
+        first roll-out's: the first of ``settings.commands``, else the gait's own speed.
         """
+        result, _, attempts, fault = self.walk_command(params, config, self.settings.command(0), what=what)
+        return result, attempts, fault
+
+    def walk_command(self, params: GaitParams, config: AgentConfig, command: Sequence[float] | None, *,
+                     what: str = "walk") -> tuple[AgentResult | None, EngineMotion | None, int, str]:
+        """:meth:`walk` under ``command`` (None: the gait's own speed), with the motion that was played."""
         kind = self.settings.server
         fault = ""
         for attempt in (1, 2):
@@ -406,7 +431,7 @@ class ServerObjective:
                 self._fault(what, attempt, fault, None)
                 drop_server(kind)
                 continue
-            motion = self.motion(params)
+            motion = self.motion(params, command)
             joint_map = JointMap.from_server_map(server_map(self.robot, kind), motion.names)
             try:
                 result = run_agent(dataclasses.replace(config, port=server.agent_port), motion, joint_map)
@@ -415,26 +440,31 @@ class ServerObjective:
             else:
                 if result.complete:
                     pause_server(kind)
-                    return result, attempt, fault
+                    return result, motion, attempt, fault
                 fault = result.reason or "incomplete run"
             alive = server.alive()
             self._fault(what, attempt, f"{fault} (server {'alive' if alive else 'dead'})", server.pid)
             drop_server(kind)
-        return None, 2, fault
+        return None, None, 2, fault
 
     def rollout(self, params: GaitParams, beam: tuple[float, float, float], *, seed: int = 0,
                 index: int = 0) -> ServerRollout:
         """One roll-out from ``beam``: stand, walk ``horizon`` s or until a fall; scored."""
         s = self.settings
         config = self.config(s.horizon + AgentConfig.stand_s + AgentConfig.settle_s, beam, stop_on_fall=True)
+        command = s.command(index)
         started = time.monotonic()
-        result, attempts, fault = self.walk(params, config, what=f"roll-out {index} of seed {seed}")
+        result, motion, attempts, fault = self.walk_command(params, config, command,
+                                                            what=f"roll-out {index} of seed {seed}")
         wall = time.monotonic() - started
         if result is None:
             return ServerRollout(beam, False, 0.0, 0.0, 0, FAILED_ROLLOUT, attempts, fault, wall)
         walked = sum(w["end_cycle"] - w["start_cycle"] for w in result.walks) * CYCLE_S
         fell = result.falls > 0
-        speed = result.distance_m / s.horizon
+        if command is None:
+            speed = result.distance_m / s.horizon
+        else:
+            speed = command_score(scored_poses(motion, fell, config.fall_lookback), command, s.horizon)
         score = speed - FALL_PENALTY["speed"] if fell else speed
         return ServerRollout(beam, fell, round(walked, 6), result.distance_m, result.steps, float(score), attempts,
                              None, wall)

@@ -179,6 +179,17 @@ class EngineMotion:
         return {"command_tracking": pooled, **drift, "drift_walk_s": span,
                 "mean_yaw_rate_radps": turned / span if span > 0 else 0.0, "switch_response": switches}  # fmt: skip
 
+    def poses(self) -> list[np.ndarray]:
+        """Per walk between beams, its (t, x, y, ψ) samples: the ground-truth torso pose in the frame of the
+        walk's start (ψ unwrapped), one a cycle; empty without ground truth."""
+        out = []
+        for walk in self._walks:
+            if walk:
+                w = np.asarray(walk, dtype=float)[:, [0, 4, 5, 6]]
+                w[:, 3] = np.unwrap(w[:, 3])
+                out.append(w)
+        return out
+
     @property
     def stop_ramp(self) -> float:
         """Gait periods over which a stop brings the command down to 0 (the engine's :class:`StopRamp`)."""
