@@ -120,6 +120,26 @@ def test_before_after_files_and_the_summary_in_order(nao, tmp_path):
     assert len(lines) == 2  # no note, not interrupted
 
 
+def test_confirm_top_ranks_walks_under_a_command_by_their_command_score(nao, tmp_path):
+    robot, params = nao
+    opt = new_optimizer("random", _box(params), params, seed=1, candidates=24, rollouts=2)
+    while not opt.done:
+        X = opt.ask()
+        opt.tell(X, X[:, 0])
+    elite = opt.elite
+    # a side-step search: the forward speed says nothing; the 2nd best walks sideways best
+    score = {round(float(x[0]), 12): (0.3 if r == 1 else 0.1) for r, (_, x) in enumerate(elite)}
+
+    def evaluate(_, gait, duration, seed):
+        key = round(gait.step_length, 12)
+        return {"speed_mps": 1.0 - score.get(key, 0.0), "command_score": score.get(key, 0.0), "falls": 0}
+
+    config = {"seed": 2, "eval_duration": 7.0, "optimizer": "random", "objective": "server-speed", "budget": 48,
+              "robot": "nao", "settings": {"rollouts": 2}, "confirm_top": 3}
+    _, _, after, _ = write_before_after(tmp_path, robot, params, _Score(params), opt, config, False, evaluate)
+    assert after["confirmed_rank"] == 1 and [row["command_score"] for row in after["confirmed"]] == [0.1, 0.3, 0.1]
+
+
 def test_confirm_top_walks_the_elite_and_calls_the_one_that_fell_least_then_was_fastest_best(nao, tmp_path):
     robot, params = nao
     box = _box(params)

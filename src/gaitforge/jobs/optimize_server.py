@@ -228,6 +228,7 @@ def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict
     """Before/after: an agent run of ``duration`` s with re-beams (ground truth), plus the objective's score;
     with commands, the run walks the first one and ``command_score`` is its score over the run's time."""
     from gaitforge.optimize.server_commands import command_score, scored_poses  # noqa: PLC0415
+    from gaitforge.rcss.cycle import CYCLE_S  # noqa: PLC0415
 
     point: dict[str, Any] = {"params": params.to_dict(),
                              "vector": dict(zip(score.names, vector_of(params, score.names).tolist()))}
@@ -251,7 +252,8 @@ def evaluate_walk(score, params: GaitParams, duration: float, seed: int) -> dict
     point["attempts"] = attempts
     if command is not None:  # the first command's score per second of the walk (falls not subtracted)
         point["command"] = list(command)
-        point["command_score"] = command_score(scored_poses(motion, False, 0), command, max(result.walking_cycles * 0.02, 1e-9))
+        walking_s = max(result.walking_cycles * CYCLE_S, 1e-9)
+        point["command_score"] = command_score(scored_poses(motion, False, 0), command, walking_s)
     return point
 
 

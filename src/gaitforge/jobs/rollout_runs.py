@@ -161,13 +161,15 @@ def confirmed_best(score: Any, optimizer: Optimizer, evaluate: Callable[[Any, Ga
         walk["search_score"] = float(search_score)
         walks.append((rank, params, walk))
     walked = [w for w in walks if w[2].get("falls") is not None and w[2].get("speed_mps") is not None]
-    rank, best, after = min(walked or walks, key=lambda w: (w[2].get("falls") or 0, -(w[2].get("speed_mps") or 0.0),
+    # a server run under given commands ranks by its first command's score (command_score), else by speed
+    rank, best, after = min(walked or walks, key=lambda w: (w[2].get("falls") or 0,
+                                                            -(w[2].get("command_score", w[2].get("speed_mps")) or 0.0),
                                                             w[0]))  # fmt: skip
     after = dict(after)
     after["confirmed_rank"] = rank
     after["confirmed"] = [{"rank": r, "search_score": w["search_score"], "falls": w.get("falls"),
-                           "speed_mps": w.get("speed_mps"), "steps": w.get("steps"),
-                           "vector": w.get("vector")} for r, _, w in walks]  # fmt: skip
+                           "speed_mps": w.get("speed_mps"), "command_score": w.get("command_score"),
+                           "steps": w.get("steps"), "vector": w.get("vector")} for r, _, w in walks]  # fmt: skip
     return best, after
 
 
