@@ -61,6 +61,22 @@ def test_leg_ik_for_picks_the_solver_the_legs_allow():
     assert not leg_model(k1, "left").closed_form
 
 
+def test_leg_ik_for_chooses_as_the_planned_walks_do(tmp_path):
+    """The engine's choice is :func:`~gaitforge.kinematics.leg_angles.leg_method`'s: ``shared`` (closed form)
+    → NaoLegIK, else Newton — also for closed-form legs without the HipYawPitch pair."""
+    import gaitforge.robot as robots  # noqa: PLC0415
+    from gaitforge.kinematics.leg_angles import leg_method  # noqa: PLC0415
+
+    for name in ("nao", "nao-simspark", "nao-thesis", "K1", "T1"):  # K1 and T1 need rcsssmj, as above
+        robot = load_robot(name)
+        assert isinstance(leg_ik_for(robot), NaoLegIK) == (leg_method(robot) == "shared")
+    preset = robots.__file__.replace("__init__.py", "presets/nao-thesis.json")
+    renamed = tmp_path / "renamed.json"
+    renamed.write_text(open(preset).read().replace("HipYawPitch", "HipYaw"))
+    robot = load_robot(str(renamed))
+    assert leg_method(robot) == "analytic" and isinstance(leg_ik_for(robot), NewtonLegIK)
+
+
 @pytest.mark.parametrize("name", ["nao", "nao-simspark", "nao-thesis"])
 def test_closed_form_fk_meets_the_ankle_targets(name):
     """Nao family: the ankle points and the soles' normals exactly; both HipYawPitch joints at one angle."""

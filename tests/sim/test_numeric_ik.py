@@ -11,10 +11,19 @@ from gaitforge.errors import GaitParamsError
 from gaitforge.kinematics import forward_kinematics
 from gaitforge.kinematics.foot_pitch import fit_foot_pitch
 from gaitforge.kinematics.ik import root_from_hip, trajectory_ik
+from gaitforge.kinematics.leg_angles import METHODS, LegAngles, closed_form_legs, joint_ranges, solve_legs
 from gaitforge.kinematics.rotations import foot_rotation
 from gaitforge.plan import default_params, plan_walk
 from gaitforge.robot import load_robot
-from gaitforge.sim.numeric_ik import legs_ik_numeric, trajectory_ik_numeric, walk_angles
+from gaitforge.sim.numeric_ik import (
+    IK_METHODS,
+    WalkAngles,
+    has_closed_form,
+    legs_ik_numeric,
+    mujoco_legs,
+    trajectory_ik_numeric,
+    walk_angles,
+)
 
 needs_rcsssmj = pytest.mark.skipif(
     not importlib.util.find_spec("rcsssmj"), reason="rcsssmj (Booster K1) is not installed"
@@ -79,3 +88,35 @@ def test_an_unreachable_target_is_a_one_line_error():
     with pytest.raises(GaitParamsError, match="left leg cannot reach its foot target at t = 0.000 s"):
         legs_ik_numeric(robot, np.zeros((1, 3)), far, np.eye(3)[None], far * [1, -1, 1], np.eye(3)[None],
                         times=np.zeros(1))
+
+
+def _one_path(robot, method):
+    """walk_angles is :func:`solve_legs` with MuJoCo's solver, bit for bit, and within 1e-9 rad of the
+    kinematics' own solver of the same method."""
+    traj = plan_walk(robot, default_params(robot, steps=4)).sample()
+    played = walk_angles(robot, traj)
+    assert played.method == method and played.clipped == 0 and played.max_error < 1e-9
+    exact = solve_legs(robot, traj, numeric=mujoco_legs)
+    assert np.array_equal(played.angles, exact.angles) and played.foot_yaw == exact.foot_yaw
+    own = solve_legs(robot, traj)
+    assert own.method == method
+    np.testing.assert_allclose(played.angles, own.angles, atol=1e-9)
+    assert abs(played.foot_yaw - own.foot_yaw) < 1e-9
+
+
+def test_the_playback_angles_are_the_one_paths_on_the_nao():
+    """The Nao's shared method: MuJoCo's solver and the closed form held at 0 solve one problem; ``analytic``
+    is joint_trajectory's IK clipped to the ranges; the old names are the one path's."""
+    assert (WalkAngles, IK_METHODS, has_closed_form) == (LegAngles, METHODS, closed_form_legs)
+    _one_path(load_robot("nao"), "shared")
+    robot = load_robot("nao-simspark")
+    traj = plan_walk(robot, default_params(robot, steps=4)).sample()
+    analytic = walk_angles(robot, traj, "analytic")
+    assert analytic.clipped > 0  # its HipYawPitch range (−90°..1°) cuts the free legs' solution
+    assert np.array_equal(analytic.angles, np.clip(trajectory_ik(robot, traj), *joint_ranges(robot)))
+
+
+@needs_rcsssmj
+def test_the_playback_angles_are_the_one_paths_on_k1():
+    """K1 (no closed form): MuJoCo's solver and Newton's, its foot pitch fitted to its ankle range."""
+    _one_path(fit_foot_pitch(load_robot("K1")), "numeric")

@@ -38,11 +38,10 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics.ik import leg_ik
 from gaitforge.kinematics.ik_closed_form import held_leg_ik
 from gaitforge.kinematics.ik_paired import PairedNaoIK
+from gaitforge.kinematics.leg_angles import HIP_YAW_PITCH, closed_form_legs, leg_method
 from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.kinematics.rotations import foot_rotation, rot_z
 from gaitforge.robot.schema import SIDES, Robot
-
-HIP_YAW_PITCH = ("LHipYawPitch", "RHipYawPitch")
 
 
 class LegIK(Protocol):
@@ -302,12 +301,9 @@ class NewtonLegIK(_Ranges):
 
 
 def leg_ik_for(robot: Robot) -> LegIK:
-    """The IK a robot's legs allow: closed form with a shared HipYawPitch for the Nao family, else Newton."""
-    names = set(robot.leg_joint_names)
-    try:
-        closed = all(leg_model(robot, side).closed_form for side in SIDES)
-    except GaitforgeError:
-        closed = False
-    if closed and all(n in names for n in HIP_YAW_PITCH):
+    """The IK a robot's legs allow, chosen as every planned walk's IK chooses
+    (:func:`~gaitforge.kinematics.leg_angles.leg_method`): the closed form with a shared HipYawPitch for the
+    Nao family (the ``shared`` method, on legs the closed form fits), else Newton."""
+    if leg_method(robot) == "shared" and closed_form_legs(robot):
         return NaoLegIK(robot)
     return NewtonLegIK(robot)

@@ -1,5 +1,7 @@
 """Kinematics of robot descriptions: forward kinematics, the Nao-leg inverse kinematics, joint trajectories.
 
+A planned walk becomes leg angles by one path, :func:`solve_legs` (:mod:`gaitforge.kinematics.leg_angles`).
+
 The names are imported from their home modules on first use, so a module that needs one
 record (a joint trajectory, a joint-limit error) does not load every solver.
 """
@@ -22,10 +24,16 @@ _HOMES = {
     "ankle_poses": "gaitforge.kinematics.ik",
     "fk_residual": "gaitforge.kinematics.ik",
     "hip_yaw_pitch_mismatch": "gaitforge.kinematics.ik",
+    "LegTargets": "gaitforge.kinematics.ik",
     "leg_ik": "gaitforge.kinematics.ik",
+    "leg_targets": "gaitforge.kinematics.ik",
     "legs_ik": "gaitforge.kinematics.ik",
     "root_from_hip": "gaitforge.kinematics.ik",
     "trajectory_ik": "gaitforge.kinematics.ik",
+    "LegAngles": "gaitforge.kinematics.leg_angles",
+    "closed_form_legs": "gaitforge.kinematics.leg_angles",
+    "leg_method": "gaitforge.kinematics.leg_angles",
+    "solve_legs": "gaitforge.kinematics.leg_angles",
     "JointLimitError": "gaitforge.kinematics.joints",
     "JointLimitViolation": "gaitforge.kinematics.joints",
     "JointTrajectory": "gaitforge.kinematics.joints",

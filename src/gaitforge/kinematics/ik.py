@@ -19,6 +19,8 @@ trunk upright and un-yawed: rotation I, position from the hip centre by
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
@@ -100,6 +102,7 @@ def legs_ik(
     *,
     times: np.ndarray | None = None,
     hip_yaw_pitch: str | float = "free",
+    method: str = "auto",
 ) -> np.ndarray:
     """The 12 leg joint angles (n, 12): left chain then right chain (``robot.leg_joint_names``).
 
@@ -107,16 +110,17 @@ def legs_ik(
     foot orientation met exactly), ``"shared"`` (both legs held at the mean of
     their free solutions: the real Nao's one motor), ``"zero"``, or a number
     (rad) to hold both at; held legs meet the ankle point and the sole's
-    normal exactly and give up the foot's yaw (:func:`held_leg_ik`).
+    normal exactly and give up the foot's yaw (:func:`held_leg_ik`). ``method`` picks the
+    solver of the free legs, as in :func:`leg_ik`.
     """
     args = (root_position, root_rotation)
     if hip_yaw_pitch == "free":
-        left = leg_ik(robot, "left", lankle, lfoot_rot, *args, times=times)
-        right = leg_ik(robot, "right", rankle, rfoot_rot, *args, times=times)
+        left = leg_ik(robot, "left", lankle, lfoot_rot, *args, times=times, method=method)
+        right = leg_ik(robot, "right", rankle, rfoot_rot, *args, times=times, method=method)
         return np.hstack([left, right])
     if hip_yaw_pitch == "shared":
-        free_l = leg_ik(robot, "left", lankle, lfoot_rot, *args, times=times)[:, 0]
-        free_r = leg_ik(robot, "right", rankle, rfoot_rot, *args, times=times)[:, 0]
+        free_l = leg_ik(robot, "left", lankle, lfoot_rot, *args, times=times, method=method)[:, 0]
+        free_r = leg_ik(robot, "right", rankle, rfoot_rot, *args, times=times, method=method)[:, 0]
         held = 0.5 * (free_l + free_r)
     elif hip_yaw_pitch == "zero":
         held = 0.0
@@ -129,23 +133,38 @@ def legs_ik(
     return np.hstack([left, right])
 
 
-def trajectory_ik(robot: Robot, traj, hip_yaw_pitch: str | float = "free") -> np.ndarray:
-    """Joint angles (n, 12) for a :class:`~gaitforge.plan.CartesianTrajectory`.
+@dataclass(frozen=True)
+class LegTargets:
+    """The IK's targets for a Cartesian trajectory, in the world: ``root`` (n, 3) the root link's
+    position (upright, un-yawed), ``lankle``/``rankle`` (n, 3) the ankle points, ``lrot``/``rrot``
+    (n, 3, 3) the feet's rotations; ``t`` (n,) names a sample in an error."""
 
-    The trunk is upright and un-yawed; the root sits at the planned hip
-    centre minus ``hip_offset``; the feet have the planned pitch, no roll
-    and no yaw. ``hip_yaw_pitch`` as in :func:`legs_ik`.
+    t: np.ndarray
+    root: np.ndarray
+    lankle: np.ndarray
+    lrot: np.ndarray
+    rankle: np.ndarray
+    rrot: np.ndarray
+
+
+def leg_targets(robot: Robot, traj) -> LegTargets:
+    """The targets of a :class:`~gaitforge.plan.CartesianTrajectory`: the root at the planned hip
+    centre minus ``hip_offset`` (:func:`root_from_hip`), the feet pitched as planned (no roll, no
+    yaw). Every solver of a planned walk (this module's, the MuJoCo one of
+    :mod:`gaitforge.sim.numeric_ik`) takes these."""
+    return LegTargets(traj.t, root_from_hip(robot, traj.hip), traj.lankle, foot_rotation(traj.lfoot_pitch),
+                      traj.rankle, foot_rotation(traj.rfoot_pitch))  # fmt: skip
+
+
+def trajectory_ik(robot: Robot, traj, hip_yaw_pitch: str | float = "free", *, method: str = "auto") -> np.ndarray:
+    """Joint angles (n, 12) for a :class:`~gaitforge.plan.CartesianTrajectory` (its :func:`leg_targets`).
+
+    ``hip_yaw_pitch`` as in :func:`legs_ik`, ``method`` as in :func:`leg_ik`.
+    :func:`gaitforge.kinematics.leg_angles.solve_legs` is the path every planned walk takes to it.
     """
-    return legs_ik(
-        robot,
-        root_from_hip(robot, traj.hip),
-        traj.lankle,
-        foot_rotation(traj.lfoot_pitch),
-        traj.rankle,
-        foot_rotation(traj.rfoot_pitch),
-        times=traj.t,
-        hip_yaw_pitch=hip_yaw_pitch,
-    )
+    aim = leg_targets(robot, traj)
+    return legs_ik(robot, aim.root, aim.lankle, aim.lrot, aim.rankle, aim.rrot, times=aim.t,
+                   hip_yaw_pitch=hip_yaw_pitch, method=method)  # fmt: skip
 
 
 def angles_by_name(robot: Robot, angles: np.ndarray) -> dict[str, np.ndarray]:

@@ -1,11 +1,13 @@
 """Joint trajectories: the planned walk as the 12 leg joint angles, checked against the robot's limits.
 
 :func:`joint_trajectory` turns a plan (or a Cartesian trajectory) into a
-:class:`JointTrajectory` by the closed-form IK (:mod:`gaitforge.kinematics.ik`)
-and checks every sample against each joint's ``range`` and ``max_speed``
-(the Nao's 4.16 rad/s for HipYawPitch, HipRoll and AnkleRoll, 6.40 rad/s for
-the pitch joints). A violation raises :class:`JointLimitError`, one line naming
-joint, time and value; with ``clamp=True`` the angles are clipped to the range,
+:class:`JointTrajectory` by the planned walk's one path to leg angles
+(:func:`~gaitforge.kinematics.leg_angles.solve_legs`, its ``analytic`` method:
+the closed form, or Newton steps for legs without one) and checks every
+sample against each joint's ``range`` and ``max_speed`` (the Nao's 4.16
+rad/s for HipYawPitch, HipRoll and AnkleRoll, 6.40 rad/s for the pitch
+joints). A violation raises :class:`JointLimitError`, one line naming joint,
+time and value; with ``clamp=True`` the angles are clipped to the range,
 then rate-limited to the speed limit, and the violations are kept on the
 result (``violations``) for ``summary.json``.
 
@@ -22,6 +24,7 @@ robot's leg joints (``LHipYawPitch`` … ``RAnkleRoll``).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,8 +33,7 @@ import numpy as np
 
 from gaitforge.csvfiles import read_time_series
 from gaitforge.errors import GaitforgeError
-from gaitforge.kinematics.ik import legs_ik, root_from_hip, trajectory_ik
-from gaitforge.kinematics.rotations import foot_rotation
+from gaitforge.kinematics.leg_angles import solve_legs
 from gaitforge.robot.schema import Robot
 
 #: Relative tolerance on the limits (a value this close to a limit is within it).
@@ -226,25 +228,26 @@ def clamp_to_limits(
 # ---------------------------------------------------------------------------------------
 
 
+def _angles(robot: Robot, traj, hip_yaw_pitch: str | float = "free") -> np.ndarray:
+    """The IK's angles (n, 12) of a Cartesian trajectory, not clipped: :func:`solve_legs`' analytic method."""
+    return solve_legs(robot, traj, "analytic", hip_yaw_pitch=hip_yaw_pitch, clip=False).angles
+
+
 def _plan_velocities(robot: Robot, plan, traj, hip_yaw_pitch: str | float = "free") -> np.ndarray:
     """Exact Cartesian rates of the plan, through the IK by a ±h directional difference."""
     rate = plan.evaluate(traj.t, nu=1)
     h = VELOCITY_STEP
     results = []
     for sign in (1.0, -1.0):
-        hip = traj.hip + sign * h * rate.hip
-        results.append(
-            legs_ik(
-                robot,
-                root_from_hip(robot, hip),
-                traj.lankle + sign * h * rate.lankle,
-                foot_rotation(traj.lfoot_pitch + sign * h * rate.lfoot_pitch),
-                traj.rankle + sign * h * rate.rankle,
-                foot_rotation(traj.rfoot_pitch + sign * h * rate.rfoot_pitch),
-                times=traj.t,
-                hip_yaw_pitch=hip_yaw_pitch,
-            )
+        moved = dataclasses.replace(
+            traj,
+            hip=traj.hip + sign * h * rate.hip,
+            lankle=traj.lankle + sign * h * rate.lankle,
+            lfoot_pitch=traj.lfoot_pitch + sign * h * rate.lfoot_pitch,
+            rankle=traj.rankle + sign * h * rate.rankle,
+            rfoot_pitch=traj.rfoot_pitch + sign * h * rate.rfoot_pitch,
         )
+        results.append(_angles(robot, moved, hip_yaw_pitch))
     diff = results[0] - results[1]
     diff = (diff + np.pi) % (2 * np.pi) - np.pi
     return diff / (2 * h)
@@ -280,13 +283,13 @@ def joint_trajectory(
     if isinstance(plan_or_traj, GaitPlan):
         robot = robot or plan_or_traj.robot
         traj = plan_or_traj.sample()
-        angles = trajectory_ik(robot, traj, hip_yaw_pitch)
+        angles = _angles(robot, traj, hip_yaw_pitch)
         velocities = _plan_velocities(robot, plan_or_traj, traj, hip_yaw_pitch)
     elif isinstance(plan_or_traj, CartesianTrajectory):
         if robot is None:
             raise GaitforgeError("joint_trajectory: a Cartesian trajectory needs its robot")
         traj = plan_or_traj
-        angles = trajectory_ik(robot, traj, hip_yaw_pitch)
+        angles = _angles(robot, traj, hip_yaw_pitch)
         velocities = sampled_velocities(traj.t, angles)
     else:
         raise GaitforgeError(

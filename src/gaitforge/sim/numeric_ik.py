@@ -34,7 +34,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError, GaitParamsError, UnknownChoiceError
+from gaitforge.errors import GaitforgeError, GaitParamsError
+from gaitforge.kinematics.ik import LegTargets, leg_targets
+from gaitforge.kinematics.leg_angles import METHODS, LegAngles, closed_form_legs, solve_legs
 from gaitforge.robot.schema import SIDES, Robot
 
 DAMPING = 1e-4
@@ -269,102 +271,42 @@ def trajectory_ik_numeric(
     locked: Mapping[str, float] | None = None,
     free_yaw: bool = False,
 ) -> NumericIKResult:
-    """Leg angles for a :class:`~gaitforge.plan.CartesianTrajectory` (upright trunk, feet with
-    the planned pitch, no roll or yaw), numerically (options as :func:`legs_ik_numeric`)."""
-    from gaitforge.kinematics.ik import root_from_hip  # noqa: PLC0415
-    from gaitforge.kinematics.rotations import foot_rotation  # noqa: PLC0415
-
-    return legs_ik_numeric(
-        robot,
-        root_from_hip(robot, traj.hip),
-        traj.lankle,
-        foot_rotation(traj.lfoot_pitch),
-        traj.rankle,
-        foot_rotation(traj.rfoot_pitch),
-        times=traj.t,
-        strict=strict,
-        locked=locked,
-        free_yaw=free_yaw,
-    )
+    """Leg angles for a :class:`~gaitforge.plan.CartesianTrajectory` (its
+    :func:`~gaitforge.kinematics.ik.leg_targets`), numerically (options as :func:`legs_ik_numeric`)."""
+    aim = leg_targets(robot, traj)
+    return legs_ik_numeric(robot, aim.root, aim.lankle, aim.lrot, aim.rankle, aim.rrot, times=aim.t, strict=strict,
+                           locked=locked, free_yaw=free_yaw)  # fmt: skip
 
 
-def has_closed_form(robot: Robot) -> bool:
-    """Whether the closed-form Nao-leg IK (:func:`gaitforge.kinematics.leg_model.leg_model`) fits both legs."""
-    from gaitforge.kinematics.leg_model import leg_model  # noqa: PLC0415
-
-    try:
-        return all(getattr(leg_model(robot, side), "closed_form", True) for side in SIDES)
-    except GaitforgeError:
-        return False
-
-
-@dataclass(frozen=True)
-class WalkAngles:
-    """Leg angles (n, 12) of a planned walk, the IK ``method`` used, and how far the result is
-    from the plan: ``max_error`` (m or rad; 0 for the closed form within the ranges),
-    ``clipped`` samples whose pose needed a joint beyond its range (the closest pose within
-    the ranges is used), and ``foot_yaw`` the largest foot yaw (rad) the shared solution leaves."""
-
-    angles: np.ndarray
-    method: str
-    max_error: float = 0.0
-    clipped: int = 0
-    foot_yaw: float = 0.0
-
-
-IK_METHODS = ("auto", "analytic", "numeric", "shared")
-
-
-def walk_angles(robot: Robot, traj, method: str = "auto") -> WalkAngles:
-    """Leg angles for a Cartesian trajectory.
-
-    ``method``:
-
-    * ``"analytic"`` — the Nao family's closed form (:mod:`gaitforge.kinematics.ik`),
-      exact; a pose beyond a joint range is clipped to it.
-    * ``"numeric"`` — this module: the closest pose within the ranges.
-    * ``"shared"`` — for the Nao's shared HipYawPitch motor. The planned
-      feet (pitched at toe-off and heel strike while the leg rolls with the
-      lateral sway) need the two HipYawPitch joints at different angles,
-      up to ±0.05 rad, which one motor cannot give. Both are held at 0 and
-      each leg's five other joints place the ankle point exactly and turn the
-      sole's normal exactly as planned (pitch and roll); the foot's turn about
-      that normal is left free (a few hundredths of a radian,
-      :attr:`WalkAngles.foot_yaw`).
-    * ``"auto"`` — ``shared`` for robots with both HipYawPitch joints,
-      else ``analytic`` where the closed form applies, else ``numeric``.
-    """
-    from gaitforge.sim.model import SHARED_JOINTS, shared_joints  # noqa: PLC0415
-
-    if method not in IK_METHODS:
-        raise UnknownChoiceError("IK method", method, IK_METHODS)
-    if method == "auto":
-        method = "shared" if shared_joints(robot) else ("analytic" if has_closed_form(robot) else "numeric")
-    if method == "shared" and not shared_joints(robot):
-        raise GaitforgeError(f"robot {robot.name!r} has no shared joints {' and '.join(SHARED_JOINTS)}")
-    lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
-    highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
-    if method == "analytic":
-        from gaitforge.kinematics.ik import trajectory_ik  # noqa: PLC0415
-
-        angles = trajectory_ik(robot, traj)
-        outside = (angles < lows - 1e-9) | (angles > highs + 1e-9)
-        clipped = int(outside.any(axis=1).sum())
-        excess = float(np.max(np.maximum(lows - angles, angles - highs), initial=0.0))
-        return WalkAngles(np.clip(angles, lows, highs), "analytic", max(excess, 0.0), clipped)
-    locked = {name: 0.0 for name in SHARED_JOINTS} if method == "shared" else None
-    result = trajectory_ik_numeric(robot, traj, strict=False, locked=locked, free_yaw=method == "shared")
+def mujoco_legs(robot: Robot, targets: LegTargets, *, locked: Mapping[str, float] | None,
+                free_yaw: bool) -> tuple[np.ndarray, float, int]:  # fmt: skip
+    """This module's solver as :func:`~gaitforge.kinematics.leg_angles.solve_legs` takes one
+    (:class:`~gaitforge.kinematics.leg_angles.NumericLegSolver`): the closest pose within the ranges,
+    its largest error, and the samples left above :data:`FAIL`."""
+    result = legs_ik_numeric(robot, targets.root, targets.lankle, targets.lrot, targets.rankle, targets.rrot,
+                             times=targets.t, strict=False, locked=locked, free_yaw=free_yaw)  # fmt: skip
     worst = np.maximum(result.position_error, result.rotation_error).max(axis=1)
-    yaw = _foot_yaw(robot, result.angles) if method == "shared" else 0.0
-    return WalkAngles(result.angles, method, result.max_error, int((worst > FAIL).sum()), yaw)
+    return result.angles, result.max_error, int((worst > FAIL).sum())
 
 
-def _foot_yaw(robot: Robot, angles: np.ndarray) -> float:
-    from gaitforge.kinematics import forward_kinematics  # noqa: PLC0415
+#: The former names of :mod:`gaitforge.kinematics.leg_angles`' record, choices and test, kept for callers.
+WalkAngles = LegAngles
+IK_METHODS = METHODS
+has_closed_form = closed_form_legs
 
-    poses = forward_kinematics(robot, {n: angles[:, i] for i, n in enumerate(robot.leg_joint_names)})
-    worst = 0.0
-    for side in SIDES:
-        rot = poses.rotation[robot.joint(robot.legs[side][-1]).child]
-        worst = max(worst, float(np.abs(np.arctan2(rot[:, 1, 0], rot[:, 0, 0])).max(initial=0.0)))
-    return worst
+
+def walk_angles(robot: Robot, traj, method: str = "auto") -> LegAngles:
+    """Leg angles for a Cartesian trajectory: :func:`~gaitforge.kinematics.leg_angles.solve_legs` with
+    this module's MuJoCo solver for its ``numeric`` and ``shared`` methods (``auto``: ``shared`` for robots
+    with both HipYawPitch joints, else ``analytic`` where the closed form applies, else ``numeric``).
+
+    ``shared`` is for the Nao's shared HipYawPitch motor. The planned
+    feet (pitched at toe-off and heel strike while the leg rolls with the
+    lateral sway) need the two HipYawPitch joints at different angles,
+    up to ±0.05 rad, which one motor cannot give. Both are held at 0 and
+    each leg's five other joints place the ankle point exactly and turn the
+    sole's normal exactly as planned (pitch and roll); the foot's turn about
+    that normal is left free (a few hundredths of a radian,
+    :attr:`~gaitforge.kinematics.leg_angles.LegAngles.foot_yaw`).
+    """
+    return solve_legs(robot, traj, method, numeric=mujoco_legs)

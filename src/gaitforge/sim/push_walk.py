@@ -1,5 +1,6 @@
-"""The walks the push test plays (:mod:`gaitforge.sim.push_test`): a planned straight walk played once, the
-walk engine's gait for a pattern, and the judged plan for the summary."""
+"""The walks the push test plays (:mod:`gaitforge.sim.push_test`): a planned straight walk played once
+(:func:`gaitforge.sim.program.program_from_plan`), the walk engine's gait for a pattern, and the judged plan
+for the summary."""
 
 from __future__ import annotations
 
@@ -17,25 +18,13 @@ def steps_for(params: Any, duration: float) -> int:
     return max(10, int(math.ceil((duration + 1.0 - params.start_time * params.period) / half)) + 1)
 
 
-def program_from_plan(robot: Any, plan: Any, *, ik: str = "auto") -> Any:
-    """A :class:`~gaitforge.sim.program.WalkProgram` playing ``plan`` once (every dt), as
-    :func:`gaitforge.sim.program.walk_program` does without ``loop``: the legs by
-    :func:`gaitforge.sim.numeric_ik.walk_angles`."""
-    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
-    from gaitforge.sim.program import JointProgram, WalkProgram  # noqa: PLC0415
-
-    times = plan.times()
-    solved = walk_angles(robot, plan.sample(times), ik)
-    program = JointProgram(times, robot.leg_joint_names, solved.angles, None)
-    return WalkProgram(program, plan, solved.method, solved.max_error, solved.clipped, solved.foot_yaw)
-
-
 def walk_for(robot: Any, params: Any, pattern: str, duration: float, *, ik: str = "auto",
              handover: str = "deepest") -> Any:
     """The :class:`WalkProgram` of a ``pattern`` walk ("spline" or "preview") lasting past ``duration`` s
     (``handover``: the preview reference's double-support rule, :func:`gaitforge.plan.zmp_reference.zmp_reference`)."""
     import dataclasses  # noqa: PLC0415
 
+    from gaitforge.sim.program import program_from_plan  # noqa: PLC0415
     from gaitforge.stability.preview_walk import plan_pattern  # noqa: PLC0415
 
     if pattern not in PATTERNS:
