@@ -12,7 +12,7 @@ import pytest
 import gaitforge.robot as robots
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.kinematics import foot_rotation, forward_kinematics, joint_trajectory, trajectory_ik
-from gaitforge.kinematics.ik import root_from_hip
+from gaitforge.kinematics.ik import leg_targets, root_from_hip
 from gaitforge.kinematics.leg_angles import (
     HIP_YAW_PITCH,
     clip_to_ranges,
@@ -138,3 +138,14 @@ def test_a_numeric_solver_gets_the_targets_and_the_locked_pair():
     assert shared.foot_yaw > 0 and free.foot_yaw == 0.0
     assert solve_legs(robot, traj, "analytic", numeric=solver).clipped == 0  # analytic never asks it
     assert len(calls) == 2
+
+
+def test_a_planner_state_without_times_has_the_same_targets():
+    """leg_targets reads any record with the tracks (a PlanState has no ``t``): the same angles."""
+    robot = load_robot("nao-thesis")
+    plan = plan_walk(robot, default_params(robot, steps=2))
+    traj = plan.sample()
+    state = plan.evaluate(traj.t)
+    aim = leg_targets(robot, state)
+    assert aim.t is None and np.array_equal(aim.root, leg_targets(robot, traj).root)
+    assert np.array_equal(trajectory_ik(robot, state), trajectory_ik(robot, traj))

@@ -90,3 +90,23 @@ def test_program_from_plan_plays_a_plan_once_or_loops_its_cycle():
     n = int(start / params.dt) - 1
     assert np.allclose(looped.program.t[:n], once.program.t[:n])
     assert np.allclose(looped.program.angles[:n], once.program.angles[:n], atol=1e-9)
+
+
+@pytest.mark.parametrize("ik", ["auto", "analytic"])
+def test_a_program_plays_the_one_paths_angles_and_reports_its_method(ik):
+    """The program's legs are walk_angles' (kinematics.leg_angles.solve_legs with MuJoCo's solver), as the
+    push test's walks are (sim.push_walk plays plans by this program_from_plan)."""
+    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
+    from gaitforge.sim.push_walk import walk_for  # noqa: PLC0415
+
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, steps=4)
+    plan = plan_walk(robot, params)
+    walk = program_from_plan(robot, plan, ik=ik)
+    solved = walk_angles(robot, plan.sample(plan.times()), ik)
+    assert np.array_equal(walk.program.angles, solved.angles)
+    assert (walk.ik_method, walk.ik_clipped, walk.ik_foot_yaw) == (solved.method, solved.clipped, solved.foot_yaw)
+    assert walk.ik_method == ("shared" if ik == "auto" else "analytic") and (walk.ik_clipped > 0) == (ik != "auto")
+    pushed = walk_for(robot, params, "spline", 1.0, ik=ik)
+    again = program_from_plan(robot, pushed.plan, ik=ik)
+    assert np.array_equal(pushed.program.angles, again.program.angles) and pushed.ik_method == walk.ik_method

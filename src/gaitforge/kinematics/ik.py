@@ -137,9 +137,9 @@ def legs_ik(
 class LegTargets:
     """The IK's targets for a Cartesian trajectory, in the world: ``root`` (n, 3) the root link's
     position (upright, un-yawed), ``lankle``/``rankle`` (n, 3) the ankle points, ``lrot``/``rrot``
-    (n, 3, 3) the feet's rotations; ``t`` (n,) names a sample in an error."""
+    (n, 3, 3) the feet's rotations; ``t`` (n,) names a sample in an error (None: its index)."""
 
-    t: np.ndarray
+    t: np.ndarray | None
     root: np.ndarray
     lankle: np.ndarray
     lrot: np.ndarray
@@ -150,10 +150,10 @@ class LegTargets:
 def leg_targets(robot: Robot, traj) -> LegTargets:
     """The targets of a :class:`~gaitforge.plan.CartesianTrajectory`: the root at the planned hip
     centre minus ``hip_offset`` (:func:`root_from_hip`), the feet pitched as planned (no roll, no
-    yaw). Every solver of a planned walk (this module's, the MuJoCo one of
-    :mod:`gaitforge.sim.numeric_ik`) takes these."""
-    return LegTargets(traj.t, root_from_hip(robot, traj.hip), traj.lankle, foot_rotation(traj.lfoot_pitch),
-                      traj.rankle, foot_rotation(traj.rfoot_pitch))  # fmt: skip
+    yaw); ``traj`` may be any record with those tracks (a planner's state: no ``t``). Every solver of a
+    planned walk (this module's, the MuJoCo one of :mod:`gaitforge.sim.numeric_ik`) takes these."""
+    return LegTargets(getattr(traj, "t", None), root_from_hip(robot, traj.hip), traj.lankle,
+                      foot_rotation(traj.lfoot_pitch), traj.rankle, foot_rotation(traj.rfoot_pitch))  # fmt: skip
 
 
 def trajectory_ik(robot: Robot, traj, hip_yaw_pitch: str | float = "free", *, method: str = "auto") -> np.ndarray:

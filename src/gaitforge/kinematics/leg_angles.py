@@ -112,11 +112,17 @@ def joint_ranges(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 
 def clip_to_ranges(robot: Robot, angles: np.ndarray) -> tuple[np.ndarray, int, float]:
     """(angles clipped to the ranges, samples with a joint beyond one by :data:`RANGE_TOL`, the largest
-    excess in rad, 0 when none)."""
+    excess in rad, 0 when none). The excess is max(low − min q, max q − high) over the joints, so a walk
+    within its ranges (the usual case) costs two reductions and comes back as it is."""
+    if not len(angles):
+        return angles.copy(), 0, 0.0
     lows, highs = joint_ranges(robot)
+    least, most = angles.min(axis=0), angles.max(axis=0)
+    if (least >= lows).all() and (most <= highs).all():
+        return angles, 0, 0.0
+    excess = max(float(np.max(lows - least)), float(np.max(most - highs)), 0.0)
     outside = (angles < lows - RANGE_TOL) | (angles > highs + RANGE_TOL)
-    excess = float(np.max(np.maximum(lows - angles, angles - highs), initial=0.0))
-    return np.clip(angles, lows, highs), int(outside.any(axis=1).sum()), max(excess, 0.0)
+    return np.clip(angles, lows, highs), int(outside.any(axis=1).sum()), excess
 
 
 def solve_legs(robot: Robot, traj, method: str = "auto", *, hip_yaw_pitch: str | float = "free",

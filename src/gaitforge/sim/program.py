@@ -90,9 +90,10 @@ class WalkProgram:
 def program_from_plan(robot: Robot, plan: Any, *, ik: str = "auto", cycle: tuple[float, float] | None = None,
                       dt: float | None = None) -> WalkProgram:  # fmt: skip
     """A planned walk (any planner's: ``times()``, ``sample(times)``) made playable: its legs by
-    :func:`~gaitforge.sim.numeric_ik.walk_angles` (``ik``). Without ``cycle`` the program plays the plan
-    once at its own samples; with ``cycle = (start, period)`` it plays the plan up to ``start`` every ``dt``,
-    then the gait cycle ``[start, start + period)`` for ever."""
+    :func:`~gaitforge.sim.numeric_ik.walk_angles` (``ik``: the one plan-to-angles path,
+    :func:`~gaitforge.kinematics.leg_angles.solve_legs`, with MuJoCo's numerical solver). Without ``cycle``
+    the program plays the plan once at its own samples; with ``cycle = (start, period)`` it plays the plan up
+    to ``start`` every ``dt``, then the gait cycle ``[start, start + period)`` for ever."""
     from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
 
     window = None
