@@ -24,6 +24,11 @@ sample starts from a bent knee (a straight knee is a singularity whose
 Jacobian cannot shorten the leg). A target the leg cannot reach, within
 its joint ranges, leaves an error; above :data:`FAIL` (1e-6) it raises
 :class:`GaitParamsError` naming the time and the leg.
+
+:func:`walk_angles` is the planned walk's one path to leg angles
+(:func:`gaitforge.kinematics.leg_angles.solve_legs`: the method choice, the
+targets, the clipping) with this solver (:func:`mujoco_legs`) for its
+``numeric`` and ``shared`` methods.
 """
 
 from __future__ import annotations
