@@ -187,11 +187,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _leg_angles(robot: Robot, traj: Any, ik: str) -> tuple[np.ndarray, str]:
-    """``--player program``'s legs: :func:`~gaitforge.sim.numeric_ik.walk_angles` (the closed form where the
-    legs fit it, numerical otherwise), imported here since the agent itself must not need MuJoCo."""
-    from gaitforge.sim.numeric_ik import walk_angles  # noqa: PLC0415
+    """``--player program``'s legs: the one plan-to-angles path, :func:`~gaitforge.kinematics.solve_legs`
+    (the closed form where the legs fit it, numerical otherwise; no MuJoCo needed)."""
+    from gaitforge.kinematics import solve_legs  # noqa: PLC0415
 
-    solved = walk_angles(robot, traj, ik)
+    solved = solve_legs(robot, traj, ik)
     return solved.angles, solved.method
 
 

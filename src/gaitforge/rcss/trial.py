@@ -30,16 +30,14 @@ from gaitforge.robot.schema import Robot
 
 def linear_program(robot: Robot, params: GaitParams, duration: float) -> CycleProgram:
     """The thesis' straight-line baseline (:mod:`gaitforge.plan.linear`) as a fixed 20 ms program."""
-    from gaitforge.kinematics.ik import trajectory_ik  # noqa: PLC0415
+    from gaitforge.kinematics import solve_legs  # noqa: PLC0415
     from gaitforge.plan.linear import plan_linear_walk  # noqa: PLC0415
 
     steps = int(min(1000, max(8, np.ceil(duration / (params.period / 2)) + 2)))
     plan = plan_linear_walk(robot, dataclasses.replace(params, steps=steps))
     traj = plan.sample()
-    angles = trajectory_ik(robot, traj, hip_yaw_pitch="zero")
-    lows = np.array([robot.joint(n).range[0] for n in robot.leg_joint_names])
-    highs = np.array([robot.joint(n).range[1] for n in robot.leg_joint_names])
-    angles = resample(np.asarray(traj.t), np.clip(angles, lows, highs), CYCLE_S)
+    angles = solve_legs(robot, traj, "analytic", hip_yaw_pitch="zero").angles  # within the ranges
+    angles = resample(np.asarray(traj.t), angles, CYCLE_S)
     swing_ends: list[int] = []
     scale = params.dt / CYCLE_S
     for contact in (traj.lcontact, traj.rcontact):

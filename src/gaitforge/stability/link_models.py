@@ -34,8 +34,7 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics.fk import axis_rotation, centres_of_mass, forward_kinematics
-from gaitforge.kinematics.ik import angles_by_name, legs_ik, root_from_hip
-from gaitforge.kinematics.rotations import foot_rotation
+from gaitforge.kinematics.ik import angles_by_name, root_from_hip, trajectory_ik
 from gaitforge.plan.state import PlanState
 from gaitforge.robot.schema import Robot
 
@@ -259,20 +258,10 @@ LegIK = Callable[[Robot, PlanState], dict[str, np.ndarray]]
 
 
 def plan_state_leg_angles(robot: Robot, state: PlanState) -> dict[str, np.ndarray]:
-    """The 12 leg angles by the closed-form IK (:func:`gaitforge.kinematics.ik.legs_ik`) for a planner state.
-
-    The trunk is upright and un-yawed over the hip centre; the feet have the
-    planned pitch, no roll, no yaw. Out-of-reach targets raise GaitParamsError.
-    """
-    angles = legs_ik(
-        robot,
-        root_from_hip(robot, state.hip),
-        state.lankle,
-        foot_rotation(state.lfoot_pitch),
-        state.rankle,
-        foot_rotation(state.rfoot_pitch),
-    )
-    return angles_by_name(robot, angles)
+    """The 12 leg angles by the closed-form IK for a planner state: the one path's
+    :func:`gaitforge.kinematics.ik.trajectory_ik` (the trunk upright and un-yawed over the hip centre,
+    the feet at the planned pitch, no roll, no yaw). Out-of-reach targets raise GaitParamsError."""
+    return angles_by_name(robot, trajectory_ik(robot, state))
 
 
 class MultibodyModel:
