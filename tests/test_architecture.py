@@ -184,6 +184,29 @@ def test_every_module_has_its_test_file():
     assert missing == []
 
 
+def _imports(path: Path, module: str) -> set[str]:
+    """Every module ``path`` imports, at its top or inside a function."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            target = _target(module, path, node)
+            out.add(target)
+            out.update(f"{target}.{alias.name}" for alias in node.names)
+    return out
+
+
+def test_the_robocup_agent_never_imports_the_simulator():
+    """Issue 11: the agent (``rcss``, ``servers``, ``jobs.agent``) walks the engine without ``gaitforge.sim``."""
+    mods = modules()
+    agent = {n: p for n, p in mods.items()
+             if n.startswith(("gaitforge.rcss", "gaitforge.servers")) or n == "gaitforge.jobs.agent"}  # fmt: skip
+    found = sorted(f"{n} imports {m}" for n, p in agent.items() for m in _imports(p, n)
+                   if m == "gaitforge.sim" or m.startswith("gaitforge.sim."))  # fmt: skip
+    assert len(agent) > 20 and found == []
+
+
 def test_the_checker_sees_a_circle_and_an_upward_import():
     graph = {"gaitforge.plan.a": {"gaitforge.plan.b"}, "gaitforge.plan.b": {"gaitforge.plan.a"}}
     mods = {"gaitforge.plan.a": Path("a"), "gaitforge.plan.b": Path("b")}
