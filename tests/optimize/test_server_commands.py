@@ -9,9 +9,12 @@ import numpy as np
 import pytest
 
 from gaitforge.cli import main
+from gaitforge.engine import walk_limits
 from gaitforge.errors import GaitforgeError
 from gaitforge.optimize import server_objectives as so
-from gaitforge.optimize.server_commands import HEADING_WEIGHT, command_score, parse_commands, scored_poses
+from gaitforge.optimize.server_commands import HEADING_WEIGHT, clamp_notes, command_score, parse_commands, scored_poses
+from gaitforge.plan.params import resolve_params
+from gaitforge.robot import load_robot
 
 
 def _walk(x: float, y: float, psi: float, seconds: float = 10.0, n: int = 11) -> np.ndarray:
@@ -82,3 +85,12 @@ def test_the_option_is_checked_before_any_server_starts(tmp_path, capsys):
     assert main(["optimize", "--objective", "server-speed", "--command", "0,0,0", "--out", str(tmp_path / "b")]) == 2
     assert "must move the robot" in capsys.readouterr().err
     assert not so._SERVERS
+
+
+def test_a_command_beyond_the_gaits_limits_gets_a_note_naming_what_is_walked():
+    robot = load_robot("nao-simspark")
+    limits = walk_limits(robot, resolve_params(robot, None, dt=0.02))
+    within = (0.5 * limits.max_vx, 0.0, 0.0)
+    notes = clamp_notes(limits, [within, (0.0, 2 * limits.max_vy, 0.0)])
+    assert len(notes) == 1 and "(0.0, " + repr(2 * limits.max_vy) in notes[0]
+    assert f"walked as (0.0, {round(limits.max_vy, 4)}, 0.0)" in notes[0] and "limit_max_" in notes[0]

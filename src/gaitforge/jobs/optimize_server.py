@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -135,10 +136,11 @@ def search_bounds(path: str | None, robot: Robot, params: GaitParams, closed_loo
 
 
 def _setup(args: argparse.Namespace):
+    from gaitforge.engine import walk_limits  # noqa: PLC0415
     from gaitforge.engine.stabiliser import DEFAULT_GAINS  # noqa: PLC0415
     from gaitforge.gaits import SERVER_GAITS, gait_path  # noqa: PLC0415
     from gaitforge.jobs.agent import DEFAULT_ROBOT  # noqa: PLC0415
-    from gaitforge.optimize.server_commands import parse_commands  # noqa: PLC0415
+    from gaitforge.optimize.server_commands import clamp_notes, parse_commands  # noqa: PLC0415
     from gaitforge.optimize.server_objectives import ServerSettings  # noqa: PLC0415
     from gaitforge.rcss.cycle import CYCLE_S  # noqa: PLC0415
 
@@ -168,6 +170,8 @@ def _setup(args: argparse.Namespace):
         commands = tuple(tuple(c) for c in ((saved or {}).get("settings") or {}).get("commands", ()))
     settings = ServerSettings(server=server, horizon=float(pick("horizon")), rollouts=int(pick("rollouts")),
                               commands=commands)
+    for note in clamp_notes(walk_limits(robot, params), settings.commands):
+        print(f"note: {note}", file=sys.stderr)
     eval_duration = check_eval_duration(float(pick("eval_duration")))
     if args.param_bounds or saved is None:
         bounds = search_bounds(args.param_bounds, robot, params, closed_loop)

@@ -32,10 +32,11 @@ from typing import Any
 import numpy as np
 
 from gaitforge.engine import WalkCommand
+from gaitforge.engine.command import WalkLimits
 from gaitforge.errors import GaitforgeError
 from gaitforge.rcss.motion import EngineMotion
 
-__all__ = ["HEADING_WEIGHT", "checked_command", "command_score", "parse_commands", "scored_poses"]
+__all__ = ["HEADING_WEIGHT", "checked_command", "clamp_notes", "command_score", "parse_commands", "scored_poses"]
 
 #: Metres of progress a radian of heading error costs a command's score (:func:`command_score`).
 HEADING_WEIGHT = 0.5
@@ -97,3 +98,16 @@ def scored_poses(motion: EngineMotion | None, fell: bool, lookback_cycles: int) 
     if fell and walks:
         walks[-1] = walks[-1][: max(1, len(walks[-1]) - lookback_cycles)]
     return walks
+
+
+def clamp_notes(limits: WalkLimits, commands: Sequence[Sequence[float]]) -> list[str]:
+    """One line per command the gait's limits clamp (the engine walks it clamped), naming both; [] if none."""
+    notes = []
+    for command in commands:
+        asked = WalkCommand(*command)
+        walked = limits.clamp(asked)
+        if walked != asked:
+            notes.append(f"--command {asked.as_tuple()} is beyond the gait's limits and is walked as "
+                         f"{tuple(round(v, 4) for v in walked.as_tuple())}; raise the gait file's extra.limit_max_* "
+                         "to search faster")
+    return notes
