@@ -67,3 +67,12 @@ def test_a_bounds_file_is_read_and_its_errors_name_the_file(nao, tmp_path):
         load_param_bounds(bad, robot, base)
     with pytest.raises(GaitforgeError, match=r"cannot read param bounds file '.*missing.json'"):
         load_param_bounds(tmp_path / "missing.json", robot, base)
+
+
+def test_a_gait_modes_parameters_are_searched_only_with_bounds_from_the_file(nao):
+    robot, base = nao
+    bounds = param_bounds_from_mapping({"side.period": [0.4, 0.5], "period": None}, robot, base)
+    assert "side.period" in bounds.names and "period" not in bounds.names
+    assert "side.period" not in param_bounds_from_mapping({}, robot, base).names
+    with pytest.raises(GaitforgeError, match="side.hip_height"):
+        param_bounds_from_mapping({"side.hip_height": [0.2, 0.3]}, robot, base)

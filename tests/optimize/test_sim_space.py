@@ -82,3 +82,20 @@ def test_the_cadence_and_the_stop_ramp_are_searched_in_the_gaits_extra(nao):
     assert shorter.extra["slow_period"] == pytest.approx(0.45)
     assert apply_vector(base, ("period",), [0.4]).extra == base.extra
     assert optional_bounds(robot)["slow_period_ratio"] == (1.0, 2.0)
+
+
+def test_gait_mode_parameters_are_searched_in_the_gaits_extra(nao):
+    from gaitforge.engine.modes import GaitModes  # noqa: PLC0415
+    from gaitforge.optimize.sim_space import mode_parameter_names  # noqa: PLC0415
+
+    _, base = nao
+    names = ("side.period", "side.double_support", "back.d_ys")
+    assert set(names) <= set(mode_parameter_names()) and "side.hip_height" not in mode_parameter_names()
+    # a mode the gait does not name starts from the gait's own value
+    assert vector_of(base, names).tolist() == pytest.approx([base.period, 2 * base.key_times[0], base.d_ys])
+    moved = apply_vector(base, names, [0.9 * base.period, 0.3, 0.02])
+    assert (moved.period, moved.key_times, moved.d_ys) == (base.period, base.key_times, base.d_ys)
+    assert {k: moved.extra[k] for k in names} == pytest.approx(dict(zip(names, [0.9 * base.period, 0.3, 0.02])))
+    assert vector_of(moved, names).tolist() == pytest.approx([0.9 * base.period, 0.3, 0.02])
+    modes = GaitModes.from_params(moved).modes
+    assert modes["side"].key_times == pytest.approx(key_times_for(0.3)) and modes["back"].d_ys == 0.02

@@ -93,7 +93,8 @@ class PatternGenerator:
         self._corners: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # _sole_corners
         self._air_grid: tuple[SwingTiming, np.ndarray] | None = None  # _air_samples
         self._base_params = params
-        self._timed: dict[float, tuple] = {}  # retime: each period's params, timing and caches
+        self._timed: dict[tuple[float, int], tuple] = {}  # retime: each (period, base)'s params, timing, caches
+        self._timed_key = (float(params.period), id(params))
         slow = params.extra.get("lift_slow")
         if slow is not None and not (math.isfinite(slow) and 0.0 <= slow <= max(params.lift, 0.0)):
             raise GaitforgeError(f"extra.lift_slow must be a lift in [0, lift = {params.lift}] m, got {slow!r}")
@@ -128,23 +129,28 @@ class PatternGenerator:
         return self.segment.state(t)
 
     # -- planning ------------------------------------------------------------------------
-    def retime(self, period: float) -> None:
+    def retime(self, period: float, base: GaitParams | None = None) -> None:
         """Plan the next steps with the gait cycle ``period`` (s) instead of the last one: a cadence that
         follows the speed (:class:`~gaitforge.engine.cadence.Cadence`). The key times, the step's T/2 and the
         start/stop rest scale with it (they are fractions of T); the thesis' key points, the lift and the foot
-        pitches stay. The steps already planned keep their own timing; each period keeps its own caches."""
+        pitches stay. ``base``: the parameters to plan with, a gait mode's (:mod:`~gaitforge.engine.modes`;
+        default the gait's own). The steps already planned keep their own timing; each period and base
+        keeps its own caches."""
         period = float(period)
-        if period == self.params.period:
+        base = self._base_params if base is None else base
+        key = (period, id(base))
+        if key == self._timed_key:
             return
-        self._timed[self.params.period] = (self.params, self.timing, self._profiles, self._ends, self.end_basis)
-        if period in self._timed:
-            self.params, self.timing, self._profiles, self._ends, self.end_basis = self._timed[period]
+        self._timed[self._timed_key] = (self.params, self.timing, self._profiles, self._ends, self.end_basis)
+        if key in self._timed:
+            self.params, self.timing, self._profiles, self._ends, self.end_basis = self._timed[key]
         else:
             if len(self._timed) > 64:
                 self._timed.clear()
-            self.params = self._base_params.replace(period=period)
+            self.params = base if period == base.period else base.replace(period=period)
             self.timing = SwingTiming.from_fractions(period, self.params.key_times)
             self._profiles, self._ends, self.end_basis = {}, {}, None
+        self._timed_key = key
         self.half_period = period / 2
         self.rest_time = self.params.start_time * period
 

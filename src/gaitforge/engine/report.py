@@ -20,8 +20,10 @@ class EngineReport:
     quick_steps: int = 0
     ik_pulled_in: int = 0
     ik_failures: int = 0
+    mode_steps: dict[str, int] = field(default_factory=dict)  # steps planned in each gait mode (engine/modes.py)
 
     def to_dict(self) -> dict:
+        modes = {"mode_steps": dict(self.mode_steps)} if self.mode_steps else {}  # only for gaits with modes
         return {
             "steps_planned": self.steps,
             "clamped_commands": self.clamped_commands,
@@ -35,4 +37,5 @@ class EngineReport:
             "quick_steps": self.quick_steps,
             "ik_pulled_in": self.ik_pulled_in,
             "ik_failures": self.ik_failures,
+            **modes,
         }

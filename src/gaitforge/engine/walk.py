@@ -38,6 +38,7 @@ from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, clip
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
 from gaitforge.engine.limits import walk_limits
+from gaitforge.engine.modes import GaitModes
 from gaitforge.engine.pattern import PatternFrame, PatternGenerator
 from gaitforge.engine.report import EngineReport
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
@@ -98,13 +99,14 @@ class WalkEngine(CaptureStepping):
         self.planner = FootstepPlanner(geometry.foot, self.width, self.half_period, self.limits, params.step_length)
         self.pattern_name = pattern_choice(pattern, params)
         self.cadence = Cadence.from_params(self.params)
+        self.modes = GaitModes.from_params(self.params)
         stop = stop if stop is not None else stop_settings(self.params)  # (ramp, on the spot) in periods, or None
         self.stop_ramp = None if stop is None else StopRamp(stop[0] * params.period, stop[1] * params.period)
         speed = self.params.extra.get("max_joint_speed")
         self.max_joint_speed = None if speed is None else _positive(float(speed), "extra.max_joint_speed")
-        if self.cadence is not None and self.pattern_name != "spline":
-            raise GaitforgeError(f"extra.slow_period (a cadence that follows the speed) needs the spline pattern, "
-                                 f"not {self.pattern_name!r}")  # fmt: skip
+        if (self.cadence is not None or self.modes is not None) and self.pattern_name != "spline":
+            what = "extra.slow_period (a cadence that follows the speed)" if self.cadence else "a gait mode"
+            raise GaitforgeError(f"{what} needs the spline pattern, not {self.pattern_name!r}")
         self.pattern = self._pattern_generator(geometry)
         self.ik = ik or leg_ik_for(robot)
         gains = gains if gains is not None else params.feedback
@@ -307,14 +309,25 @@ class WalkEngine(CaptureStepping):
     def _retime(self, command: WalkCommand, first: bool) -> None:
         """The next step's period from the forward advance the footstep planner would give it at the gait's own
         period (:class:`~gaitforge.engine.cadence.Cadence`, where the gait has one), so a walk's first steps and
-        its slowing steps, short by the limits, are slow too; the pattern, the planner and the heading feedback
-        then use the step's T/2."""
-        if self.cadence is None:
+        its slowing steps, short by the limits, are slow too; or, for a step mainly sideways or backwards, its
+        gait mode's parameters and period (:mod:`~gaitforge.engine.modes`). The pattern, the planner and the
+        heading feedback then use the step's T/2."""
+        if self.cadence is None and self.modes is None:
             return
         self.planner.half_period = self.params.period / 2
-        advance = self.planner.preview_advance(command, first)[0]
-        period = self.cadence.period_for(advance, self.params.step_length)
-        self.pattern.retime(period)
+        advance = self.planner.preview_advance(command, first)
+        base = self.params
+        if self.modes is not None:
+            base = self.modes.for_advance(advance, self.limits, self.params.period / 2)
+        if base is not self.params:
+            period = base.period
+            name = next(k for k, v in self.modes.modes.items() if v is base)
+            self.report.mode_steps[name] = self.report.mode_steps.get(name, 0) + 1
+        elif self.cadence is not None:
+            period = self.cadence.period_for(advance[0], self.params.step_length)
+        else:
+            period = self.params.period
+        self.pattern.retime(period, base)
         self.half_period = self.planner.half_period = period / 2
 
     def _speed_limited(self, angles: np.ndarray, frame: PatternFrame, dt: float) -> np.ndarray:

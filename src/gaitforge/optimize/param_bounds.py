@@ -16,7 +16,7 @@ from typing import Any
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.jsonfiles import read_json
 from gaitforge.optimize.problem import Bounds, parse_bound_pair
-from gaitforge.optimize.sim_space import PARAMETERS, default_sim_bounds, optional_bounds
+from gaitforge.optimize.sim_space import PARAMETERS, default_sim_bounds, mode_parameter_names, optional_bounds
 from gaitforge.plan.params import GaitParams
 from gaitforge.robot.schema import Robot
 
@@ -38,9 +38,10 @@ def param_bounds_from_mapping(data: Any, robot: Robot, params: GaitParams, where
                              f"got {type(data).__name__}")
     box = default_sim_bounds(robot, params)
     optional = optional_bounds(robot)
-    known = [*PARAMETERS, *sorted(k for k in optional if k not in PARAMETERS)]
+    modes = mode_parameter_names()  # only with bounds from the file: their range depends on the mode
+    known = [*PARAMETERS, *sorted(k for k in optional if k not in PARAMETERS), *modes]
     for name, value in data.items():
-        if name not in PARAMETERS and name not in optional:
+        if name not in PARAMETERS and name not in optional and name not in modes:
             raise UnknownChoiceError("parameter", name, known, where)
         if value is None:
             box.pop(name, None)

@@ -25,13 +25,14 @@ from typing import Any
 
 import numpy as np
 
+from gaitforge.engine.modes import MODE_PARAMETERS, MODES
 from gaitforge.engine.stopping import AGENT_STOP
 from gaitforge.plan.feedback import GAIN_NAMES, PREFIX, BalanceGains
-from gaitforge.plan.params import GaitParams
+from gaitforge.plan.params import GaitParams, key_times_for
 from gaitforge.robot.schema import Robot
 
 __all__ = ["DEFAULT_SEARCH", "FEEDBACK_PREFIX", "PARAMETERS", "apply_vector", "default_sim_bounds",
-           "feedback_gain_names", "key_times_for", "optional_bounds", "vector_of"]
+           "feedback_gain_names", "key_times_for", "mode_parameter_names", "optional_bounds", "vector_of"]
 
 
 #: Search parameters: name → what it is. ``fb_*`` gains are accepted by prefix.
@@ -63,13 +64,15 @@ DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support
 FEEDBACK_PREFIX = PREFIX
 
 
-def key_times_for(double_support: float) -> tuple[float, float, float, float]:
-    """Key times (fractions of T) for a double-support ratio ds: t1 = ds/2, apex midway, t3 = 0.5, t4 = 0.5 + t1."""
-    t1 = 0.5 * float(double_support)
-    return (t1, 0.5 * (t1 + 0.5), 0.5, 0.5 + t1)
+def mode_parameter_names() -> tuple[str, ...]:
+    """The gait modes' parameters (``side.period`` …, :mod:`gaitforge.engine.modes`), searched when a bounds file
+    names them and kept in the gait's ``extra``."""
+    return tuple(f"{mode}.{name}" for mode in MODES for name in MODE_PARAMETERS)
 
 
 def _value_of(params: GaitParams, name: str) -> float:
+    if "." in name:  # a gait mode's: its own value, else the gait's (the mode's start)
+        return float(params.extra[name]) if name in params.extra else _value_of(params, name.partition(".")[2])
     if name == "double_support":
         return 2.0 * params.key_times[0]
     if name == "d_xs_ratio":  # rounded: 0.6·Ds / Ds is 0.6000000000000001 in floats, off the bound
@@ -102,7 +105,7 @@ def apply_vector(base: GaitParams, names: Sequence[str], x: Sequence[float]) -> 
             changes["d_xs"] = value * step
         elif name == "d_xe_ratio":
             changes["d_xe"] = value * step
-        elif not name.startswith(FEEDBACK_PREFIX) and name not in EXTRA_PARAMETERS:
+        elif not name.startswith(FEEDBACK_PREFIX) and name not in EXTRA_PARAMETERS and "." not in name:
             changes[name] = value
     # the base's sagittal hip parameters keep their fraction of the step length when only Ds moves
     if "step_length" in values:
@@ -128,6 +131,7 @@ def _extra_changes(base: GaitParams, values: dict[str, float], period: float) ->
         extra["slow_period"] = ratio * period
     if "stop_ramp" in values:
         extra["stop_ramp"] = values["stop_ramp"]
+    extra.update({name: value for name, value in values.items() if "." in name})  # gait modes' parameters
     return extra if extra != dict(base.extra) else None
 
 

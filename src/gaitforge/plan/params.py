@@ -281,6 +281,12 @@ def save_gait(path: str | Path, robot: Robot, params: GaitParams) -> Path:
     return path
 
 
+def key_times_for(double_support: float) -> tuple[float, float, float, float]:
+    """Key times (fractions of T) for a double-support ratio ds: t1 = ds/2, apex midway, t3 = 0.5, t4 = 0.5 + t1."""
+    t1 = 0.5 * float(double_support)
+    return (t1, 0.5 * (t1 + 0.5), 0.5, 0.5 + t1)
+
+
 def load_gait(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     """Read a gait file: (robot name or None, raw parameter mapping).
 

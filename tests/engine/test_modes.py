@@ -1,0 +1,113 @@
+"""Gait modes (engine/modes.py): other pattern parameters for steps mainly sideways or backwards."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitforge.engine import WalkCommand, WalkEngine, walk_limits
+from gaitforge.engine.modes import MODE_SHARE, GaitModes
+from gaitforge.errors import GaitforgeError, GaitParamsError
+from gaitforge.gaits import gait_path
+from gaitforge.plan.params import resolve_params
+from gaitforge.robot import load_robot
+
+DT = 0.02
+SIDE = {"side.period": 0.44, "side.lift": 0.05, "side.d_ys": 0.074, "side.double_support": 0.11,
+        "side.d_xs_ratio": 0.55}
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot("nao-simspark")
+
+
+@pytest.fixture(scope="module")
+def omni(robot):
+    return resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=DT)
+
+
+@pytest.fixture(scope="module")
+def moded(omni):
+    return omni.replace(extra={**omni.extra, **SIDE, "limit_max_vy": 0.3, "back.period": 0.52})
+
+
+def test_a_gait_without_mode_keys_has_no_modes(omni):
+    assert GaitModes.from_params(omni) is None
+
+
+def test_modes_are_the_gait_with_their_changes_only(moded):
+    modes = GaitModes.from_params(moded)
+    side, back = modes.modes["side"], modes.modes["back"]
+    assert modes.base is moded and set(modes.modes) == {"side", "back"}
+    assert (side.period, side.lift, side.d_ys) == (0.44, 0.05, 0.074)
+    assert side.key_times == pytest.approx((0.055, 0.2775, 0.5, 0.555))  # from the double support 0.11
+    assert side.d_xs == pytest.approx(0.55 * moded.step_length)
+    for same in ("hip_height", "step_length", "d_ym", "d_ye", "feedback", "extra"):
+        assert getattr(side, same) == getattr(moded, same)
+    assert back.period == 0.52 and back.lift == moded.lift and back.d_ys == moded.d_ys
+
+
+@pytest.mark.parametrize("key, message", [("turn.period", "a gait mode is one of side, back"),
+                                          ("side.hip_height", "its parameter one of period"),
+                                          ("side.period", "extra.side"), ])  # fmt: skip
+def test_a_bad_mode_key_or_value_is_a_one_line_error_naming_it(omni, key, message):
+    value = -1.0 if key == "side.period" else 0.2
+    with pytest.raises(GaitParamsError, match=message) as info:
+        GaitModes.from_params(omni.replace(extra={**omni.extra, key: value}))
+    assert "\n" not in str(info.value)
+
+
+def test_a_step_takes_its_mode_by_its_share_of_the_limits(robot, moded):
+    modes = GaitModes.from_params(moded)
+    limits = walk_limits(robot, moded)
+    h = moded.period / 2
+    ay = MODE_SHARE * limits.max_vy * h
+    assert modes.for_advance((0.0, ay, 0.0), limits, h) is modes.modes["side"]
+    assert modes.for_advance((0.0, -ay, 0.3), limits, h) is modes.modes["side"]  # either way, turning or not
+    assert modes.for_advance((0.0, 0.99 * ay, 0.0), limits, h) is moded  # below half the limit: the gait's own
+    assert modes.for_advance((limits.max_vx * h, ay, 0.0), limits, h) is moded  # mainly forward
+    ax = -MODE_SHARE * limits.max_vx_back * h
+    assert modes.for_advance((ax, 0.0, 0.0), limits, h) is modes.modes["back"]
+    assert modes.for_advance((ax, 2 * ay, 0.0), limits, h) is modes.modes["side"]  # more sideways than back
+    assert modes.for_advance((0.0, 0.0, 0.5), limits, h) is moded  # a turn in place
+
+
+def _walk(robot, params, command, seconds):
+    engine = WalkEngine(robot, params)
+    rows = [engine.step(DT, command).angles for _ in range(int(round(seconds / DT)))]
+    return engine, np.array(rows)
+
+
+def test_side_steps_walk_the_side_mode_and_forward_steps_are_unchanged_to_the_bit(robot, omni, moded):
+    engine, rows = _walk(robot, moded, WalkCommand(0.0, 0.25, 0.0), 6.0)
+    assert np.isfinite(rows).all() and engine.report.mode_steps["side"] >= 10
+    assert engine.half_period == pytest.approx(0.22)  # the side mode's period
+    durations = np.diff([t for t, _ in engine.step_log])
+    assert durations[-5:] == pytest.approx([0.22] * 5)
+    assert engine.report.to_dict()["mode_steps"] == dict(engine.report.mode_steps)
+    for command in (WalkCommand(0.45, 0.0, 0.0), WalkCommand(0.2, 0.05, 0.3)):
+        with_modes, plain = _walk(robot, moded, command, 5.0), _walk(robot, omni.replace(
+            extra={**omni.extra, "limit_max_vy": 0.3}), command, 5.0)
+        assert np.array_equal(with_modes[1], plain[1]) and "mode_steps" not in with_modes[0].report.to_dict()
+
+
+def test_a_change_of_mode_keeps_the_hip_smooth(robot, moded):
+    engine = WalkEngine(robot, moded)
+    joins = []
+    segment = engine.pattern.segment
+    for k in range(500):  # forward, then sideways: the mode changes at a step boundary
+        engine.step(DT, WalkCommand(0.3, 0.0, 0.0) if k < 200 else WalkCommand(0.0, 0.28, 0.0))
+        new = engine.pattern.segment
+        if new is not segment:
+            if np.isfinite(segment.t1) and engine.time > 0.5:
+                t0 = new.t0  # the old segment's state where the new one starts: positions, velocities, accelerations
+                joins.append(np.abs(np.array(new.state(t0)) - np.array(segment.state(t0))).max())
+            segment = new
+    assert engine.report.mode_steps["side"] > 0 and len(joins) > 15
+    assert max(joins) < 1e-6
+
+
+def test_modes_need_the_spline_pattern(robot, moded):
+    with pytest.raises(GaitforgeError, match="a gait mode needs the spline pattern"):
+        WalkEngine(robot, moded, pattern="preview")
