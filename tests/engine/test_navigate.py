@@ -511,3 +511,73 @@ def test_switch_response_leaves_out_commands_held_shorter_than_a_period():
     poses = np.column_stack([np.cumsum(commands[:, 0]) * dt, np.zeros(t.size), np.zeros(t.size)])
     out = switch_response(t, commands, poses, period)
     assert [round(e["t_s"], 2) for e in out] == [2.0, 4.0]  # the 50 one-cycle commands are not switches
+
+
+def test_navigator_settings_from_a_gait_files_extra():
+    from gaitforge.engine.navigate import navigator_settings  # noqa: PLC0415
+
+    assert navigator_settings({"limit_max_vx": 0.3}) == {}
+    extra = {"nav_steer_average": 1, "nav_integral_m": 0.15, "nav_max_speed": 0.25, "nav_still_s": 0.2,
+             "nav_stop_lead_m": 0.05}  # fmt: skip
+    settings = navigator_settings(extra)
+    assert settings == {"steer_average": True, "integral_m": 0.15, "max_speed": 0.25, "still_s": 0.2,
+                        "stop_lead_m": 0.05}  # fmt: skip
+    nav = WaypointNavigator(parse_waypoints("1,0,0"), LIMITS, **settings)
+    assert nav.steer_average is True and nav.stop_lead_m == 0.05
+
+
+@pytest.mark.parametrize(("key", "value"), [("nav_steer_average", 2), ("nav_steer_average", 0.5),
+                                            ("nav_integral_m", 0.0), ("nav_max_speed", -0.1),
+                                            ("nav_still_s", math.nan), ("nav_stop_lead_m", -0.05)])  # fmt: skip
+def test_navigator_settings_errors_name_the_key_and_value(key, value):
+    from gaitforge.engine.navigate import navigator_settings  # noqa: PLC0415
+
+    with pytest.raises(GaitforgeError) as info:
+        navigator_settings({key: value})
+    assert f"extra.{key}" in str(info.value) and repr(value) in str(info.value) and "\n" not in str(info.value)
+
+
+def _swaying(t: float, x: float = 0.0) -> Pose2:
+    """A body at x on the x axis whose heading swings ±0.15 rad once per 0.5 s period (a step's yaw swing)."""
+    return Pose2(x, 0.0, 0.15 * math.sin(2 * math.pi * t / 0.5))
+
+
+def test_steering_on_the_averaged_heading_leaves_out_the_steps_yaw_swing():
+    """Walking to a far waypoint with a heading that swings ±0.15 rad a step: steering on the heading of the
+    moment turns the command with the swing (up to 1.5 × 0.15 rad/s); on its average over the period, hardly."""
+    turns = {}
+    for steer in (False, True):
+        nav = WaypointNavigator(parse_waypoints("5,0,0"), LIMITS, average_s=0.5, steer_average=steer)
+        commands = [nav(k * 0.02, _swaying(k * 0.02)) for k in range(200)]
+        turns[steer] = max(abs(c.vyaw) for c in commands[25:])  # once a whole period is averaged
+    assert turns[False] > 0.2 and turns[True] < 0.02
+
+
+def test_the_standing_error_is_read_once_the_body_stands_still():
+    """Stopped on the target, a body still stepping (its heading swinging) until 2.5 s, then standing 2 cm on:
+    by default the error is read 1.2 s after the stop, mid-step; with ``still_s`` once the pose has kept still
+    that long, the standing 2 cm; a body that never stands still is read ``settle_max_s`` after the stop."""
+    def run(nav, settles_at):
+        for k in range(400):
+            t = k * 0.02
+            nav(t, _swaying(t) if t < settles_at else Pose2(0.02, 0.0, 0.0))
+            if nav.done:
+                return nav.results[0]
+        raise AssertionError("never read")
+
+    first = run(WaypointNavigator(parse_waypoints("0,0,0"), LIMITS, retries=0), 2.5)
+    assert first.time_s == pytest.approx(1.2) and first.error_m == 0.0
+    still = run(WaypointNavigator(parse_waypoints("0,0,0"), LIMITS, retries=0, still_s=0.2), 2.5)
+    assert still.time_s == pytest.approx(2.7) and still.error_m == pytest.approx(0.02) and still.reached
+    never = run(WaypointNavigator(parse_waypoints("0,0,0"), LIMITS, retries=0, still_s=0.2, settle_max_s=4.0), 99)
+    assert never.time_s == pytest.approx(4.0)
+
+
+def test_stop_lead_stops_short_of_a_waypoint_to_stop_on_but_not_of_one_walked_through():
+    lead = WaypointNavigator(parse_waypoints("1,0,0"), LIMITS, retries=0, stop_lead_m=0.05)
+    poses, _ = _kinematic_run(lead, 30.0)
+    assert lead.done and poses[-1][0] == pytest.approx(0.95, abs=0.03)
+    assert lead.results[0].error_m == pytest.approx(0.05, abs=0.03) and not lead.results[0].reached
+    passing = WaypointNavigator(parse_waypoints("1,0,0;2,0,0"), LIMITS, pass_through=True, stop_lead_m=0.05)
+    _kinematic_run(passing, 40.0)
+    assert passing.results[0].walking and passing.results[0].error_m < passing.tolerance_m

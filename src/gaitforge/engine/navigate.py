@@ -18,7 +18,12 @@ the last waypoint and counts each other one reached as it walks through it. Walk
 stops once the pose *averaged over the last* ``average_s`` (the gait period)
 is within ``tolerance_m`` / ``tolerance_rad``: every step swings the torso
 (K1: ±4–8° of yaw and centimetres sideways), so the pose of one instant may
-never be within them together while the walk stands on the target.
+never be within them together while the walk stands on the target. With ``steer_average``
+(a gait's ``extra["nav_steer_average"]``, :func:`navigator_settings`) it also steers on that averaged
+heading ψ̄ (the turn command k·(θ − ψ̄) and the frame of the position error), the position kept as
+it is now: K1-omni's torso yaws ±5–15° a step with its soles, and steering on that swing turned the
+command ±0.2–0.5 rad/s each step and tipped K1 slowing into its first waypoint (3 falls in 9 single-waypoint
+walks, 0.6–2 m; averaged, 0).
 :func:`tracking_summary` scores how well the measured torso followed the
 commands (RMS of the velocity error per axis, measured over one gait period,
 after ``settle`` s of each new command). :class:`ScheduledCommands` plays
@@ -31,6 +36,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -180,6 +186,12 @@ class WaypointNavigator:
     integral_gain: float = 0.5  # 1/s²: the position error's integral within integral_m of the target, where
     integral_m: float = 0.08  # the proportional term alone held K1 (stepping in place it creeps 2–3 cm/s)
     pass_through: bool = False  # walk through every waypoint but the last instead of stopping on each
+    steer_average: bool = False  # steer on the heading averaged over average_s (see the module docstring)
+    still_s: float = 0.0  # > 0: read the standing error only once the pose has kept within still_m and
+    still_m: float = 0.003  # still_rad over the last still_s (at most settle_max_s after the stop): a stop
+    still_rad: float = math.radians(0.5)  # ramped down over periods is still stepping settle_s after it
+    settle_max_s: float = 6.0
+    stop_lead_m: float = 0.0  # stop this far short of a waypoint along its heading (K1-omni's stop ends ~5 cm on)
     results: list[WaypointResult] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -192,6 +204,22 @@ class WaypointNavigator:
         self._recent: deque[tuple[float, float, float, float, float]] = deque()  # t, x, y, cos ψ, sin ψ
         self._integral = [0.0, 0.0]  # ∫ e dt (m·s), robot frame, within creep_m
         self._last_t: float | None = None
+        self._standing: deque[tuple[float, float, float, float]] = deque()  # t, x, y, ψ since the stop
+
+    def _still(self, t: float, pose: Pose2) -> bool:
+        """Whether the body stands still: with ``still_s`` > 0, the pose's spread over the last ``still_s``
+        within ``still_m`` (x and y) and ``still_rad``, or ``settle_max_s`` gone since the stop."""
+        if self.still_s <= 0 or self._stopped_at is None or t - self._stopped_at >= self.settle_max_s:
+            return True
+        recent = self._standing
+        recent.append((t, pose.x, pose.y, pose.yaw))
+        while recent[0][0] < t - self.still_s - 1e-9:
+            recent.popleft()
+        if recent[-1][0] - recent[0][0] < self.still_s - 1e-9:
+            return False
+        spread = [max(r[k] for r in recent) - min(r[k] for r in recent) for k in (1, 2)]
+        turn = max(abs(wrap(r[3] - pose.yaw)) for r in recent)
+        return max(spread) <= self.still_m and turn <= self.still_rad
 
     def _averaged(self, t: float, pose: Pose2) -> Pose2:
         """``pose`` averaged over the last :attr:`average_s` (the heading as the mean of its unit vectors)."""
@@ -209,9 +237,13 @@ class WaypointNavigator:
     def done(self) -> bool:
         return self._i >= len(self.targets)
 
-    def _error(self, pose: Pose2) -> tuple[float, float, float]:
+    def _error(self, pose: Pose2, led: bool = False) -> tuple[float, float, float]:
+        """The target in ``pose``'s frame; ``led``: a waypoint to stop on moved ``stop_lead_m`` back along its
+        heading, where the walk is to stop."""
         target = self.targets[self._i]
-        rel = pose.relative(Pose2(target.x, target.y, target.yaw))
+        lead = self.stop_lead_m if led and not (self.pass_through and self._i < len(self.targets) - 1) else 0.0
+        c, s = math.cos(target.yaw), math.sin(target.yaw)
+        rel = pose.relative(Pose2(target.x - lead * c, target.y - lead * s, target.yaw))
         return rel.x, rel.y, rel.yaw
 
     def __call__(self, t: float, pose: Pose2 | None) -> WalkCommand:
@@ -222,7 +254,8 @@ class WaypointNavigator:
         ex, ey, eyaw = self._error(pose)
         distance = math.hypot(ex, ey)
         if self._stopped_at is not None:
-            if t - self._stopped_at < self.settle_s:
+            still = self._still(t, pose)  # kept from the stop on
+            if t - self._stopped_at < self.settle_s or not still:
                 return STOP
             result = self.results[self._i]
             result.error_m, result.error_deg, result.time_s = distance, abs(math.degrees(eyaw)), t
@@ -231,24 +264,32 @@ class WaypointNavigator:
             # the standing pose is not good enough, else go on to the next waypoint.
             if (distance > self.accept_m or abs(eyaw) > self.accept_rad) and self._tries < self.retries:
                 self._tries += 1
-                return self._drive(ex, ey, eyaw)
+                return self._drive(*self._error(pose, led=True))
             result.reached = distance <= self.accept_m and abs(eyaw) <= self.accept_rad
             self._i += 1
             self._tries = 0
             return STOP if self.done else self(t, pose)
-        mx, my, myaw = self._error(self._averaged(t, pose))
+        led = self.stop_lead_m > 0
+        averaged = self._averaged(t, pose)
+        mx, my, myaw = self._error(averaged, led)
+        if self.steer_average:
+            pose = Pose2(pose.x, pose.y, averaged.yaw)
+        if self.steer_average or led:
+            ex, ey, eyaw = self._error(pose, led)
         if math.hypot(mx, my) < self.tolerance_m and abs(myaw) < self.tolerance_rad:
             if self.pass_through and self._i < len(self.targets) - 1:
                 return self._pass(t, pose, math.hypot(mx, my), myaw)
             self._stopped_at = t
             self._recent.clear()
+            self._standing.clear()
             self._integral, self._last_t = [0.0, 0.0], None
             return STOP
         self._integrate(t, ex, ey)
         return self._drive(ex, ey, eyaw)
 
     def _pass(self, t: float, pose: Pose2, distance: float, eyaw: float) -> WalkCommand:
-        """Count the waypoint reached walking (its averaged pose within the tolerances) and head for the next."""
+        """Count the waypoint reached walking (its averaged pose within the tolerances) and head for the next
+        (``pose``: the pose it steers on)."""
         result = self.results[self._i]
         result.reached, result.walking = True, True
         result.error_m, result.error_deg, result.time_s = distance, abs(math.degrees(eyaw)), t
@@ -287,6 +328,33 @@ class WaypointNavigator:
             ex, ey, eyaw = self._error(pose)
             r = self.results[self._i]
             r.error_m, r.error_deg, r.time_s = math.hypot(ex, ey), abs(math.degrees(eyaw)), t
+
+
+#: The navigator's settings a gait file may give in its ``extra``: key → (field, kind).
+GAIT_SETTINGS = {"nav_steer_average": ("steer_average", "switch"), "nav_integral_m": ("integral_m", "length"),
+                 "nav_max_speed": ("max_speed", "speed"), "nav_still_s": ("still_s", "time"),
+                 "nav_stop_lead_m": ("stop_lead_m", "length")}
+
+
+def navigator_settings(extra: Mapping[str, float]) -> dict[str, bool | float]:
+    """The :class:`WaypointNavigator` fields a gait file's ``extra`` sets (:data:`GAIT_SETTINGS`):
+    ``nav_steer_average`` 0 or 1, ``nav_integral_m`` a distance > 0 m, ``nav_max_speed`` a speed > 0 m/s (the
+    navigator's top speed, at most the limits'), ``nav_still_s`` a time > 0 s (read the standing error once the
+    body has stood still that long), ``nav_stop_lead_m`` a distance > 0 m (stop that far short of a waypoint);
+    a one-line error naming a bad one."""
+    out: dict[str, bool | float] = {}
+    for key, (name, kind) in GAIT_SETTINGS.items():
+        if key not in extra:
+            continue
+        value = extra[key]
+        number = isinstance(value, (int, float)) and math.isfinite(value)
+        if kind == "switch" and not (number and value in (0, 1)):
+            raise GaitforgeError(f"extra.{key} must be 0 or 1, got {value!r}")
+        if kind != "switch" and not (number and value > 0):
+            what = {"length": "a distance > 0 m", "speed": "a speed > 0 m/s", "time": "a time > 0 s"}[kind]
+            raise GaitforgeError(f"extra.{key} must be {what}, got {value!r}")
+        out[name] = bool(value) if kind == "switch" else float(value)
+    return out
 
 
 def tracking_summary(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, period: float,
