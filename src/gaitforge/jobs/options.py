@@ -140,6 +140,7 @@ def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
         RandomCommands,
         ScheduledCommands,
         WaypointNavigator,
+        navigator_settings,
         parse_waypoints,
     )
     from gaitforge.errors import GaitforgeError  # noqa: PLC0415
@@ -152,9 +153,10 @@ def command_source(args: argparse.Namespace, robot: Robot, params: GaitParams):
         raise GaitforgeError("--pass-through walks through --waypoints: give them")
     limits = walk_limits(robot, params)
     if waypoints:
-        return WaypointNavigator(parse_waypoints(waypoints), limits, max_speed=2 * params.step_length / params.period,
-                                 average_s=params.period,
-                                 pass_through=bool(getattr(args, "pass_through", False)))  # fmt: skip
+        settings = {"max_speed": 2 * params.step_length / params.period, "average_s": params.period,
+                    **navigator_settings(params.extra)}  # a gait file's own navigator settings (nav_*) win
+        return WaypointNavigator(parse_waypoints(waypoints), limits,
+                                 pass_through=bool(getattr(args, "pass_through", False)), **settings)  # fmt: skip
     if text and text.strip().lower() == "random":
         every = getattr(args, "command_every", 2.0)
         if not (math.isfinite(every) and every > 0):
