@@ -89,3 +89,15 @@ def test_the_command_source_the_options_describe():
     assert isinstance(scheduled, ScheduledCommands) and scheduled.change_times == [10.0]
     with pytest.raises(GaitforgeError, match="'0,0,x@10'"):
         source("--command=0.15,0,0@0;0,0,x@10")
+
+
+def test_waypoints_take_the_gait_files_own_navigator_settings():
+    robot, params = plan_inputs(_parser().parse_args([]))
+    args = _parser().parse_args(["--waypoints", "0.5,0,0"])
+    plain = command_source(args, robot, params)
+    tuned = command_source(args, robot, params.replace(extra={**params.extra, "nav_max_speed": 0.05,
+                                                              "nav_stop_lead_m": 0.05}))
+    assert plain.max_speed == pytest.approx(2 * params.step_length / params.period) and plain.stop_lead_m != 0.05
+    assert tuned.max_speed == 0.05 and tuned.stop_lead_m == 0.05 and tuned.average_s == params.period
+    with pytest.raises(GaitforgeError, match="extra.nav_max_speed must be a speed > 0 m/s, got -1"):
+        command_source(args, robot, params.replace(extra={**params.extra, "nav_max_speed": -1.0}))
