@@ -23,7 +23,12 @@ never be within them together while the walk stands on the target. With ``steer_
 heading ψ̄ (the turn command k·(θ − ψ̄) and the frame of the position error), the position kept as
 it is now: K1-omni's torso yaws ±5–15° a step with its soles, and steering on that swing turned the
 command ±0.2–0.5 rad/s each step and tipped K1 slowing into its first waypoint (3 falls in 9 single-waypoint
-walks, 0.6–2 m; averaged, 0).
+walks, 0.6–2 m; averaged, 0). With ``still_s`` > 0 the standing error is read only once the pose has
+kept within ``still_m`` and ``still_rad`` over the last ``still_s`` (at most ``settle_max_s`` after the
+stop): a stop ramped down over gait periods is still stepping ``settle_s`` after it (K1-omni: for ~2.2 s).
+With ``stop_lead_m`` = ℓ the walk stops at the waypoint moved back by ℓ along its heading,
+(x − ℓ·cos θ, y − ℓ·sin θ, θ); the standing error is still read against the waypoint itself (K1-omni's stop
+ends 4–6 cm on, the creep of its last steps).
 :func:`tracking_summary` scores how well the measured torso followed the
 commands (RMS of the velocity error per axis, measured over one gait period,
 after ``settle`` s of each new command). :class:`ScheduledCommands` plays
