@@ -24,7 +24,17 @@ def robot():
 
 @pytest.fixture(scope="module")
 def omni(robot):
-    return resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=DT)
+    """The omnidirectional rcssserver3d gait without its own modes."""
+    params = resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=DT)
+    return params.replace(extra={k: v for k, v in params.extra.items() if "." not in k})
+
+
+def test_the_shipped_omnidirectional_gait_walks_backwards_in_its_mode(robot):
+    params = resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=DT)
+    modes = GaitModes.from_params(params)
+    assert set(modes.modes) == {"back"} and modes.modes["back"].period > params.period
+    engine, _ = _walk(robot, params, WalkCommand(-0.25, 0.0, 0.0), 4.0)
+    assert engine.report.mode_steps["back"] >= 5
 
 
 @pytest.fixture(scope="module")
