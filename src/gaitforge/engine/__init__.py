@@ -4,8 +4,9 @@ request → :mod:`~gaitforge.engine.footsteps` → :mod:`~gaitforge.engine.patte
 or :mod:`~gaitforge.engine.preview_pattern` (ZMP preview control) → :mod:`~gaitforge.engine.stabiliser`
 → :mod:`~gaitforge.engine.leg_ik` → joint targets, each a small stage with one contract; :class:`WalkEngine` runs them.
 Where a gait file asks for them: :mod:`~gaitforge.engine.stopping` (a stop ramped down),
-:mod:`~gaitforge.engine.cadence` (the step's period by its advance) and :mod:`~gaitforge.engine.retime`
-(the swing within the joints' speed limit).
+:mod:`~gaitforge.engine.cadence` (the step's period by its advance), :mod:`~gaitforge.engine.modes` (other
+pattern parameters for steps mainly sideways or backwards) and :mod:`~gaitforge.engine.retime` (the swing within the
+joints' speed limit).
 
 The names are imported from their home modules on first use, so a command that needs one
 stage (the stabiliser's gains) does not load the pattern generator's SciPy splines.
