@@ -27,6 +27,33 @@ def test_the_ramp_brings_the_last_command_down_then_steps_in_place_then_stops():
     assert ramp(WalkCommand(0.1, 0.0, 0.0), 3.1, False, True) == WalkCommand(0.1, 0.0, 0.0)
 
 
+def test_a_scaled_ramp_is_as_short_as_the_command_it_stops_from():
+    from gaitforge.engine.command import WalkLimits  # noqa: PLC0415
+
+    limits = WalkLimits(max_vx=0.4, max_vx_back=0.2, max_vy=0.2, max_vyaw=1.0, max_step_change_x=1.0,
+                        max_step_change_y=1.0, max_step_change_yaw=1.0)
+    full, slow = StopRamp(1.0, 0.5, limits), StopRamp(1.0, 0.5, limits)
+    full(WalkCommand(0.4, 0.0, 0.0), 0.0, True, False)  # at the limit: the whole ramp, as unscaled
+    assert full(STOP, 1.0, True, False) == WalkCommand(0.4, 0.0, 0.0) and full(STOP, 1.99, True, True).vx > 0
+    slow(WalkCommand(-0.05, 0.05, 0.1), 0.0, True, False)  # s = max(0.25, 0.25, 0.1) = 0.25
+    assert slow.share() == pytest.approx(0.25)
+    assert slow(STOP, 1.0, True, False) == WalkCommand(-0.05, 0.05, 0.1)
+    assert slow(STOP, 1.125, True, False).vy == pytest.approx(0.025)  # halfway through its 0.25 s ramp
+    assert slow(STOP, 1.25, True, True) == WalkCommand(0.0, 0.0, 0.0)  # in place from 1.25 s: 0.125 s more
+    assert slow(STOP, 1.37, True, True) == WalkCommand(0.0, 0.0, 0.0) and slow(STOP, 1.38, True, True) == STOP
+    assert StopRamp(1.0, 0.5).share() == 1.0
+
+
+def test_the_engine_scales_its_stop_only_where_the_gait_file_says_so():
+    robot = load_robot("nao")
+    base = default_params(robot)
+    plain = WalkEngine(robot, base.replace(extra={"stop_ramp": 2.0}))
+    scaled = WalkEngine(robot, base.replace(extra={"stop_ramp": 2.0, "stop_scaled": 1}))
+    assert plain.stop_ramp.scale_by is None and scaled.stop_ramp.scale_by is scaled.limits
+    with pytest.raises(Exception, match="extra.stop_scaled must be 0 or 1, got 0.5"):
+        WalkEngine(robot, base.replace(extra={"stop_ramp": 2.0, "stop_scaled": 0.5}))
+
+
 def test_settings_come_from_the_gait_file_in_periods_and_a_bad_one_is_named():
     params = default_params(load_robot("nao"))
     assert stop_settings(params) is None and stop_settings(params, AGENT_STOP) == AGENT_STOP

@@ -10,6 +10,12 @@ becomes, in the engine's own commands::
 
 A gait file sets both in gait periods (``extra["stop_ramp"]``, ``extra["stop_on_the_spot"]``); the
 RoboCup agent stops so by default (2 and 0.5 periods); a gait that names neither stops in one step.
+
+With ``extra["stop_scaled"]`` 1 both times scale with the command the stop comes from,
+s = min(1, max(|v_x|/v_x,max (or v_x,back), |v_y|/v_y,max, |ω|/ω_max)): a stop from full speed is
+as above, one from a slow walk (a waypoint navigator's, already slowed near its target) is as short as
+its speed, so the robot does not creep on. K1 in MuJoCo crept about 5 cm past its waypoints with the
+whole ramp (docs/engine_k1.md).
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from gaitforge.engine.command import STOP, WalkCommand
+from gaitforge.engine.command import STOP, WalkCommand, WalkLimits
 from gaitforge.errors import GaitParamsError
 from gaitforge.plan.params import GaitParams
 
@@ -46,14 +52,26 @@ class StopRamp:
 
     ramp: float
     on_the_spot: float
+    scale_by: WalkLimits | None = None  # extra.stop_scaled: the times scaled by the last command's share of these
 
     def __post_init__(self) -> None:
         self.reset()
+
+    def share(self) -> float:
+        """s of the module docstring for the last command (1 without ``scale_by``)."""
+        limits = self.scale_by
+        if limits is None:
+            return 1.0
+        vx, vy, vyaw = self._last
+        shares = (abs(vx) / (limits.max_vx if vx >= 0 else limits.max_vx_back), abs(vy) / limits.max_vy,
+                  abs(vyaw) / limits.max_vyaw)  # fmt: skip
+        return min(1.0, max(shares))
 
     def reset(self) -> None:
         self._last = (0.0, 0.0, 0.0)  # the last command before the stop
         self._t_stop: float | None = None
         self._t_zero: float | None = None
+        self._scale = 1.0
 
     def __call__(self, command: WalkCommand, t: float, walking: bool, in_place: bool) -> WalkCommand:
         """The command in effect at time ``t`` for the asked ``command``; ``in_place``: the last step's
@@ -67,11 +85,13 @@ class StopRamp:
             return command
         if self._t_stop is None:
             self._t_stop = t
-        left = 1.0 - (t - self._t_stop) / self.ramp if self.ramp > 0 else 0.0
+            self._scale = self.share()
+        ramp = self.ramp * self._scale
+        left = 1.0 - (t - self._t_stop) / ramp if ramp > 0 else 0.0
         if left > 0.0:
             return WalkCommand(*(left * v for v in self._last))
         if self._t_zero is None and in_place:
             self._t_zero = t
-        if self._t_zero is None or t - self._t_zero < self.on_the_spot:
+        if self._t_zero is None or t - self._t_zero < self.on_the_spot * self._scale:
             return WalkCommand(0.0, 0.0, 0.0)
         return STOP

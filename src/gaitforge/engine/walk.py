@@ -101,7 +101,11 @@ class WalkEngine(CaptureStepping):
         self.cadence = Cadence.from_params(self.params)
         self.modes = GaitModes.from_params(self.params)
         stop = stop if stop is not None else stop_settings(self.params)  # (ramp, on the spot) in periods, or None
-        self.stop_ramp = None if stop is None else StopRamp(stop[0] * params.period, stop[1] * params.period)
+        scaled = params.extra.get("stop_scaled", 0)
+        if scaled not in (0, 1):
+            raise GaitforgeError(f"extra.stop_scaled must be 0 or 1, got {scaled!r}")
+        self.stop_ramp = None if stop is None else StopRamp(stop[0] * params.period, stop[1] * params.period,
+                                                            self.limits if scaled else None)  # fmt: skip
         speed = self.params.extra.get("max_joint_speed")
         self.max_joint_speed = None if speed is None else _positive(float(speed), "extra.max_joint_speed")
         if (self.cadence is not None or self.modes is not None) and self.pattern_name != "spline":
