@@ -63,9 +63,8 @@ class StopRamp:
         if limits is None:
             return 1.0
         vx, vy, vyaw = self._last
-        shares = (abs(vx) / (limits.max_vx if vx >= 0 else limits.max_vx_back), abs(vy) / limits.max_vy,
-                  abs(vyaw) / limits.max_vyaw)  # fmt: skip
-        return min(1.0, max(shares))
+        pairs = ((vx, limits.max_vx if vx >= 0 else limits.max_vx_back), (vy, limits.max_vy), (vyaw, limits.max_vyaw))
+        return min(1.0, max(abs(v) / top if top > 0 else float(v != 0) for v, top in pairs))
 
     def reset(self) -> None:
         self._last = (0.0, 0.0, 0.0)  # the last command before the stop
