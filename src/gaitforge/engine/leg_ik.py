@@ -38,7 +38,7 @@ from gaitforge.errors import GaitforgeError
 from gaitforge.kinematics.ik import leg_ik
 from gaitforge.kinematics.ik_closed_form import held_leg_ik
 from gaitforge.kinematics.ik_paired import PairedNaoIK
-from gaitforge.kinematics.leg_angles import HIP_YAW_PITCH, closed_form_legs, leg_method
+from gaitforge.kinematics.leg_angles import HIP_YAW_PITCH, closed_form_legs, joint_ranges, leg_method
 from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.kinematics.rotations import foot_rotation, rot_z
 from gaitforge.robot.schema import SIDES, Robot
@@ -95,11 +95,11 @@ _DERIVED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 def _derived(robot: Robot) -> dict:
     derived = _DERIVED.get(robot)
     if derived is None:
-        names = robot.leg_joint_names
+        low, high = joint_ranges(robot)
         hx, _, hz = robot.leg_geometry().hip_offset
         derived = _DERIVED[robot] = {
-            "low": np.array([robot.joint(n).range[0] for n in names]),
-            "high": np.array([robot.joint(n).range[1] for n in names]),
+            "low": low,
+            "high": high,
             "hip_offset": np.array([hx, 0.0, hz]),  # the hip centre in the root frame (kinematics.ik.root_from_hip)
         }
         for array in derived.values():
