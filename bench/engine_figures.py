@@ -1,6 +1,7 @@
 """The walk engine's figures in MuJoCo (issue 11), written as a Markdown table.
 
     .venv/bin/python bench/engine_figures.py [--quick] [--out docs/engine_figures.md] [--robots nao,nao:nao-omni.json]
+        [--cases "side left,side right"]
 
 Each row is one ``gaitforge simulate`` run (closed loop, the robot's default
 gait, or ``ROBOT:GAIT`` a shipped gait file) whose summary.json the table quotes:
@@ -119,7 +120,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default="docs/engine_figures.md")
     ap.add_argument("--robots", default=",".join(ROBOTS))
+    ap.add_argument("--cases", default="", help="only these cases, comma-separated (default: all)")
     args = ap.parse_args(argv)
+    wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
+    known = {name for name, _, _ in cases(ROBOTS[0], True)}
+    if wanted - known:
+        ap.error(f"--cases: unknown case(s) {sorted(wanted - known)}; the cases are {sorted(known)}")
     work = Path(tempfile.mkdtemp(prefix="gaitforge-engine-figures-"))
     img = Path("docs/img")
     img.mkdir(parents=True, exist_ok=True)
@@ -130,6 +136,8 @@ def main(argv: list[str] | None = None) -> int:
                 "|---|---|---|---|---|---|---|"]
     for spec in args.robots.split(","):
         for name, extra, duration in cases(spec, args.quick):
+            if wanted and name not in wanted:
+                continue
             s = run_case(spec, name, extra, duration, work)
             if name.startswith("switch"):
                 switches.append(switch_row(spec, name, extra, s))

@@ -315,3 +315,15 @@ def test_lift_slow_out_of_range_is_named(value):
     bad = params.replace(extra={**params.extra, "lift_slow": value})
     with pytest.raises(GaitforgeError, match="lift_slow"):
         PatternGenerator(bad, load_robot("nao-simspark").foot, 0.1)
+
+
+def test_side_steps_are_the_sway_plus_a_steady_drift():
+    """Side-stepping, the hip's lateral acceleration is the straight walk's sway's at every instant (the steps'
+    ends carry the drift's rate e/T): no stop and restart sideways at each step."""
+    e = 0.04
+    params, _, side = _side_steps(e / 2, steps=7)
+    _, _, still = _side_steps(0.0, steps=7)
+    for (_, _, seg, _), (_, _, seg0, _) in zip(side[2:], still[2:]):
+        tau = np.linspace(0.0, seg.duration, 41)
+        assert np.allclose(seg.y(tau, 2), seg0.y(tau, 2), atol=1e-9)
+        assert np.allclose(seg.y(tau, 1) - seg0.y(tau, 1), e / params.period, atol=1e-9)

@@ -27,7 +27,10 @@ and plans, in the support ankle's frame (x along the support foot's heading):
   with the end velocity and acceleration those of the thesis' periodic
   splines for this step's advance (:func:`~gaitforge.engine.hip_track.periodic_end_state`); e is how much
   wider than W the step leaves the feet (a side step), so the end key keeps
-  its place relative to the point between them. Each spline
+  its place relative to the point between them, and a side step's lateral end
+  rate adds the drift of that point, ẏ(Ts) += (e₁ − e₀)/(2·Ts) (e₀, e₁ its opening
+  at the step's start and end): walking sideways is the thesis' sway plus a
+  steady drift, as walking forward is x's periodic spline plus 2a/T. Each spline
   is :func:`~gaitforge.plan.splines.clamped_spline` with end velocities *and*
   accelerations, so every join is C² whatever the command does; under a
   constant command the steps meet the periodic state exactly, and the
@@ -228,7 +231,10 @@ class PatternGenerator:
             x_end, y_end = self._periodic_end(step.advance[0], s)
             # The end key sits d_ys inside the support foot *relative to the point between the feet*: a side
             # step that opens the feet by e moves it e/2 along, so the next step's transfer is not e longer.
-            y_end = (y_end[0] + opening / 2, y_end[1], y_end[2])
+            # It ends at the rate the sway's keys move (below) too, so side-stepping is the sway plus a steady drift
+            # (ending at the sway's rate alone, the hip stopped and restarted sideways every step: 8 m/s² at 0.2 m/s).
+            drift = (side1 - side0) / (2 * self.half_period)
+            y_end = (y_end[0] + opening / 2, y_end[1] + drift, y_end[2])
             if first:
                 x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
             else:
