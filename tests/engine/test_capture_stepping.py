@@ -127,3 +127,43 @@ def test_a_push_lowers_the_hip_and_unpushed_it_stays():
     assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # no step in the joints' rates
     unpushed = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, params=params)[1]
     assert unpushed == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)
+
+
+SIDE = {**PARAMS.extra, "step_axis_y": 1.0}
+
+
+def _side_landings(extra: dict, push=(0.0, 0.4), at=2.05):
+    """The engine and, per step (foot, start), its landing's y relative to the previous landing's (the width)."""
+    engine = _walk(push, step_adjust=True, at=at, seconds=3.2, params=PARAMS.replace(extra=extra))[0]
+    log = engine.step_log
+    return engine, {(s.foot, round(t, 6)): s.end.y - log[i - 1][1].end.y for i, (t, s) in enumerate(log) if i}
+
+
+def test_the_side_gate_steps_out_only_with_the_swing_on_the_push_side():
+    forward_only = _side_landings({**PARAMS.extra})[1]
+    engine, gated = _side_landings({**SIDE, "step_side_gate": 1})
+    ungated = _side_landings(SIDE)[1]
+    assert engine.report.pushes_detected >= 1 and gated.keys() == forward_only.keys()
+    wider = {k: abs(gated[k]) - abs(forward_only[k]) for k in gated}
+    # pushed to the left: a right swing is never narrowed toward the stance foot, a left one only widened
+    assert all(abs(d) < 1e-9 for (foot, _), d in wider.items() if foot == "R")
+    assert all(d > -1e-9 for d in wider.values()) and max(wider.values()) > 0.005
+    # without the gate the right swing is narrowed (to the soles' gap)
+    assert any(abs(ungated[k]) < abs(forward_only[k]) - 1e-3 for k in ungated if k[0] == "R")
+
+
+def test_two_steps_for_a_push_toward_the_stance_foot():
+    plain = _walk((0.0, 0.0), step_adjust=False, seconds=3.2)
+    extra = {**SIDE, "step_side_gate": 1, "step_two_step": 1}
+    # the right foot swings from 2.03 s (left stance): pushed to the left it cannot step out
+    engine, angles = _walk((0.0, 0.5), step_adjust=True, at=2.1, seconds=3.2, params=PARAMS.replace(extra=extra))
+    two = engine._stepper.recovery
+    assert (two.near_steps, two.out_steps) == (1, 1)
+    starts = np.array([t for t, _ in engine.step_log])
+    assert np.diff(starts).min() < PARAMS.period / 2 - 0.05  # landed early
+    feet = [s.foot for _, s in engine.step_log]
+    out = next(i for i in range(1, len(feet)) if feet[i] == "L" and starts[i] > 2.1)
+    assert engine.step_log[out][1].end.y > plain[0].step_log[out][1].end.y + 0.005  # the next one steps out
+    assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # C²: no step in the joints' rates
+    unpushed = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, params=PARAMS.replace(extra=extra))[1]
+    assert unpushed == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)

@@ -234,3 +234,29 @@ def test_quick_segment_starts_where_the_hip_is_and_ends_as_planned():
         assert np.array(quick.evaluate(np.array([now + 0.1]), nu))[:2, 0] == pytest.approx(
             np.array(seg.evaluate(np.array([seg.t1]), nu))[:2, 0], abs=1e-9)  # fmt: skip
     assert quick.t1 == pytest.approx(now + 0.1)
+
+
+def test_a_swing_sideways_weight_and_a_near_landing_per_call():
+    stepper = CaptureStepper(Z_C, LIMITS, StepAdjustSettings(gain=1.0))  # the gait's axes: forward only
+    stepper.observe(0.0, -0.2, None, (0.0, 0.0), 0.0)  # rolled left: e_y = z_c·sin 0.2 ≈ 5 cm to the left
+    support, landing = Pose2(0.0, -0.05, 0.0), Pose2(0.04, 0.05, 0.0)
+    assert stepper.target(0.0, 0.2, support, landing, "L") == pytest.approx([0.0, 0.0])
+    wide = stepper.target(0.0, 0.2, support, landing, "L", side=1.0)
+    assert wide == pytest.approx([0.0, Z_C * math.sin(0.2)])
+    wider = stepper.target(0.0, 0.2, support, landing, "L", side=2.0)  # clamped to the widest step
+    assert wider == pytest.approx([0.0, support.y + LIMITS.max_width - landing.y])
+    near = np.array([landing.x, landing.y]) + stepper.target(0.0, 0.2, support, landing, "L", near=0.01)
+    assert near == pytest.approx([0.01, support.y + LIMITS.min_width])  # short and as narrow as allowed
+
+
+def test_a_swing_shift_that_starts_later_is_zero_until_then():
+    shift = SwingShift(1.0, 1.2, (np.zeros(2), np.zeros(2), np.zeros(2)), np.array([0.03, 0.0]), rest_before=True)
+    t = np.array([0.9, 0.99, 1.0, 1.1, 1.3])
+    assert shift(t)[:3] == pytest.approx(np.zeros((3, 2)))
+    assert shift(t)[-1] == pytest.approx([0.03, 0.0])
+    assert all(np.allclose(v, 0.0) for v in shift.state(0.95))
+    plain = SwingShift(1.0, 1.2, (np.zeros(2), np.zeros(2), np.zeros(2)), np.array([0.03, 0.0]))
+    assert abs(plain(np.array([0.9]))[0, 0]) > 1e-4  # without it the quintic runs on before t0
+    stepper = CaptureStepper(Z_C, LIMITS)
+    later = stepper.replan(1.0, 1.25, "swing", np.array([0.02, 0.0]), t_from=1.1)
+    assert later.t0 == pytest.approx(1.1) and later(np.array([1.05]))[0] == pytest.approx([0.0, 0.0])

@@ -25,11 +25,16 @@ class CaptureStepping:
     def _capture_stepper(self):
         """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
         hip height as the pendulum's, the step limits of the legs' reach (never crossing)."""
+        from gaitforge.engine.recovery import RecoverySettings, TwoStep  # noqa: PLC0415
         from gaitforge.engine.step_adjust import CaptureStepper, StepAdjustSettings  # noqa: PLC0415
         from gaitforge.stability.capture import StepLimits  # noqa: PLC0415
 
         limits = StepLimits.for_robot(self.robot, self.params)
-        return CaptureStepper(self.params.hip_height, limits, StepAdjustSettings.from_extra(self.params.extra))
+        stepper = CaptureStepper(self.params.hip_height, limits, StepAdjustSettings.from_extra(self.params.extra))
+        recovery = RecoverySettings.from_extra(self.params.extra)
+        if recovery.active:
+            stepper.recovery = TwoStep(recovery, stepper.settings.axes[1])
+        return stepper
 
     def _stepper_crouch(self):
         """The hip's drop while pushed (:class:`~gaitforge.engine.step_adjust.Crouch`), where the gait asks."""
@@ -63,34 +68,91 @@ class CaptureStepping:
         t0, step = self.step_log[-1]
         swing = self.pattern.feet[step.foot].swing
         contact = frame.lcontact[0] if step.foot == "L" else frame.rcontact[0]
-        if swing is None or contact != "S":  # only a foot in the air moves (a toe on the floor would drag)
+        if swing is None:
             return False
-        planned, t_strike = swing.step.end, swing.t0 + swing.profile.timing.heel_strike
+        plan = self._recovery_plan(stepper, swing, step)
+        if plan is not None and plan.quick:
+            return self._recover_swing(stepper, plan, swing, t0, step, contact)
+        if contact != "S":  # only a foot in the air moves (a toe on the floor would drag)
+            return False
+        t_strike = swing.t0 + swing.profile.timing.heel_strike
         quick = stepper.quick_strike(self.time, t_strike, step.foot) if swing.warp is None else None
         if quick is not None:  # land early: the swing's rest played faster, the step's hip ends then too
-            from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415
-
-            swing.warp = SwingWarp(self.time, quick, t_strike - quick)
-            self.pattern.segment = quick_segment(self.pattern.segment, self.time, quick)
-            self.report.quick_steps += 1
-            self._landing_moved = stepper.settings.recover
+            self._warp_swing(swing, quick, t_strike)
         if swing.warp is not None:
             t_strike = swing.warp.t1
-        target = stepper.target(self.time, t_strike, step.support, planned, step.foot)
-        side = 1.0 if step.foot == "L" else -1.0
+        side = plan.side if plan is not None else None
+        return self._land(stepper, swing, t0, step, t_strike, quick is not None, side=side)
+
+    def _warp_swing(self, swing, quick: float, t_strike: float) -> None:
+        """A quick step (:class:`~gaitforge.engine.step_adjust.SwingWarp`) landing at ``quick``, not ``t_strike``."""
+        from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415
+
+        swing.warp = SwingWarp(self.time, quick, t_strike - quick)
+        self.pattern.segment = quick_segment(self.pattern.segment, self.time, quick)
+        self.report.quick_steps += 1
+        self._landing_moved = self._stepper.settings.recover
+
+    def _land(self, stepper, swing, t0: float, step, t_strike: float, force: bool, side: float | None = None,
+              near: float | None = None, t_from: float | None = None) -> bool:  # fmt: skip
+        """The swing's landing moved to capture the error (within the limits and the soles' gap), its path
+        re-planned C² from now (or from ``t_from``); True when it changed, or when ``force`` (a quick step)."""
+        planned = swing.step.end
+        target = stepper.target(self.time, t_strike, step.support, planned, step.foot, side=side, near=near)
+        sign = 1.0 if step.foot == "L" else -1.0
         landing = Pose2(planned.x + float(target[0]), planned.y + float(target[1]), planned.yaw)
-        landing = self.planner.keep_apart(step.foot, step.support, landing, side)
+        landing = self.planner.keep_apart(step.foot, step.support, landing, sign)
         first = stepper.owner is not swing
         offset = np.array([landing.x - planned.x, landing.y - planned.y])
-        shift = stepper.replan(self.time, t_strike, swing, offset, force=quick is not None)
+        shift = stepper.replan(self.time, t_strike, swing, offset, force=force, t_from=t_from)
         if shift is None:
-            return quick is not None
+            return force
         self.pattern.shift_swing(step.foot, shift, landing)
         self._landing_moved = stepper.settings.recover
         self.step_log[-1] = (t0, dataclasses.replace(step, end=landing))
         self.report.steps_adjusted += int(first)
         self.report.swing_replans = stepper.replans
         return True
+
+    def _recovery_plan(self, stepper, swing, step):
+        """This swing's :class:`~gaitforge.engine.recovery.TwoStep` plan while a push is on, or None where the gait
+        asks for no recovery (or nothing of it applies): the step is then moved as before."""
+        recovery = getattr(stepper, "recovery", None)
+        if recovery is None:
+            return None
+        t_strike = swing.warp.t1 if swing.warp is not None else swing.t0 + swing.profile.timing.heel_strike
+        plan = recovery.decide(swing, len(self.step_log), stepper.detector.pushes, stepper.heading_error, step.foot,
+                               t_strike - self.time, stepper.crossing(step.foot))  # fmt: skip
+        return None if plan.kind == "plain" and plan.side is None else plan
+
+    def _recover_swing(self, stepper, plan, swing, t0: float, step, contact: str) -> bool:
+        """The two-step recovery's swing (:mod:`~gaitforge.engine.recovery`): a quick step from now — the near
+        one ``first_time`` after the decision, the out one ``second_time`` after its step began — also from the
+        toe phase (the foot's offset then starts at its toe-off), landing near (the first) or out (the second)."""
+        from gaitforge.engine.recovery import quick_time, real_time  # noqa: PLC0415
+
+        settings = stepper.recovery.settings
+        t_strike = swing.t0 + swing.profile.timing.heel_strike
+        if self.time >= (swing.warp.t1 if swing.warp is not None else t_strike):
+            return False
+        quick = None
+        if swing.warp is None:
+            soon = settings.first_time if plan.kind == "near" else t0 + settings.second_time - self.time
+            quick = quick_time(self.time, t_strike, soon, settings.max_speedup)
+            if quick < t_strike - 0.03:
+                self._warp_swing(swing, quick, t_strike)
+            else:
+                quick = None
+        if swing.warp is not None:
+            t_strike = swing.warp.t1
+        t_from = None
+        if contact != "S":  # on its toe (or not yet off its heel): the offset waits for the toe-off
+            toe_off = swing.t0 + swing.profile.timing.toe_off
+            warp = swing.warp if swing.warp is not None else (lambda t: t)
+            t_from = real_time(warp, toe_off, self.time, t_strike)
+        near = settings.first_reach if plan.kind == "near" else None
+        return self._land(stepper, swing, t0, step, t_strike, quick is not None, side=plan.side, near=near,
+                          t_from=t_from)  # fmt: skip
 
     def _level_swing(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) that land a swing foot flat on a tipped body

@@ -259,10 +259,11 @@ class SwingShift:
     """
 
     def __init__(self, t0: float, t1: float, start: tuple[np.ndarray, np.ndarray, np.ndarray],
-                 target: np.ndarray) -> None:  # fmt: skip
+                 target: np.ndarray, rest_before: bool = False) -> None:  # fmt: skip
         if not t1 > t0:
             raise GaitforgeError(f"step adjustment: a swing shift needs t1 > t0, got {t0}, {t1}")
         self.t0, self.t1 = float(t0), float(t1)
+        self.rest_before = rest_before  # before t0 the offset is 0 (a shift planned to start at a later toe-off)
         p, v, a = (np.asarray(s, dtype=float) for s in start)
         self.target = np.asarray(target, dtype=float)
         self.coef = np.array([_quintic(p[i], v[i], a[i], self.target[i], self.t1 - self.t0) for i in range(2)])
@@ -280,6 +281,8 @@ class SwingShift:
         out = np.stack([P.polyval(tau, P.polyder(self.coef[i], nu)) for i in range(2)], axis=-1)
         if nu:
             out = np.where((t >= self.t1)[..., None], 0.0, out)
+        if self.rest_before:
+            out = np.where((t < self.t0)[..., None], 0.0, out)
         return out
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
@@ -316,12 +319,15 @@ class CaptureStepper:
         self.level = 0.0
         self.backward = False  # the push now on came from the front: its error pointed backwards when detected
         self.heading_error = np.zeros(2)  # the last error, heading frame, before the axes' weights
+        if getattr(self, "recovery", None) is not None:  # engine.recovery.TwoStep, where the gait asks for it
+            self.recovery.reset()
+        self.yaw = 0.0  # the planned heading it was read in
 
     def observe(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float) -> bool:
         """This cycle's error (kept in :attr:`error`, engine frame); whether a push is on."""
         e = self.estimate.heading_frame(pitch, roll, velocity, planned_velocity, planned_yaw)
         self.error = self.estimate.world(e * np.asarray(self.settings.axes), planned_yaw)
-        self.heading_error = e
+        self.heading_error, self.yaw = e, planned_yaw
         self.level = self.detector.level(e)
         was = self.detector.active
         on = self.detector.update(e)
@@ -354,17 +360,23 @@ class CaptureStepper:
         t_new = max(now + soon, (now + c * t_strike) / (1.0 + c))
         return t_new if t_new < t_strike - 0.03 else None
 
-    def target(self, now: float, t_strike: float, support, landing, foot: str) -> np.ndarray:
+    def target(self, now: float, t_strike: float, support, landing, foot: str, side: float | None = None,
+               near: float | None = None) -> np.ndarray:  # fmt: skip
         """The landing's offset (world, m) that captures :attr:`error` at ``t_strike``, within the limits.
 
-        ``support`` / ``landing``: the stance foot's and the planned landing's :class:`Pose2`."""
+        ``support`` / ``landing``: the stance foot's and the planned landing's :class:`Pose2`; ``side``: the
+        sideways axis' weight for this swing instead of ``axes[1]`` (:mod:`~gaitforge.engine.recovery`);
+        ``near``: land no farther ahead of the stance ankle than this (m) and as narrow as the limits allow."""
         t_left = min(t_strike - now, self.settings.horizon)
         s = self.settings
         gain = s.gain_back if s.gain_back is not None and self.backward else s.gain
-        want = capture_landing(self.error, t_left, self.estimate.omega, gain)
+        error = self.error if side is None else self.estimate.world(self.heading_error * (s.axes[0], side), self.yaw)
+        want = capture_landing(error, t_left, self.estimate.omega, gain)
         local = support.relative(Pose2(landing.x + want[0], landing.y + want[1], support.yaw))
         x, y = local.x, local.y
-        if s.cross_reach is not None and self.crossing(foot):
+        if near is not None:
+            x, y = min(x, near), 0.0
+        elif s.cross_reach is not None and self.crossing(foot):
             x, y = min(x, s.cross_reach), 0.0  # the clamp below makes it the narrowest step
         elif s.outward_only:
             planned = support.relative(landing).y
@@ -374,9 +386,10 @@ class CaptureStepper:
         return np.array([moved.x - landing.x, moved.y - landing.y])
 
     def replan(self, now: float, t_strike: float, owner: object, target: np.ndarray,
-               force: bool = False) -> SwingShift | None:  # fmt: skip
+               force: bool = False, t_from: float | None = None) -> SwingShift | None:  # fmt: skip
         """The new shift of ``owner``'s swing toward ``target``, or None when the current one is close enough
-        (unless ``force``: the heel strike moved) or too little time is left."""
+        (unless ``force``: the heel strike moved) or too little time is left; ``t_from``: the shift starts no
+        earlier than this (a foot still on its toe moves from its toe-off on)."""
         if t_strike - now < self.settings.min_time_left:
             return None
         if self.owner is not owner or self.shift is None:
@@ -388,7 +401,10 @@ class CaptureStepper:
             if not force and float(np.hypot(*(target - self.shift.target))) < self.settings.replan_tolerance:
                 return None
             start = self.shift.state(now)
-        self.shift = SwingShift(now, t_strike, start, target)
+        if t_from is not None and t_from > now:
+            self.shift = SwingShift(min(t_from, t_strike - 1e-3), t_strike, start, target, rest_before=True)
+        else:
+            self.shift = SwingShift(now, t_strike, start, target)
         self.replans += 1
         return self.shift
 
