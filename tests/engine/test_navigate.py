@@ -581,3 +581,16 @@ def test_stop_lead_stops_short_of_a_waypoint_to_stop_on_but_not_of_one_walked_th
     passing = WaypointNavigator(parse_waypoints("1,0,0;2,0,0"), LIMITS, pass_through=True, stop_lead_m=0.05)
     _kinematic_run(passing, 40.0)
     assert passing.results[0].walking and passing.results[0].error_m < passing.tolerance_m
+
+
+def test_switch_response_over_a_cycle_averages_a_yaw_swing_each_step():
+    """A turn at once to 0.6 rad/s with the trunk's yaw swinging ±0.05 rad at the step rate (as on
+    rcssserver3d): per step (T/2) the rate never settles within ±20 %, over the cycle (T) it does 0.8·T on."""
+    period = 0.5
+    t = np.arange(0, 10, 0.01)
+    asked = np.array([(0.3, 0.0, 0.0) if s < 4 else (0.0, 0.0, 0.6) for s in t])
+    poses = _body(t, lambda s: (0.3, 0.0, 0.0) if s < 4 else (0.0, 0.0, 0.6))
+    poses[:, 2] += 0.05 * np.sin(2 * np.pi * t / (period / 2) * 0.5)  # one swing a step: period T
+    out = switch_response(t, asked, poses, period=period)[0]
+    assert out["vyaw_s"] is None or out["vyaw_s"] > 5.0  # (in the band by chance at the record's last samples)
+    assert out["vyaw_cycle_s"] == pytest.approx(0.8 * period, abs=0.02)

@@ -214,12 +214,13 @@ def _limits(robot, params):
     return walk_limits(robot, params)
 
 
-def _side_steps(advance: float, steps: int = 5):
+def _side_steps(advance: float, steps: int = 5, **extra):
     """A generator walking ``steps`` side steps to the left (the left foot opens by 2a, the right closes)."""
     from gaitforge.engine.footsteps import Footstep  # noqa: PLC0415
 
     robot = load_robot("nao")
     params = default_params(robot)
+    params = params.replace(extra={**params.extra, **extra})
     width = robot.leg_geometry().hip_width
     gen = PatternGenerator(params, robot.leg_geometry().foot, width)
     t0, planned = 0.0, []
@@ -318,12 +319,23 @@ def test_lift_slow_out_of_range_is_named(value):
 
 
 def test_side_steps_are_the_sway_plus_a_steady_drift():
-    """Side-stepping, the hip's lateral acceleration is the straight walk's sway's at every instant (the steps'
-    ends carry the drift's rate e/T): no stop and restart sideways at each step."""
+    """With extra.side_drift, side-stepping, the hip's lateral acceleration is the straight walk's sway's at
+    every instant (the steps' ends carry the drift's rate e/T): no stop and restart sideways at each step.
+    Without it (the default) each step ends at the sway's rate alone, so the two differ."""
     e = 0.04
-    params, _, side = _side_steps(e / 2, steps=7)
-    _, _, still = _side_steps(0.0, steps=7)
-    for (_, _, seg, _), (_, _, seg0, _) in zip(side[2:], still[2:]):
+    params, _, side = _side_steps(e / 2, steps=7, side_drift=1)
+    _, _, still = _side_steps(0.0, steps=7, side_drift=1)
+    _, _, plain = _side_steps(e / 2, steps=7)
+    for (_, _, seg, _), (_, _, seg0, _), (_, _, old, _) in zip(side[2:], still[2:], plain[2:]):
         tau = np.linspace(0.0, seg.duration, 41)
         assert np.allclose(seg.y(tau, 2), seg0.y(tau, 2), atol=1e-9)
         assert np.allclose(seg.y(tau, 1) - seg0.y(tau, 1), e / params.period, atol=1e-9)
+        assert np.abs(old.y(tau, 2) - seg0.y(tau, 2)).max() > 0.5  # m/s²: the default's stop-and-go
+
+
+@pytest.mark.parametrize("value", [2, 0.5, "yes"])
+def test_side_drift_other_than_0_or_1_is_named(value):
+    robot = load_robot("nao")
+    params = default_params(robot)
+    with pytest.raises(GaitforgeError, match="side_drift"):
+        PatternGenerator(params.replace(extra={**params.extra, "side_drift": value}), robot.leg_geometry().foot, 0.1)

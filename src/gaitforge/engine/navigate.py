@@ -447,7 +447,9 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
     The velocity at t is measured over a trailing window: vx and vy over the gait period T (t − T … t,
     rotated into the heading at its middle: the sway averages out), vyaw over one step T/2 (each step of
     a turn turns the trunk by its planned angle, so this is the step's own turn rate; a perfect step
-    response is inside the ±20 % band 0.8 of a window after the change). The band is
+    response is inside the ±20 % band 0.8 of a window after the change); ``vyaw_cycle_s`` measures the turn
+    over T as vx and vy are (a trunk that swings in yaw each step, as on rcssserver3d, where the per-step
+    rate swings ±0.2 rad/s about a 0.6 rad/s turn, averages out). The band is
     ±tolerance·|command|, at least :data:`SWITCH_FLOOR`. Commands held for less than T (a waypoint
     navigator changes its command every cycle) are left out. A change is a cycle whose command differs
     from the one before.
@@ -468,6 +470,8 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
     measured[i, 1] = (-s * d[:, 0] + c * d[:, 1]) / span
     step = max(1, int(round(period / 2 / dt)))
     measured[step:, 2] = (yaw[step:] - yaw[:-step]) / (t[step:] - t[:-step])
+    cycle_yaw = np.full(n, np.nan)
+    cycle_yaw[i] = (yaw[i] - yaw[i - lag]) / span
     same = (commands[1:] == commands[:-1]) | (np.isnan(commands[1:]) & np.isnan(commands[:-1]))
     changes = np.flatnonzero(~same.all(axis=1)) + 1
     out = []
@@ -479,10 +483,16 @@ def switch_response(t: np.ndarray, commands: np.ndarray, poses: np.ndarray, peri
         entry: dict = {"t_s": float(t[start]), "command": [float(v) for v in command],
                        "window_s": [period, period, period / 2]}  # fmt: skip
         for axis, name in enumerate(("vx_s", "vy_s", "vyaw_s")):
-            band = max(tolerance * abs(command[axis]), SWITCH_FLOOR[axis])
-            inside = np.abs(measured[start:end, axis] - command[axis]) <= band
-            outside = np.flatnonzero(~inside)
-            first = 0 if outside.size == 0 else int(outside[-1]) + 1
-            entry[name] = None if first >= end - start else float(t[start + first] - t[start])
+            entry[name] = _settled(t, measured[:, axis], command[axis], axis, start, end, tolerance)
+        entry["vyaw_cycle_s"] = _settled(t, cycle_yaw, command[2], 2, start, end, tolerance)
         out.append(entry)
     return out
+
+
+def _settled(t: np.ndarray, measured: np.ndarray, target: float, axis: int, start: int, end: int,
+             tolerance: float) -> float | None:  # fmt: skip
+    """How long after ``t[start]`` ``measured`` comes, and stays until ``end``, within the band about ``target``."""
+    band = max(tolerance * abs(target), SWITCH_FLOOR[axis])
+    outside = np.flatnonzero(~(np.abs(measured[start:end] - target) <= band))
+    first = 0 if outside.size == 0 else int(outside[-1]) + 1
+    return None if first >= end - start else float(t[start + first] - t[start])

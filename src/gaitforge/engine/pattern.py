@@ -27,10 +27,11 @@ and plans, in the support ankle's frame (x along the support foot's heading):
   with the end velocity and acceleration those of the thesis' periodic
   splines for this step's advance (:func:`~gaitforge.engine.hip_track.periodic_end_state`); e is how much
   wider than W the step leaves the feet (a side step), so the end key keeps
-  its place relative to the point between them, and a side step's lateral end
-  rate adds the drift of that point, ẏ(Ts) += (e₁ − e₀)/(2·Ts) (e₀, e₁ its opening
-  at the step's start and end): walking sideways is the thesis' sway plus a
-  steady drift, as walking forward is x's periodic spline plus 2a/T. Each spline
+  its place relative to the point between them; with ``extra["side_drift"]`` 1 a
+  side step's lateral end rate adds the drift of that point, ẏ(Ts) += (e₁ − e₀)/(2·Ts)
+  (e₀, e₁ its opening at the step's start and end): walking sideways is then the
+  thesis' sway plus a steady drift, as walking forward is x's periodic spline
+  plus 2a/T (without it the hip stops sideways at every step's end). Each spline
   is :func:`~gaitforge.plan.splines.clamped_spline` with end velocities *and*
   accelerations, so every join is C² whatever the command does; under a
   constant command the steps meet the periodic state exactly, and the
@@ -101,6 +102,10 @@ class PatternGenerator:
         slow = params.extra.get("lift_slow")
         if slow is not None and not (math.isfinite(slow) and 0.0 <= slow <= max(params.lift, 0.0)):
             raise GaitforgeError(f"extra.lift_slow must be a lift in [0, lift = {params.lift}] m, got {slow!r}")
+        drift = params.extra.get("side_drift", 0)
+        if drift not in (0, 1):
+            raise GaitforgeError(f"extra.side_drift must be 0 or 1, got {drift!r}")
+        self.side_drift = bool(drift)
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -231,9 +236,10 @@ class PatternGenerator:
             x_end, y_end = self._periodic_end(step.advance[0], s)
             # The end key sits d_ys inside the support foot *relative to the point between the feet*: a side
             # step that opens the feet by e moves it e/2 along, so the next step's transfer is not e longer.
-            # It ends at the rate the sway's keys move (below) too, so side-stepping is the sway plus a steady drift
-            # (ending at the sway's rate alone, the hip stopped and restarted sideways every step: 8 m/s² at 0.2 m/s).
-            drift = (side1 - side0) / (2 * self.half_period)
+            # With extra.side_drift it also ends at the rate the sway's keys move (below): side-stepping is the sway
+            # plus a steady drift (ending at the sway's rate, the hip stops and restarts sideways each step: 8 m/s²
+            # at 0.2 m/s). Not the default: the gaits tuned in rcssserver3d walk the square worse with it.
+            drift = (side1 - side0) / (2 * self.half_period) if self.side_drift else 0.0
             y_end = (y_end[0] + opening / 2, y_end[1] + drift, y_end[2])
             if first:
                 x_knots, x_values = [0.0, end], [sx[0], x_end[0]]
