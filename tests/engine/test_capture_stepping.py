@@ -167,3 +167,34 @@ def test_two_steps_for_a_push_toward_the_stance_foot():
     assert np.abs(np.diff(angles, n=2, axis=0)).max() < 0.1  # C²: no step in the joints' rates
     unpushed = _walk((0.0, 0.0), step_adjust=True, seconds=2.5, params=PARAMS.replace(extra=extra))[1]
     assert unpushed == pytest.approx(_walk((0.0, 0.0), step_adjust=False, seconds=2.5)[1], abs=1e-12)
+
+
+def _sway_walk(extra: dict, sway: float, push_at: float | None = None, seconds: float = 8.0):
+    """The engine on a body whose sideways velocity is the plan's plus ``sway``·sin(2πt/T) (m/s) — a sway the
+    plan does not have, as side-stepping bodies show — plus a 0.5 m/s push to the left from ``push_at`` for 0.1 s."""
+    engine = WalkEngine(ROBOT, PARAMS.replace(extra={**PARAMS.extra, **extra}), step_adjust=True)
+    dt, last = 0.01, None
+    for k in range(int(seconds / dt)):
+        t, velocity = k * dt, (0.0, 0.0, 0.0)
+        if last is not None:
+            planned = (engine.frame.hip[0, :2] - last) / dt
+            extra_y = sway * math.sin(2 * math.pi * t / PARAMS.period)
+            if push_at is not None and push_at <= t < push_at + 0.1:
+                extra_y += 0.5
+            velocity = (planned[0], planned[1] + extra_y, 0.0)
+        if k:
+            last = engine.frame.hip[0, :2].copy()
+        engine.step(dt, GO, Sensors(velocity=velocity, orientation=(1.0, 0.0, 0.0, 0.0)))
+    return engine
+
+
+def test_the_learned_usual_error_quiets_the_detector_but_not_for_a_push():
+    assert _sway_walk({}, 0.2).report.pushes_detected >= 14  # the sway alone sets it off about every step
+    learned = _sway_walk({"step_detect_learn": 0.3}, 0.2)
+    assert learned.report.pushes_detected <= 4  # the walk's first steps, before it is learned
+    assert _sway_walk({"step_detect_learn": 0.3}, 0.2, push_at=6.3).report.pushes_detected \
+        == learned.report.pushes_detected + 1
+    plain = _walk((0.0, 0.0), step_adjust=True, seconds=2.5)[1]
+    quiet = _walk((0.0, 0.0), step_adjust=True, seconds=2.5,
+                  params=PARAMS.replace(extra={**PARAMS.extra, "step_detect_learn": 0.3}))[1]  # fmt: skip
+    assert quiet == pytest.approx(plain, abs=1e-12)  # a body that walks as planned: nothing to learn

@@ -6,7 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitforge.engine.recovery import RecoverySettings, TwoStep, quick_time, real_time, side_allowed, toward_swing
+from gaitforge.engine.recovery import (
+    RecoverySettings,
+    TwoStep,
+    UsualError,
+    quick_time,
+    real_time,
+    side_allowed,
+    toward_swing,
+)
 from gaitforge.engine.step_adjust import SwingWarp
 from gaitforge.errors import GaitforgeError
 
@@ -91,3 +99,22 @@ def test_real_time_inverts_the_warp():
     assert float(warp(np.array([t]))[0]) == pytest.approx(0.15, abs=2e-4)
     assert real_time(warp, -1.0, 0.05, 0.2) == 0.05  # reached already
     assert real_time(warp, 9.0, 0.0, 0.2) == 0.2  # not by then
+
+
+def test_the_usual_error_learns_each_point_of_the_step_and_holds_within_the_threshold():
+    usual = UsualError(0.5, (0.04, 0.025))
+    for _ in range(20):
+        usual.update("L", 0.10, [0.0, 0.015])
+        usual.update("L", 0.20, [0.0, -0.015])
+    assert usual.at("L", 0.10) == pytest.approx([0.0, 0.015], abs=1e-5)
+    assert usual.at("L", 0.201) == pytest.approx([0.0, -0.015], abs=1e-5)  # the same 10 ms bin
+    assert usual.at("R", 0.10) == pytest.approx([0.0, 0.0])  # the other foot's steps apart
+    usual.update("R", 0.3, [0.0, 0.1])  # a push of 4 thresholds moves it by α of one threshold only
+    assert usual.at("R", 0.3)[1] == pytest.approx(0.5 * 0.025)
+    for _ in range(50):
+        usual.update("R", 0.3, [0.0, 0.1])  # and never beyond 0.8 of one
+    assert usual.at("R", 0.3)[1] == pytest.approx(0.8 * 0.025)
+    with pytest.raises(GaitforgeError, match="rate"):
+        UsualError(0.0, (0.04, 0.025))
+    with pytest.raises(GaitforgeError, match="step_detect_learn"):
+        RecoverySettings.from_extra({"step_detect_learn": 1.5})

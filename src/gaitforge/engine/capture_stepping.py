@@ -25,7 +25,7 @@ class CaptureStepping:
     def _capture_stepper(self):
         """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
         hip height as the pendulum's, the step limits of the legs' reach (never crossing)."""
-        from gaitforge.engine.recovery import RecoverySettings, TwoStep  # noqa: PLC0415
+        from gaitforge.engine.recovery import RecoverySettings, TwoStep, UsualError  # noqa: PLC0415
         from gaitforge.engine.step_adjust import CaptureStepper, StepAdjustSettings  # noqa: PLC0415
         from gaitforge.stability.capture import StepLimits  # noqa: PLC0415
 
@@ -34,6 +34,8 @@ class CaptureStepping:
         recovery = RecoverySettings.from_extra(self.params.extra)
         if recovery.active:
             stepper.recovery = TwoStep(recovery, stepper.settings.axes[1])
+        if recovery.learn > 0.0:
+            stepper.usual = UsualError(recovery.learn, stepper.settings.threshold)
         return stepper
 
     def _stepper_crouch(self):
@@ -55,8 +57,14 @@ class CaptureStepping:
         stepper = self._stepper
         if last is None or not self.walking or stepper is None:
             return False
+        learned = getattr(stepper, "usual", None)  # not in a walk's first step, which waits at its start
+        key = (self.step_log[-1][1].foot, self.time - self.step_log[-1][0]) if learned and len(self.step_log) > 1 \
+            else None
+        usual = learned.at(*key) if key is not None else None
         pushed = stepper.observe(self.stabiliser.pitch, self.stabiliser.roll, sensors.velocity, (hip - last) / dt,
-                                 float(frame.hip_yaw[0]))  # fmt: skip
+                                 float(frame.hip_yaw[0]), usual=usual)  # fmt: skip
+        if key is not None:
+            learned.update(*key, stepper.raw)
         self.report.pushes_detected = stepper.detector.pushes
         crouched = self._crouch is not None and self._crouch.update(self.time, pushed)
         return self._move_swing(stepper, pushed, frame) or crouched

@@ -29,6 +29,13 @@ side — can be put beyond it, after the swing foot has taken the weight. So the
   capture step, sideways included with the weight ``second_gain`` (default: the gait's sideways weight; the
   first step's own is 0).
 
+**3. A quieter push detector** (:class:`UsualError`, ``step_detect_learn`` α > 0). Walking sideways the
+estimate's e swings by ±2–3 cm every step with nothing pushing (the body does not follow the planned sway
+exactly), which the 2.5 cm sideways threshold reads as a push. The detector then sees e − ū(foot, τ), ū the mean
+error at the same time τ into a step of the same foot, learned as an exponential average (rate α a step) whose
+innovation is bounded by the threshold, so a push hardly enters it: a push is what the last steps did not do.
+ū is held within 0.8 of the threshold ellipse, and the capture step moves by the same e − ū.
+
 Both quick steps keep the swing C² (the warp's φ′ = 1, φ″ = 0 at its ends) and re-plan the step's hip to its
 planned end state at the earlier time (:func:`~gaitforge.engine.step_adjust.quick_segment`).
 
@@ -78,6 +85,7 @@ class RecoverySettings:
     second_time: float = SECOND_TIME
     second_gain: float | None = None
     max_speedup: float = MAX_SPEEDUP
+    learn: float = 0.0
 
     def __post_init__(self) -> None:
         checks = {"step_side_min_left": (self.side_min_left, 0.0, True), "step_two_first_time": (self.first_time, 0.0,
@@ -85,7 +93,8 @@ class RecoverySettings:
                   "step_two_second_gain": (self.second_gain, 0.0, True), "step_two_max_speedup": (self.max_speedup,
                   1.0, False), "step_two_first_reach": (self.first_reach, -math.inf, True),
                   "step_side_weight": (self.side_weight, 0.0, True),
-                  "step_side_ratio": (self.side_ratio, 0.0, True)}  # fmt: skip
+                  "step_side_ratio": (self.side_ratio, 0.0, True),
+                  "step_detect_learn": (self.learn, 0.0, True)}  # fmt: skip
         for key, (value, low, closed) in checks.items():
             if value is None:
                 continue
@@ -93,6 +102,8 @@ class RecoverySettings:
             if not ok:
                 raise GaitforgeError(f"recovery: {key} must be a finite number {'>=' if closed else '>'} {low:g}, "
                                      f"got {value!r}")  # fmt: skip
+        if self.learn > 1.0:
+            raise GaitforgeError(f"recovery: step_detect_learn must be a rate in [0, 1], got {self.learn!r}")
 
     @property
     def active(self) -> bool:
@@ -117,7 +128,8 @@ class RecoverySettings:
                    first_time=num("step_two_first_time", FIRST_TIME), first_reach=num("step_two_first_reach", 0.0),
                    second_time=num("step_two_second_time", SECOND_TIME),
                    second_gain=num("step_two_second_gain", None),
-                   max_speedup=num("step_two_max_speedup", MAX_SPEEDUP))  # fmt: skip
+                   max_speedup=num("step_two_max_speedup", MAX_SPEEDUP),
+                   learn=num("step_detect_learn", 0.0))  # fmt: skip
 
 
 def toward_swing(error_heading, foot: str) -> float:
@@ -200,3 +212,42 @@ class TwoStep:
             plan = TwoStep.Plan("plain", weight if allowed else 0.0, False)
         self.owner, self.plan = owner, plan
         return plan
+
+
+class UsualError:
+    """The capture-point error an unpushed walk has at each point of its step (module docstring, 3).
+
+    One table per swing foot of e's mean (heading frame) by the time into the step in ``BIN`` s bins,
+    each an exponential average ū ← ū + α·d (α = ``rate``) of every cycle's innovation d = e − ū, scaled down to
+    the detector's ``threshold`` ellipse where it leaves it: a push moves ū by at most α of a threshold (and only at
+    the points of the step it lasted for), while a sway that sets the detector off at the same point of every step
+    is still learned (learning only unpushed cycles, such a point never would be). ū's size is held within
+    ``HOLD`` of the threshold ellipse, so that what it learns can never hide a push.
+    """
+
+    BIN = 0.01
+    BINS = 128  # the longest step it follows (s = BINS·BIN); later times share the last bin
+    HOLD = 0.8
+
+    def __init__(self, rate: float, threshold: tuple[float, float]) -> None:
+        if not 0.0 < rate <= 1.0:
+            raise GaitforgeError(f"recovery: the usual error's rate must be in (0, 1], got {rate!r}")
+        self.rate, self.threshold = float(rate), (float(threshold[0]), float(threshold[1]))
+        self.table = {"L": np.zeros((self.BINS, 2)), "R": np.zeros((self.BINS, 2))}
+
+    def _bin(self, tau: float) -> int:
+        return min(max(int(round(tau / self.BIN)), 0), self.BINS - 1)
+
+    def at(self, foot: str, tau: float) -> np.ndarray:
+        """ū (heading frame, m) for a step of ``foot`` ``tau`` s after it began."""
+        return self.table[foot][self._bin(tau)]
+
+    def update(self, foot: str, tau: float, error) -> None:
+        """Average this cycle's ``error`` in (its innovation within the threshold ellipse); ū held inside HOLD."""
+        row = self.table[foot][self._bin(tau)]
+        step = np.asarray(error, dtype=float) - row
+        level = math.hypot(step[0] / self.threshold[0], step[1] / self.threshold[1])
+        row += self.rate * (step / level if level > 1.0 else step)
+        level = math.hypot(row[0] / self.threshold[0], row[1] / self.threshold[1])
+        if level > self.HOLD:
+            row *= self.HOLD / level

@@ -323,9 +323,14 @@ class CaptureStepper:
             self.recovery.reset()
         self.yaw = 0.0  # the planned heading it was read in
 
-    def observe(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float) -> bool:
-        """This cycle's error (kept in :attr:`error`, engine frame); whether a push is on."""
-        e = self.estimate.heading_frame(pitch, roll, velocity, planned_velocity, planned_yaw)
+    def observe(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float,
+                usual: np.ndarray | None = None) -> bool:  # fmt: skip
+        """This cycle's error (kept in :attr:`error`, engine frame; :attr:`raw` before ``usual``, the error an
+        unpushed walk has at this phase, heading frame, is taken off: :class:`~gaitforge.engine.recovery.UsualError`);
+        whether a push is on."""
+        e = self.raw = self.estimate.heading_frame(pitch, roll, velocity, planned_velocity, planned_yaw)
+        if usual is not None:
+            e = e - usual
         self.error = self.estimate.world(e * np.asarray(self.settings.axes), planned_yaw)
         self.heading_error, self.yaw = e, planned_yaw
         self.level = self.detector.level(e)
