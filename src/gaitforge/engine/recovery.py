@@ -34,7 +34,8 @@ estimate's e swings by ±2–3 cm every step with nothing pushing (the body does
 exactly), which the 2.5 cm sideways threshold reads as a push. The detector then sees e − ū(foot, τ), ū the mean
 error at the same time τ into a step of the same foot, learned as an exponential average (rate α a step) whose
 innovation is bounded by the threshold, so a push hardly enters it: a push is what the last steps did not do.
-ū is held within 0.8 of the threshold ellipse, and the capture step moves by the same e − ū.
+ū is held within 0.8 of the threshold ellipse. Only the detector sees e − ū (and the quick step's level); the
+capture step still moves by e (moving it by e − ū too lost 5 of 240 trials at 3 N·s on nao-push.json; session 11).
 
 Both quick steps keep the swing C² (the warp's φ′ = 1, φ″ = 0 at its ends) and re-plan the step's hip to its
 planned end state at the earlier time (:func:`~gaitforge.engine.step_adjust.quick_segment`).

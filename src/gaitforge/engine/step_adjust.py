@@ -325,17 +325,16 @@ class CaptureStepper:
 
     def observe(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float,
                 usual: np.ndarray | None = None) -> bool:  # fmt: skip
-        """This cycle's error (kept in :attr:`error`, engine frame; :attr:`raw` before ``usual``, the error an
-        unpushed walk has at this phase, heading frame, is taken off: :class:`~gaitforge.engine.recovery.UsualError`);
-        whether a push is on."""
+        """This cycle's error (kept in :attr:`error`, engine frame, and :attr:`raw`, heading frame); whether a push
+        is on. ``usual``: the error an unpushed walk has at this point of its step (heading frame,
+        :class:`~gaitforge.engine.recovery.UsualError`), taken off what the detector sees (and :attr:`level`)."""
         e = self.raw = self.estimate.heading_frame(pitch, roll, velocity, planned_velocity, planned_yaw)
-        if usual is not None:
-            e = e - usual
         self.error = self.estimate.world(e * np.asarray(self.settings.axes), planned_yaw)
         self.heading_error, self.yaw = e, planned_yaw
-        self.level = self.detector.level(e)
+        seen = e if usual is None else e - usual
+        self.level = self.detector.level(seen)
         was = self.detector.active
-        on = self.detector.update(e)
+        on = self.detector.update(seen)
         if on and not was:  # the push's direction is its error's as it is detected, for as long as it lasts
             self.backward = bool(e[0] < 0.0)
         return on
