@@ -114,6 +114,8 @@ def test_the_usual_error_learns_each_point_of_the_step_and_holds_within_the_thre
     for _ in range(50):
         usual.update("R", 0.3, [0.0, 0.1])  # and never beyond 0.8 of one
     assert usual.at("R", 0.3)[1] == pytest.approx(0.8 * 0.025)
+    usual.reset()
+    assert usual.at("L", 0.10) == pytest.approx([0.0, 0.0])
     with pytest.raises(GaitforgeError, match="rate"):
         UsualError(0.0, (0.04, 0.025))
     with pytest.raises(GaitforgeError, match="step_detect_learn"):

@@ -3,7 +3,9 @@
 :class:`CaptureStepping` holds the :class:`~gaitforge.engine.walk.WalkEngine` methods that run the
 stepper of :mod:`~gaitforge.engine.step_adjust` each cycle: observe the capture point, move (or land early)
 the swing foot while a push is on, level a swing foot on a tipped body and, where the gait asks, plan it
-onto the floor of that body. They read and write the engine's state (its pattern, footstep planner, IK,
+onto the floor of that body; where the gait asks, the recovery stages of :mod:`~gaitforge.engine.recovery` (sideways
+steps only where they help, two steps for a push toward the stance foot, the detector on the error less its usual
+value). They read and write the engine's state (its pattern, footstep planner, IK,
 stabiliser and report), so they are a part of the engine kept in its own module, not a stage of their own.
 """
 

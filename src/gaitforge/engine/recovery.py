@@ -234,6 +234,10 @@ class UsualError:
         if not 0.0 < rate <= 1.0:
             raise GaitforgeError(f"recovery: the usual error's rate must be in (0, 1], got {rate!r}")
         self.rate, self.threshold = float(rate), (float(threshold[0]), float(threshold[1]))
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget what was learned (a new walk)."""
         self.table = {"L": np.zeros((self.BINS, 2)), "R": np.zeros((self.BINS, 2))}
 
     def _bin(self, tau: float) -> int:

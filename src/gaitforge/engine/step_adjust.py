@@ -319,8 +319,9 @@ class CaptureStepper:
         self.level = 0.0
         self.backward = False  # the push now on came from the front: its error pointed backwards when detected
         self.heading_error = np.zeros(2)  # the last error, heading frame, before the axes' weights
-        if getattr(self, "recovery", None) is not None:  # engine.recovery.TwoStep, where the gait asks for it
-            self.recovery.reset()
+        for part in (getattr(self, "recovery", None), getattr(self, "usual", None)):  # engine.recovery's, if asked
+            if part is not None:
+                part.reset()
         self.yaw = 0.0  # the planned heading it was read in
 
     def observe(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float,
