@@ -32,7 +32,7 @@ def test_the_retimed_gait_is_faster_than_the_default_and_says_what_it_measured()
     assert "300 s" in notes and "0.4707 m/s" in notes and "0 falls" in notes
     # the agent's default stays the file CI's 60 s walk and the other docs name; the best row is the fastest clean walk
     assert SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj.json"
-    assert BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj-retimed-fast.json"
+    assert BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj-retimed-faster.json"
 
 
 def _peak_joint_speed(robot, params, seconds: float = 8.0, dt: float = 0.02) -> float:
@@ -61,3 +61,14 @@ def test_the_second_search_gait_is_faster_still_with_a_slower_stop_and_the_same_
     notes = json.loads(gait_path("K1-rcssservermj-retimed-fast.json").read_text())["notes"]
     assert "300 s" in notes and "0.498 m/s" in notes and "0 falls" in notes
     assert _peak_joint_speed(robot, fast) <= 7.0 + 1e-6
+
+
+def test_the_third_search_gait_is_faster_again_within_the_cap_and_stops_slower():
+    robot = load_robot("K1")
+    faster = resolve_params(robot, gait_path("K1-rcssservermj-retimed-faster.json"))
+    fast = resolve_params(robot, gait_path("K1-rcssservermj-retimed-fast.json"))
+    assert 2 * faster.step_length / faster.period > 2 * fast.step_length / fast.period
+    assert faster.extra["stop_ramp"] == 6 and faster.extra["max_joint_speed"] == 7.0
+    notes = json.loads(gait_path("K1-rcssservermj-retimed-faster.json").read_text())["notes"]
+    assert "300 s" in notes and "0.540 m/s" in notes and "0 falls" in notes and "0.6 m/s" in notes
+    assert _peak_joint_speed(robot, faster) <= 7.0 + 1e-6

@@ -21,7 +21,7 @@ SIM_GAITS = {"K1": "K1-omni-slow.json"}
 #: (server, robot) → the project's best walk there: the fastest shipped gait file that walked 300 s
 #: straight with 0 falls in that server (``experiment --server``'s ``best`` row; docs/rcss.md).
 BEST_SERVER_GAITS = {
-    ("rcssservermj", "K1"): "K1-rcssservermj-retimed-fast.json",  # 0.498 m/s, 0 falls in six 300 s runs
+    ("rcssservermj", "K1"): "K1-rcssservermj-retimed-faster.json",  # 0.540 m/s, 0 falls in eight 300 s runs
     ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-cadence.json",
 }
 
