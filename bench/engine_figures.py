@@ -80,9 +80,9 @@ def run_case(spec: str, name: str, argv: list[str], duration: float, work: Path)
 def switch_row(robot: str, name: str, argv: list[str], s: dict) -> str:
     """The switch's row: falls, and how long after the change each axis came within ±20 % for good."""
     if "error" in s:
-        return f"| {robot} | {name} | `{' '.join(argv)}` | {s['error']} ||||"
+        return f"| {robot} | {name} | `{' '.join(argv)}` | {s['error']} |||||"
     r = (s.get("switch_response") or [{}])[0]
-    took = [f"{r[k]:.2f}" if r.get(k) is not None else "never" for k in ("vx_s", "vy_s", "vyaw_s")]
+    took = [f"{r[k]:.2f}" if r.get(k) is not None else "never" for k in ("vx_s", "vy_s", "vyaw_s", "vyaw_cycle_s")]
     return f"| {robot} | {name} | `{' '.join(argv)}` | {s['falls']} | {' | '.join(took)} |"
 
 
@@ -118,7 +118,7 @@ def mean(argv: list[str], s: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--out", default="docs/engine_figures.md")
+    ap.add_argument("--out", default=None, help="the table (default docs/engine_figures.md; required with --cases)")
     ap.add_argument("--robots", default=",".join(ROBOTS))
     ap.add_argument("--cases", default="", help="only these cases, comma-separated (default: all)")
     args = ap.parse_args(argv)
@@ -126,14 +126,17 @@ def main(argv: list[str] | None = None) -> int:
     known = {name for name, _, _ in cases(ROBOTS[0], True)}
     if wanted - known:
         ap.error(f"--cases: unknown case(s) {sorted(wanted - known)}; the cases are {sorted(known)}")
+    if wanted and args.out is None:
+        ap.error("--cases writes a partial table: name its file with --out (docs/engine_figures.md holds the full one)")
+    out = Path(args.out or "docs/engine_figures.md")
     work = Path(tempfile.mkdtemp(prefix="gaitforge-engine-figures-"))
     img = Path("docs/img")
     img.mkdir(parents=True, exist_ok=True)
     lines = ["| robot | case | command | time s | falls | steps | mean vx / vy / vyaw | heading drift ° "
              "| lateral drift m (per 10 m) | tracking RMS vx / vy / vyaw | waypoints reached |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
-    switches = ["| robot | case | command | falls | vx within ±20 % after s | vy | vyaw |",
-                "|---|---|---|---|---|---|---|"]
+    switches = ["| robot | case | command | falls | vx within ±20 % after s | vy | vyaw (over T/2) | vyaw (over T) |",
+                "|---|---|---|---|---|---|---|---|"]
     for spec in args.robots.split(","):
         for name, extra, duration in cases(spec, args.quick):
             if wanted and name not in wanted:
@@ -145,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             lines.append(row(spec, name, extra, s))
             print(lines[-1], flush=True)
-            if "_dir" in s and not args.quick:
+            if "_dir" in s and not args.quick and not wanted:  # the docs' pictures come from full runs only
                 shutil.copy(Path(s["_dir"]) / "path.png", img / f"engine_{label(spec)}_{name.replace(' ', '_')}.png")
             if name == "waypoints" and "waypoints" in s:
                 lines.append("|  |  | " + "; ".join(
@@ -153,8 +156,8 @@ def main(argv: list[str] | None = None) -> int:
                     + (f"{w['error_m'] * 100:.1f} cm, {w['error_deg']:.1f}° at {w['time_s']:.1f} s"
                        if w["reached"] else "not reached")
                     for w in s["waypoints"]) + " |||||||||")  # fmt: skip
-    Path(args.out).write_text("\n".join(lines) + "\n\n" + "\n".join(switches) + "\n")
-    print(f"wrote {args.out}")
+    out.write_text("\n".join(lines) + "\n\n" + "\n".join(switches) + "\n")
+    print(f"wrote {out}")
     return 0
 
 

@@ -27,7 +27,8 @@ def test_nothing_is_on_unless_the_gait_file_asks():
 
 @pytest.mark.parametrize("extra", [{"step_side_gate": 2}, {"step_two_second_time": 0}, {"step_two_max_speedup": 1},
                                    {"step_side_min_left": -0.1}, {"step_side_weight": float("nan")},
-                                   {"step_side_ratio": -1}])
+                                   {"step_side_ratio": -1}, {"step_side_ratio": "abc"}, {"step_detect_learn": True},
+                                   {"step_two_first_time": [0.1]}])
 def test_a_bad_key_is_an_error_naming_it(extra):
     with pytest.raises(GaitforgeError, match=next(iter(extra))):
         RecoverySettings.from_extra(extra)
@@ -120,3 +121,13 @@ def test_the_usual_error_learns_each_point_of_the_step_and_holds_within_the_thre
         UsualError(0.0, (0.04, 0.025))
     with pytest.raises(GaitforgeError, match="step_detect_learn"):
         RecoverySettings.from_extra({"step_detect_learn": 1.5})
+
+
+def test_the_shipped_push_gait_turns_on_the_gate_and_the_learned_detector_only():
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
+    from gaitforge.robot import load_robot  # noqa: PLC0415
+
+    params = resolve_params(load_robot("nao"), gait_path("nao-push.json"))
+    settings = RecoverySettings.from_extra(params.extra)
+    assert settings.side_gate and not settings.two_step and settings.learn > 0

@@ -114,7 +114,12 @@ class RecoverySettings:
     def from_extra(cls, extra: dict) -> RecoverySettings:
         """The settings from a gait file's ``extra`` (keys in the class docstring), else the defaults (all off)."""
         def num(key: str, default):
-            return default if extra.get(key) is None else float(extra[key])
+            value = extra.get(key)
+            if value is None:
+                return default
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise GaitforgeError(f"recovery: {key} must be a number, got {value!r}")
+            return float(value)
 
         flags = {}
         for key in ("step_side_gate", "step_two_step"):
