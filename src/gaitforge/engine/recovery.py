@@ -228,7 +228,8 @@ class UsualError:
     the detector's ``threshold`` ellipse where it leaves it: a push moves ū by at most α of a threshold (and only at
     the points of the step it lasted for), while a sway that sets the detector off at the same point of every step
     is still learned (learning only unpushed cycles, such a point never would be). ū's size is held within
-    ``HOLD`` of the threshold ellipse, so that what it learns can never hide a push.
+    ``HOLD`` of the threshold ellipse, so that what it learns can only raise the detection level along ū, to at
+    most 1 + ``HOLD`` thresholds (a smaller push in that direction at that point of the step goes undetected).
     """
 
     BIN = 0.01
