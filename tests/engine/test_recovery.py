@@ -21,11 +21,12 @@ from gaitforge.errors import GaitforgeError
 
 def test_nothing_is_on_unless_the_gait_file_asks():
     assert not RecoverySettings.from_extra({}).active
-    assert RecoverySettings.from_extra({"step_side_gate": 1}).active
+    assert RecoverySettings.from_extra({"step_side_gate": 1, "step_axis_y": 1.0}).active
     assert RecoverySettings.from_extra({"step_two_step": 1}).active
 
 
-@pytest.mark.parametrize("extra", [{"step_side_gate": 2}, {"step_two_second_time": 0}, {"step_two_max_speedup": 1},
+@pytest.mark.parametrize("extra", [{"step_side_gate": 2}, {"step_side_gate": 1},
+                                   {"step_two_second_time": 0}, {"step_two_max_speedup": 1},
                                    {"step_side_min_left": -0.1}, {"step_side_weight": float("nan")},
                                    {"step_side_ratio": -1}, {"step_side_ratio": "abc"}, {"step_detect_learn": True},
                                    {"step_two_first_time": [0.1]}])

@@ -127,6 +127,9 @@ class RecoverySettings:
             if value is not None and value not in (0, 1):
                 raise GaitforgeError(f"recovery: {key} must be 0 or 1, got {value!r}")
             flags[key] = value
+        if flags["step_side_gate"] and not (num("step_side_weight", 0.0) or num("step_axis_y", 0.0)):
+            raise GaitforgeError("recovery: step_side_gate 1 gates sideways steps, but step_side_weight and "
+                                 "step_axis_y are both 0 (no sideways step to gate): set one above 0")
         return cls(side_gate=bool(flags["step_side_gate"] or 0),
                    side_min_left=num("step_side_min_left", SIDE_MIN_LEFT),
                    side_weight=num("step_side_weight", None), side_ratio=num("step_side_ratio", SIDE_RATIO),
