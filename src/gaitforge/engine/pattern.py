@@ -31,7 +31,7 @@ and plans, in the support ankle's frame (x along the support foot's heading):
   side step's lateral end rate adds the drift of that point, ẏ(Ts) += (e₁ − e₀)/(2·Ts)
   (e₀, e₁ its opening at the step's start and end): walking sideways is then the
   thesis' sway plus a steady drift, as walking forward is x's periodic spline
-  plus 2a/T (without it the hip stops sideways at every step's end). Each spline
+  plus 2a/T (without it the drift's rate falls to zero at every step's end). Each spline
   is :func:`~gaitforge.plan.splines.clamped_spline` with end velocities *and*
   accelerations, so every join is C² whatever the command does; under a
   constant command the steps meet the periodic state exactly, and the
@@ -237,7 +237,7 @@ class PatternGenerator:
             # The end key sits d_ys inside the support foot *relative to the point between the feet*: a side
             # step that opens the feet by e moves it e/2 along, so the next step's transfer is not e longer.
             # With extra.side_drift it also ends at the rate the sway's keys move (below): side-stepping is the sway
-            # plus a steady drift (ending at the sway's rate, the hip stops and restarts sideways each step: 8 m/s²
+            # plus a steady drift (ending at the sway's rate, the drift stops and restarts each step: 8 m/s²
             # at 0.2 m/s). Not the default: the gaits tuned in rcssserver3d walk the square worse with it.
             drift = (side1 - side0) / (2 * self.half_period) if self.side_drift else 0.0
             y_end = (y_end[0] + opening / 2, y_end[1] + drift, y_end[2])
