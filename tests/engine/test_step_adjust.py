@@ -260,3 +260,13 @@ def test_a_swing_shift_that_starts_later_is_zero_until_then():
     stepper = CaptureStepper(Z_C, LIMITS)
     later = stepper.replan(1.0, 1.25, "swing", np.array([0.02, 0.0]), t_from=1.1)
     assert later.t0 == pytest.approx(1.1) and later(np.array([1.05]))[0] == pytest.approx([0.0, 0.0])
+
+
+def test_a_later_shift_needs_its_time_from_where_it_starts():
+    """``min_time_left`` counts from the shift's start: a shift from a toe-off too close to the heel strike is
+    not planned (it would move the foot within a few ms), though from now there would be time."""
+    stepper = CaptureStepper(Z_C, LIMITS)
+    need = stepper.settings.min_time_left
+    t_strike = 1.0 + 3 * need
+    assert stepper.replan(1.0, t_strike, "swing", np.array([0.02, 0.0]), t_from=t_strike - 0.5 * need) is None
+    assert stepper.replan(1.0, t_strike, "swing", np.array([0.02, 0.0]), t_from=t_strike - 1.5 * need) is not None

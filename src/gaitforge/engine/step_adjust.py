@@ -395,8 +395,8 @@ class CaptureStepper:
         """The new shift of ``owner``'s swing toward ``target``, or None when the current one is close enough
         (unless ``force``: the heel strike moved) or too little time is left; ``t_from``: the shift starts no
         earlier than this (a foot still on its toe moves from its toe-off on)."""
-        if t_strike - now < self.settings.min_time_left:
-            return None
+        if t_strike - max(now, now if t_from is None else t_from) < self.settings.min_time_left:
+            return None  # too little time from the shift's start (a later toe-off's, with t_from)
         if self.owner is not owner or self.shift is None:
             self.owner, self.shift = owner, None
             start = (np.zeros(2), np.zeros(2), np.zeros(2))
