@@ -41,11 +41,11 @@ class CaptureStepping:
         return stepper
 
     def _stepper_crouch(self):
-        """The hip's drop while pushed (:class:`~gaitforge.engine.step_adjust.Crouch`), where the gait asks."""
+        """The hip's drop while pushed (:class:`~gaitforge.engine.swing_replan.Crouch`), where the gait asks."""
         settings = self._stepper.settings if self._stepper is not None else None
         if settings is None or settings.crouch <= 0.0:
             return None
-        from gaitforge.engine.step_adjust import Crouch  # noqa: PLC0415
+        from gaitforge.engine.swing_replan import Crouch  # noqa: PLC0415
 
         return Crouch(settings.crouch, settings.crouch_down, settings.crouch_up)
 
@@ -59,9 +59,10 @@ class CaptureStepping:
         stepper = self._stepper
         if last is None or not self.walking or stepper is None:
             return False
-        learned = getattr(stepper, "usual", None)  # not in a walk's first step, which waits at its start
-        key = (self.step_log[-1][1].foot, self.time - self.step_log[-1][0]) if learned and len(self.step_log) > 1 \
-            else None
+        learned = stepper.usual  # not in a walk's first step, which waits at its start
+        key = None
+        if learned is not None and len(self.step_log) > 1:
+            key = (self.step_log[-1][1].foot, self.time - self.step_log[-1][0])
         usual = learned.at(*key) if key is not None else None
         pushed = stepper.observe(self.stabiliser.pitch, self.stabiliser.roll, sensors.velocity, (hip - last) / dt,
                                  float(frame.hip_yaw[0]), usual=usual)  # fmt: skip
@@ -95,8 +96,8 @@ class CaptureStepping:
         return self._land(stepper, swing, t0, step, t_strike, quick is not None, side=side)
 
     def _warp_swing(self, swing, quick: float, t_strike: float) -> None:
-        """A quick step (:class:`~gaitforge.engine.step_adjust.SwingWarp`) landing at ``quick``, not ``t_strike``."""
-        from gaitforge.engine.step_adjust import SwingWarp, quick_segment  # noqa: PLC0415
+        """A quick step (:class:`~gaitforge.engine.swing_replan.SwingWarp`) landing at ``quick``, not ``t_strike``."""
+        from gaitforge.engine.swing_replan import SwingWarp, quick_segment  # noqa: PLC0415
 
         swing.warp = SwingWarp(self.time, quick, t_strike - quick)
         self.pattern.segment = quick_segment(self.pattern.segment, self.time, quick)
@@ -127,7 +128,7 @@ class CaptureStepping:
     def _recovery_plan(self, stepper, swing, step):
         """This swing's :class:`~gaitforge.engine.recovery.TwoStep` plan while a push is on, or None where the gait
         asks for no recovery (or nothing of it applies): the step is then moved as before."""
-        recovery = getattr(stepper, "recovery", None)
+        recovery = stepper.recovery
         if recovery is None:
             return None
         t_strike = swing.warp.t1 if swing.warp is not None else swing.t0 + swing.profile.timing.heel_strike
@@ -166,11 +167,11 @@ class CaptureStepping:
 
     def _level_swing(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) that land a swing foot flat on a tipped body
-        (:func:`~gaitforge.engine.step_adjust.level_correction`): each ankle turns back by the torso's tilt
+        (:func:`~gaitforge.engine.swing_replan.level_correction`): each ankle turns back by the torso's tilt
         beyond its dead band, weighted by how unloaded its foot is (measured, else planned), so the
         correction fades in as a foot lifts and out as it takes the weight; where the gait asks for it
         (``step_reach``), the foot is also planned onto the floor of the tipped body (:meth:`_reach_ground`)."""
-        from gaitforge.engine.step_adjust import level_correction  # noqa: PLC0415
+        from gaitforge.engine.swing_replan import level_correction  # noqa: PLC0415
 
         st, settings = self.stabiliser, self._stepper.settings
         pitch, roll = (settings.level_gain * level_correction(v, settings.level_deadband) for v in (st.pitch, st.roll))

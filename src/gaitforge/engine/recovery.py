@@ -20,7 +20,7 @@ foot cannot step out under the push. The capture point ξ runs away from the cen
 stance sole's outer edge as ξ − p = (ξ₀ − p)·e^{ω·t}, and only the *other* foot — the stance foot, on the push's
 side — can be put beyond it, after the swing foot has taken the weight. So the recovery is two steps:
 
-* the swing lands **soon and near**: a quick step (:class:`~gaitforge.engine.step_adjust.SwingWarp`) that lands
+* the swing lands **soon and near**: a quick step (:class:`~gaitforge.engine.swing_replan.SwingWarp`) that lands
   ``first_time`` s after the decision (no faster than ``max_speedup`` allows), no farther ahead of the stance
   ankle than ``first_reach`` and as narrow as the limits allow (never crossing), also from the toe phase
   (the foot's offset then starts at its toe-off, so the toe does not drag);
@@ -38,7 +38,7 @@ innovation is bounded by the threshold, so a push hardly enters it: a push is wh
 capture step still moves by e (moving it by e − ū too lost 5 of 240 trials at 3 N·s on nao-push.json; session 11).
 
 Both quick steps keep the swing C² (the warp's φ′ = 1, φ″ = 0 at its ends) and re-plan the step's hip to its
-planned end state at the earlier time (:func:`~gaitforge.engine.step_adjust.quick_segment`).
+planned end state at the earlier time (:func:`~gaitforge.engine.swing_replan.quick_segment`).
 
 The smallest time of a quick step from now, with the warp's top speed-up bounded (φ′ ≤ 1 + 1.875·δ/D ≤ s_max,
 δ the advance, D = t_new − now):

@@ -1,64 +1,54 @@
 """Capture-point stepping in the walk engine: a push read from the sensors moves the swing foot in flight.
 
-Three parts, each on plain numbers (a :class:`~gaitforge.engine.sensors.Sensors`
-record's attitude and velocity, the pattern's planned hip), no simulator types:
+Each cycle :class:`CaptureStepper` estimates the capture point's error from the attitude and the velocity,
+decides whether a push is on, and where one is, the landing that captures it and the swing's re-plan toward
+it; :class:`StepAdjustSettings` holds the gait file's knobs. The math is in the parts it runs, each on plain
+numbers:
 
-**1. The capture-point error** (:class:`CaptureError`). The pattern keeps the
-trunk upright and its hip on the plan, so what a push changes is seen as the
-whole body tipping about the stance foot and moving faster than planned. With
-the linear inverted pendulum of height z_c, ω = √(g/z_c), the divergent
-component of motion (the capture point, Pratt et al. 2006; Englsberger et al.
-2015) is ξ = x + ẋ/ω, and its deviation from the plan's is estimated as::
+* :mod:`~gaitforge.engine.capture_point`: the error e = z_c·(sin θ, −sin φ) + (v_m − v_n)/ω
+  (:class:`~gaitforge.engine.capture_point.CaptureError`), the push detector's hysteresis
+  (:class:`~gaitforge.engine.capture_point.PushDetector`) and the landing's move Δ = e·e^{ω·t_left}
+  (:func:`~gaitforge.engine.capture_point.capture_landing`), which the stepper weights per axis, bounds
+  in time (Δ = gain·e·e^{ω·min(t_left, horizon)}) and clamps to the step limits (reach, never crossing
+  the legs) in the support foot's frame;
+* :mod:`~gaitforge.engine.swing_replan`: the swing's C² shift toward Δ
+  (:class:`~gaitforge.engine.swing_replan.SwingShift`), the quick step
+  (:class:`~gaitforge.engine.swing_replan.SwingWarp`, :func:`~gaitforge.engine.swing_replan.quick_segment`),
+  the foot's levelling (:func:`~gaitforge.engine.swing_replan.level_correction`) and the hip's crouch
+  (:class:`~gaitforge.engine.swing_replan.Crouch`).
 
-    e = z_c·(sin θ, −sin φ) + (v_m − v_n)/ω                      (in the heading frame)
-
-θ, φ the torso's pitch and roll (0 in the plan), v_m the torso's measured
-horizontal velocity (the body's velocimeter, turned out of the torso's tilt into
-the heading frame), v_n the planned hip velocity there; e is turned into the
-engine's frame by the planned heading. (z_c is the gait's hip height: a Nao's
-CoM stands ~3 cm higher, so the estimate is ~13 % low.) On ``nao`` in MuJoCo it
-follows the true capture point's deviation within ~2 cm while a 2.5–3 N·s push
-drives it to 8–15 cm; walking unpushed it sways by ±1.5 cm forward, ±0.6 cm sideways.
-
-**2. Push detection** (:class:`PushDetector`): a push is on while the error leaves
-the ellipse of semi-axes ``threshold`` (heading frame: forward, sideways), and
-over when it is back inside ``release`` times it (hysteresis), so an unpushed
-walk's sway never fires it.
-
-**3. The landing** (:func:`capture_landing`): with the centre of pressure held at
-the stance foot the error grows as e(t) = e·e^{ωt} (Englsberger 2015), so a swing
-foot that lands ``t_left`` from now keeps the plan's DCM offset from the new
-capture point when it lands at the plan's landing moved by::
-
-    Δ = e·e^{ω·t_left}
-
-(the :class:`~gaitforge.stability.capture.StepAdjuster`'s rule, Khadiv et al. 2016),
-clamped to the step limits (reach, never crossing the legs) in the support foot's frame.
-
-**4. The swing re-planned in flight** (:class:`SwingShift`): the foot's planned
-path gets a horizontal offset that moves from its current value, rate and
-acceleration (p₀, v₀, a₀) to (Δ, 0, 0) at the heel strike by a quintic in time,
-
-    s(t) = p₀ + v₀τ + a₀τ²/2 + c₃τ³ + c₄τ⁴ + c₅τ⁵,  τ = t − t_r,
-
-with c₃..c₅ from the end conditions, and holds Δ after; re-planned again from
-its own state whenever the wanted landing moves, the foot's path stays C²
-(no jump in position, velocity or acceleration, so none in the joints).
-Multi-step recovery follows: the next step is planned from where this foot
-landed, and the push is still on if the error is, so that swing moves too.
+Their names are importable from here as well, as before the split.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.polynomial import polynomial as P
 
+from gaitforge.engine.capture_point import CaptureError, PushDetector, capture_landing
 from gaitforge.engine.footsteps import Pose2
+from gaitforge.engine.swing_replan import (
+    LEVEL_DEADBAND,
+    Crouch,
+    SwingShift,
+    SwingWarp,
+    level_correction,
+    quick_segment,
+)
 from gaitforge.errors import GaitforgeError
-from gaitforge.stability.capture import G, lipm_omega
+
+if TYPE_CHECKING:
+    from gaitforge.engine.recovery import TwoStep, UsualError
+
+__all__ = [
+    "AXES", "CROUCH_DOWN", "CROUCH_UP", "GAIN", "GAIN_BACK", "HORIZON", "LEVEL_DEADBAND", "MAX_SPEEDUP",
+    "MIN_TIME_LEFT", "QUICK_LEVEL", "QUICK_TIME", "RELEASE", "REPLAN_TOLERANCE", "THRESHOLD",
+    "CaptureError", "CaptureStepper", "Crouch", "PushDetector", "StepAdjustSettings", "SwingShift", "SwingWarp",
+    "capture_landing", "level_correction", "quick_segment",
+]  # fmt: skip
 
 #: Default push threshold: semi-axes (m) of the capture-point error ellipse, heading frame (forward, sideways).
 THRESHOLD = (0.04, 0.025)
@@ -83,8 +73,6 @@ QUICK_TIME = 0.2
 MAX_SPEEDUP = 2.5
 #: A crouch's times (s): lowering the hip when a push is seen, raising it once the push is over.
 CROUCH_DOWN, CROUCH_UP = 0.15, 0.6
-#: Torso tilt (rad) the swing foot's levelling leaves alone: an unpushed walk's trunk pitches and rolls by ±0.03.
-LEVEL_DEADBAND = 0.05
 
 
 @dataclass(frozen=True)
@@ -184,122 +172,22 @@ def _optional(extra: dict, key: str) -> float | None:
     return None if extra.get(key) is None else float(extra[key])
 
 
-def _rotate(v: np.ndarray, yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
-
-
-class CaptureError:
-    """The capture point's deviation from the plan's, from the attitude and the velocity (module docstring, 1)."""
-
-    def __init__(self, z_c: float, g: float = G) -> None:
-        self.omega = lipm_omega(z_c, g)  # checks z_c (a one-line error)
-        self.z_c = float(z_c)
-
-    def heading_frame(self, pitch: float, roll: float, velocity, planned_velocity, planned_yaw: float) -> np.ndarray:
-        """e (forward, sideways) in the heading frame; ``velocity`` (3,) in the torso frame, ``planned_velocity``
-        (2,) in the engine's frame; without a velocity the tilt term alone."""
-        sp, cp, sr, cr = math.sin(pitch), math.cos(pitch), math.sin(roll), math.cos(roll)
-        e = self.z_c * np.array([sp, -sr])
-        if velocity is not None:
-            vx, vy, vz = (float(v) for v in velocity)
-            # the torso frame's velocity in the heading frame: R_y(θ)·R_x(φ)·v, horizontal rows
-            measured = np.array([cp * vx + sp * sr * vy + sp * cr * vz, cr * vy - sr * vz])
-            e = e + (measured - _rotate(np.asarray(planned_velocity, dtype=float), -planned_yaw)) / self.omega
-        return e
-
-    def world(self, e_heading: np.ndarray, planned_yaw: float) -> np.ndarray:
-        """``e`` turned from the heading frame into the engine's frame."""
-        return _rotate(e_heading, planned_yaw)
-
-
-class PushDetector:
-    """On while the error leaves the ``threshold`` ellipse, off once back inside ``release`` of it."""
-
-    def __init__(self, threshold: tuple[float, float], release: float) -> None:
-        self.threshold = (float(threshold[0]), float(threshold[1]))
-        self.release = float(release)
-        self.active = False
-        self.pushes = 0
-
-    def level(self, e_heading: np.ndarray) -> float:
-        """|e| in units of the threshold (1 on the ellipse)."""
-        return math.hypot(e_heading[0] / self.threshold[0], e_heading[1] / self.threshold[1])
-
-    def update(self, e_heading: np.ndarray) -> bool:
-        """Whether a push is on after this cycle's error."""
-        level = self.level(e_heading)
-        if not self.active and level > 1.0:
-            self.active = True
-            self.pushes += 1
-        elif self.active and level < self.release:
-            self.active = False
-        return self.active
-
-
-def capture_landing(error: np.ndarray, t_left: float, omega: float, gain: float = 1.0) -> np.ndarray:
-    """Δ = gain·e·e^{ω·t_left}: how far the landing moves (module docstring, 3)."""
-    return gain * np.asarray(error, dtype=float) * math.exp(omega * max(0.0, t_left))
-
-
-def _quintic(p0: float, v0: float, a0: float, p1: float, duration: float) -> np.ndarray:
-    """Coefficients c0..c5 of the quintic from (p0, v0, a0) to (p1, 0, 0) over ``duration``."""
-    T = duration
-    c0, c1, c2 = p0, v0, a0 / 2.0
-    # the end conditions s(T) = p1, s'(T) = 0, s''(T) = 0 for c3, c4, c5
-    A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
-    b = np.array([p1 - (c0 + c1 * T + c2 * T**2), -(c1 + 2 * c2 * T), -2 * c2])
-    return np.concatenate([[c0, c1, c2], np.linalg.solve(A, b)])
-
-
-class SwingShift:
-    """A horizontal offset (world, m) added to a swing foot's path: quintic from ``t0`` to ``t1``, then held.
-
-    Built from the state it starts in (:meth:`state`), so a re-plan keeps it C² (module docstring, 4).
-    """
-
-    def __init__(self, t0: float, t1: float, start: tuple[np.ndarray, np.ndarray, np.ndarray],
-                 target: np.ndarray, rest_before: bool = False) -> None:  # fmt: skip
-        if not t1 > t0:
-            raise GaitforgeError(f"step adjustment: a swing shift needs t1 > t0, got {t0}, {t1}")
-        self.t0, self.t1 = float(t0), float(t1)
-        self.rest_before = rest_before  # before t0 the offset is 0 (a shift planned to start at a later toe-off)
-        p, v, a = (np.asarray(s, dtype=float) for s in start)
-        self.target = np.asarray(target, dtype=float)
-        self.coef = np.array([_quintic(p[i], v[i], a[i], self.target[i], self.t1 - self.t0) for i in range(2)])
-
-    @staticmethod
-    def zero(t: float) -> SwingShift:
-        """No offset at all."""
-        return SwingShift(t, t + 1.0, (np.zeros(2), np.zeros(2), np.zeros(2)), np.zeros(2))
-
-    def _eval(self, t: np.ndarray, nu: int) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        # before t0 the quintic continues the state it started from (to second order: what the IK's
-        # one sample before "now" needs); after t1 the target is held
-        tau = np.minimum(t - self.t0, self.t1 - self.t0)
-        out = np.stack([P.polyval(tau, P.polyder(self.coef[i], nu)) for i in range(2)], axis=-1)
-        if nu:
-            out = np.where((t >= self.t1)[..., None], 0.0, out)
-        if self.rest_before:
-            out = np.where((t < self.t0)[..., None], 0.0, out)
-        return out
-
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        """The offsets (n, 2) at times ``t``."""
-        return self._eval(np.atleast_1d(t), 0)
-
-    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(offset, rate, acceleration) at ``t``."""
-        return tuple(self._eval(np.array([t]), nu)[0] for nu in range(3))  # type: ignore[return-value]
-
-
 class CaptureStepper:
     """The three parts together for one walk: the error every cycle, the push's state, the swing's shift.
 
     ``z_c``: the pendulum height (m); ``limits``: a
     :class:`~gaitforge.stability.capture.StepLimits` (where a foot may land relative to the stance foot,
     in its frame); ``settings``: :class:`StepAdjustSettings`.
+
+    Two optional parts of :mod:`~gaitforge.engine.recovery`, None unless the gait asks for them (the engine
+    attaches them after construction, :meth:`~gaitforge.engine.capture_stepping.CaptureStepping._capture_stepper`);
+    :meth:`reset` resets them with the stepper:
+
+    * :attr:`recovery`: a :class:`~gaitforge.engine.recovery.TwoStep`, which swings are the two-step
+      recovery's and each swing's sideways weight;
+    * :attr:`usual`: a :class:`~gaitforge.engine.recovery.UsualError`, the error an unpushed walk has at
+      each point of its step, which the engine passes to :meth:`observe` to be taken off what the
+      detector sees.
     """
 
     def __init__(self, z_c: float, limits, settings: StepAdjustSettings | None = None) -> None:
@@ -307,6 +195,8 @@ class CaptureStepper:
         self.estimate = CaptureError(z_c)
         self.limits = limits
         self.detector = PushDetector(self.settings.threshold, self.settings.release)
+        self.recovery: TwoStep | None = None
+        self.usual: UsualError | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -319,7 +209,7 @@ class CaptureStepper:
         self.level = 0.0
         self.backward = False  # the push now on came from the front: its error pointed backwards when detected
         self.heading_error = np.zeros(2)  # the last error, heading frame, before the axes' weights
-        for part in (getattr(self, "recovery", None), getattr(self, "usual", None)):  # engine.recovery's, if asked
+        for part in (self.recovery, self.usual):
             if part is not None:
                 part.reset()
         self.yaw = 0.0  # the planned heading it was read in
@@ -412,89 +302,3 @@ class CaptureStepper:
             self.shift = SwingShift(now, t_strike, start, target)
         self.replans += 1
         return self.shift
-
-
-def level_correction(tilt: float, deadband: float = LEVEL_DEADBAND) -> float:
-    """The part of a torso tilt (pitch or roll, rad) beyond ``deadband``, continuous in the tilt: what a
-    swing foot turns back by to land flat.
-
-    A push tips the whole robot about its stance toe (measured on ``nao``: trunk and feet 0.2–0.4 rad
-    toe-down after a 2 N·s push from behind); a swing foot that keeps its planned angles to the shank
-    lands tipped as much, on its toe, and the walk goes on from the toes until it falls. Turning the
-    swing ankle by −tilt (pitch and roll, by the joint axes' signs) lands it flat on the floor, from
-    where the stance leg's planned, upright angles turn the body back.
-    """
-    excess = abs(tilt) - deadband
-    return math.copysign(excess, tilt) if excess > 0 else 0.0
-
-
-class SwingWarp:
-    """A quick step: the swing's remaining profile played faster so that it lands ``advance`` s earlier.
-
-    Real time t maps to the profile's time φ(t) = t + δ·s((t − t₀)/(t₁ − t₀)), δ = ``advance``,
-    s = smoothstep5 (s, s′, s″ = 0 at 0 and s = 1, s′ = s″ = 0 at 1): φ′ = 1 and φ″ = 0 at both ends,
-    so the foot's path stays C² (its speed grows by at most 1 + 1.875·δ/(t₁ − t₀) in between), and after
-    t₁ the profile runs δ ahead of the clock: its heel strike, planned at t₁ + δ, comes at t₁.
-    """
-
-    def __init__(self, t0: float, t1: float, advance: float) -> None:
-        if not (t1 > t0 and advance >= 0):
-            raise GaitforgeError(f"step adjustment: a swing warp needs t1 > t0 and advance >= 0, got {t0}, {t1}, "
-                                 f"{advance}")  # fmt: skip
-        self.t0, self.t1, self.advance = float(t0), float(t1), float(advance)
-
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        from gaitforge.plan.splines import smoothstep5  # noqa: PLC0415
-
-        t = np.asarray(t, dtype=float)
-        return t + self.advance * smoothstep5((t - self.t0) / (self.t1 - self.t0))
-
-
-def quick_segment(segment, now: float, t_end: float):
-    """The hip of the current step (a :class:`~gaitforge.engine.pattern.HipSegment`) re-planned to end at
-    ``t_end`` instead: from its position, velocity and acceleration at ``now`` to its planned end state,
-    one C² cubic per axis (:func:`~gaitforge.engine.fastspline.c2_spline`), in the same support frame."""
-    from gaitforge.engine.fastspline import c2_spline  # noqa: PLC0415
-    from gaitforge.engine.hip_track import HipSegment  # noqa: PLC0415
-
-    tau, end, duration = now - segment.t0, segment.duration, t_end - now
-    tracks = []
-    for spline in (segment.x, segment.y):
-        start = [float(spline(tau, nu)) for nu in range(3)]
-        stop = [float(spline(end, nu)) for nu in range(3)]
-        tracks.append(c2_spline([0.0, duration], [start[0], stop[0]], (start[1], stop[1]), (start[2], stop[2])))
-    return HipSegment(now, duration, segment.frame, tracks[0], tracks[1], segment.yaw)
-
-
-class Crouch:
-    """The hip lowered by ``depth`` (m) over ``down`` s when a push is detected, raised again over ``up`` s once it
-    is over: a :class:`SwingShift` (its first axis) from the drop's current state each time, so the hip's height
-    stays C² (a push over while the hip is still going down: it goes on a few mm before it rises). A lower hip
-    gives the legs more reach for the capture steps (Koolen et al. 2012: the capture region grows with the
-    step's reach), at a faster pendulum (ω = √(g/z))."""
-
-    def __init__(self, depth: float, down: float, up: float) -> None:
-        if not (math.isfinite(depth) and depth >= 0 and down > 0 and up > 0):
-            raise GaitforgeError(f"step adjustment: a crouch needs depth >= 0 and positive times, got {depth}, "
-                                 f"{down}, {up}")  # fmt: skip
-        self.depth, self.down, self.up = float(depth), float(down), float(up)
-        self.reset()
-
-    def reset(self) -> None:
-        self.low = False
-        self.shift: SwingShift | None = None
-
-    def update(self, now: float, pushed: bool) -> bool:
-        """Lower or raise the hip from ``now`` as the push comes or goes; True when the drop was re-planned."""
-        if pushed == self.low:
-            return False
-        self.low = pushed
-        start = self.shift.state(now) if self.shift is not None else (np.zeros(2), np.zeros(2), np.zeros(2))
-        duration = self.down if pushed else self.up
-        self.shift = SwingShift(now, now + duration, start, np.array([self.depth if pushed else 0.0, 0.0]))
-        return True
-
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        """The drop (m, ≥ 0 down) at times ``t``."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        return np.zeros(t.shape) if self.shift is None else self.shift(t)[:, 0]
