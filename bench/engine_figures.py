@@ -3,8 +3,8 @@
     .venv/bin/python bench/engine_figures.py [--quick] [--out docs/engine_figures.md] [--robots nao,nao:nao-omni.json]
         [--cases "side left,side right"]
 
-Each row is one ``gaitforge simulate`` run (closed loop, the robot's default
-gait, or ``ROBOT:GAIT`` a shipped gait file) whose summary.json the table quotes:
+Each row is one ``gaitforge simulate`` run (closed loop, the gait ``simulate``
+walks for the robot without ``--params``, or ``ROBOT:GAIT`` a shipped gait file) whose summary.json the table quotes:
 straight at the gait's own speed for 300 s, turning in place, side steps,
 backwards (60 s each, at the walk limits), random commands for 300 s, and the
 waypoint square; then a second table of the switch from full speed forward to
@@ -26,15 +26,18 @@ from pathlib import Path
 import gaitforge as gf
 from gaitforge.cli import main as gaitforge
 from gaitforge.engine import walk_limits
-from gaitforge.gaits import gait_path
+from gaitforge.gaits import SIM_GAITS, gait_path
 from gaitforge.plan.params import resolve_params
 
 ROBOTS = ("nao", "nao:nao-omni.json", "nao-simspark", "K1")
 
 
 def split(spec: str) -> tuple[str, list[str]]:
-    """``ROBOT`` or ``ROBOT:GAIT`` (a shipped gait file) → the robot and its ``--params`` arguments."""
+    """``ROBOT`` or ``ROBOT:GAIT`` (a shipped gait file) → the robot and its ``--params`` arguments; a bare
+    ``ROBOT`` named in ``SIM_GAITS`` is the gait ``simulate`` walks for it without ``--params``, so the
+    commands are that gait's limits, not the preset's."""
     robot, _, gait = spec.partition(":")
+    gait = gait or SIM_GAITS.get(robot, "")
     return robot, (["--params", str(gait_path(gait))] if gait else [])
 
 

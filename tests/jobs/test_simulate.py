@@ -77,10 +77,12 @@ def test_simulate_closed_loop_with_pushes_on_the_linear_plan(tmp_path, capsys):
 
 def test_simulate_writes_the_step_log_summary_and_cop_picture(tmp_path, capsys):
     out = tmp_path / "sim"
-    argv = ["simulate", "--robot", "nao-simspark", "--smoothness", "C1", "--duration", "4", "--out", str(out)]
+    # nao-thesis walks the thesis' planner gait (nao-simspark now walks a shipped gait file whose heading
+    # feedback turns the hip, for which the straight-walk ZMP judge plans nothing)
+    argv = ["simulate", "--robot", "nao-thesis", "--smoothness", "C1", "--duration", "4", "--out", str(out)]
     assert main(argv) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["command"] == "simulate" and summary["robot"] == "nao-simspark"
+    assert summary["command"] == "simulate" and summary["robot"] == "nao-thesis"
     for key in ("time_s", "steps", "falls", "distance_m", "speed_mps", "energy_j"):
         assert key in summary
     assert summary["time_s"] == pytest.approx(4.0)
@@ -91,7 +93,7 @@ def test_simulate_writes_the_step_log_summary_and_cop_picture(tmp_path, capsys):
     assert {r["foot"] for r in rows} == {"L", "R"}
     assert (out / "cop.png").stat().st_size > 10_000
     assert "cop_zmp_error_m" in summary  # the stability module's planned ZMP is there to compare
-    assert "simulated 4 s of nao-simspark" in capsys.readouterr().out
+    assert "simulated 4 s of nao-thesis" in capsys.readouterr().out
 
 
 def test_simulate_plays_a_joints_csv_and_rejects_joints_the_robot_lacks(tmp_path, capsys):
@@ -138,6 +140,16 @@ def test_the_preview_pattern_needs_the_walk_engine(tmp_path, capsys):
     argv = ["simulate", "--robot", "nao", "--pattern", "preview", "--player", "program", "--out", str(tmp_path / "o")]
     assert main(argv) == 2
     assert "--pattern preview is the walk engine's" in capsys.readouterr().err
+
+
+def test_nao_simspark_without_a_gait_file_walks_the_omnidirectional_rcssserver3d_gait(tmp_path):
+    shipped = json.loads(gait_path(SIM_GAITS["nao-simspark"]).read_text())["params"]
+    out = tmp_path / "ns"
+    assert main(["simulate", "--robot", "nao-simspark", "--duration", "6", "--out", str(out)]) == 0
+    walked = json.loads((out / "gait.json").read_text())["params"]
+    assert walked["period"] == shipped["period"] and walked["step_length"] == shipped["step_length"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["falls"] == 0 and summary["speed_mps"] > 0.3  # the thesis-derived gait: ~0.13 m/s, falls
 
 
 def test_k1_without_a_gait_file_walks_its_shipped_one(tmp_path):

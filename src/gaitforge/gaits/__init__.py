@@ -14,9 +14,12 @@ SERVER_GAITS = {
     ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d.json",
 }
 
-#: robot → the shipped gait file ``simulate`` walks when no --params is given: the planner's gait scaled to K1
-#: falls in MuJoCo; this one keeps within K1's joint speed limits and walks (docs/engine_k1.md).
-SIM_GAITS = {"K1": "K1-omni-slow.json"}
+#: robot → the shipped gait file ``simulate`` walks when no --params is given. The planner's gait scaled to K1
+#: falls in MuJoCo; ``K1-omni-slow.json`` keeps within K1's joint speed limits and walks (docs/engine_k1.md).
+#: The thesis-derived nao-simspark gait falls in MuJoCo too (6–15 times in 300 s straight, 0–2 under random
+#: commands); the omnidirectional rcssserver3d gait walks every case of issue 11 there with 0 falls
+#: (docs/engine.md, "Issue 11's goals, robot by robot").
+SIM_GAITS = {"K1": "K1-omni-slow.json", "nao-simspark": "nao-simspark-rcssserver3d-omni.json"}
 
 #: (server, robot) → the project's best walk there: the fastest shipped gait file that walked 300 s
 #: straight with 0 falls in that server (``experiment --server``'s ``best`` row; docs/rcss.md).
