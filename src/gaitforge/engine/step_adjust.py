@@ -203,6 +203,7 @@ class CaptureStepper:
         """Forget the push and the shift (a new walk)."""
         self.detector.active = False
         self.error = np.zeros(2)  # the last error, engine frame
+        self.raw = np.zeros(2)  # the last error, heading frame, before the usual one is taken off
         self.shift: SwingShift | None = None
         self.owner: object | None = None  # the swing the shift belongs to
         self.replans = 0
