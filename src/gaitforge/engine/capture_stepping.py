@@ -40,6 +40,34 @@ class CaptureStepping:
             stepper.usual = UsualError(recovery.learn, stepper.settings.threshold)
         return stepper
 
+    def _hip_strategy(self):
+        """The hip strategy (:mod:`~gaitforge.engine.hip_strategy`) where the gait asks (``hip_strategy`` 1) and
+        the stepper runs, else None."""
+        from gaitforge.engine.hip_strategy import HipSettings, HipStrategy  # noqa: PLC0415
+
+        settings = HipSettings.from_extra(self.params.extra)
+        return HipStrategy(settings) if settings.on and self._stepper is not None else None
+
+    def _attitude(self, share: float = 1.0) -> tuple[float, float]:
+        """The torso's measured (pitch, roll) less ``share`` of the hip strategy's planned lean (it is not the body
+        tipping): as measured without the strategy."""
+        st, hip = self.stabiliser, self._hip
+        if hip is None or hip.start is None:
+            return st.pitch, st.roll
+        pitch, roll, _, _ = hip.lean(self.time)
+        return st.pitch - share * pitch, st.roll - share * roll
+
+    def _hip_lean(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
+        """Offsets (n_leg_joints,) that turn the torso by the hip strategy's lean now
+        (:func:`~gaitforge.engine.hip_strategy.hip_offsets`; zeros outside a lean)."""
+        from gaitforge.engine.hip_strategy import hip_offsets, load_shares  # noqa: PLC0415
+
+        lean = self._hip.lean(self.time)
+        if lean == (0.0, 0.0, 0.0, 0.0):
+            return np.zeros(len(self.names))
+        shares = load_shares(sensors.foot_force, planned_load)
+        return hip_offsets(lean, self.stabiliser, shares, self._hip.settings.swing)
+
     def _stepper_crouch(self):
         """The hip's drop while pushed (:class:`~gaitforge.engine.swing_replan.Crouch`), where the gait asks."""
         settings = self._stepper.settings if self._stepper is not None else None
@@ -64,10 +92,14 @@ class CaptureStepping:
         if learned is not None and len(self.step_log) > 1:
             key = (self.step_log[-1][1].foot, self.time - self.step_log[-1][0])
         usual = learned.at(*key) if key is not None else None
-        pushed = stepper.observe(self.stabiliser.pitch, self.stabiliser.roll, sensors.velocity, (hip - last) / dt,
-                                 float(frame.hip_yaw[0]), usual=usual)  # fmt: skip
+        pitch, roll = self._attitude()
+        pushed = stepper.observe(pitch, roll, sensors.velocity, (hip - last) / dt, float(frame.hip_yaw[0]),
+                                 usual=usual)  # fmt: skip
         if key is not None:
             learned.update(*key, stepper.raw)
+        if self._hip is not None and self.step_log:
+            self._hip.update(self.time, stepper.detector.pushes, pushed, stepper.level, stepper.heading_error,
+                             stepper.crossing(self.step_log[-1][1].foot))  # fmt: skip
         self.report.pushes_detected = stepper.detector.pushes
         crouched = self._crouch is not None and self._crouch.update(self.time, pushed)
         return self._move_swing(stepper, pushed, frame) or crouched
@@ -174,13 +206,14 @@ class CaptureStepping:
         from gaitforge.engine.swing_replan import level_correction  # noqa: PLC0415
 
         st, settings = self.stabiliser, self._stepper.settings
-        pitch, roll = (settings.level_gain * level_correction(v, settings.level_deadband) for v in (st.pitch, st.roll))
+        tilt = self._attitude(self._hip.settings.swing) if self._hip is not None else (st.pitch, st.roll)
+        pitch, roll = (settings.level_gain * level_correction(v, settings.level_deadband) for v in tilt)
         reach = (0.0, 0.0)
         if settings.reach_gain > 0.0:
             gain, band = settings.reach_gain, settings.reach_deadband
             reach = (
-                gain * level_correction(st.pitch, band) if settings.reach_pitch else 0.0,
-                gain * level_correction(st.roll, band),
+                gain * level_correction(tilt[0], band) if settings.reach_pitch else 0.0,
+                gain * level_correction(tilt[1], band),
             )
         out = np.zeros(len(self.names))
         if pitch == 0.0 and roll == 0.0 and reach == (0.0, 0.0):

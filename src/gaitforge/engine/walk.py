@@ -126,6 +126,7 @@ class WalkEngine(CaptureStepping):
         self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
         self._stepper = self._capture_stepper() if self.step_adjust else None
         self._crouch = self._stepper_crouch()
+        self._hip = self._hip_strategy()  # the hip strategy (engine/hip_strategy.py), None unless the gait asks
         self.names = tuple(robot.leg_joint_names)
         self.report = EngineReport()
         self._holds_seen = -1  # the guard's hold count the report last copied
@@ -163,6 +164,8 @@ class WalkEngine(CaptureStepping):
             self._stepper.reset()
         if self._crouch is not None:
             self._crouch.reset()
+        if self._hip is not None:
+            self._hip.reset()
         self._last_angles: np.ndarray | None = None
 
     @property
@@ -208,6 +211,8 @@ class WalkEngine(CaptureStepping):
         angles = self.stabiliser.corrected(angles, sensors, load)
         if self._stepper is not None:
             angles = angles + self._level_swing(sensors, load)
+            if self._hip is not None:
+                angles = angles + self._hip_lean(sensors, load)
         self.time += dt
         return JointTargets.of(self.names, angles, velocities)
 
