@@ -318,6 +318,38 @@ def test_lift_slow_out_of_range_is_named(value):
         PatternGenerator(bad, load_robot("nao-simspark").foot, 0.1)
 
 
+def _toe_off_pitch(gen: PatternGenerator, travel: float, turn: float) -> float:
+    profile = gen.profile(travel, turn)
+    return float(profile.pitch(gen.timing.toe_off))
+
+
+def test_turn_flat_lowers_the_foot_pitches_of_turning_steps_only():
+    robot = load_robot("nao-simspark")
+    params = default_params(robot)
+    flat = params.replace(extra={**params.extra, "turn_flat": 0.2})
+    gen, plain = PatternGenerator(flat, robot.foot, 0.1), PatternGenerator(params, robot.foot, 0.1)
+    ds, top = params.step_length, params.toe_off_pitch
+    short = 0.5 * ds  # half a full step's travel: the pitches' gain is 0.5 without the key
+    assert _toe_off_pitch(plain, short, 0.0) == pytest.approx(0.5 * top)
+    assert _toe_off_pitch(gen, short, 0.0) == _toe_off_pitch(plain, short, 0.0)  # straight: unchanged
+    assert _toe_off_pitch(gen, short, 0.1) == pytest.approx(0.25 * top)  # half-way to θ_f
+    assert _toe_off_pitch(gen, short, -0.1) == pytest.approx(0.25 * top)  # either way
+    assert _toe_off_pitch(gen, short, 0.3) == pytest.approx(0.0, abs=1e-12)  # past θ_f: flat
+    assert _toe_off_pitch(plain, short, 0.3) == pytest.approx(0.5 * top)  # without the key
+    # a full step keeps its pitches turning; within the band below it they blend back
+    assert _toe_off_pitch(gen, ds, 0.3) == pytest.approx(top)
+    assert _toe_off_pitch(gen, 0.98 * ds, 0.3) == pytest.approx(0.98 * 0.6 * top)
+    assert _toe_off_pitch(gen, 0.9 * ds, 0.3) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("value", [0.0, -0.1, math.nan, math.inf])
+def test_turn_flat_out_of_range_is_named(value):
+    params = default_params(load_robot("nao-simspark"))
+    bad = params.replace(extra={**params.extra, "turn_flat": value})
+    with pytest.raises(GaitforgeError, match="turn_flat"):
+        PatternGenerator(bad, load_robot("nao-simspark").foot, 0.1)
+
+
 def test_side_steps_are_the_sway_plus_a_steady_drift():
     """With extra.side_drift, side-stepping, the hip's lateral acceleration is the straight walk's sway's at
     every instant (the steps' ends carry the drift's rate e/T): no stop and restart sideways at each step.

@@ -75,6 +75,10 @@ from gaitforge.robot.schema import Foot
 #: A step whose foot turns this much (rad) swings at the gait's full lift (:meth:`PatternGenerator.lift`).
 FULL_LIFT_TURN = 0.1
 
+#: How far below a full step (a share of Ds) ``extra["turn_flat"]``'s flat turning steps blend back to the
+#: gait's pitches (:meth:`PatternGenerator.profile`).
+TURN_FLAT_BAND = 0.05
+
 class PatternGenerator:
     """Plans each step's hip segment and swing from the current state; evaluates the pattern at any time.
 
@@ -106,6 +110,10 @@ class PatternGenerator:
         if drift not in (0, 1):
             raise GaitforgeError(f"extra.side_drift must be 0 or 1, got {drift!r}")
         self.side_drift = bool(drift)
+        flat = params.extra.get("turn_flat")
+        if flat is not None and not (math.isfinite(flat) and flat > 0.0):
+            raise GaitforgeError(f"extra.turn_flat must be a turn per step > 0 rad, got {flat!r}")
+        self.turn_flat = flat
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------
@@ -165,9 +173,22 @@ class PatternGenerator:
     def profile(self, travel: float, turn: float = 0.0) -> SwingProfile:
         """The swing profile of a step with forward ``travel`` (m) and the commanded ``turn`` (rad, the step's
         planned yaw advance, without the heading feedback's); pitches scaled by travel / Ds (up to 1), the
-        lift by :meth:`lift`."""
+        lift by :meth:`lift`. With ``extra["turn_flat"]`` = θ_f a turning step shorter than a full step
+        lands and leaves flat: with g = min(1, travel/Ds) the pitches' gain is
+
+            g·(1 − s·min(1, (1 − g)/b)),   s = min(1, |turn|/θ_f),   b = :data:`TURN_FLAT_BAND`,
+
+        so a step of at most (1 − b)·Ds turning by θ_f or more is flat, and a full step keeps its pitches.
+        Why (nao-simspark in rcssserver3d, ``-omni.json``, 60 s at 0.6 rad/s asked): walking forward
+        while turning it held little of the turn on its toe and heel edges — at 0.1 / 0.15 / 0.2 m/s
+        0.33 / 0.20–0.22 / 0.27 rad/s turned, with flat feet 0.45 / 0.42–0.48 / 0.36 — while full steps
+        turned better pitched (0.3 m/s: 0.21–0.22, flat 0.13–0.14; at 0.25 m/s 0.27–0.29 either way).
+        Pitches in between turned least (0.25 m/s with half the pitches: 0.17–0.18), hence the narrow band."""
         p = self.params
         gain = min(max(travel / p.step_length, 0.0), 1.0) if p.step_length > 0 else 0.0  # np.clip's, in floats
+        if self.turn_flat is not None and turn:
+            share = min(1.0, abs(turn) / self.turn_flat)
+            gain *= 1.0 - share * min(1.0, (1.0 - gain) / TURN_FLAT_BAND)
         lift = self.lift(travel, turn)
         key = (round(travel, 9), round(gain, 9), round(lift, 12))
         if key not in self._profiles:
