@@ -72,6 +72,15 @@ def test_one_lean_per_push_and_only_where_a_step_cannot_catch_it():
     assert hip.lean(3.05) == (0.0, 0.0, 0.0, 0.0) and hip.leans == 0
     crossing_only = _strategy(only=2)
     assert not crossing_only.update(0.0, 1, True, 2.0, (-0.05, 0.0), False)  # from the front: not with only 2
+    not_front = _strategy(only=3)
+    assert not not_front.update(0.0, 1, True, 2.0, (-0.01, 0.04), True)  # crossing, but from the front too
+    assert not_front.update(0.01, 1, True, 2.0, (0.01, 0.04), True)
+    next_step = _strategy(only=2)
+    assert not next_step.update(0.0, 1, True, 2.0, (0.0, 0.04), False, step=5)  # toward the swing side: a step's
+    assert not next_step.update(0.3, 1, True, 2.0, (0.0, 0.04), True, step=6)  # the next step's crossing: not a lean
+    late = _strategy(only=2, within=0.2)
+    assert not late.update(0.1, 1, True, 2.0, (-0.05, 0.04), True, into_step=0.25)  # too late in the step
+    assert late.update(0.11, 1, True, 2.0, (-0.05, 0.04), True, into_step=0.05)
     assert crossing_only.update(0.1, 1, True, 2.0, (-0.05, 0.04), True)
 
 
@@ -170,11 +179,12 @@ def test_in_the_engine_a_push_leans_the_stance_hips_toward_it(degrees):
         assert -st.sign[target][stance] * (on[k, j] - plain[k, j]) * value > 0.0  # the torso turns by +λ
 
 
-BAD = [("hip_strategy", 2), ("hip_strategy", True), ("hip_strategy_only", 0.5), ("hip_strategy_only", 3),
+BAD = [("hip_strategy", 2), ("hip_strategy", True), ("hip_strategy_only", 0.5), ("hip_strategy_only", 4),
        ("hip_strategy_gain", math.inf), ("hip_strategy_gain", "5"), ("hip_strategy_max", 0.0),
        ("hip_strategy_max", 0.8), ("hip_strategy_time", 0.0), ("hip_strategy_back", math.inf),
        ("hip_strategy_hold", -0.1), ("hip_strategy_level", math.nan), ("hip_strategy_swing", True),
-       ("hip_strategy_quiet", -1)]  # fmt: skip
+       ("hip_strategy_quiet", -1), ("hip_strategy_within", 0), ("hip_strategy_within", -math.inf),
+       ("hip_strategy_pitch", -0.5)]  # fmt: skip
 
 
 @pytest.mark.parametrize(("key", "value"), BAD)
@@ -191,5 +201,9 @@ def test_the_defaults_are_off_and_the_settings_read_every_key():
     settings = HipSettings.from_extra({"hip_strategy": 1, "hip_strategy_only": 0, "hip_strategy_gain": 3,
                                        "hip_strategy_max": 0.1, "hip_strategy_time": 0.05, "hip_strategy_hold": 0,
                                        "hip_strategy_back": 0.4, "hip_strategy_level": 1.5,
-                                       "hip_strategy_swing": 0.5, "hip_strategy_quiet": 2})  # fmt: skip
-    assert settings == HipSettings(True, 0, 3.0, 0.1, 0.05, 0.0, 0.4, 1.5, 0.5, 2.0)
+                                       "hip_strategy_swing": 0.5, "hip_strategy_quiet": 2,
+                                       "hip_strategy_within": 0.25, "hip_strategy_pitch": 0})  # fmt: skip
+    assert settings == HipSettings(True, 0, 3.0, 0.1, 0.05, 0.0, 0.4, 1.5, 0.5, 2.0, 0.25, 0.0)
+    sideways = HipStrategy(settings)
+    assert sideways.update(0.0, 1, True, 2.0, (0.03, 0.01), False)
+    assert sideways.amplitude == (0.0, -0.03)  # the pitch part weighted 0: a sideways lean only

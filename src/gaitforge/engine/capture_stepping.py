@@ -98,8 +98,9 @@ class CaptureStepping:
         if key is not None:
             learned.update(*key, stepper.raw)
         if self._hip is not None and self.step_log:
+            t0, step = self.step_log[-1]
             self._hip.update(self.time, stepper.detector.pushes, pushed, stepper.level, stepper.heading_error,
-                             stepper.crossing(self.step_log[-1][1].foot))  # fmt: skip
+                             stepper.crossing(step.foot), self.time - t0, len(self.step_log))  # fmt: skip
         self.report.pushes_detected = stepper.detector.pushes
         crouched = self._crouch is not None and self._crouch.update(self.time, pushed)
         return self._move_swing(stepper, pushed, frame) or crouched

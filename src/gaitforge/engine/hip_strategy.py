@@ -25,8 +25,9 @@ negative roll here), which pushes the legs and the floor the other way.
 
 **What the engine does** (:class:`HipStrategy`): when a push is on (the detector's level ≥ ``level``; with
 ``only`` 1 only a push a step cannot catch in time: toward the stance foot's side, the crossing case, or from the
-front, where the capture step goes backwards; with ``only`` 2 the crossing case alone), once per push (a new one,
-after ``quiet`` s without), the torso's lean (heading frame) is planned as::
+front, where the capture step goes backwards; with ``only`` 2 the crossing case alone, 3 only if not also from the
+front; and no later than ``within`` s into the step), once per push (a new one, after ``quiet`` s without) and only
+in the step it is first seen in, the torso's lean (heading frame) is planned as::
 
     λ(t) = A·s((t − t₀)/T)                       t₀ ≤ t < t₀ + T            (turn)
          = A                                    ... + H                    (hold)
@@ -34,11 +35,11 @@ after ``quiet`` s without), the torso's lean (heading frame) is planned as::
 
     s(u) = 2u² (u < ½),  1 − 2(1 − u)² (u ≥ ½)         (bang-bang: s″ = ±4, s′(0) = s′(1) = 0)
 
-A = (g_h·e_x, −g_h·e_y) (pitch, roll) from the error e at the trigger, ``gain`` g_h (rad/m; < 0 leans away
-from the push instead, a measured alternative: that moves the upper body's mass back over the sole rather than
-spinning it), its size bounded by ``max`` (|λ| ≤ max); λ is C¹ with |λ̇| ≤ 2|A|/T, |λ̈| ≤ 4|A|/T² — a torque
-τ ≈ I·λ̈ ≤ 4·I·max/T² (I the upper body's inertia about the hips), the turn's two halves being Pratt's ±τ_max
-and the slower turn back (R > T) the return.
+A = (k_p·g_h·e_x, −g_h·e_y) (pitch, roll) from the error e at the trigger (k_p = ``pitch``), ``gain`` g_h
+(rad/m; < 0 leans away from the push instead, a measured alternative: that moves the upper body's mass back over
+the sole rather than spinning it), its size bounded by ``max`` (|λ| ≤ max); λ is C¹ with |λ̇| ≤ 2|A|/T,
+|λ̈| ≤ 4|A|/T² — a torque τ ≈ I·λ̈ ≤ 4·I·max/T² (I the upper body's inertia about the hips), the turn's two
+halves being Pratt's ±τ_max and the slower turn back (R > T) the return.
 
 The joints (:func:`hip_offsets`): with a foot on the floor turning a leg joint by δ turns the torso by −s·δ
 (s the joint axis' sign, :mod:`~gaitforge.engine.stabiliser`), so each hip pitch and roll joint gets
@@ -73,10 +74,13 @@ KEYS = {
     "hip_strategy_level": ("level", LEVEL, 0.0, True),
     "hip_strategy_swing": ("swing", SWING, 0.0, True),
     "hip_strategy_quiet": ("quiet", QUIET, 0.0, True),
+    "hip_strategy_within": ("within", math.inf, 0.0, False),
+    "hip_strategy_pitch": ("pitch", 1.0, 0.0, True),
 }
-FLAGS = {"hip_strategy": ("on", (0, 1)), "hip_strategy_only": ("only", (0, 1, 2))}
-#: ``hip_strategy_only``'s cases: every push, the crossing case or a push from the front, the crossing case alone.
-EVERY, CROSSING_OR_FRONT, CROSSING = 0, 1, 2
+FLAGS = {"hip_strategy": ("on", (0, 1)), "hip_strategy_only": ("only", (0, 1, 2, 3))}
+#: ``hip_strategy_only``'s cases: every push, the crossing case or a push from the front, the crossing case alone,
+#: the crossing case of a push not from the front (e_x ≥ 0).
+EVERY, CROSSING_OR_FRONT, CROSSING, CROSSING_NOT_FRONT = 0, 1, 2, 3
 #: A lean this large (rad) is no longer a small turn about the hips (Nao's hip pitch and roll span ~±0.4–0.8 rad).
 MAX_LEAN = 0.5
 
@@ -85,9 +89,10 @@ MAX_LEAN = 0.5
 class HipSettings:
     """The strategy's knobs (module docstring), each ``hip_strategy_*`` of the same name in ``extra``: ``on``
     (``hip_strategy``), ``only`` (``hip_strategy_only``: 0 every push, 1 the crossing case and pushes from the
-    front, 2 the crossing case alone), ``gain`` (rad/m, < 0: away from the push), ``max`` (rad, ≤ 0.5), ``time`` /
-    ``hold`` / ``back`` (s), ``level`` (threshold units), ``swing`` (the swing leg's counter-turn share),
-    ``quiet`` (s)."""
+    front, 2 the crossing case alone, 3 the crossing case of a push not from the front), ``gain`` (rad/m, < 0: away
+    from the push), ``max`` (rad, ≤ 0.5), ``time`` / ``hold`` / ``back`` (s), ``level`` (threshold units),
+    ``swing`` (the swing leg's counter-turn share), ``quiet`` (s), ``within`` (s after the step's start: the early
+    swing only; default any time), ``pitch`` (the pitch part's weight, 0: a sideways lean only)."""
 
     on: bool = False
     only: int = CROSSING_OR_FRONT
@@ -99,11 +104,14 @@ class HipSettings:
     level: float = LEVEL
     swing: float = SWING
     quiet: float = QUIET
+    within: float = math.inf
+    pitch: float = 1.0
 
     def __post_init__(self) -> None:
         for key, (name, _, low, closed) in KEYS.items():
             value = getattr(self, name)
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isnan(value)
+            ok = ok and (math.isfinite(value) or (name == "within" and value == math.inf))
             if not (ok and (value >= low if closed else value > low)):
                 bound = "" if low == -math.inf else f" {'>=' if closed else '>'} {low:g}"
                 raise GaitforgeError(f"hip strategy: {key} must be a finite number{bound}, got {value!r}")
@@ -161,6 +169,7 @@ class HipStrategy:
         self.seen = 0  # the push count last seen on
         self.last_on: float | None = None  # the last time the detector was on
         self.fresh = False  # the push now on came after ``quiet`` s of none
+        self.push_step = 0  # the step it was first seen in
 
     @property
     def duration(self) -> float:
@@ -187,25 +196,32 @@ class HipStrategy:
         a_pitch, a_roll = self.amplitude
         return a_pitch * value, a_roll * value, a_pitch * rate, a_roll * rate
 
-    def update(self, now: float, pushes: int, active: bool, level: float, error_heading, crossing: bool) -> bool:
+    def update(self, now: float, pushes: int, active: bool, level: float, error_heading, crossing: bool,
+               into_step: float = 0.0, step: int = 0) -> bool:  # fmt: skip
         """Start a lean now (True) when a push is on (``active``, the detector's count ``pushes``) that has had
         none and came after ``quiet`` s without one (not the error swinging back after a capture step), ``level`` ≥
-        the trigger level and, with ``only``, the push goes toward the stance foot
-        (``crossing``) or comes from the front (e_x < 0); never while a lean is still going on."""
+        the trigger level, in the step (the walk's ``step``-th) the push was first seen in, ``into_step`` s into it
+        (< ``within``) and, with ``only``, the push goes toward the stance foot (``crossing``) or comes from the front
+        (e_x < 0); never while a lean is still going on. (A later step's crossing is the recovery's own: the error
+        that a sideways capture step leaves toward the new stance foot, which a lean there made fall; session 12.)"""
         s = self.settings
         if active:
             if pushes != self.seen:  # a push's first cycle: new, or the error swinging back after the last one
                 self.seen = pushes
                 self.fresh = self.last_on is None or now - self.last_on >= s.quiet
+                self.push_step = step
             self.last_on = now
         if self.start is not None and now < self.start + self.duration:
             return False
-        if not active or not self.fresh or pushes == self.push or level < s.level:
+        if not active or not self.fresh or pushes == self.push or level < s.level or into_step >= s.within or (
+                step != self.push_step):  # fmt: skip
             return False
         ex, ey = float(error_heading[0]), float(error_heading[1])
-        if s.only == CROSSING and not crossing or s.only == CROSSING_OR_FRONT and not (crossing or ex < 0.0):
+        wanted = {EVERY: True, CROSSING_OR_FRONT: crossing or ex < 0.0, CROSSING: crossing,
+                  CROSSING_NOT_FRONT: crossing and ex >= 0.0}  # fmt: skip
+        if not wanted[s.only]:
             return False
-        pitch, roll = s.gain * ex, -s.gain * ey
+        pitch, roll = s.pitch * s.gain * ex, -s.gain * ey
         size = math.hypot(pitch, roll)
         if size > s.max:
             pitch, roll = pitch * s.max / size, roll * s.max / size
