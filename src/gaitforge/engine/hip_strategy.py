@@ -48,6 +48,12 @@ so the step lands where it was planned; 0: it turns with the torso). The attitud
 measured θ; its reference moves with λ: the stance hips and ankles also get −s·w·(kp·λ + kd·λ̇) of their own
 gains. The stepper's error and the swing foot's levelling are read from the attitude less the lean (the lean is
 not the body tipping).
+
+Measured (``nao``, MuJoCo, ``gaits/nao-push.json``; docs/balance.md, session 12): the lean's sign is right (turned
+toward a sideways push the centre of mass moves 0.6–1 cm less in 0.3 s, away 1 cm more), but it is small against a
+3 N·s push and its static part costs where the step would have caught the push. The best setting found
+(``only`` 2, ``pitch`` 0, ``gain`` 3) saves 4 more of the 33 crossing phases and 168 of 240 trials at 3 N·s (164
+without) but 215 at 2.5 N·s (219), so no shipped gait turns it on.
 """
 
 from __future__ import annotations
