@@ -27,7 +27,9 @@ def test_the_k1_omni_gait_is_the_server_gait_with_its_mujoco_limits():
     assert params.lift == pytest.approx(0.055) and params.lift > server.lift
     lim = walk_limits(robot, params)
     limits = (lim.max_vx, lim.max_vx_back, lim.max_step_change_x, lim.max_start_step)
-    assert limits == pytest.approx((0.33, 0.2, 0.02, 0.03))
+    # session 12: the forward advance changes by 0.012 m a step and a slowing step by 0.015 m (with 0.02 and 0.03:
+    # 4 falls in seeds 0-5 of 300 s random commands, those recorded forward tips after slowing; docs/engine_k1.md)
+    assert limits == pytest.approx((0.33, 0.2, 0.012, 0.015))
     assert walk_limits(robot, server).max_vx > 0.48  # the scaled limit K1 could not walk in MuJoCo
     engine = WalkEngine(robot, params)
     assert engine.heading_cap == 1.0 and engine.stabiliser.heading_gain == 2.0
