@@ -77,7 +77,18 @@ def run_case(spec: str, name: str, argv: list[str], duration: float, work: Path)
         return {"error": f"exit {code}"}
     summary = json.loads((out / "summary.json").read_text())
     summary["_dir"] = str(out)
+    summary["_vyaw"] = turn_rate(out / "timeseries.csv")
     return summary
+
+
+def turn_rate(timeseries: Path) -> float:
+    """The torso's mean turn rate (rad/s) over the run: its unwrapped yaw's change over the time (the start and
+    falls included). Not the commanded turn plus ``heading_drift_deg``, which wraps at ±180°."""
+    import numpy as np  # noqa: PLC0415
+
+    data = np.genfromtxt(timeseries, delimiter=",", names=True)
+    t, yaw = data["t"], np.unwrap(data["torso_yaw"])
+    return float((yaw[-1] - yaw[0]) / (t[-1] - t[0])) if t.size > 1 and t[-1] > t[0] else math.nan
 
 
 def switch_row(robot: str, name: str, argv: list[str], s: dict) -> str:
@@ -106,14 +117,11 @@ def row(robot: str, name: str, argv: list[str], s: dict) -> str:
 
 
 def mean(argv: list[str], s: dict) -> str:
-    """The run's mean vx / vy (along and across the start heading) / vyaw (for a constant command: the
-    commanded turn plus the heading drift), start and falls included."""
+    """The run's mean vx / vy (along and across the start heading) / vyaw (for a constant command: the torso's
+    unwrapped turn over the run, :func:`turn_rate`), start and falls included."""
     t = s["time_s"]
-    text = argv[-1].removeprefix("--command=")
-    try:
-        vyaw = float(text.split(",")[2]) + math.radians(s["heading_drift_deg"]) / t
-    except (IndexError, ValueError):
-        vyaw = math.nan
+    constant = argv[-1].removeprefix("--command=").count(",") == 2 and "@" not in argv[-1]
+    vyaw = s.get("_vyaw", math.nan) if constant else math.nan
     yaw = f"{vyaw:.3f}" if math.isfinite(vyaw) else "–"
     return f"{s.get('along_m', 0.0) / t:.3f} / {s.get('lateral_drift_m', 0.0) / t:.3f} / {yaw}"
 
