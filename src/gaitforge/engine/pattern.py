@@ -79,6 +79,7 @@ FULL_LIFT_TURN = 0.1
 #: gait's pitches (:meth:`PatternGenerator.profile`).
 TURN_FLAT_BAND = 0.05
 
+
 class PatternGenerator:
     """Plans each step's hip segment and swing from the current state; evaluates the pattern at any time.
 
