@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitforge.engine import Pose2, WalkCommand
-from gaitforge.engine.navigate import ConstantCommand, ScheduledCommands
+from gaitforge.engine import Pose2, WalkCommand, walk_limits
+from gaitforge.engine.navigate import ConstantCommand, RandomCommands, ScheduledCommands
 from gaitforge.errors import GaitParamsError
 from gaitforge.plan import default_params
 from gaitforge.rcss.cycle import CYCLE_S
@@ -149,6 +149,30 @@ def test_each_walks_switches_are_timed_from_the_ground_truth() -> None:
     for entry, lag in zip(turns, (0.5, 1.5)):
         assert entry["t_s"] == pytest.approx(4.0, abs=CYCLE_S)
         assert entry["vyaw_s"] == pytest.approx(lag + 0.8 * half, abs=2 * CYCLE_S)
+
+
+def test_random_commands_go_on_over_a_beam_and_a_schedule_starts_again() -> None:
+    robot = load_robot("nao-simspark")
+    params = default_params(robot, dt=CYCLE_S)
+    sensors = sensors_from(Perception(accel=(0.0, 0.0, 9.81)), "rcssserver3d")
+    limits = walk_limits(robot, params)
+
+    def walk_starts(source) -> list[WalkCommand]:
+        """The command at the start of each of two 2 s walks, a beam between them."""
+        motion = engine_motion(robot, params, source)
+        starts = []
+        for _ in range(2):
+            motion.reset()
+            starts.append(motion._command(None))
+            for _ in range(100):
+                motion.next(sensors, Pose2(0.0, 0.0, 0.0), CYCLE_S)
+        return starts
+
+    fresh = RandomCommands(limits, seed=3, every=0.7)
+    first, second = walk_starts(RandomCommands(limits, seed=3, every=0.7))
+    assert first == fresh(0.0, None) and second == fresh(2.0, None) != first  # the run's next, not the first again
+    schedule = ScheduledCommands([(0.0, WalkCommand(0.1, 0.0, 0.0)), (1.0, WalkCommand(0.0, 0.0, 0.2))])
+    assert walk_starts(schedule) == [WalkCommand(0.1, 0.0, 0.0)] * 2  # each walk runs the schedule from its start
 
 
 @pytest.mark.parametrize("ramp", [None, 0.25])

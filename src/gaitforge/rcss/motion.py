@@ -27,6 +27,7 @@ from gaitforge.engine import STOP, Pose2, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.navigate import (
     CommandSource,
     ConstantCommand,
+    RandomCommands,
     heading_and_drift,
     switch_response,
     tracking_summary,
@@ -138,6 +139,7 @@ class EngineMotion:
         self.first_pose = self.engine.stand_angles()
         self._swinging = {"L": False, "R": False}
         self.t = 0.0
+        self.run_t = 0.0  # the time walked in every walk so far: random commands go on over beams (_command)
         self._stop_t: float | None = None
         if self.engine.stop_ramp is None:  # the agent always stops ramped down (engine/stopping.py)
             period = self.engine.params.period
@@ -214,7 +216,12 @@ class EngineMotion:
         return self._stop_t is not None and self.engine.standing
 
     def _command(self, pose: Pose2 | None) -> WalkCommand:
-        return self.commands(self.t, pose) if self._stop_t is None else STOP
+        """The command now: a schedule (and a navigator) from the walk's start, as each walk between beams
+        runs it; random commands on the time walked in the whole run (``simulate`` draws them on its clock), so
+        a walk after a beam does not replay the first ones (a hard change among them fell again in each walk)."""
+        if self._stop_t is not None:
+            return STOP
+        return self.commands(self.run_t if isinstance(self.commands, RandomCommands) else self.t, pose)
 
     def next(self, sensors: Sensors, pose: Pose2 | None, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """This cycle's (angles, velocities, a planned swing ended)."""
@@ -224,6 +231,7 @@ class EngineMotion:
             asked = (math.nan,) * 3 if command.stop else command.as_tuple()
             self._walks[-1].append((self.t, *asked, pose.x, pose.y, pose.yaw))
         self.t += dt
+        self.run_t += dt
         frame = self.engine.frame
         landed = False
         for foot, codes in (("L", frame.lcontact), ("R", frame.rcontact)):
