@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from gaitforge.engine import Sensors, WalkCommand, WalkEngine
-from gaitforge.engine.hip_strategy import HipSettings, HipStrategy, bang_bang, hip_offsets, load_shares
+from gaitforge.engine.hip_strategy import HipSettings, HipStrategy, bang_bang, hip_offsets
+from gaitforge.engine.stabiliser import load_shares
 from gaitforge.errors import GaitforgeError
 from gaitforge.gaits import gait_path
 from gaitforge.plan.params import resolve_params
@@ -121,8 +122,10 @@ def test_the_swing_leg_keeps_its_attitude_and_the_feedback_its_reference():
     assert offsets[right] == 0.0
     free = hip_offsets(lean, st, (1.0, 0.0), swing=0.0)
     assert free[st.index["hip_pitch"][1]] == 0.0  # the swing leg turns with the torso
-    assert load_shares((30.0, -2.0), (0.5, 0.5)) == (1.0, 0.0) and load_shares(None, (1.0, 1.0)) == (0.5, 0.5)
-    assert load_shares((0.0, 0.0), (1.0, 0.0)) == (0.0, 0.0)
+    # the legs' shares are the stabiliser's: measured (negatives as 0), else as planned; None with no load
+    assert load_shares(Sensors(foot_force=(30.0, -2.0)), (0.5, 0.5)) == (1.0, 0.0)
+    assert load_shares(Sensors(), (1.0, 1.0)) == (0.5, 0.5)
+    assert load_shares(Sensors(foot_force=(0.0, 0.0)), (1.0, 0.0)) is None
 
 
 def _walk(extra: dict, push: tuple[float, float] | None, at: float = 2.03, seconds: float = 3.0):

@@ -60,12 +60,13 @@ class CaptureStepping:
     def _hip_lean(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) that turn the torso by the hip strategy's lean now
         (:func:`~gaitforge.engine.hip_strategy.hip_offsets`; zeros outside a lean)."""
-        from gaitforge.engine.hip_strategy import hip_offsets, load_shares  # noqa: PLC0415
+        from gaitforge.engine.hip_strategy import hip_offsets  # noqa: PLC0415
+        from gaitforge.engine.stabiliser import load_shares  # noqa: PLC0415
 
         lean = self._hip.lean(self.time)
         if lean == (0.0, 0.0, 0.0, 0.0):
             return np.zeros(len(self.names))
-        shares = load_shares(sensors.foot_force, planned_load)
+        shares = load_shares(sensors, planned_load) or (0.0, 0.0)  # neither foot loaded: no lean on the legs
         return hip_offsets(lean, self.stabiliser, shares, self._hip.settings.swing)
 
     def _stepper_crouch(self):

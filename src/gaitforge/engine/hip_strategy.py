@@ -236,14 +236,6 @@ class HipStrategy:
         return True
 
 
-def load_shares(force, planned: tuple[float, float]) -> tuple[float, float]:
-    """Each leg's share of the load: from the feet's forces where given (negatives as 0), else as planned;
-    (0, 0) when neither carries any."""
-    loads = [max(0.0, float(f)) for f in force] if force is not None else [float(p) for p in planned]
-    total = loads[0] + loads[1]
-    return (0.0, 0.0) if total <= 1e-6 else (loads[0] / total, loads[1] / total)
-
-
 def hip_offsets(lean: tuple[float, float, float, float], stabiliser, shares: tuple[float, float],
                 swing: float) -> np.ndarray:  # fmt: skip
     """Offsets (n_leg_joints,) that turn the torso by the ``lean`` (module docstring, the joints): per leg

@@ -237,7 +237,7 @@ class Stabiliser:
         not corrected (x + (−0.0) is x to the bit, a −0.0 included), the cycle's correction at the others,
         written as plain floats. Inside a simulator's loop (after its physics step) a list's copy and its
         conversion back to an array cost several µs more than that."""
-        weights = _load_shares(sensors, planned_load) if self._active else None
+        weights = load_shares(sensors, planned_load) if self._active else None
         if weights is None:
             return np.array(angles, dtype=np.float64)  # a copy: the caller owns what it gets
         gyro = sensors.gyro
@@ -279,7 +279,7 @@ def attitude_summary(pitch, roll) -> dict[str, float]:
     }
 
 
-def _load_shares(sensors: Sensors, planned: tuple[float, float]) -> tuple[float, float] | None:
+def load_shares(sensors: Sensors, planned: tuple[float, float]) -> tuple[float, float] | None:
     """Each leg's share of the load: measured where the feet report forces, else as planned; None when
     neither foot carries load (a flight, a fall)."""
     force = sensors.foot_force
