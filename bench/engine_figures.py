@@ -23,6 +23,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 import gaitforge as gf
 from gaitforge.cli import main as gaitforge
 from gaitforge.engine import walk_limits
@@ -84,8 +86,6 @@ def run_case(spec: str, name: str, argv: list[str], duration: float, work: Path)
 def turn_rate(timeseries: Path) -> float:
     """The torso's mean turn rate (rad/s) over the run: its unwrapped yaw's change over the time (the start and
     falls included). Not the commanded turn plus ``heading_drift_deg``, which wraps at ±180°."""
-    import numpy as np  # noqa: PLC0415
-
     data = np.genfromtxt(timeseries, delimiter=",", names=True)
     t, yaw = data["t"], np.unwrap(data["torso_yaw"])
     return float((yaw[-1] - yaw[0]) / (t[-1] - t[0])) if t.size > 1 and t[-1] > t[0] else math.nan
