@@ -4,12 +4,14 @@ changes."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from gaitforge.engine import Sensors, WalkCommand, WalkEngine
+from gaitforge.errors import GaitforgeError
 from gaitforge.plan import default_params
 from gaitforge.robot import load_robot
 
@@ -198,3 +200,12 @@ def test_the_learned_usual_error_quiets_the_detector_but_not_for_a_push():
     quiet = _walk((0.0, 0.0), step_adjust=True, seconds=2.5,
                   params=PARAMS.replace(extra={**PARAMS.extra, "step_detect_learn": 0.3}))[1]  # fmt: skip
     assert quiet == pytest.approx(plain, abs=1e-12)  # a body that walks as planned: nothing to learn
+
+
+def test_a_misspelt_step_key_is_named_where_the_stepper_runs():
+    params = dataclasses.replace(PARAMS, extra={**PARAMS.extra, "step_gian": 0.7})
+    with pytest.raises(GaitforgeError, match="unknown step_\\* key 'step_gian'"):
+        WalkEngine(ROBOT, params, step_adjust=True)
+    WalkEngine(ROBOT, params, step_adjust=False)  # without the stepper its keys are not read
+    known = {**PARAMS.extra, "step_adjust": 1, "step_gain": 0.7, "step_two_step": 1, "step_detect_learn": 0.2}
+    assert WalkEngine(ROBOT, dataclasses.replace(PARAMS, extra=known))._stepper is not None

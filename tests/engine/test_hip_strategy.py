@@ -199,6 +199,15 @@ def test_a_bad_key_is_an_error_naming_it_and_its_value(key, value):
         WalkEngine(ROBOT, params, step_adjust=True)
 
 
+def test_a_misspelt_hip_strategy_key_is_named_not_ignored():
+    with pytest.raises(GaitforgeError, match="unknown hip_strategy\\* key 'hip_strategy_gian'"):
+        HipSettings.from_extra({"hip_strategy": 1, "hip_strategy_gian": 3.0})
+    params = dataclasses.replace(PUSH_GAIT, extra={**PUSH_GAIT.extra, "hip_strategy_onyl": 2})
+    with pytest.raises(GaitforgeError, match="hip_strategy_onyl"):
+        WalkEngine(ROBOT, params, step_adjust=True)
+    assert HipSettings.from_extra({"hip_width": 0.1, "hip_strategy": 0}) == HipSettings()  # another prefix
+
+
 def test_the_defaults_are_off_and_the_settings_read_every_key():
     assert HipSettings.from_extra({}) == HipSettings() and not HipSettings().on
     settings = HipSettings.from_extra({"hip_strategy": 1, "hip_strategy_only": 0, "hip_strategy_gain": 3,

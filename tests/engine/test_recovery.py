@@ -3,6 +3,8 @@ the stance foot, the quick step's bound, the warp's inverse, the gait file's key
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -29,7 +31,8 @@ def test_nothing_is_on_unless_the_gait_file_asks():
                                    {"step_two_second_time": 0}, {"step_two_max_speedup": 1},
                                    {"step_side_min_left": -0.1}, {"step_side_weight": float("nan")},
                                    {"step_side_ratio": -1}, {"step_side_ratio": "abc"}, {"step_detect_learn": True},
-                                   {"step_two_first_time": [0.1]}])
+                                   {"step_two_first_time": [0.1]}, {"step_two_step": True},
+                                   {"step_side_gate": 0.5}, {"step_two_first_reach": math.inf}])  # fmt: skip
 def test_a_bad_key_is_an_error_naming_it(extra):
     with pytest.raises(GaitforgeError, match=next(iter(extra))):
         RecoverySettings.from_extra(extra)

@@ -50,6 +50,27 @@ def test_a_knob_out_of_range_in_a_gait_file_is_named(key, value, message):
         StepAdjustSettings.from_extra({key: value})
 
 
+@pytest.mark.parametrize("key, value, message", [
+    ("step_recover", 2, "step_recover must be one of 0, 1, got 2"),
+    ("step_outward_only", 0.5, "step_outward_only must be one of 0, 1, got 0.5"),
+    ("step_reach_pitch", True, "step_reach_pitch must be one of 0, 1, got True"),
+    ("step_gain", "0.7", "step_gain must be a number, got '0.7'"),
+    ("step_axis_y", math.inf, "step_axis_y must be a finite number, got inf"),
+    ("step_threshold_y", 0, "step_threshold_y must be a finite number > 0, got 0.0"),
+    ("step_horizon", math.nan, "step_horizon must be a finite number (or inf), got nan"),
+])  # fmt: skip
+def test_a_switch_or_a_number_of_the_wrong_kind_is_named(key, value, message):
+    with pytest.raises(GaitforgeError, match=re.escape(message)):
+        StepAdjustSettings.from_extra({key: value})
+
+
+def test_the_keys_set_their_fields_and_the_switches_read_as_bools():
+    s = StepAdjustSettings.from_extra({"step_threshold_y": 0.03, "step_axis_x": 0.5, "step_axis_y": 2,
+                                       "step_horizon": math.inf, "step_recover": 0, "step_reach_pitch": 1.0})  # fmt: skip
+    assert s.threshold == (0.04, 0.03) and s.axes == (0.5, 2.0) and s.horizon == math.inf
+    assert s.recover is False and s.reach_pitch is True and StepAdjustSettings.from_extra({}) == StepAdjustSettings()
+
+
 def test_a_backward_error_moves_the_landing_by_its_own_gain():
     stepper = CaptureStepper(Z_C, LIMITS, StepAdjustSettings(gain=0.5, gain_back=GAIN_BACK))
     support, landing = Pose2(0.0, -0.05, 0.0), Pose2(0.04, 0.05, 0.0)

@@ -15,10 +15,14 @@ import dataclasses
 
 import numpy as np
 
+from gaitforge.engine.extra_keys import reject_unknown
 from gaitforge.engine.footsteps import Pose2
 from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.sensors import Sensors
 from gaitforge.errors import GaitforgeError
+
+#: ``step_*`` keys of a gait file's ``extra`` that other parts read: the switch of the stepper itself (walk.py).
+OTHER_STEP_KEYS = ("step_adjust",)
 
 
 class CaptureStepping:
@@ -26,11 +30,16 @@ class CaptureStepping:
 
     def _capture_stepper(self):
         """The capture-point stepper (``--stabiliser step``, :mod:`~gaitforge.engine.step_adjust`): the gait's
-        hip height as the pendulum's, the step limits of the legs' reach (never crossing)."""
+        hip height as the pendulum's, the step limits of the legs' reach (never crossing); a ``step_*`` key of
+        ``extra`` that neither it nor the recovery reads is an error naming it."""
+        from gaitforge.engine.recovery import KEYS as RECOVERY_KEYS  # noqa: PLC0415
         from gaitforge.engine.recovery import RecoverySettings, TwoStep, UsualError  # noqa: PLC0415
+        from gaitforge.engine.step_adjust import KEYS as STEP_KEYS  # noqa: PLC0415
         from gaitforge.engine.step_adjust import CaptureStepper, StepAdjustSettings  # noqa: PLC0415
         from gaitforge.stability.capture import StepLimits  # noqa: PLC0415
 
+        known = [spec.key for spec in (*STEP_KEYS, *RECOVERY_KEYS)] + list(OTHER_STEP_KEYS)
+        reject_unknown(self.params.extra, "step_", known, "capture-point stepping")  # a typo: an error, not ignored
         limits = StepLimits.for_robot(self.robot, self.params)
         stepper = CaptureStepper(self.params.hip_height, limits, StepAdjustSettings.from_extra(self.params.extra))
         recovery = RecoverySettings.from_extra(self.params.extra)

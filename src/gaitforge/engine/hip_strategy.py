@@ -63,32 +63,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitforge.errors import GaitforgeError
+from gaitforge.engine.extra_keys import Choice, Number, check_settings, read_settings, reject_unknown
 
 #: Defaults: the lean's gain (rad per m of capture-point error), its bound (rad), the times (s) to turn, hold and
 #: turn back, the trigger level (threshold units), the swing leg's share of the counter-turn.
 GAIN, MAX, TIME, HOLD, BACK, LEVEL, SWING = 5.0, 0.2, 0.1, 0.1, 0.3, 1.0, 1.0
 #: A push is a new one (not the error swinging back after a capture step) when the detector was off this long (s).
 QUIET = 1.0
-#: The keys of a gait file's ``extra``: (attribute, default, lowest, lowest allowed itself).
-KEYS = {
-    "hip_strategy_gain": ("gain", GAIN, -math.inf, True),
-    "hip_strategy_max": ("max", MAX, 0.0, False),
-    "hip_strategy_time": ("time", TIME, 0.0, False),
-    "hip_strategy_hold": ("hold", HOLD, 0.0, True),
-    "hip_strategy_back": ("back", BACK, 0.0, False),
-    "hip_strategy_level": ("level", LEVEL, 0.0, True),
-    "hip_strategy_swing": ("swing", SWING, 0.0, True),
-    "hip_strategy_quiet": ("quiet", QUIET, 0.0, True),
-    "hip_strategy_within": ("within", math.inf, 0.0, False),
-    "hip_strategy_pitch": ("pitch", 1.0, 0.0, True),
-}
-FLAGS = {"hip_strategy": ("on", (0, 1)), "hip_strategy_only": ("only", (0, 1, 2, 3))}
+#: A lean this large (rad) is no longer a small turn about the hips (Nao's hip pitch and roll span ~±0.4–0.8 rad).
+MAX_LEAN = 0.5
+#: The keys of a gait file's ``extra`` and the fields they set; ``hip_strategy_max`` at most :data:`MAX_LEAN`.
+KEYS = (
+    Choice("hip_strategy", "on"),
+    Choice("hip_strategy_only", "only", (0, 1, 2, 3), int),
+    Number("hip_strategy_gain", "gain"),
+    Number("hip_strategy_max", "max", 0.0, closed=False, high=MAX_LEAN),
+    Number("hip_strategy_time", "time", 0.0, closed=False),
+    Number("hip_strategy_hold", "hold", 0.0),
+    Number("hip_strategy_back", "back", 0.0, closed=False),
+    Number("hip_strategy_level", "level", 0.0),
+    Number("hip_strategy_swing", "swing", 0.0),
+    Number("hip_strategy_quiet", "quiet", 0.0),
+    Number("hip_strategy_within", "within", 0.0, closed=False, infinite=True),  # inf: any time in the step
+    Number("hip_strategy_pitch", "pitch", 0.0),
+)
+WHERE = "hip strategy"
 #: ``hip_strategy_only``'s cases: every push, the crossing case or a push from the front, the crossing case alone,
 #: the crossing case of a push not from the front (e_x ≥ 0).
 EVERY, CROSSING_OR_FRONT, CROSSING, CROSSING_NOT_FRONT = 0, 1, 2, 3
-#: A lean this large (rad) is no longer a small turn about the hips (Nao's hip pitch and roll span ~±0.4–0.8 rad).
-MAX_LEAN = 0.5
 
 
 @dataclass(frozen=True)
@@ -114,37 +116,15 @@ class HipSettings:
     pitch: float = 1.0
 
     def __post_init__(self) -> None:
-        for key, (name, _, low, closed) in KEYS.items():
-            value = getattr(self, name)
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isnan(value)
-            ok = ok and (math.isfinite(value) or (name == "within" and value == math.inf))
-            if not (ok and (value >= low if closed else value > low)):
-                bound = "" if low == -math.inf else f" {'>=' if closed else '>'} {low:g}"
-                raise GaitforgeError(f"hip strategy: {key} must be a finite number{bound}, got {value!r}")
-        if self.max > MAX_LEAN:
-            raise GaitforgeError(f"hip strategy: hip_strategy_max must be at most {MAX_LEAN:g} rad, got {self.max!r}")
+        check_settings(self, KEYS, WHERE)
 
     @classmethod
     def from_extra(cls, extra: dict) -> HipSettings:
-        """The settings from a gait file's ``extra`` (keys in :data:`KEYS` and :data:`FLAGS`), else the defaults
-        (off); a value of the wrong type or range is an error naming the key and the value."""
-        values: dict = {}
-        for key, (name, allowed) in FLAGS.items():
-            value = extra.get(key)
-            if value is None:
-                continue
-            if isinstance(value, bool) or value not in allowed:
-                raise GaitforgeError(f"hip strategy: {key} must be one of {', '.join(map(str, allowed))}, "
-                                     f"got {value!r}")  # fmt: skip
-            values[name] = int(value) if name == "only" else bool(value)
-        for key, (name, _, _, _) in KEYS.items():
-            value = extra.get(key)
-            if value is None:
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise GaitforgeError(f"hip strategy: {key} must be a number, got {value!r}")
-            values[name] = float(value)
-        return cls(**values)
+        """The settings from a gait file's ``extra`` (keys in :data:`KEYS`), else the defaults (off); a value of
+        the wrong type or range is an error naming the key and the value, and so is a ``hip_strategy*`` key that
+        is none of them (a typo)."""
+        reject_unknown(extra, "hip_strategy", (spec.key for spec in KEYS), WHERE)
+        return read_settings(cls, extra, KEYS, WHERE)
 
 
 def bang_bang(u: float) -> tuple[float, float]:

@@ -53,6 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitforge.engine.extra_keys import Choice, Number, check_settings, number, read_settings
 from gaitforge.errors import GaitforgeError
 
 #: The sideways part of a capture step needs at least this long (s) to the heel strike when the swing is first
@@ -74,7 +75,8 @@ class RecoverySettings:
     (``step_side_ratio``, 0: any push), ``side_weight`` (``step_side_weight``: the sideways weight where allowed,
     None: the gait's ``step_axis_y``), ``two_step`` (``step_two_step``), ``first_time`` / ``first_reach`` /
     ``second_time`` / ``second_gain`` / ``max_speedup`` (``step_two_first_time``, ``step_two_first_reach``,
-    ``step_two_second_time``, ``step_two_second_gain``, ``step_two_max_speedup``)."""
+    ``step_two_second_time``, ``step_two_second_gain``, ``step_two_max_speedup``), ``learn`` (``step_detect_learn``,
+    the usual error's rate a step in [0, 1], 0: off)."""
 
     side_gate: bool = False
     side_min_left: float = SIDE_MIN_LEFT
@@ -89,22 +91,7 @@ class RecoverySettings:
     learn: float = 0.0
 
     def __post_init__(self) -> None:
-        checks = {"step_side_min_left": (self.side_min_left, 0.0, True), "step_two_first_time": (self.first_time, 0.0,
-                  False), "step_two_second_time": (self.second_time, 0.0, False),
-                  "step_two_second_gain": (self.second_gain, 0.0, True), "step_two_max_speedup": (self.max_speedup,
-                  1.0, False), "step_two_first_reach": (self.first_reach, -math.inf, True),
-                  "step_side_weight": (self.side_weight, 0.0, True),
-                  "step_side_ratio": (self.side_ratio, 0.0, True),
-                  "step_detect_learn": (self.learn, 0.0, True)}  # fmt: skip
-        for key, (value, low, closed) in checks.items():
-            if value is None:
-                continue
-            ok = isinstance(value, (int, float)) and math.isfinite(value) and (value >= low if closed else value > low)
-            if not ok:
-                raise GaitforgeError(f"recovery: {key} must be a finite number {'>=' if closed else '>'} {low:g}, "
-                                     f"got {value!r}")  # fmt: skip
-        if self.learn > 1.0:
-            raise GaitforgeError(f"recovery: step_detect_learn must be a rate in [0, 1], got {self.learn!r}")
+        check_settings(self, KEYS, WHERE)
 
     @property
     def active(self) -> bool:
@@ -112,33 +99,31 @@ class RecoverySettings:
 
     @classmethod
     def from_extra(cls, extra: dict) -> RecoverySettings:
-        """The settings from a gait file's ``extra`` (keys in the class docstring), else the defaults (all off)."""
-        def num(key: str, default):
-            value = extra.get(key)
-            if value is None:
-                return default
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise GaitforgeError(f"recovery: {key} must be a number, got {value!r}")
-            return float(value)
+        """The settings from a gait file's ``extra`` (keys in :data:`KEYS`), else the defaults (all off); a value
+        of the wrong type or range is an error naming the key and the value, and so is a side gate with no
+        sideways step to gate."""
+        settings = read_settings(cls, extra, KEYS, WHERE)
+        if settings.side_gate and not (settings.side_weight or number(extra, "step_axis_y", 0.0, WHERE)):
+            raise GaitforgeError(f"{WHERE}: step_side_gate 1 gates sideways steps, but step_side_weight and "
+                                 "step_axis_y are both 0 (no sideways step to gate): set one above 0")  # fmt: skip
+        return settings
 
-        flags = {}
-        for key in ("step_side_gate", "step_two_step"):
-            value = extra.get(key)
-            if value is not None and value not in (0, 1):
-                raise GaitforgeError(f"recovery: {key} must be 0 or 1, got {value!r}")
-            flags[key] = value
-        if flags["step_side_gate"] and not (num("step_side_weight", 0.0) or num("step_axis_y", 0.0)):
-            raise GaitforgeError("recovery: step_side_gate 1 gates sideways steps, but step_side_weight and "
-                                 "step_axis_y are both 0 (no sideways step to gate): set one above 0")
-        return cls(side_gate=bool(flags["step_side_gate"] or 0),
-                   side_min_left=num("step_side_min_left", SIDE_MIN_LEFT),
-                   side_weight=num("step_side_weight", None), side_ratio=num("step_side_ratio", SIDE_RATIO),
-                   two_step=bool(flags["step_two_step"] or 0),
-                   first_time=num("step_two_first_time", FIRST_TIME), first_reach=num("step_two_first_reach", 0.0),
-                   second_time=num("step_two_second_time", SECOND_TIME),
-                   second_gain=num("step_two_second_gain", None),
-                   max_speedup=num("step_two_max_speedup", MAX_SPEEDUP),
-                   learn=num("step_detect_learn", 0.0))  # fmt: skip
+
+WHERE = "recovery"
+#: The gait file's keys (``extra``) and the fields they set: each a finite number in its range, 0/1 for a switch.
+KEYS = (
+    Choice("step_side_gate", "side_gate"),
+    Number("step_side_min_left", "side_min_left", 0.0),
+    Number("step_side_weight", "side_weight", 0.0),
+    Number("step_side_ratio", "side_ratio", 0.0),
+    Choice("step_two_step", "two_step"),
+    Number("step_two_first_time", "first_time", 0.0, closed=False),
+    Number("step_two_first_reach", "first_reach"),
+    Number("step_two_second_time", "second_time", 0.0, closed=False),
+    Number("step_two_second_gain", "second_gain", 0.0),
+    Number("step_two_max_speedup", "max_speedup", 1.0, closed=False),
+    Number("step_detect_learn", "learn", 0.0, high=1.0),  # a rate
+)
 
 
 def toward_swing(error_heading, foot: str) -> float:

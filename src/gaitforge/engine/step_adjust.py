@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gaitforge.engine.capture_point import CaptureError, PushDetector, capture_landing
+from gaitforge.engine.extra_keys import Choice, Number, check_settings, is_number, read_settings
 from gaitforge.engine.footsteps import Pose2
 from gaitforge.engine.swing_replan import (
     LEVEL_DEADBAND,
@@ -110,66 +111,48 @@ class StepAdjustSettings:
     # the limits allow: the shortest safe step, so that the next one, by the pushed side's foot, comes soon
 
     def __post_init__(self) -> None:
-        values = (*self.threshold, self.release, self.min_time_left, self.replan_tolerance, self.gain)
-        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
-            raise GaitforgeError(f"step adjustment: settings must be finite numbers, got {values}")
-        if min(self.threshold) <= 0 or not 0 < self.release <= 1 or self.gain < 0 or self.min_time_left < 0:
-            raise GaitforgeError(
-                f"step adjustment: need threshold > 0, 0 < release <= 1, gain >= 0, min_time_left >= 0; got "
-                f"threshold {self.threshold}, release {self.release}, gain {self.gain}, "
-                f"min_time_left {self.min_time_left}"
-            )
-        self._check_knobs()
-
-    def _check_knobs(self) -> None:
-        """The gait file's optional knobs: each a finite number in its range, else a one-line error naming it."""
-        above = {"step_max_speedup": (self.max_speedup, 1.0), "step_quick_time": (self.quick_time, 0.0),
-                 "step_crouch_down": (self.crouch_down, 0.0), "step_crouch_up": (self.crouch_up, 0.0),
-                 "step_cross_quick_time": (self.cross_quick_time, 0.0)}  # key: (value, it must exceed)
-        at_least = {"step_level_gain": self.level_gain, "step_level_deadband": self.level_deadband,
-                    "step_reach": self.reach_gain, "step_reach_deadband": self.reach_deadband,
-                    "step_crouch": self.crouch, "step_gain_back": self.gain_back,
-                    "step_cross_quick_level": self.cross_quick_level, "step_cross_reach": self.cross_reach}  # >= 0
-        checks = [(key, value, low, ">") for key, (value, low) in above.items()]
-        checks += [(key, value, 0.0, ">=") for key, value in at_least.items()]
-        for key, value, low, relation in checks:
-            if value is None:
-                continue
-            finite = isinstance(value, (int, float)) and math.isfinite(value)
-            if not (finite and (value > low if relation == ">" else value >= low)):
-                raise GaitforgeError(f"step adjustment: {key} must be a finite number {relation} {low:g}, "
-                                     f"got {value!r}")  # fmt: skip
+        check_settings(self, KEYS, WHERE)
+        values = (self.release, self.min_time_left, self.replan_tolerance)  # not gait-file keys
+        if not all(is_number(v) and math.isfinite(v) for v in values):
+            raise GaitforgeError(f"{WHERE}: settings must be finite numbers, got {values}")
+        if not 0 < self.release <= 1 or self.min_time_left < 0:
+            raise GaitforgeError(f"{WHERE}: need 0 < release <= 1, min_time_left >= 0; got release {self.release}, "
+                                 f"min_time_left {self.min_time_left}")  # fmt: skip
 
     @classmethod
     def from_extra(cls, extra: dict) -> StepAdjustSettings:
-        """Settings from a gait file's ``extra`` (``step_threshold_x``/``_y``, ``step_gain``, ``step_horizon``,
-        ``step_axis_x``/``_y``, ``step_recover``), else the defaults."""
-        tx = float(extra.get("step_threshold_x", THRESHOLD[0]))
-        ty = float(extra.get("step_threshold_y", THRESHOLD[1]))
-        return cls(threshold=(tx, ty), gain=float(extra.get("step_gain", GAIN)),
-                   horizon=float(extra.get("step_horizon", HORIZON)),
-                   axes=(float(extra.get("step_axis_x", AXES[0])), float(extra.get("step_axis_y", AXES[1]))),
-                   recover=bool(extra.get("step_recover", 1)),
-                   level_gain=float(extra.get("step_level_gain", 1.0)),
-                   level_deadband=float(extra.get("step_level_deadband", LEVEL_DEADBAND)),
-                   quick_level=float(extra.get("step_quick_level", QUICK_LEVEL)),
-                   quick_time=float(extra.get("step_quick_time", QUICK_TIME)),
-                   max_speedup=float(extra.get("step_max_speedup", MAX_SPEEDUP)),
-                   reach_gain=float(extra.get("step_reach", 0.0)),
-                   reach_deadband=float(extra.get("step_reach_deadband", LEVEL_DEADBAND)),
-                   reach_pitch=bool(extra.get("step_reach_pitch", 1)),
-                   gain_back=_optional(extra, "step_gain_back"),
-                   crouch=float(extra.get("step_crouch", 0.0)),
-                   crouch_down=float(extra.get("step_crouch_down", CROUCH_DOWN)),
-                   crouch_up=float(extra.get("step_crouch_up", CROUCH_UP)),
-                   outward_only=bool(extra.get("step_outward_only", 0)),
-                   cross_quick_level=_optional(extra, "step_cross_quick_level"),
-                   cross_quick_time=_optional(extra, "step_cross_quick_time"),
-                   cross_reach=_optional(extra, "step_cross_reach"))
+        """Settings from a gait file's ``extra`` (the keys of :data:`KEYS`), else the defaults; a value of the
+        wrong type or range is an error naming the key and the value."""
+        return read_settings(cls, extra, KEYS, WHERE)
 
 
-def _optional(extra: dict, key: str) -> float | None:
-    return None if extra.get(key) is None else float(extra[key])
+WHERE = "step adjustment"
+#: The gait file's keys (``extra``) and the fields they set: each a finite number in its range, 0/1 for a switch.
+KEYS = (
+    Number("step_threshold_x", "threshold", 0.0, closed=False, index=0),
+    Number("step_threshold_y", "threshold", 0.0, closed=False, index=1),
+    Number("step_gain", "gain", 0.0),
+    Number("step_horizon", "horizon", infinite=True),  # inf: the full pendulum prediction
+    Number("step_axis_x", "axes", index=0),
+    Number("step_axis_y", "axes", index=1),
+    Choice("step_recover", "recover"),
+    Number("step_level_gain", "level_gain", 0.0),
+    Number("step_level_deadband", "level_deadband", 0.0),
+    Number("step_quick_level", "quick_level", infinite=True),  # inf: no quick step
+    Number("step_quick_time", "quick_time", 0.0, closed=False),
+    Number("step_max_speedup", "max_speedup", 1.0, closed=False),
+    Number("step_reach", "reach_gain", 0.0),
+    Number("step_reach_deadband", "reach_deadband", 0.0),
+    Choice("step_reach_pitch", "reach_pitch"),
+    Number("step_gain_back", "gain_back", 0.0),
+    Number("step_crouch", "crouch", 0.0),
+    Number("step_crouch_down", "crouch_down", 0.0, closed=False),
+    Number("step_crouch_up", "crouch_up", 0.0, closed=False),
+    Choice("step_outward_only", "outward_only"),
+    Number("step_cross_quick_level", "cross_quick_level", 0.0),
+    Number("step_cross_quick_time", "cross_quick_time", 0.0, closed=False),
+    Number("step_cross_reach", "cross_reach", 0.0),
+)
 
 
 class CaptureStepper:
