@@ -132,3 +132,39 @@ def test_with_overrides():
         LIMITS.with_overrides({"limit_max_speed": 1.0}, "gait file extra")
     with pytest.raises(GaitforgeError, match="max_vx"):
         LIMITS.with_overrides({"max_vx": -1.0}, "x")
+
+
+def test_the_xy_budget_is_off_by_default_and_a_norm_of_at_least_one():
+    assert LIMITS.xy_budget == 0.0
+    for good in (0, 1, 2.0, 3.5):
+        assert LIMITS.with_overrides({"limit_xy_budget": good}, "gait file extra").xy_budget == good
+    for bad in (0.5, 1e-9, 0.999):
+        with pytest.raises(GaitforgeError) as info:
+            LIMITS.with_overrides({"limit_xy_budget": bad}, "gait file extra")
+        message = str(info.value)
+        assert "xy_budget" in message and repr(bad) in message and ">= 1" in message and "\n" not in message
+    for bad in (-1.0, math.nan, math.inf, "2"):
+        with pytest.raises(GaitforgeError, match="xy_budget must be a non-negative number"):
+            LIMITS.with_overrides({"xy_budget": bad}, "x")
+
+
+def test_the_xy_budget_comes_from_the_gait_file_extra():
+    from gaitforge.engine import walk_limits  # noqa: PLC0415
+    from gaitforge.plan import default_params  # noqa: PLC0415
+    from gaitforge.robot import load_robot  # noqa: PLC0415
+
+    robot = load_robot("nao-simspark")
+    params = default_params(robot)
+    assert walk_limits(robot, params).xy_budget == 0.0
+    assert walk_limits(robot, params.replace(extra={**params.extra, "limit_xy_budget": 2})).xy_budget == 2
+
+
+def test_max_reverse_step_is_unset_by_default_and_positive_when_set():
+    assert LIMITS.max_reverse_step is None
+    assert LIMITS.with_overrides({"limit_max_reverse_step": 0.02}, "gait file extra").max_reverse_step == 0.02
+    for bad in (0, 0.0):
+        with pytest.raises(GaitforgeError, match="max_reverse_step must be None or a positive number, got 0"):
+            LIMITS.with_overrides({"limit_max_reverse_step": bad}, "gait file extra")
+    for bad in (-0.01, math.nan, "0.02"):
+        with pytest.raises(GaitforgeError, match="max_reverse_step must be a non-negative number"):
+            LIMITS.with_overrides({"max_reverse_step": bad}, "x")

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from gaitforge.engine import STOP, WalkCommand, WalkEngine, walk_limits
+from gaitforge.engine import STOP, WalkCommand, WalkEngine, WalkLimits, walk_limits
 from gaitforge.engine.footsteps import Footstep, FootstepPlanner, Pose2, sole_corners, wrap
 from gaitforge.engine.offline import run_open_loop
 from gaitforge.plan import default_params
@@ -303,3 +303,111 @@ def test_clip_is_numpy_s_clip_of_plain_floats_to_the_bit():
         assert type(got) is float
         same = got == want and math.copysign(1, got) == math.copysign(1, want)
         assert same or (math.isnan(got) and math.isnan(want)), (x, low, high, got, want)
+
+
+@pytest.fixture(scope="module")
+def omni():
+    """The planner's setting for nao-simspark-rcssserver3d-omni (s = 0.02 m slowing, d = 0.01 m speeding up)."""
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
+
+    robot = load_robot("nao-simspark")
+    params = resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=0.02)
+    limits = dataclasses.replace(walk_limits(robot, params), max_step_change_x=0.01, max_start_step=0.02)
+    assert limits.max_reverse_step is None  # the gait's own: a reversal at the speeding-up rate
+    return robot.leg_geometry().foot, params, limits
+
+
+def _advances(planner: FootstepPlanner, commands: list[WalkCommand]) -> list[tuple[float, float, float]]:
+    return [planner.next_step("RL"[k % 2], Pose2(0, 0, 0), Pose2(0, 0, 0), c).advance for k, c in enumerate(commands)]
+
+
+@pytest.mark.parametrize("reverse", [None, 0.02, 0.015])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_reversal_shrinks_to_zero_at_its_own_limit_and_speeds_up_beyond_it(omni, sign, reverse):
+    """Full forward to full backward (sign +1) or back: at most r = ``max_reverse_step`` a step toward zero,
+    d = 0.01 m beyond it, the crossing step's two parts within the step (|a|/r + |b|/d ≤ 1). With r = 0.02 m
+    12 steps forward to back (0.119 m at r, 0.060 m at d), 15 back to forward; unset (r = d), 18 each."""
+    foot, params, limits = omni
+    limits = dataclasses.replace(limits, max_reverse_step=reverse)
+    planner = FootstepPlanner(foot, 0.1, params.period / 2, limits, params.step_length)
+    forward, back = WalkCommand(limits.max_vx, 0.0, 0.0), WalkCommand(-limits.max_vx_back, 0.0, 0.0)
+    before, after = (forward, back) if sign > 0 else (back, forward)
+    _advances(planner, [before] * 40)
+    target = after.vx * params.period / 2
+    path = [planner.advance[0]] + [a[0] for a in _advances(planner, [after] * 40)]
+    d = limits.max_step_change_x
+    r = d if reverse is None else reverse
+    for a, b in zip(path, path[1:]):
+        if a * b > 0 and abs(b) < abs(a):  # toward zero
+            assert abs(a - b) <= r + 1e-12, (a, b)
+        elif a * b < 0:  # across it
+            assert abs(a) / r + abs(b) / d <= 1 + 1e-9, (a, b)
+        else:  # away from zero (or from zero)
+            assert abs(a - b) <= d + 1e-12, (a, b)
+    steps = next(k for k, x in enumerate(path) if x == pytest.approx(target, abs=1e-12))
+    expected = {None: (18, 18), 0.02: (12, 15), 0.015: (14, 16)}[reverse]
+    assert steps == expected[0 if sign > 0 else 1]
+    assert max(abs(a - b) for a, b in zip(path, path[1:]) if a * b > 0 and abs(b) < abs(a)) == pytest.approx(r)
+
+
+def test_ramp_with_equal_limits_is_one_clip_to_the_bit():
+    """Where slowing and speeding up are limited alike the reversal rule changes nothing (other gaits unchanged)."""
+    from gaitforge.engine.footsteps import clip, ramp  # noqa: PLC0415
+
+    values = [-0.13, -0.05, -0.02, -0.0149, -1e-6, 0.0, 3e-7, 0.011, 0.0201, 0.07, 0.12]
+    for a in values:
+        for t in values:
+            for step in (0.01, 0.02, 0.0406):
+                assert ramp(a, t, step, step) == clip(t, a - step, a + step), (a, t, step)
+    assert ramp(0.015, -0.05, 0.01, 0.02) == pytest.approx(-0.0025)  # zero after 3/4 of the step, then 1/4 of d
+    assert ramp(0.05, -0.05, 0.01, 0.02) == pytest.approx(0.03)
+    assert ramp(0.05, -0.05, 0.01, 0.02, reverse=0.01) == pytest.approx(0.04)  # its own limit toward zero
+    assert ramp(0.005, -0.05, 0.01, 0.02, reverse=0.01) == pytest.approx(-0.005)
+    assert ramp(-0.05, 0.0, 0.01, 0.02) == pytest.approx(-0.03) and ramp(0.0, -0.05, 0.01, 0.02) == -0.01
+
+
+def _fractions(limits: WalkLimits, half: float, advance) -> tuple[float, float]:
+    top_x = (limits.max_vx if advance[0] >= 0 else limits.max_vx_back) * half
+    return abs(advance[0]) / top_x, abs(advance[1]) / (limits.max_vy * half)
+
+
+@pytest.mark.parametrize("p", [1.0, 2.0, 3.0])
+def test_an_xy_budget_holds_every_step_and_keeps_a_steady_command_s_direction(omni, p):
+    foot, params, limits = omni
+    half = params.period / 2
+    budget = dataclasses.replace(limits, xy_budget=p)
+    corners = [WalkCommand(limits.max_vx, limits.max_vy, 0.0), WalkCommand(-limits.max_vx_back, -limits.max_vy, 0.0),
+               WalkCommand(limits.max_vx, 0.0, 0.0), WalkCommand(limits.max_vx, -limits.max_vy, 0.0)]  # fmt: skip
+    planner = FootstepPlanner(foot, 0.1, half, budget, params.step_length)
+    previous = (0.0, 0.0, 0.0)
+    for command in corners:
+        advances = _advances(planner, [command] * 40)
+        for a in advances:
+            fx, fy = _fractions(limits, half, a)
+            assert fx**p + fy**p <= 1 + 1e-9, (p, command, a)
+            assert abs(a[0] - previous[0]) <= limits.max_start_step + 1e-12  # the forward ramp is kept
+            previous = a
+        fx, fy = _fractions(limits, half, advances[-1])
+        if command.vy:  # a diagonal command at the full speed of both axes: on the budget's edge, at 45°
+            assert (fx, fy) == pytest.approx((2 ** (-1 / p),) * 2)
+        else:
+            assert (fx, fy) == pytest.approx((1.0, 0.0))
+    # Off (the default), the diagonal goes to both axes' full step.
+    planner = FootstepPlanner(foot, 0.1, half, limits, params.step_length)
+    assert _fractions(limits, half, _advances(planner, corners[:1] * 40)[-1]) == pytest.approx((1.0, 1.0))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)), min_size=1, max_size=30),
+       st.sampled_from([1.0, 2.0]))  # fmt: skip
+def test_an_xy_budget_holds_over_random_commands(omni, sequence, p):
+    foot, params, limits = omni
+    half = params.period / 2
+    budget = dataclasses.replace(limits, xy_budget=p)
+    planner = FootstepPlanner(foot, 0.1, half, budget, params.step_length)
+    top = (limits.max_vx, limits.max_vy, limits.max_vyaw)
+    commands = [WalkCommand(*(f * t for f, t in zip(fractions, top))) for fractions in sequence for _ in range(4)]
+    for a in _advances(planner, commands):
+        fx, fy = _fractions(limits, half, a)
+        assert fx**p + fy**p <= 1 + 1e-9, (p, a)

@@ -69,6 +69,16 @@ class WalkLimits:
     a walk's first step, and a step that slows down, may change the forward
     advance at once (m); None: the gait's own step, the thesis' start and stop
     (a fast gait falls less when it speeds up and slows down over a few steps).
+    ``max_reverse_step``: how far a forward advance that reverses (forward to backward or back) may
+    change toward zero in a step (m), beyond zero it speeds up at ``max_step_change_x``
+    (:func:`~gaitforge.engine.footsteps.ramp`); None: ``max_step_change_x`` all the way, as a speeding-up
+    step (the slowing limit there made rcssserver3d's random commands fall more: docs/rcss.md).
+
+    ``xy_budget``: the norm p of a budget shared by the forward and sideways advance,
+    ``fx^p + fy^p ≤ 1`` with f the fraction of each axis' top step (forward or back as the step goes):
+    0 (the default) leaves the axes independent; 1 is the linear budget ``fx + fy ≤ 1``; 2 the ellipse
+    ``fx² + fy² ≤ 1``, which leaves a step along one axis as it is and cuts a diagonal one by at most
+    1/√2 (the linear one by 1/2), with no corner where the cut jumps. Any p ≥ 1 (a convex budget).
     """
 
     max_vx: float
@@ -80,14 +90,22 @@ class WalkLimits:
     max_step_change_yaw: float
     min_foot_gap: float = 0.01
     max_start_step: float | None = None
+    max_reverse_step: float | None = None
+    xy_budget: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None and f.name == "max_start_step":
+            if value is None and f.name in ("max_start_step", "max_reverse_step"):
                 continue
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise GaitforgeError(f"walk limit {f.name} must be a non-negative number, got {value!r}")
+        if self.max_reverse_step == 0:  # a reversal would stop at zero for good
+            raise GaitforgeError("walk limit max_reverse_step must be None or a positive number, got 0")
+        # p < 1 is no norm: the budget is not convex and cuts a diagonal step more than p = 1 does
+        if 0 < self.xy_budget < 1:
+            raise GaitforgeError(f"walk limit xy_budget must be 0 (off) or a norm p >= 1 (1: fx + fy <= 1, "
+                                 f"2: fx^2 + fy^2 <= 1), got {self.xy_budget!r}")  # fmt: skip
 
     @classmethod
     def for_gait(cls, step_length: float, period: float, hip_width: float) -> WalkLimits:

@@ -16,11 +16,20 @@ The landing position is rotated about the point between the feet, so a
 turn in place pivots about the hip. Limits (:class:`~gaitforge.engine.command.WalkLimits`):
 the advance changes by at most ``max_step_change_*`` per step (a walk's first step, and a forward
 advance that slows, change by up to ``max_start_step``, by default the gait's own step Ds at once as
-the thesis' start and stop do, so a switch to turning is quick), a step at
-the fraction f of the top forward speed turns at most (1 − f/2) of the turn
-limit, a step's sideways and turning fractions add up to at most 1, and the
-landing sole keeps ``min_foot_gap`` from the support sole (checked on the
-two sole rectangles, the landing moved outwards until it holds).
+the thesis' start and stop do, so a switch to turning is quick). A forward advance that reverses
+(forward to backward or back) changes by ``max_step_change_x`` a step all the way, as a step that speeds
+up, unless ``max_reverse_step`` = r is set: then it shrinks by r a step until zero and speeds up by
+d = ``max_step_change_x`` beyond it, a step from ``a`` toward a target of the other sign going to
+``a − sign(a)·r`` while ``|a| ≥ r``, else to zero and on by ``d·(1 − |a|/r)`` (the rest of the step at
+the other rate), so no step changes by more than ``max(r, d)``; full forward to full backward on
+nao-simspark-rcssserver3d-omni with r = 0.02 m (its slowing limit), d = 0.01 m takes 12 steps instead of
+18, but fell more under rcssserver3d's random commands (docs/rcss.md), so no gait sets it.
+A step at the fraction f of the top forward speed turns at most (1 − f/2) of the turn limit, a step's
+sideways and turning fractions add up to at most 1, and with ``xy_budget`` = p > 0 its forward and
+sideways fractions too (``fx^p + fy^p ≤ 1``: the command scaled into the budget along its own direction,
+then, while the forward advance is still ramping, the side step cut to what is left). The landing sole
+keeps ``min_foot_gap`` from the support sole (checked on the two sole rectangles, the landing moved
+outwards until it holds).
 """
 
 from __future__ import annotations
@@ -67,6 +76,31 @@ def clip(value: float, low: float, high: float) -> float:
         return float(np.clip(value, low, high))
     value = value if value > low else low
     return float(value if value < high else high)
+
+
+def ramp(current: float, target: float, speed_up: float, slow_down: float, reverse: float | None = None) -> float:
+    """One step of the forward advance from ``current`` toward ``target``: by at most ``slow_down`` (m) while
+    it shrinks, by at most ``speed_up`` while it grows. A reversal shrinks to zero by at most ``reverse`` (by
+    default ``slow_down``) a step; a step that gets there with the fraction 1 − |current|/reverse of it left
+    goes on by that fraction of ``speed_up``."""
+    if current * target >= 0.0:  # one side of zero (or at it)
+        step = slow_down if abs(target) < abs(current) else speed_up
+        return clip(target, current - step, current + step)
+    reverse = slow_down if reverse is None else reverse
+    if abs(current) >= reverse:
+        return current - math.copysign(reverse, current)
+    # equal limits: the same as one clip by them, to the bit (r − |a| is exact as −(|a| − r))
+    beyond = reverse - abs(current) if speed_up == reverse else speed_up * (1.0 - abs(current) / reverse)
+    return math.copysign(min(abs(target), beyond), target)
+
+
+def norm_p(a: float, b: float, p: float) -> float:
+    """``(a^p + b^p)^(1/p)`` of two non-negative numbers (p = 1, 2 without the powers)."""
+    if p == 1.0:
+        return a + b
+    if p == 2.0:
+        return math.hypot(a, b)
+    return (a**p + b**p) ** (1.0 / p)
 
 
 def wrap(angle: float) -> float:
@@ -153,25 +187,42 @@ class FootstepPlanner:
         lim = self.limits
         target = (command.vx * self.half_period * scale, command.vy * self.half_period * scale,
                   command.vyaw * self.half_period * scale)  # fmt: skip
-        steps = (lim.max_step_change_x, lim.max_step_change_y, lim.max_step_change_yaw)
-        slowing = abs(target[0]) < abs(self.advance[0]) and target[0] * self.advance[0] >= 0
-        if first or slowing:  # the thesis' start (and stop): from standing to the gait's own step at once
-            start = self.start_step if lim.max_start_step is None else lim.max_start_step
-            steps = (max(steps[0], start), steps[1], steps[2])
-        ax, ay, ayaw = (clip(t, a - d, a + d) for t, a, d in zip(target, self.advance, steps))
+        if lim.xy_budget:
+            target = self._into_xy_budget(target)
+        start = self.start_step if lim.max_start_step is None else lim.max_start_step
+        slow = max(lim.max_step_change_x, start)  # the thesis' start (and stop): from standing to its step at once
+        reverse = lim.max_step_change_x if lim.max_reverse_step is None else lim.max_reverse_step
+        fast = slow if first else lim.max_step_change_x
+        ax = ramp(self.advance[0], target[0], fast, slow, slow if first else reverse)
+        ay = clip(target[1], self.advance[1] - lim.max_step_change_y, self.advance[1] + lim.max_step_change_y)
+        ayaw = clip(target[2], self.advance[2] - lim.max_step_change_yaw, self.advance[2] + lim.max_step_change_yaw)
         # Turning while walking fast: the turn per step may use 1 − ½·(forward fraction) of its limit, since a
         # full-speed step that also turns at the full rate needs more ankle roll than the Nao has.
         top_x = (lim.max_vx if ax >= 0 else lim.max_vx_back) * self.half_period
         fx = min(1.0, abs(ax) / top_x) if top_x > 0 else 0.0
+        top_y = lim.max_vy * self.half_period
+        if lim.xy_budget and top_y > 0:  # the forward advance ramps at its own rate: the side step takes what is left
+            room = top_y * (1.0 - fx**lim.xy_budget) ** (1.0 / lim.xy_budget)
+            ay = clip(ay, -room, room)
         top_yaw = (1.0 - 0.5 * fx) * lim.max_vyaw * self.half_period
         ayaw = clip(ayaw, -top_yaw, top_yaw)
         # A side step and a turn share the hip's roll: their fractions of the limits add up to at most 1.
-        top_y = lim.max_vy * self.half_period
         fy = abs(ay) / top_y if top_y > 0 else 0.0
         fyaw = abs(ayaw) / (lim.max_vyaw * self.half_period) if lim.max_vyaw > 0 else 0.0
         if fy + fyaw > 1.0:
             ay, ayaw = ay / (fy + fyaw), ayaw / (fy + fyaw)
         return ax, ay, ayaw
+
+    def _into_xy_budget(self, target: tuple[float, float, float]) -> tuple[float, float, float]:
+        """The target's forward and sideways advance scaled by one factor (its direction kept) into
+        ``fx^p + fy^p ≤ 1`` (p = ``xy_budget``, f each axis' fraction of its top step)."""
+        lim = self.limits
+        top_x = (lim.max_vx if target[0] >= 0 else lim.max_vx_back) * self.half_period
+        top_y = lim.max_vy * self.half_period
+        if top_x <= 0 or top_y <= 0:
+            return target
+        size = norm_p(abs(target[0]) / top_x, abs(target[1]) / top_y, lim.xy_budget)
+        return target if size <= 1.0 else (target[0] / size, target[1] / size, target[2])
 
     def preview_advance(self, command: WalkCommand, first: bool = False) -> tuple[float, float, float]:
         """The advance :meth:`next_step` would give the next step for ``command`` (within the limits, from the
