@@ -259,6 +259,45 @@ def test_heading_correction_sign(nao):
     assert Stabiliser(nao, BalanceGains(), heading_gain=0.0).turn_correction(1.0) == 0.0
 
 
+def test_heading_integral_sums_the_error_within_its_anti_windup_bound(nao):
+    """I ← clip(I + e·interval, ±limit/k_i); the rate k_p·e + k_i·I; a reset forgets I; k_i 0 leaves P alone."""
+    stab = Stabiliser(nao, BalanceGains(), heading_gain=1.0, heading_ki=2.0)
+    stab.observe(Sensors(orientation=quat_axis_angle((0, 0, 1), 0.0)), 0.02)
+    stab.observe(Sensors(orientation=quat_axis_angle((0, 0, 1), -0.1)), 0.02)  # 0.1 rad right of the reference
+    assert stab.turn_correction(0.0, 0.25, 1.0) == pytest.approx(0.1 + 2.0 * 0.025)
+    assert stab.turn_correction(0.0, 0.25, 1.0) == pytest.approx(0.1 + 2.0 * 0.05)
+    for _ in range(100):
+        stab.turn_correction(0.0, 0.25, 0.3)
+    assert stab.heading_integral == pytest.approx(0.15)  # 0.3 / k_i, not 100 × 0.025
+    assert stab.turn_correction(-0.1, 0.25, 0.3) == pytest.approx(0.3)  # e = 0 now: the integral's term alone
+    stab.reset_heading_integral()
+    assert stab.turn_correction(-0.1, 0.25, 0.3) == pytest.approx(0.0)
+    plain = Stabiliser(nao, BalanceGains(), heading_gain=1.0)
+    plain.observe(Sensors(orientation=quat_axis_angle((0, 0, 1), 0.0)), 0.02)
+    plain.observe(Sensors(orientation=quat_axis_angle((0, 0, 1), -0.1)), 0.02)
+    assert [plain.turn_correction(0.0, 0.25, 1.0) for _ in range(3)] == [pytest.approx(0.1)] * 3
+    assert plain.heading_integral == 0.0
+    for bad in (-1.0, math.nan):
+        with pytest.raises(GaitforgeError, match=rf"heading_ki must be a finite gain >= 0 .*, got {bad}"):
+            Stabiliser(nao, BalanceGains(), heading_ki=bad)
+
+
+def test_the_integral_removes_the_steady_error_of_a_steady_yaw_slip(nao):
+    """A body that turns d rad/s by itself (a slipping foot), corrected once a step of T/2: P alone settles at
+    e = d/k_p, P + I at e = 0 (the docstring's claim, in the loop the engine closes)."""
+    d, half = 0.05, 0.25
+
+    def settle(ki: float) -> float:
+        stab, heading = Stabiliser(nao, BalanceGains(), heading_gain=1.0, heading_ki=ki), 0.0
+        for _ in range(400):
+            stab.observe(Sensors(orientation=quat_axis_angle((0, 0, 1), heading)), 0.02)
+            heading += (d + stab.turn_correction(0.0, half, 0.6)) * half
+        return heading
+
+    assert settle(0.0) == pytest.approx(d / 1.0, rel=1e-6)
+    assert abs(settle(0.5)) < 1e-6
+
+
 def test_heading_wraps_through_pi(nao):
     stab = Stabiliser(nao, BalanceGains())
     stab.observe(Sensors(orientation=quat_axis_angle((0, 0, 1), 3.1)), 0.02)

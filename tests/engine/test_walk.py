@@ -213,6 +213,32 @@ def test_the_heading_cap_bounds_the_feedback_turn(nao, params):
         WalkEngine(nao, params.replace(extra={"heading_cap": 2.0}))
 
 
+def test_the_heading_integral_grows_the_feedback_turn_within_the_cap_and_resets_on_a_turn(nao, params):
+    """A heading held 0.05 rad left: P alone turns the same each step; with extra.heading_ki the turns grow
+    step by step (the integral) up to the cap; a commanded turn forgets the integral; a bad k_i is named."""
+
+    def turns(gait, commands):
+        engine = WalkEngine(nao, gait)
+        for k, command in enumerate(commands):
+            engine.step(DT, command, Sensors(orientation=_yaw_quat(0.0 if k == 0 else 0.05)))
+        return engine, [step.advance[2] - step.planned[2] for _, step in engine.step_log[1:]]
+
+    straight = [WalkCommand(0.1, 0.0, 0.0)] * 400
+    _, plain = turns(params, straight)
+    assert plain == pytest.approx([plain[0]] * len(plain)) and plain[0] < 0
+    gait = params.replace(extra={**params.extra, "heading_ki": 0.5})
+    engine, pi = turns(gait, straight)
+    top = min(engine.limits.max_vyaw, engine.gait_turn_rate) / 3  # rad/s
+    assert pi[0] == pytest.approx(plain[0] - 0.5 * 0.05 * engine.half_period**2)
+    assert all(b < a for a, b in zip(pi[:3], pi[1:4])) and pi[-1] == pytest.approx(-top * engine.half_period)
+    assert engine.stabiliser.heading_integral == pytest.approx(-top / 0.5)  # the anti-windup bound
+    engine, _ = turns(gait, straight + [WalkCommand(0.1, 0.0, 0.3)] * 50)
+    assert engine.stabiliser.heading_integral == 0.0
+    for bad in (-0.5, math.inf):
+        with pytest.raises(GaitforgeError, match=rf"extra.heading_ki must be a finite gain >= 0 .*, got {bad}"):
+            WalkEngine(nao, params.replace(extra={"heading_ki": bad}))
+
+
 def test_the_control_period_may_change(nao, params):
     engine = WalkEngine(nao, params)
     for _ in range(50):

@@ -28,7 +28,8 @@ code stabilises the walk in MuJoCo and in both RoboCup servers:
 * **Heading**: the torso's yaw ψ (from the orientation, else the
   integrated gyro z) against the yaw the commands asked for, ψ_ref = ∫ vyaw
   dt; the engine adds ``k_heading·(ψ_ref − ψ)`` to the commanded turn rate,
-  so a straight command walks straight.
+  so a straight command walks straight; with ``heading_ki`` (default 0, off)
+  also an integral of that error (:meth:`Stabiliser.turn_correction`).
 
 Gains default to 0 (open loop, exactly as planned). :data:`DEFAULT_GAINS`
 (``--closed-loop``) were tuned on ``nao`` (docs/experiment.md).
@@ -130,9 +131,12 @@ class Stabiliser:
     """Attitude and heading estimates from :class:`Sensors`, and the feedback they give."""
 
     def __init__(self, robot: Robot, gains: BalanceGains, *, heading_gain: float = HEADING_GAIN,
-                 max_correction: float = MAX_CORRECTION) -> None:  # fmt: skip
+                 max_correction: float = MAX_CORRECTION, heading_ki: float = 0.0) -> None:  # fmt: skip
         self.gains = gains
         self.heading_gain = float(heading_gain)
+        self.heading_ki = float(heading_ki)
+        if not (math.isfinite(self.heading_ki) and self.heading_ki >= 0.0):
+            raise GaitforgeError(f"heading_ki must be a finite gain >= 0 ((rad/s) per rad·s), got {heading_ki!r}")
         self.max_correction = float(max_correction)
         names = robot.leg_joint_names
         joints = feedback_joints(robot)
@@ -160,6 +164,7 @@ class Stabiliser:
         self.yaw: float | None = None
         self._yaw0: float | None = None
         self._up: np.ndarray | None = None
+        self.heading_integral = 0.0  # rad·s: Σ e·interval of turn_correction, held within its anti-windup bound
         self.pitch_log: list[float] = []
         self.roll_log: list[float] = []
 
@@ -217,12 +222,31 @@ class Stabiliser:
             return 0.0
         return math.atan2(math.sin(self.yaw - self._yaw0), math.cos(self.yaw - self._yaw0))
 
-    def turn_correction(self, reference: float) -> float:
-        """The turn rate (rad/s) to add to the command: ``k_heading`` × (reference − heading)."""
-        if self.heading_gain == 0.0 or self.yaw is None:
+    def turn_correction(self, reference: float, interval: float = 0.0, limit: float = math.inf) -> float:
+        """The turn rate (rad/s) to add to the command: k_p·e, e = wrap(reference − heading), k_p =
+        ``heading_gain``; with ``heading_ki`` k_i > 0 it is k_p·e + k_i·I, the integral updated first,
+
+            I ← clip(I + e·interval, −limit/k_i, limit/k_i)        (rad·s; ``interval``: the time e acts for)
+
+        The bound is the anti-windup: the integral alone never asks more than ``limit`` rad/s (the engine
+        passes its cap on the feedback's turn), so after a long saturation it unwinds within a few calls.
+        Why an integral: against a steady yaw disturbance d (rad/s, e.g. a foot that slips one way
+        every step) a P-only loop settles at e = d/k_p; with k_i the steady error is 0 and I → d/k_i.
+        :meth:`reset_heading_integral` forgets I (the engine does when a commanded turn starts a new reference)."""
+        if (self.heading_gain == 0.0 and self.heading_ki == 0.0) or self.yaw is None:
             return 0.0
         error = reference - self.heading
-        return self.heading_gain * math.atan2(math.sin(error), math.cos(error))
+        error = math.atan2(math.sin(error), math.cos(error))
+        if self.heading_ki == 0.0:
+            return self.heading_gain * error
+        bound = limit / self.heading_ki
+        integral = self.heading_integral + error * interval
+        self.heading_integral = bound if integral > bound else (-bound if integral < -bound else integral)
+        return self.heading_gain * error + self.heading_ki * self.heading_integral
+
+    def reset_heading_integral(self) -> None:
+        """Forget the heading error's integral (a new heading to hold: a walk's start, a commanded turn)."""
+        self.heading_integral = 0.0
 
     def corrections(self, sensors: Sensors, planned_load: tuple[float, float]) -> np.ndarray:
         """Offsets (n_leg_joints,) to add to the leg targets: the attitude PD on the stance legs."""

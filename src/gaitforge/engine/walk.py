@@ -116,7 +116,10 @@ class WalkEngine(CaptureStepping):
         gains = gains if gains is not None else params.feedback
         extra_heading = params.extra.get("heading_kp")
         heading = heading_gain if heading_gain is not None else (1.0 if extra_heading is None else float(extra_heading))
-        self.stabiliser = Stabiliser(robot, gains, heading_gain=heading)
+        ki = float(params.extra.get("heading_ki", 0.0))
+        if not (math.isfinite(ki) and ki >= 0.0):
+            raise GaitforgeError(f"extra.heading_ki must be a finite gain >= 0 ((rad/s) per rad·s), got {ki!r}")
+        self.stabiliser = Stabiliser(robot, gains, heading_gain=heading, heading_ki=ki)
         cap = float(params.extra.get("heading_cap", HEADING_CAP))
         if not (math.isfinite(cap) and 0.0 <= cap <= 1.0):
             raise GaitforgeError(f"extra.heading_cap must be a share of the gait's turn rate in [0, 1], got {cap!r}")
@@ -250,16 +253,22 @@ class WalkEngine(CaptureStepping):
         side-stepping there, ``-faster.json`` turns 0.28 rad/s by itself, past a third of its rate).
 
         It holds a heading: while the command turns (|vyaw| above a tenth of that rate) there is none
-        to hold, the reference follows the measured heading, and it is held from where the turn ends."""
+        to hold, the reference follows the measured heading, and it is held from where the turn ends.
+
+        With ``extra["heading_ki"]`` k_i > 0 (default 0: P only) the rate is k_p·e + k_i·I, I the error's
+        integral over the steps (each step's e times its T/2), bounded so that k_i·|I| stays within the cap,
+        and forgotten where a walk starts or a commanded turn moves the reference
+        (:meth:`~gaitforge.engine.stabiliser.Stabiliser.turn_correction`)."""
         if self.command.stop:
             return 0.0
         if abs(self.command.vyaw) > 0.1 * self.gait_turn_rate:
             self._reference = (self.time, self.stabiliser.heading, 0.0)
+            self.stabiliser.reset_heading_integral()
             return 0.0
-        rate = self.stabiliser.turn_correction(self._heading_reference())
         rate_limit = min(self.limits.max_vyaw, self.gait_turn_rate)
         # the default's division by 3 as it always was (a product with 1/3 may differ in the last bit)
         top = rate_limit / 3 if self.heading_cap == HEADING_CAP else rate_limit * self.heading_cap
+        rate = self.stabiliser.turn_correction(self._heading_reference(), self.half_period, top)
         return clip(rate, -top, top) * self.half_period  # np.clip's value, without its ≈ 5 µs a scalar
 
     def _boundary(self) -> None:
@@ -285,6 +294,7 @@ class WalkEngine(CaptureStepping):
         self.next_foot = "L" if (c.vy > 0 or (c.vy == 0 and c.vyaw > 0)) else "R"
         self.walking = True
         self._reference = (self.time, self.stabiliser.heading, 0.0)
+        self.stabiliser.reset_heading_integral()
         self._plan_next(self.time, first=True)
 
     def _plan_next(self, t0: float, first: bool = False) -> None:
