@@ -1,17 +1,33 @@
 """The typed reader of a gait file's ``extra`` (engine/extra_keys.py): numbers, ranges, switches, choices, the
 dataclass built from a table of specs, a directly built one checked the same way, and unknown keys; every error
-names the stage, the key and the value."""
+names the stage, the key and the value. The registry of every key (plan/params.py's ``EXTRA_KEYS``) against
+the readers' own declarations, the shipped gait files, and a misspelt key rejected where the file loads."""
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gaitforge.engine import hip_strategy, recovery, step_adjust
+from gaitforge.cli import main
+from gaitforge.engine import (
+    cadence,
+    capture_stepping,
+    hip_strategy,
+    modes,
+    navigate,
+    pattern,
+    recovery,
+    step_adjust,
+    stopping,
+    walk,
+)
+from gaitforge.engine.command import WalkLimits
 from gaitforge.engine.extra_keys import (
     Choice,
     Number,
@@ -21,7 +37,11 @@ from gaitforge.engine.extra_keys import (
     read_settings,
     reject_unknown,
 )
-from gaitforge.errors import GaitforgeError, UnknownChoiceError
+from gaitforge.errors import GaitforgeError, GaitParamsError, UnknownChoiceError
+from gaitforge.plan.params import EXTRA_CHOICES, EXTRA_KEYS, known_extra_key, load_gait, params_from_dict
+
+SRC = Path(__file__).resolve().parents[2] / "src" / "gaitforge"
+GAITS = SRC / "gaits"
 
 SPECS = (
     Choice("toy_on", "on"),
@@ -141,3 +161,86 @@ def test_each_stage_table_names_its_fields_once_and_its_defaults_pass(module):
     targets = [(spec.field, getattr(spec, "index", None)) for spec in module.KEYS]
     assert len(targets) == len(set(targets))  # no two keys set the same field
     assert settings.from_extra({}) == settings()  # the defaults are the dataclass's, and in range
+
+
+def test_value_is_the_checked_key_or_the_default_where_it_is_absent():
+    spec = Number("toy_cap", "cap", 0.0, high=1.0, what="a share")
+    assert spec.value({"toy_cap": 1}, "toy") == 1.0 and spec.value({}, "toy", 0.25) == 0.25
+    with pytest.raises(GaitforgeError, match=re.escape("toy: toy_cap must be a share, a finite number >= 0 and <= 1, "
+                                                       "got 2.0")):  # fmt: skip
+        spec.value({"toy_cap": 2.0}, "toy")
+    switch = Choice("toy_on", "on")
+    assert switch.value({"toy_on": 1.0}, "toy") is True and switch.value({}, "toy", False) is False
+
+
+# -- the registry of every key (plan/params.py's EXTRA_KEYS) against the readers' own declarations -------------
+
+
+def _keys(specs) -> set[str]:
+    return {spec.key for spec in specs}
+
+
+def _declared() -> dict[str, set[str]]:
+    """Each reader's keys as it declares them itself."""
+    return {
+        "engine.walk": _keys(walk.KEYS) | set(EXTRA_CHOICES),  # the pattern by name: walk.pattern_choice
+        "engine.cadence": _keys(cadence.KEYS),
+        "engine.stopping": _keys(stopping.KEYS),
+        "engine.pattern": _keys(pattern.KEYS),
+        "engine.navigate": set(navigate.GAIT_SETTINGS),
+        "engine.command": {f"limit_{f.name}" for f in dataclasses.fields(WalkLimits)},  # limits.py, with_overrides
+        "engine.modes": {f"{mode}.{name}" for mode in modes.MODES for name in modes.MODE_PARAMETERS},
+        "engine.step_adjust": _keys(step_adjust.KEYS),
+        "engine.recovery": _keys(recovery.KEYS),
+        "engine.hip_strategy": _keys(hip_strategy.KEYS),
+    }
+
+
+def test_the_registry_is_every_reader_s_own_declaration_and_no_more():
+    assert {module: set(keys) for module, keys in EXTRA_KEYS.items()} == _declared()
+    every = [key for keys in EXTRA_KEYS.values() for key in keys]
+    assert len(every) == len(set(every))  # no key read by two stages under one name
+    assert set(capture_stepping.OTHER_STEP_KEYS) <= set(EXTRA_KEYS["engine.walk"])
+
+
+def test_every_key_the_source_reads_from_a_gait_s_extra_is_registered():
+    """A read ``params.extra.get("x")``, ``p.extra["x"]``, ``"x" in extra`` (or a docstring's ``extra["x"]``)
+    of a key missing from the registry would be rejected by the loader: every one in the package is known."""
+    patterns = (r'\.extra(?:\.get\(|\[)\s*"([\w.]+)"', r'``extra\["([\w.]+)"\]',
+                r'"([\w.]+)"\s+(?:not\s+)?in\s+extra\b')
+    found = {}
+    for path in SRC.rglob("*.py"):
+        for pattern_ in patterns:
+            for match in re.finditer(pattern_, path.read_text()):
+                found.setdefault(match.group(1), path.relative_to(SRC).as_posix())
+    assert len(found) >= 10  # the scan sees the reads (slow_period, stop_ramp, lift_slow, the docstrings…)
+    assert {key: where for key, where in found.items() if not known_extra_key(key)} == {}
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in GAITS.glob("*.json")))
+def test_every_shipped_gait_file_names_only_known_keys_and_loads(name):
+    _, params = load_gait(GAITS / name)
+    assert all(known_extra_key(key) for key in params.get("extra", {}))
+    assert params_from_dict(params, name).extra.keys() == params.get("extra", {}).keys()
+
+
+def test_a_misspelt_key_in_a_gait_file_is_an_error_naming_it_the_file_and_the_closest_keys(tmp_path):
+    path = tmp_path / "typo.json"
+    _, params = load_gait(GAITS / "K1-omni.json")
+    path.write_text(json.dumps({"format": "gaitforge.gait", "version": 1, "robot": "K1",
+                                "params": {**params, "extra": {**params["extra"], "heading_kpp": 2.0}}}))  # fmt: skip
+    with pytest.raises(GaitParamsError) as caught:
+        load_gait(path)
+    message = str(caught.value)
+    assert "\n" not in message and "'heading_kpp'" in message and str(path) in message
+    assert "did you mean 'heading_kp'" in message
+
+
+def test_the_cli_prints_a_misspelt_key_as_one_line_not_a_traceback(tmp_path, capsys):
+    path = tmp_path / "typo.json"
+    path.write_text(json.dumps({"format": "gaitforge.gait", "version": 1, "params": {"extra": {"slow_periodd": 1.5}}}))
+    assert main(["plan", "--robot", "nao", "--params", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("gaitforge plan: error: gait file ") and "'slow_periodd'" in err and "'slow_period'" in err
+    assert not (tmp_path / "out").exists()

@@ -50,7 +50,7 @@ def test_the_engine_scales_its_stop_only_where_the_gait_file_says_so():
     plain = WalkEngine(robot, base.replace(extra={"stop_ramp": 2.0}))
     scaled = WalkEngine(robot, base.replace(extra={"stop_ramp": 2.0, "stop_scaled": 1}))
     assert plain.stop_ramp.scale_by is None and scaled.stop_ramp.scale_by is scaled.limits
-    with pytest.raises(Exception, match="extra.stop_scaled must be 0 or 1, got 0.5"):
+    with pytest.raises(Exception, match="extra: stop_scaled must be one of 0, 1, got 0.5"):
         WalkEngine(robot, base.replace(extra={"stop_ramp": 2.0, "stop_scaled": 0.5}))
 
 

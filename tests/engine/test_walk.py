@@ -208,7 +208,7 @@ def test_the_heading_cap_bounds_the_feedback_turn(nao, params):
         turns[cap] = (max(-step.advance[2] for _, step in engine.step_log), top)
     assert turns[None][0] == pytest.approx(turns[None][1] / 3)
     assert turns[1.0][0] == pytest.approx(turns[1.0][1]) and turns[1.0][0] > 2.5 * turns[None][0]
-    message = r"extra.heading_cap must be a share of the gait's turn rate in \[0, 1\], got 2.0"
+    message = r"extra: heading_cap must be a share of the gait's turn rate, a finite number >= 0 and <= 1, got 2.0"
     with pytest.raises(GaitforgeError, match=message):
         WalkEngine(nao, params.replace(extra={"heading_cap": 2.0}))
 
@@ -235,7 +235,7 @@ def test_the_heading_integral_grows_the_feedback_turn_within_the_cap_and_resets_
     engine, _ = turns(gait, straight + [WalkCommand(0.1, 0.0, 0.3)] * 50)
     assert engine.stabiliser.heading_integral == 0.0
     for bad in (-0.5, math.inf):
-        with pytest.raises(GaitforgeError, match=rf"extra.heading_ki must be a finite gain >= 0 .*, got {bad}"):
+        with pytest.raises(GaitforgeError, match=rf"extra: heading_ki must be a gain .*, a finite number >= 0, got {bad}"):
             WalkEngine(nao, params.replace(extra={"heading_ki": bad}))
 
 

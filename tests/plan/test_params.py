@@ -2,12 +2,13 @@
 
 import json
 import math
+import re
 
 import pytest
 
 from gaitforge.errors import GaitParamsError
 from gaitforge.plan import default_params, load_gait, resolve_params, save_gait
-from gaitforge.plan.params import params_from_dict
+from gaitforge.plan.params import check_extra_keys, known_extra_key, params_from_dict
 from gaitforge.robot import load_robot, preset_names
 
 
@@ -100,3 +101,28 @@ def test_a_choice_in_extra_is_read_and_written_by_its_name(tmp_path):
         params_from_dict({"extra": {"pattern": "zmp"}})
     with pytest.raises(GaitParamsError, match="expected a finite number, got 'fast'"):
         params_from_dict({"extra": {"heading_kp": "fast"}})
+
+
+@pytest.mark.parametrize(("key", "close"), [
+    ("heading_kpp", "'heading_kp'"), ("slow_periodd", "'slow_period'"), ("limit_max_vz", "'limit_max_vy'"),
+    ("back.perod", "'back.period'"), ("step_gian", "'step_gain'"), ("hip_strategy_onyl", "'hip_strategy_only'"),
+])  # fmt: skip
+def test_a_misspelt_extra_key_is_an_error_naming_it_and_the_closest_known_keys(tmp_path, key, close):
+    with pytest.raises(GaitParamsError, match=rf"^params\.extra: unknown extra key '{re.escape(key)}', which nothing "
+                                              rf"reads: did you mean {re.escape(close)}"):  # fmt: skip
+        params_from_dict({"extra": {"heading_kp": 1.0, key: 1.0}})
+    path = tmp_path / "typo.json"
+    path.write_text(json.dumps({"format": "gaitforge.gait", "version": 1, "params": {"extra": {key: 1.0}}}))
+    with pytest.raises(GaitParamsError, match=rf"^gait file '{re.escape(str(path))}': params\.extra: .*'{key}'"):
+        resolve_params(load_robot("nao"), path)
+
+
+def test_a_key_nothing_is_close_to_says_so_and_known_keys_pass():
+    with pytest.raises(GaitParamsError, match="unknown extra key 'zzz', which nothing reads: no known key is close"):
+        params_from_dict({"extra": {"zzz": 1.0}})
+    known = {"heading_kp": 1.0, "limit_max_vx": 0.1, "side.period": 0.5, "nav_max_speed": 0.2, "step_gain": 0.5,
+             "hip_strategy": 1, "fb_hip_roll_kp": 0.3}  # the last an old gait file's gain, the feedback's
+    assert all(known_extra_key(key) for key in known) and not known_extra_key("heading")
+    params = params_from_dict({"extra": known})
+    assert set(params.extra) == set(known) - {"fb_hip_roll_kp"} and params.feedback.hip_roll_kp == 0.3
+    check_extra_keys({}, "nothing")

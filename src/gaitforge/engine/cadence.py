@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from gaitforge.engine.extra_keys import Number
 from gaitforge.errors import GaitParamsError
 from gaitforge.plan.params import GaitParams
 
@@ -33,6 +34,8 @@ from gaitforge.plan.params import GaitParams
 QUANTUM = 0.002
 #: The longest slow period, as a multiple of the gait's own.
 MAX_SLOW_RATIO = 4.0
+#: The gait file's key (``extra``), a number; its range is the gait's period's (:meth:`Cadence.from_params`).
+KEYS = (Number("slow_period", "slow_period"),)
 
 
 @dataclass(frozen=True)
@@ -45,10 +48,9 @@ class Cadence:
     @classmethod
     def from_params(cls, params: GaitParams) -> Cadence | None:
         """The gait's cadence, or None where its file names no ``slow_period`` (one period, the thesis')."""
-        slow = params.extra.get("slow_period")
+        slow = KEYS[0].read(params.extra, "cadence: extra")
         if slow is None:
             return None
-        slow = float(slow)
         period = params.period
         if not math.isfinite(slow) or not period <= slow <= MAX_SLOW_RATIO * period:
             raise GaitParamsError(

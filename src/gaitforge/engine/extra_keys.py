@@ -13,8 +13,16 @@ naming the key, the field it sets and the values it may take:
 default), :func:`check_settings` checks every :class:`Number` field of one however it was built (its
 ``__post_init__``, so a directly built one is held to the same ranges), and :func:`reject_unknown` names a key
 under a stage's prefix that no stage reads (a typo would otherwise leave the setting at its default, silently).
+A stage that reads a key or two itself takes each with its spec's ``value`` (checked; absent: the default).
 Every error is a :class:`~gaitforge.errors.GaitforgeError` of one line that names the stage, the key and the
 value.
+
+Which keys exist at all is one table, :data:`~gaitforge.plan.params.EXTRA_KEYS`, where the gait file is loaded
+(:func:`~gaitforge.plan.params.check_extra_keys`: a key nothing reads is an error naming the file and the
+closest known keys). It lives in ``plan``, below the engine and the searches that read the keys, so that the
+loader needs no import from above its layer; tests/engine/test_extra_keys.py holds each of its entries equal
+to the reader's own declaration (the spec tables ``KEYS`` of the stages, the navigator's ``GAIT_SETTINGS``,
+the walk limits' fields, the modes' parameters), so neither can change without the other.
 """
 
 from __future__ import annotations
@@ -61,10 +69,19 @@ class Number:
     high: float = math.inf
     infinite: bool = False
     index: int | None = None
+    what: str = ""  # the value in words ("a share of the gait's turn rate"), before its range in the error
 
     def read(self, extra: Mapping[str, Any], where: str) -> float | None:
         """The key's value as a float, or None where it is absent (or None)."""
         return number(extra, self.key, None, where)
+
+    def value(self, extra: Mapping[str, Any], where: str, default: Any = None) -> Any:
+        """The key's value as a float, checked (:meth:`check`), or ``default`` (unchecked) where it is absent."""
+        value = self.read(extra, where)
+        if value is None:
+            return default
+        self.check(value, where)
+        return value
 
     def check(self, value: Any, where: str) -> None:
         """An error naming the key and ``value`` unless it is in range (None: the field unset, allowed)."""
@@ -85,7 +102,8 @@ class Number:
         if self.high < math.inf:
             bounds.append(f"<= {self.high:g}")
         text = "a finite number" + (" " + " and ".join(bounds) if bounds else "")
-        return text + (" (or inf)" if self.infinite else "")
+        text += " (or inf)" if self.infinite else ""
+        return f"{self.what}, {text}" if self.what else text
 
 
 @dataclass(frozen=True)
@@ -107,6 +125,11 @@ class Choice:
             raise GaitforgeError(f"{where}: {self.key} must be one of {', '.join(map(str, self.values))}, "
                                  f"got {value!r}")  # fmt: skip
         return self.kind(int(value))
+
+    def value(self, extra: Mapping[str, Any], where: str, default: Any = None) -> Any:
+        """The key's value as :attr:`kind` (checked by :meth:`read`), or ``default`` where it is absent."""
+        value = self.read(extra, where)
+        return default if value is None else value
 
 
 Spec = Number | Choice

@@ -55,6 +55,7 @@ import math
 
 import numpy as np
 
+from gaitforge.engine.extra_keys import Choice, Number
 from gaitforge.engine.fastspline import c2_spline
 from gaitforge.engine.footsteps import ORIGIN, Footstep, Pose2, corner_list, sole_gap
 from gaitforge.engine.frame import PatternFrame
@@ -78,6 +79,10 @@ FULL_LIFT_TURN = 0.1
 #: How far below a full step (a share of Ds) ``extra["turn_flat"]``'s flat turning steps blend back to the
 #: gait's pitches (:meth:`PatternGenerator.profile`).
 TURN_FLAT_BAND = 0.05
+#: The keys of a gait file's ``extra`` the pattern reads; ``lift_slow`` at most the gait's lift, too.
+KEYS = (Number("lift_slow", "lift_slow", 0.0, what="a lift (m)"), Choice("side_drift", "side_drift"),
+        Number("turn_flat", "turn_flat", 0.0, closed=False, what="a turn per step (rad)"))
+WHERE = "pattern: extra"
 
 
 class PatternGenerator:
@@ -104,17 +109,11 @@ class PatternGenerator:
         self._base_params = params
         self._timed: dict[tuple[float, int], tuple] = {}  # retime: each (period, base)'s params, timing, caches
         self._timed_key = (float(params.period), id(params))
-        slow = params.extra.get("lift_slow")
-        if slow is not None and not (math.isfinite(slow) and 0.0 <= slow <= max(params.lift, 0.0)):
-            raise GaitforgeError(f"extra.lift_slow must be a lift in [0, lift = {params.lift}] m, got {slow!r}")
-        drift = params.extra.get("side_drift", 0)
-        if drift not in (0, 1):
-            raise GaitforgeError(f"extra.side_drift must be 0 or 1, got {drift!r}")
-        self.side_drift = bool(drift)
-        flat = params.extra.get("turn_flat")
-        if flat is not None and not (math.isfinite(flat) and flat > 0.0):
-            raise GaitforgeError(f"extra.turn_flat must be a turn per step > 0 rad, got {flat!r}")
-        self.turn_flat = flat
+        lift_slow, side_drift, turn_flat = (spec.value(params.extra, WHERE) for spec in KEYS)
+        if lift_slow is not None and not lift_slow <= max(params.lift, 0.0):
+            raise GaitforgeError(f"{WHERE}: lift_slow must be a lift in [0, lift = {params.lift}] m, got {lift_slow!r}")
+        self.side_drift = bool(side_drift)
+        self.turn_flat = turn_flat
         self.reset(start_pose)
 
     # -- state ---------------------------------------------------------------------------

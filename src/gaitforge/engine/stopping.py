@@ -24,11 +24,14 @@ import math
 from dataclasses import dataclass
 
 from gaitforge.engine.command import STOP, WalkCommand, WalkLimits
+from gaitforge.engine.extra_keys import Number
 from gaitforge.errors import GaitParamsError
 from gaitforge.plan.params import GaitParams
 
 #: The RoboCup agent's stop when the gait names none (gait periods): ramp, then steps on the spot.
 AGENT_STOP = (2.0, 0.5)
+#: The gait file's keys (``extra``): (ramp, on the spot) in gait periods, each in [0, 20].
+KEYS = (Number("stop_ramp", "ramp", 0.0, high=20.0), Number("stop_on_the_spot", "on_the_spot", 0.0, high=20.0))
 
 
 def stop_settings(params: GaitParams, default: tuple[float, float] | None = None) -> tuple[float, float] | None:
@@ -38,10 +41,11 @@ def stop_settings(params: GaitParams, default: tuple[float, float] | None = None
         return default
     base = default or AGENT_STOP
     out = []
-    for key, fallback in (("stop_ramp", base[0]), ("stop_on_the_spot", base[1])):
-        value = float(extra.get(key, fallback))
-        if not (math.isfinite(value) and 0.0 <= value <= 20.0):
-            raise GaitParamsError(f"extra.{key} must be a number of gait periods in [0, 20], got {value!r}")
+    for spec, fallback in zip(KEYS, base):
+        value = spec.read(extra, "stop: extra")
+        value = float(fallback) if value is None else value
+        if not (math.isfinite(value) and 0.0 <= value <= 20.0):  # the caller's default is held to it too
+            raise GaitParamsError(f"extra.{spec.key} must be a number of gait periods in [0, 20], got {value!r}")
         out.append(value)
     return out[0], out[1]
 

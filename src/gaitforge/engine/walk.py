@@ -35,6 +35,7 @@ import numpy as np
 from gaitforge.engine.cadence import Cadence
 from gaitforge.engine.capture_stepping import CaptureStepping
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
+from gaitforge.engine.extra_keys import Choice, Number
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, clip
 from gaitforge.engine.leg_ik import LegIK, NewtonLegIK, leg_ik_for
 from gaitforge.engine.limits import walk_limits
@@ -55,6 +56,18 @@ HEADING_CAP = 1.0 / 3.0
 _new = object.__new__
 #: The pattern generators by name (``WalkEngine(..., pattern=...)``, a gait's ``extra["pattern"]``).
 PATTERNS = EXTRA_CHOICES["pattern"]
+#: The keys of a gait file's ``extra`` the engine reads itself (the pattern's name aside, :func:`pattern_choice`;
+#: the stages' own in their modules): a bad value is a one-line error naming it.
+KEYS = (
+    Number("heading_kp", "heading_kp", 0.0, what="a gain (rad/s) per rad"),
+    Number("heading_ki", "heading_ki", 0.0, what="a gain (rad/s) per rad·s"),
+    Number("heading_cap", "heading_cap", 0.0, high=1.0, what="a share of the gait's turn rate"),
+    Choice("stop_scaled", "stop_scaled"),
+    Number("max_joint_speed", "max_joint_speed", 0.0, closed=False, what="a joint speed (rad/s)"),
+    Choice("step_adjust", "step_adjust"),
+)
+_SPEC = {spec.key: spec for spec in KEYS}
+WHERE = "walk engine: extra"
 
 
 @dataclass(frozen=True)
@@ -101,32 +114,24 @@ class WalkEngine(CaptureStepping):
         self.cadence = Cadence.from_params(self.params)
         self.modes = GaitModes.from_params(self.params)
         stop = stop if stop is not None else stop_settings(self.params)  # (ramp, on the spot) in periods, or None
-        scaled = params.extra.get("stop_scaled", 0)
-        if scaled not in (0, 1):
-            raise GaitforgeError(f"extra.stop_scaled must be 0 or 1, got {scaled!r}")
+        extra = params.extra
+        scaled = _SPEC["stop_scaled"].value(extra, WHERE, False)
         self.stop_ramp = None if stop is None else StopRamp(stop[0] * params.period, stop[1] * params.period,
                                                             self.limits if scaled else None)  # fmt: skip
-        speed = self.params.extra.get("max_joint_speed")
-        self.max_joint_speed = None if speed is None else _positive(float(speed), "extra.max_joint_speed")
+        self.max_joint_speed = _SPEC["max_joint_speed"].value(extra, WHERE)
         if (self.cadence is not None or self.modes is not None) and self.pattern_name != "spline":
             what = "extra.slow_period (a cadence that follows the speed)" if self.cadence else "a gait mode"
             raise GaitforgeError(f"{what} needs the spline pattern, not {self.pattern_name!r}")
         self.pattern = self._pattern_generator(geometry)
         self.ik = ik or leg_ik_for(robot)
         gains = gains if gains is not None else params.feedback
-        extra_heading = params.extra.get("heading_kp")
-        heading = heading_gain if heading_gain is not None else (1.0 if extra_heading is None else float(extra_heading))
-        ki = float(params.extra.get("heading_ki", 0.0))
-        if not (math.isfinite(ki) and ki >= 0.0):
-            raise GaitforgeError(f"extra.heading_ki must be a finite gain >= 0 ((rad/s) per rad·s), got {ki!r}")
+        heading = heading_gain if heading_gain is not None else _SPEC["heading_kp"].value(extra, WHERE, 1.0)
+        ki = _SPEC["heading_ki"].value(extra, WHERE, 0.0)
         self.stabiliser = Stabiliser(robot, gains, heading_gain=heading, heading_ki=ki)
-        cap = float(params.extra.get("heading_cap", HEADING_CAP))
-        if not (math.isfinite(cap) and 0.0 <= cap <= 1.0):
-            raise GaitforgeError(f"extra.heading_cap must be a share of the gait's turn rate in [0, 1], got {cap!r}")
-        self.heading_cap = cap
+        self.heading_cap = _SPEC["heading_cap"].value(extra, WHERE, HEADING_CAP)
         self.guard = SensorGuard()
         # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
-        self.step_adjust = bool(params.extra.get("step_adjust", 0)) if step_adjust is None else step_adjust
+        self.step_adjust = _SPEC["step_adjust"].value(extra, WHERE, False) if step_adjust is None else step_adjust
         self._stepper = self._capture_stepper() if self.step_adjust else None
         self._crouch = self._stepper_crouch()
         self._hip = self._hip_strategy()  # the hip strategy (engine/hip_strategy.py), None unless the gait asks
@@ -426,12 +431,6 @@ class WalkEngine(CaptureStepping):
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
-
-
-def _positive(value: float, name: str) -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise GaitforgeError(f"{name} must be a positive number (rad/s), got {value!r}")
-    return value
 
 
 def pattern_choice(pattern: str | None, params: GaitParams) -> str:

@@ -34,7 +34,9 @@ extra              —       named extra numbers for the engine: its walk
                            :mod:`gaitforge.engine.cadence`), the agent's
                            ``stop_ramp`` and ``stop_on_the_spot``;
                            a choice of :data:`EXTRA_CHOICES` by name
-                           (``"pattern": "preview"``), kept as its index
+                           (``"pattern": "preview"``), kept as its index;
+                           every key one of :data:`EXTRA_KEYS` (a typo is
+                           an error naming the closest known keys)
 =================  ======  ===================================================
 
 Defaults come from the robot: a preset may state its own (``nao-thesis``
@@ -49,6 +51,7 @@ it into its output so a run can be reproduced.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import json
 import math
 from collections.abc import Mapping
@@ -58,6 +61,7 @@ from typing import Any
 
 from gaitforge.errors import GaitParamsError
 from gaitforge.jsonfiles import read_json
+from gaitforge.plan.feedback import PREFIX as FEEDBACK_PREFIX
 from gaitforge.plan.feedback import BalanceGains, split_legacy_extra
 from gaitforge.robot.schema import Robot
 from gaitforge.version import __version__
@@ -131,6 +135,64 @@ class GaitParams:
 #: Named choices a gait's ``extra`` may hold: key → names; the record keeps the name's index (extra is numbers).
 EXTRA_CHOICES: dict[str, tuple[str, ...]] = {"pattern": ("spline", "preview")}
 
+#: Every key of ``extra`` the package reads, by the module that reads it (a name of the ``gaitforge``
+#: package). The readers live above this layer (the engine, the searches), so the names are listed here, where
+#: a gait file is loaded, and tests/engine/test_extra_keys.py holds each entry equal to its reader's own
+#: declaration (its spec table ``KEYS``, :data:`~gaitforge.engine.navigate.GAIT_SETTINGS`, the fields of
+#: :class:`~gaitforge.engine.command.WalkLimits`, the modes' parameters): a key added to a stage and not here,
+#: or left here after its reader went, fails there. The old ``fb_*`` gains are the feedback record's
+#: (:func:`~gaitforge.plan.feedback.split_legacy_extra`), checked by it.
+EXTRA_KEYS: dict[str, tuple[str, ...]] = {
+    "engine.walk": ("heading_kp", "heading_ki", "heading_cap", "stop_scaled", "max_joint_speed", "step_adjust",
+                    "pattern"),
+    "engine.cadence": ("slow_period",),
+    "engine.stopping": ("stop_ramp", "stop_on_the_spot"),
+    "engine.pattern": ("lift_slow", "side_drift", "turn_flat"),
+    "engine.navigate": ("nav_steer_average", "nav_integral_m", "nav_max_speed", "nav_still_s", "nav_stop_lead_m"),
+    "engine.command": tuple(f"limit_{name}" for name in (
+        "max_vx", "max_vx_back", "max_vy", "max_vyaw", "max_step_change_x", "max_step_change_y",
+        "max_step_change_yaw", "min_foot_gap", "max_start_step", "max_reverse_step", "xy_budget")),
+    "engine.modes": tuple(f"{mode}.{name}" for mode in ("side", "back") for name in (
+        "period", "lift", "double_support", "d_xs_ratio", "d_xe_ratio", "d_ys", "d_ym", "d_ye", "toe_off_pitch",
+        "heel_strike_pitch")),
+    "engine.step_adjust": (
+        "step_threshold_x", "step_threshold_y", "step_gain", "step_horizon", "step_axis_x", "step_axis_y",
+        "step_recover", "step_level_gain", "step_level_deadband", "step_quick_level", "step_quick_time",
+        "step_max_speedup", "step_reach", "step_reach_deadband", "step_reach_pitch", "step_gain_back",
+        "step_crouch", "step_crouch_down", "step_crouch_up", "step_outward_only", "step_cross_quick_level",
+        "step_cross_quick_time", "step_cross_reach"),
+    "engine.recovery": (
+        "step_side_gate", "step_side_min_left", "step_side_weight", "step_side_ratio", "step_two_step",
+        "step_two_first_time", "step_two_first_reach", "step_two_second_time", "step_two_second_gain",
+        "step_two_max_speedup", "step_detect_learn"),
+    "engine.hip_strategy": (
+        "hip_strategy", "hip_strategy_only", "hip_strategy_gain", "hip_strategy_max", "hip_strategy_time",
+        "hip_strategy_hold", "hip_strategy_back", "hip_strategy_level", "hip_strategy_swing", "hip_strategy_quiet",
+        "hip_strategy_within", "hip_strategy_pitch"),
+}  # fmt: skip
+_KNOWN_EXTRA = frozenset(key for keys in EXTRA_KEYS.values() for key in keys)
+
+
+def known_extra_key(key: str) -> bool:
+    """Whether some part of the package reads ``key`` of a gait's ``extra`` (:data:`EXTRA_KEYS`, or an old
+    ``fb_*`` gain)."""
+    return key in _KNOWN_EXTRA or str(key).startswith(FEEDBACK_PREFIX)
+
+
+def check_extra_keys(extra: Mapping[str, Any], where: str) -> None:
+    """A :class:`GaitParamsError` for the first key of ``extra`` nothing reads (:func:`known_extra_key`),
+    naming it, ``where`` (the gait file) and the closest known keys (:func:`difflib.get_close_matches`): a
+    misspelt key would otherwise leave its setting at the default, silently."""
+    for key in extra:
+        if known_extra_key(key):
+            continue
+        close = difflib.get_close_matches(str(key), sorted(_KNOWN_EXTRA), n=3, cutoff=0.6)
+        names = [repr(name) for name in close]
+        hint = f"did you mean {' or '.join(names) if len(names) < 3 else ', '.join(names[:-1]) + ' or ' + names[-1]}?"
+        raise GaitParamsError(f"{where}: unknown extra key {key!r}, which nothing reads: "
+                              f"{hint if close else 'no known key is close'} "
+                              "(every known key: gaitforge.plan.params.EXTRA_KEYS)")  # fmt: skip
+
 
 def _choice_name(key: str, value: float) -> float | str:
     names = EXTRA_CHOICES.get(key)
@@ -179,6 +241,7 @@ def params_from_dict(data: Mapping[str, Any], where: str = "params") -> GaitPara
         elif key == "extra":
             extra = {str(k): _extra_value(str(k), v, f"{where}.extra.{k}") for k, v in dict(value).items()}
             legacy, values[key] = split_legacy_extra(extra)
+            check_extra_keys(values[key], f"{where}.extra")
             if legacy:  # a gait file from before the feedback record: its fb_* gains
                 values["feedback"] = BalanceGains.from_mapping(legacy, f"{where}.extra")
         else:
@@ -304,6 +367,8 @@ def load_gait(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     params = data.get("params")
     if not isinstance(params, dict):
         raise GaitParamsError(f"gait file {str(path)!r}: 'params' must be an object")
+    if isinstance(params.get("extra"), Mapping):  # named with the file here: merged, the file's name is gone
+        check_extra_keys(params["extra"], f"gait file {str(path)!r}: params.extra")
     return data.get("robot"), params
 
 
