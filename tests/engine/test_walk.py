@@ -235,7 +235,8 @@ def test_the_heading_integral_grows_the_feedback_turn_within_the_cap_and_resets_
     engine, _ = turns(gait, straight + [WalkCommand(0.1, 0.0, 0.3)] * 50)
     assert engine.stabiliser.heading_integral == 0.0
     for bad in (-0.5, math.inf):
-        with pytest.raises(GaitforgeError, match=rf"extra: heading_ki must be a gain .*, a finite number >= 0, got {bad}"):
+        message = rf"extra: heading_ki must be a gain .*, a finite number >= 0, got {bad}"
+        with pytest.raises(GaitforgeError, match=message):
             WalkEngine(nao, params.replace(extra={"heading_ki": bad}))
 
 
