@@ -141,3 +141,21 @@ def test_a_region_without_area_leaves_the_deepest_point_to_the_others():
     assert deepest(frame, np.zeros((0, 2)), square) == pytest.approx([0.1, 0.05], abs=1e-9)
     assert deepest(frame, square, np.zeros((0, 2))) == pytest.approx([0.1, 0.05], abs=1e-9)
     assert deepest(frame, np.zeros((0, 2)), np.zeros((0, 2))) == pytest.approx([0.05, 0.02], abs=1e-12)
+
+
+def test_a_gait_whose_swing_the_engine_re_times_re_plans_at_step_boundaries_only(nao):
+    """The engine re-times the swing (extra.max_joint_speed) only in a table made at a step's start: re-planned
+    in flight, the re-timed swing would jump to the plan's (K1 fell at every stop in rcssservermj so)."""
+    robot, params = nao
+    schedule = _switching(2 * params.step_length / params.period)
+    capped = params.replace(extra={"max_joint_speed": 2.5})
+    peaks = {}
+    for in_flight in (False, True):
+        engine = WalkEngine(robot, capped, pattern="preview")
+        assert engine.pattern.follows_in_flight is False
+        engine.pattern.follows_in_flight = in_flight  # True: as before, re-planned mid-step at each change
+        _, angles, _, joins = _play(engine, schedule, 10.0)
+        assert sum(mid for _, _, mid in joins) == (4 if in_flight else 0)
+        peaks[in_flight] = float((np.abs(np.diff(angles, axis=0)) / DT)[200:].max())
+    assert peaks[False] < 0.8 * peaks[True], peaks  # the swing's jump when re-planned in flight
+    assert WalkEngine(robot, params, pattern="preview").pattern.follows_in_flight is True

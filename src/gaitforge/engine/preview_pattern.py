@@ -7,7 +7,9 @@ boundary t₀ (:meth:`PreviewPattern.plan_step`):
 1. **The footsteps it knows**: the step just planned from the current command, and the next ones at
    the same command by a copy of the engine's footstep planner (its limits; a stop: slow down, then the
    stop step) over the preview window (:func:`upcoming_steps`); when the command changes mid-step, the
-   rest of the step is re-planned once from then (:meth:`PreviewPattern.follow`).
+   rest of the step is re-planned once from then (:meth:`PreviewPattern.follow`), unless the engine
+   re-times the swing (``extra["max_joint_speed"]``): it re-times only a table made at a step's start, so
+   such a gait re-plans at step boundaries only.
 2. **A ZMP reference inside the feet** (:func:`zmp_waypoints`): each foot's contact at any time
    follows the swing's key times (heel-off, toe-off τ₁, heel strike τ₃ = T/2, flat τ₄; F flat, T on
    the toe edge, S in the air, H on the heel edge); the support region is the convex hull of the
@@ -249,6 +251,10 @@ class PreviewPattern(PatternGenerator):
         self.settle = max(float(settle), params.start_time * params.period)
         self.deepest = DeepestPoints()
         self.hulls: dict[tuple, tuple] = {}  # the support regions by their contacts (ContactPlan), over the walk
+        # The engine re-times the swing (extra.max_joint_speed) only in a table made at a step's start: a re-plan
+        # in flight would swap the re-timed swing for the plan's, a jump of the swing leg's joints (K1 at
+        # 0.66 m/s in rcssservermj fell in the first cycle of every stop so, docs/rcss.md).
+        self.follows_in_flight = "max_joint_speed" not in params.extra
         super().__init__(params, foot, width, start_pose, min_gap)
 
     def window_steps(self, first: bool) -> int:
@@ -267,8 +273,9 @@ class PreviewPattern(PatternGenerator):
                stop_from: tuple[float, float, float]) -> bool:  # fmt: skip
         """Once per step, when the command differs from the one the step was planned for: re-plan its rest from
         ``now`` for the footsteps after it at the new command (:meth:`replan`), so the preview sees them half a
-        step earlier. True when re-planned (the engine then solves the step's IK again)."""
-        if self._followed or command == self._planned_for:
+        step earlier. True when re-planned (the engine then solves the step's IK again); never for a gait whose
+        swing the engine re-times (:attr:`follows_in_flight`)."""
+        if self._followed or not self.follows_in_flight or command == self._planned_for:
             return False
         self._followed = True
         return self.replan(now, upcoming_steps(planner, step, command, stop_from, self.window_steps(False)))
