@@ -307,13 +307,14 @@ def test_clip_is_numpy_s_clip_of_plain_floats_to_the_bit():
 
 @pytest.fixture(scope="module")
 def omni():
-    """The planner's setting for nao-simspark-rcssserver3d-omni (s = 0.02 m slowing, d = 0.01 m speeding up)."""
+    """The planner's setting for nao-simspark-rcssserver3d-omni (s = 0.02 m slowing, d = 0.01 m speeding up),
+    without its forward + sideways budget (each test sets the one it checks)."""
     from gaitforge.gaits import gait_path  # noqa: PLC0415
     from gaitforge.plan.params import resolve_params  # noqa: PLC0415
 
     robot = load_robot("nao-simspark")
     params = resolve_params(robot, gait_path("nao-simspark-rcssserver3d-omni.json"), dt=0.02)
-    limits = dataclasses.replace(walk_limits(robot, params), max_step_change_x=0.01, max_start_step=0.02)
+    limits = dataclasses.replace(walk_limits(robot, params), max_step_change_x=0.01, max_start_step=0.02, xy_budget=0.0)
     assert limits.max_reverse_step is None  # the gait's own: a reversal at the speeding-up rate
     return robot.leg_geometry().foot, params, limits
 
