@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from gaitforge.engine import WalkCommand, WalkEngine
+from gaitforge.engine import STOP, WalkCommand, WalkEngine
 from gaitforge.gaits import BEST_SERVER_GAITS, SERVER_GAITS, gait_path
 from gaitforge.plan.params import resolve_params
 from gaitforge.robot import load_robot
@@ -32,7 +32,7 @@ def test_the_retimed_gait_is_faster_than_the_default_and_says_what_it_measured()
     assert "300 s" in notes and "0.4707 m/s" in notes and "0 falls" in notes
     # the agent's default stays the file CI's 60 s walk and the other docs name; the best row is the fastest clean walk
     assert SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj.json"
-    assert BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj-retimed-faster.json"
+    assert BEST_SERVER_GAITS[("rcssservermj", "K1")] == "K1-rcssservermj-preview.json"
 
 
 def _peak_joint_speed(robot, params, seconds: float = 8.0, dt: float = 0.02) -> float:
@@ -72,3 +72,24 @@ def test_the_third_search_gait_is_faster_again_within_the_cap_and_stops_slower()
     notes = json.loads(gait_path("K1-rcssservermj-retimed-faster.json").read_text())["notes"]
     assert "300 s" in notes and "0.540 m/s" in notes and "0 falls" in notes and "0.6 m/s" in notes
     assert _peak_joint_speed(robot, faster) <= 7.0 + 1e-6
+
+
+def test_the_preview_gait_is_the_best_row_faster_again_and_within_the_cap_when_it_stops():
+    """K1-rcssservermj-preview.json (session 13): the hip from ZMP preview control, no cadence (it needs the
+    splines), the swing re-timed within 7 rad/s, and the engine keeps that cap through a stop asked mid-step
+    (a mid-step re-plan used to drop the re-timing: 12.5 rad/s in the stop; engine/preview_pattern.py)."""
+    robot = load_robot("K1")
+    name = "K1-rcssservermj-preview.json"
+    preview = resolve_params(robot, gait_path(name))
+    faster = resolve_params(robot, gait_path("K1-rcssservermj-retimed-faster.json"))
+    assert WalkEngine(robot, preview).pattern_name == "preview" and "slow_period" not in preview.extra
+    assert 2 * preview.step_length / preview.period > 2 * faster.step_length / faster.period
+    assert preview.extra["max_joint_speed"] == 7.0 and preview.extra["stop_ramp"] == 6
+    notes = json.loads(gait_path(name).read_text())["notes"]
+    assert "300 s" in notes and "0.6257" in notes and "0, 0, 0 falls" in notes and "preview" in notes
+    assert BEST_SERVER_GAITS[("rcssservermj", "K1")] == name
+    engine, dt = WalkEngine(robot, preview), 0.02
+    command = WalkCommand(2 * preview.step_length / preview.period, 0.0, 0.0)
+    angles = np.array([engine.step(dt, command if k * dt < 6.05 else STOP).angles for k in range(int(10 / dt))])
+    speed = np.abs(np.diff(angles, axis=0)) / dt
+    assert speed[int(round(2.0 / dt)) :].max() < 7.5  # walking and stopping

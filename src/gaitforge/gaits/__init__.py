@@ -24,7 +24,7 @@ SIM_GAITS = {"K1": "K1-omni-slow.json", "nao-simspark": "nao-simspark-rcssserver
 #: (server, robot) → the project's best walk there: the fastest shipped gait file that walked 300 s
 #: straight with 0 falls in that server (``experiment --server``'s ``best`` row; docs/rcss.md).
 BEST_SERVER_GAITS = {
-    ("rcssservermj", "K1"): "K1-rcssservermj-retimed-faster.json",  # 0.540 m/s, 0 falls in eight 300 s runs
+    ("rcssservermj", "K1"): "K1-rcssservermj-preview.json",  # 0.625-0.627 m/s, 0 falls in seven 300 s runs (preview)
     ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-cadence.json",
 }
 
