@@ -65,8 +65,9 @@ def test_a_switch_or_a_number_of_the_wrong_kind_is_named(key, value, message):
 
 
 def test_the_keys_set_their_fields_and_the_switches_read_as_bools():
-    s = StepAdjustSettings.from_extra({"step_threshold_y": 0.03, "step_axis_x": 0.5, "step_axis_y": 2,
-                                       "step_horizon": math.inf, "step_recover": 0, "step_reach_pitch": 1.0})  # fmt: skip
+    extra = {"step_threshold_y": 0.03, "step_axis_x": 0.5, "step_axis_y": 2, "step_horizon": math.inf,
+             "step_recover": 0, "step_reach_pitch": 1.0}
+    s = StepAdjustSettings.from_extra(extra)
     assert s.threshold == (0.04, 0.03) and s.axes == (0.5, 2.0) and s.horizon == math.inf
     assert s.recover is False and s.reach_pitch is True and StepAdjustSettings.from_extra({}) == StepAdjustSettings()
 
