@@ -14,8 +14,8 @@ default), :func:`check_settings` checks every :class:`Number` field of one howev
 ``__post_init__``, so a directly built one is held to the same ranges), and :func:`reject_unknown` names a key
 under a stage's prefix that no stage reads (a typo would otherwise leave the setting at its default, silently).
 A stage that reads a key or two itself takes each with its spec's ``value`` (checked; absent: the default).
-Every error is a :class:`~gaitforge.errors.GaitforgeError` of one line that names the stage, the key and the
-value.
+Every error is a :class:`~gaitforge.errors.GaitParamsError` (a bad setting of the gait) of one line that names the
+stage, the key and the value.
 
 Which keys exist at all is one table, :data:`~gaitforge.plan.params.EXTRA_KEYS`, where the gait file is loaded
 (:func:`~gaitforge.plan.params.check_extra_keys`: a key nothing reads is an error naming the file and the
@@ -34,7 +34,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from gaitforge.errors import GaitforgeError, UnknownChoiceError
+from gaitforge.errors import GaitParamsError, UnknownChoiceError
 
 __all__ = ["Choice", "Number", "check_settings", "is_number", "number", "read_settings", "reject_unknown"]
 
@@ -53,7 +53,7 @@ def number(extra: Mapping[str, Any], key: str, default: Any, where: str) -> Any:
     if value is None:
         return default
     if not is_number(value):
-        raise GaitforgeError(f"{where}: {key} must be a number, got {value!r}")
+        raise GaitParamsError(f"{where}: {key} must be a number, got {value!r}")
     return float(value)
 
 
@@ -89,7 +89,7 @@ class Number:
             return
         ok = is_number(value) and not math.isnan(value) and (math.isfinite(value) or self._infinite_ok(value))
         if not (ok and (value >= self.low if self.closed else value > self.low) and value <= self.high):
-            raise GaitforgeError(f"{where}: {self.key} must be {self.describe()}, got {value!r}")
+            raise GaitParamsError(f"{where}: {self.key} must be {self.describe()}, got {value!r}")
 
     def _infinite_ok(self, value: float) -> bool:
         return self.infinite and value == math.inf
@@ -122,7 +122,7 @@ class Choice:
         if value is None:
             return None
         if not is_number(value) or value not in self.values:
-            raise GaitforgeError(f"{where}: {self.key} must be one of {', '.join(map(str, self.values))}, "
+            raise GaitParamsError(f"{where}: {self.key} must be one of {', '.join(map(str, self.values))}, "
                                  f"got {value!r}")  # fmt: skip
         return self.kind(int(value))
 

@@ -20,18 +20,20 @@ whole ramp (docs/engine_k1.md).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from gaitforge.engine.command import STOP, WalkCommand, WalkLimits
 from gaitforge.engine.extra_keys import Number
-from gaitforge.errors import GaitParamsError
 from gaitforge.plan.params import GaitParams
 
 #: The RoboCup agent's stop when the gait names none (gait periods): ramp, then steps on the spot.
 AGENT_STOP = (2.0, 0.5)
 #: The gait file's keys (``extra``): (ramp, on the spot) in gait periods, each in [0, 20].
-KEYS = (Number("stop_ramp", "ramp", 0.0, high=20.0), Number("stop_on_the_spot", "on_the_spot", 0.0, high=20.0))
+KEYS = (
+    Number("stop_ramp", "ramp", 0.0, high=20.0, what="a number of gait periods"),
+    Number("stop_on_the_spot", "on_the_spot", 0.0, high=20.0, what="a number of gait periods"),
+)
+WHERE = "stop: extra"
 
 
 def stop_settings(params: GaitParams, default: tuple[float, float] | None = None) -> tuple[float, float] | None:
@@ -42,10 +44,8 @@ def stop_settings(params: GaitParams, default: tuple[float, float] | None = None
     base = default or AGENT_STOP
     out = []
     for spec, fallback in zip(KEYS, base):
-        value = spec.read(extra, "stop: extra")
-        value = float(fallback) if value is None else value
-        if not (math.isfinite(value) and 0.0 <= value <= 20.0):  # the caller's default is held to it too
-            raise GaitParamsError(f"extra.{spec.key} must be a number of gait periods in [0, 20], got {value!r}")
+        value = spec.value(extra, WHERE, float(fallback))
+        spec.check(value, WHERE)  # the caller's default is held to the same range
         out.append(value)
     return out[0], out[1]
 
