@@ -16,6 +16,7 @@ import pytest
 
 from gaitforge.cli import main
 from gaitforge.engine import (
+    arm_swing,
     cadence,
     capture_stepping,
     hip_strategy,
@@ -150,10 +151,10 @@ def test_an_unknown_key_under_the_prefix_is_named_and_the_known_ones_listed():
         reject_unknown({"toy_on": 1, "toy_gian": 0.2}, "toy_", known, "toy")
 
 
-@pytest.mark.parametrize("module", [step_adjust, recovery, hip_strategy])
+@pytest.mark.parametrize("module", [step_adjust, recovery, hip_strategy, arm_swing])
 def test_each_stage_table_names_its_fields_once_and_its_defaults_pass(module):
     settings = {step_adjust: step_adjust.StepAdjustSettings, recovery: recovery.RecoverySettings,
-                hip_strategy: hip_strategy.HipSettings}[module]  # fmt: skip
+                hip_strategy: hip_strategy.HipSettings, arm_swing: arm_swing.ArmSwingSettings}[module]  # fmt: skip
     fields = {f.name for f in dataclasses.fields(settings)}
     keys = [spec.key for spec in module.KEYS]
     assert len(keys) == len(set(keys))
@@ -193,6 +194,7 @@ def _declared() -> dict[str, set[str]]:
         "engine.step_adjust": _keys(step_adjust.KEYS),
         "engine.recovery": _keys(recovery.KEYS),
         "engine.hip_strategy": _keys(hip_strategy.KEYS),
+        "engine.arm_swing": _keys(arm_swing.KEYS),
     }
 
 

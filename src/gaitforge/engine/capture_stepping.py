@@ -74,7 +74,7 @@ class CaptureStepping:
 
         lean = self._hip.lean(self.time)
         if lean == (0.0, 0.0, 0.0, 0.0):
-            return np.zeros(len(self.names))
+            return np.zeros(len(self.leg_names))
         shares = load_shares(sensors, planned_load) or (0.0, 0.0)  # neither foot loaded: no lean on the legs
         return hip_offsets(lean, self.stabiliser, shares, self._hip.settings.swing)
 
@@ -226,7 +226,7 @@ class CaptureStepping:
                 gain * level_correction(tilt[0], band) if settings.reach_pitch else 0.0,
                 gain * level_correction(tilt[1], band),
             )
-        out = np.zeros(len(self.names))
+        out = np.zeros(len(self.leg_names))
         if pitch == 0.0 and roll == 0.0 and reach == (0.0, 0.0):
             return out
         force = sensors.foot_force
@@ -263,13 +263,13 @@ class CaptureStepping:
         try:
             solved = ik.solve(both)
         except GaitforgeError:
-            return np.zeros(len(self.names))
+            return np.zeros(len(self.leg_names))
         finally:
             if hasattr(ik, "clipped"):
                 ik.clipped, ik.pulled_in = counts
         n_left = len(self.robot.legs["left"])
         delta = solved[1] - solved[0]
-        keep = slice(0, n_left) if swing == "L" else slice(n_left, len(self.names))
-        out = np.zeros(len(self.names))
+        keep = slice(0, n_left) if swing == "L" else slice(n_left, len(self.leg_names))
+        out = np.zeros(len(self.leg_names))
         out[keep] = delta[keep] * free[0 if swing == "L" else 1]
         return out

@@ -135,7 +135,9 @@ class WalkEngine(CaptureStepping):
         self._stepper = self._capture_stepper() if self.step_adjust else None
         self._crouch = self._stepper_crouch()
         self._hip = self._hip_strategy()  # the hip strategy (engine/hip_strategy.py), None unless the gait asks
-        self.names = tuple(robot.leg_joint_names)
+        self.leg_names = tuple(robot.leg_joint_names)
+        self._arms = arm_swing(robot, params)  # the shoulders against the legs (engine/arm_swing.py), or None
+        self.names = self.leg_names + (self._arms.names if self._arms else ())  # what step() drives
         self.report = EngineReport()
         self._holds_seen = -1  # the guard's hold count the report last copied
         self._frame: PatternFrame | None = None  # the last cycle's row of the table, once made (frame)
@@ -181,8 +183,10 @@ class WalkEngine(CaptureStepping):
         return not self.walking
 
     def stand_angles(self) -> np.ndarray:
-        """The leg angles of the standing pose (the pose a walk starts from)."""
-        return self.ik.solve(self.pattern.evaluate(np.array([self.time])))[0]
+        """The angles of the standing pose (the pose a walk starts from), by :attr:`names`."""
+        frame = self.pattern.evaluate(np.array([self.time]))
+        legs = self.ik.solve(frame)[0]
+        return legs if self._arms is None else np.concatenate((legs, self._arms.angles(frame)[0]))
 
     # -- the cycle -----------------------------------------------------------------------
     def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
@@ -222,6 +226,9 @@ class WalkEngine(CaptureStepping):
             if self._hip is not None:
                 angles = angles + self._hip_lean(sensors, load)
         self.time += dt
+        if self._arms is not None:
+            arm_angles, arm_speeds = self._arm_rows
+            angles, velocities = np.concatenate((angles, arm_angles[i])), np.concatenate((velocities, arm_speeds[i]))
         return JointTargets.of(self.names, angles, velocities)
 
     @property
@@ -364,7 +371,7 @@ class WalkEngine(CaptureStepping):
 
         foot = self.step_log[-1][1].foot
         n_left = len(self.robot.legs["left"])
-        columns = list(range(n_left)) if foot == "L" else list(range(n_left, len(self.names)))
+        columns = list(range(n_left)) if foot == "L" else list(range(n_left, len(self.leg_names)))
         codes = frame.lcontact if foot == "L" else frame.rcontact
         return retime_swing(angles, codes, columns, self.max_joint_speed, dt)
 
@@ -414,7 +421,7 @@ class WalkEngine(CaptureStepping):
             self._last_angles = angles[-1]
         except GaitforgeError:  # never an exception mid-walk: hold the last pose, and count it
             self.report.ik_failures += 1
-            held = self._last_angles if self._last_angles is not None else np.zeros(len(self.names))
+            held = self._last_angles if self._last_angles is not None else np.zeros(len(self.leg_names))
             angles = np.tile(held, (len(times), 1))
         self.report.ik_clipped_samples = getattr(self.ik, "clipped", 0)
         self.report.ik_pulled_in = getattr(self.ik, "pulled_in", 0)
@@ -428,6 +435,8 @@ class WalkEngine(CaptureStepping):
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
         self._rows = (list(angles[1:]), list(velocities), list(zip(*loads)))
+        if self._arms is not None:
+            self._arm_rows = _rows_and_rates(self._arms.angles(frame), dt)
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
@@ -443,6 +452,22 @@ def pattern_choice(pattern: str | None, params: GaitParams) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool) and float(value) in (0.0, 1.0):
         return PATTERNS[int(value)]
     raise UnknownChoiceError("pattern", value, PATTERNS)
+
+
+def arm_swing(robot: Robot, params: GaitParams):
+    """The arm swing stage where the gait's ``extra["arm_swing"]`` is > 0, else None."""
+    from gaitforge.engine.arm_swing import ArmSwing, ArmSwingSettings  # noqa: PLC0415
+
+    settings = ArmSwingSettings.from_extra(params.extra)
+    return ArmSwing(robot, settings) if settings.gain > 0.0 else None
+
+
+def _rows_and_rates(angles: np.ndarray, dt: float) -> tuple[list, list]:
+    """Rows 1… of ``angles`` (n ≥ 3, one sample before now) and their rates, differenced as the legs' are."""
+    rates = np.empty_like(angles[1:])
+    rates[:-1] = (angles[2:] - angles[:-2]) / (2.0 * dt)
+    rates[-1] = (angles[-1] - angles[-2]) / dt
+    return list(angles[1:]), list(rates)
 
 
 def _slice(frame: PatternFrame, start: int) -> PatternFrame:
