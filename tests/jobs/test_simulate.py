@@ -142,8 +142,11 @@ def test_the_preview_pattern_needs_the_walk_engine(tmp_path, capsys):
     assert "--pattern preview is the walk engine's" in capsys.readouterr().err
 
 
-def test_nao_simspark_without_a_gait_file_walks_the_omnidirectional_rcssserver3d_gait(tmp_path):
+def test_nao_simspark_without_a_gait_file_walks_the_omnidirectional_gait_with_its_arms_swinging(tmp_path):
     shipped = json.loads(gait_path(SIM_GAITS["nao-simspark"]).read_text())["params"]
+    server = json.loads(gait_path("nao-simspark-rcssserver3d-omni.json").read_text())["params"]
+    assert shipped["extra"]["arm_swing"] > 0 and "arm_swing" not in server["extra"]  # the server gait keeps still arms
+    assert {k: v for k, v in shipped.items() if k != "extra"} == {k: v for k, v in server.items() if k != "extra"}
     out = tmp_path / "ns"
     assert main(["simulate", "--robot", "nao-simspark", "--duration", "6", "--out", str(out)]) == 0
     walked = json.loads((out / "gait.json").read_text())["params"]
