@@ -10,7 +10,8 @@ over 60 s of random commands (every 2 s), with closed-loop sensors, and the
 ``--repeats`` runs. Then, in the same process and interleaved with the plain
 engine's runs: the extra cost per cycle of the capture-point step stabiliser
 (``step_adjust``, ``--stabiliser step``: its check every cycle on an unpushed
-walk) and of one 20 ms cycle of the ZMP preview controller
+walk), of the arm swing (nao-simspark, ``extra["arm_swing"]``: two more joints a cycle) and of
+one 20 ms cycle of the ZMP preview controller
 (:class:`~gaitforge.plan.preview.PreviewController`, the online step of the
 preview pattern: the engine itself plans the thesis' splines and cannot run
 that pattern, which is planned offline by :mod:`gaitforge.plan.preview_plan`).
@@ -52,12 +53,16 @@ SENSORS = Sensors(
 CYCLES = 3000  # 60 s at 20 ms
 
 
-def engine_cost(robot_name: str, random: bool, step_adjust: bool = False) -> tuple[float, float, float, int]:
+def engine_cost(robot_name: str, random: bool, step_adjust: bool = False,
+                arm_swing: float = 0.0) -> tuple[float, float, float, int]:  # fmt: skip
     """(mean wall ms, mean CPU ms, p99 wall ms, pushes detected) of one 20 ms ``WalkEngine.step`` over a
     60 s walk. The sensors are :data:`SENSORS` with the torso's velocity as planned (the pattern's hip
-    velocity of the last cycle, in the hip's heading): an unpushed walk, for the step stabiliser's check."""
+    velocity of the last cycle, in the hip's heading): an unpushed walk, for the step stabiliser's check.
+    ``arm_swing`` > 0: the engine also drives the shoulders (``extra["arm_swing"]``, engine/arm_swing.py)."""
     robot = gf.load_robot(robot_name)
     params = gf.default_params(robot)
+    if arm_swing > 0.0:
+        params = dataclasses.replace(params, extra={**params.extra, "arm_swing": arm_swing})
     engine = WalkEngine(robot, params, gains=DEFAULT_GAINS, step_adjust=step_adjust)
     source = RandomCommands(walk_limits(robot, params), seed=0) if random else None
     straight = WalkCommand(2 * params.step_length / params.period, 0.0, 0.0)
@@ -180,6 +185,14 @@ def engine_costs(repeats: int) -> None:
             f"median (runs {min(extra):+.3f} .. {max(extra):+.3f}; plain {min(plain):.3f}, with it "
             f"{min(stepper):.3f})"
         )
+        if name == "nao-simspark":
+            plain, swung = [], []
+            for _ in range(repeats):
+                plain.append(engine_cost(name, False)[1])
+                swung.append(engine_cost(name, False, arm_swing=12.0)[1])
+            extra = [s - p for s, p in zip(swung, plain)]
+            print(f"  {name:13s} arm swing (extra.arm_swing 12): +{np.median(extra):.3f} ms median (runs "
+                  f"{min(extra):+.3f} .. {max(extra):+.3f})")  # fmt: skip
         preview = [preview_cost(name) for _ in range(repeats)]
         print(
             f"  {name:13s} preview controller step: {min(preview):.3f} ms per cycle (best; the engine cannot run "
