@@ -146,7 +146,9 @@ def test_nao_simspark_without_a_gait_file_walks_the_omnidirectional_gait_with_it
     shipped = json.loads(gait_path(SIM_GAITS["nao-simspark"]).read_text())["params"]
     server = json.loads(gait_path("nao-simspark-rcssserver3d-omni.json").read_text())["params"]
     assert shipped["extra"]["arm_swing"] > 0 and "arm_swing" not in server["extra"]  # the server gait keeps still arms
-    assert {k: v for k, v in shipped.items() if k != "extra"} == {k: v for k, v in server.items() if k != "extra"}
+    own = ("extra", "toe_off_pitch", "heel_strike_pitch")  # its arms, heading gain and flatter feet (MuJoCo's floor)
+    assert {k: v for k, v in shipped.items() if k not in own} == {k: v for k, v in server.items() if k not in own}
+    assert shipped["toe_off_pitch"] < server["toe_off_pitch"]
     out = tmp_path / "ns"
     assert main(["simulate", "--robot", "nao-simspark", "--duration", "6", "--out", str(out)]) == 0
     walked = json.loads((out / "gait.json").read_text())["params"]

@@ -17,9 +17,9 @@ SERVER_GAITS = {
 #: robot → the shipped gait file ``simulate`` walks when no --params is given. The planner's gait scaled to K1
 #: falls in MuJoCo; ``K1-omni-slow.json`` keeps within K1's joint speed limits and walks (docs/engine_k1.md).
 #: The thesis-derived nao-simspark gait falls in MuJoCo too (6–15 times in 300 s straight, 0–2 under random
-#: commands); the omnidirectional rcssserver3d gait with its arms swung against the legs and a firmer heading
-#: feedback (``nao-simspark-omni-arms.json``: in MuJoCo each step no longer spins the robot ±9°) walks every case
-#: of issue 11 there with 0 falls (docs/engine.md, "Issue 11's goals, robot by robot"; "Session 14").
+#: commands); the omnidirectional rcssserver3d gait with its arms swung against the legs, flatter feet and a firmer
+#: heading feedback (``nao-simspark-omni-arms.json``: in MuJoCo each step no longer spins the robot ±9°) walks every
+#: case of issue 11 there with 0 falls (docs/engine.md, "Issue 11's goals, robot by robot"; "Session 14").
 SIM_GAITS = {"K1": "K1-omni-slow.json", "nao-simspark": "nao-simspark-omni-arms.json"}
 
 #: (server, robot) → the project's best walk there: the fastest shipped gait file that walked 300 s
