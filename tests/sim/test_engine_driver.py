@@ -93,6 +93,26 @@ def test_the_engine_targets_reach_the_actuators(nao, nao_sim, params):
     assert np.array_equal(angles[:, names.index("LHipYawPitch")], angles[:, names.index("RHipYawPitch")])
 
 
+def test_an_arm_swing_gait_swings_the_simulated_arms_against_the_legs(nao, nao_sim, params):
+    import dataclasses  # noqa: PLC0415
+
+    engine = WalkEngine(nao, dataclasses.replace(params, extra={**params.extra, "arm_swing": 10.0}))
+    model = nao_sim.model
+    left, right = (int(model.joint(n).qposadr[0]) for n in ("LShoulderPitch", "RShoulderPitch"))
+    arms: list[tuple[float, float]] = []
+
+    def after(tick, data):
+        if nao_sim.program_tick >= 0:
+            arms.append((float(data.qpos[left]), float(data.qpos[right])))
+
+    driver = EngineDriver(nao_sim, engine, ConstantCommand(WalkCommand(0.15, 0.0, 0.0)))
+    assert {"LShoulderPitch", "RShoulderPitch"} <= set(model.actuator(int(c)).name for c in driver.cols)
+    nao_sim.run(driver.program(), 4.0, control=chain(driver, after))
+    q = np.array(arms[len(arms) // 2 :]) - np.pi / 2  # from the rest angle, the second half of the walk
+    assert np.ptp(q[:, 0]) > 0.2 and np.ptp(q[:, 1]) > 0.2  # both arms swing
+    assert np.corrcoef(q[:, 0], q[:, 1])[0, 1] < -0.8  # against each other
+
+
 def test_closed_loop_turn_in_place_does_not_fall(nao, nao_sim, params):
     engine = WalkEngine(nao, params, gains=DEFAULT_GAINS)
     turn = engine.limits.max_vyaw
