@@ -71,6 +71,14 @@ def test_key_times_follow_the_double_support_ratio():
     assert (t1, t3, t4) == pytest.approx((0.25, 0.5, 0.75)) and t1 < t2 < t3
 
 
+def test_the_arm_swing_is_searched_in_the_gaits_extra(nao):
+    _, base = nao
+    assert vector_of(base, ("arm_swing",)).tolist() == [0.0]  # still arms where the gait names none
+    gait = apply_vector(base, ("period", "arm_swing"), [0.4, 8.0])
+    assert gait.extra["arm_swing"] == 8.0 and vector_of(gait, ("arm_swing",)).tolist() == [8.0]
+    assert apply_vector(gait, ("period",), [0.45]).extra["arm_swing"] == 8.0  # kept when not searched
+
+
 def test_the_cadence_and_the_stop_ramp_are_searched_in_the_gaits_extra(nao):
     robot, base = nao
     assert vector_of(base, ("slow_period_ratio", "stop_ramp")).tolist() == [1.0, 2.0]  # none in the gait

@@ -52,10 +52,11 @@ PARAMETERS: dict[str, str] = {
     "step_width": "lateral distance between the ankles (m, 0: the hip width)",
     "slow_period_ratio": "the cadence's slow period over T (extra.slow_period = ratio·T; 1: one period)",
     "stop_ramp": "the stop: gait periods to bring the command down to 0 (extra.stop_ramp, engine/stopping.py)",
+    "arm_swing": "the arms against the legs, rad per m of the feet's spread (extra.arm_swing, engine/arm_swing.py)",
 }
 
 #: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`).
-EXTRA_PARAMETERS = ("slow_period_ratio", "stop_ramp")
+EXTRA_PARAMETERS = ("slow_period_ratio", "stop_ramp", "arm_swing")
 
 #: Searched unless a bounds file says ``null``; the others only when a file gives their bounds.
 DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support",
@@ -85,6 +86,8 @@ def _value_of(params: GaitParams, name: str) -> float:
         return round(float(params.extra.get("slow_period", params.period)) / params.period, 9)
     if name == "stop_ramp":  # a gait that names none stops as the RoboCup agent does
         return float(params.extra.get("stop_ramp", AGENT_STOP[0]))
+    if name == "arm_swing":  # 0: still arms
+        return float(params.extra.get("arm_swing", 0.0))
     return float(getattr(params, name))
 
 
@@ -129,8 +132,9 @@ def _extra_changes(base: GaitParams, values: dict[str, float], period: float) ->
         ratio = float(base.extra["slow_period"]) / base.period
     if ratio is not None:
         extra["slow_period"] = ratio * period
-    if "stop_ramp" in values:
-        extra["stop_ramp"] = values["stop_ramp"]
+    for name in ("stop_ramp", "arm_swing"):
+        if name in values:
+            extra[name] = values[name]
     extra.update({name: value for name, value in values.items() if "." in name})  # gait modes' parameters
     return extra if extra != dict(base.extra) else None
 
@@ -168,7 +172,8 @@ def default_sim_bounds(robot: Robot, params: GaitParams, *,
       which fast gaits want (searches in the thesis box end on its d_ys = W_hip/2 wall);
     * optional (``include_optional``, or named in a bounds file): toe_off_pitch and
       heel_strike_pitch ∈ [0.005, 0.35] rad, step_width ∈ [0.5, 1.5]·W_hip, the cadence's
-      slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the stop_ramp ∈ [0.5, 8] periods;
+      slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the stop_ramp ∈ [0.5, 8] periods,
+      arm_swing ∈ [0, 15] rad/m;
     * feedback gains (optional): :func:`_feedback_bounds`.
     """
     geometry = robot.leg_geometry()
@@ -202,6 +207,7 @@ def optional_bounds(robot: Robot) -> dict[str, tuple[float, float]]:
         "step_width": (round(0.5 * w_hip, 6), round(1.5 * w_hip, 6)),
         "slow_period_ratio": (1.0, 2.0),
         "stop_ramp": (0.5, 8.0),
+        "arm_swing": (0.0, 15.0),
     }
     out.update(_feedback_bounds())
     return out
