@@ -427,16 +427,13 @@ class WalkEngine(CaptureStepping):
         self.report.ik_pulled_in = getattr(self.ik, "pulled_in", 0)
         if self.max_joint_speed is not None:
             angles = self._speed_limited(angles, frame, dt)
-        # np.gradient(angles, dt, axis=0)'s rows from 1 on, its operations written out: (q[k+1] − q[k−1]) / 2dt,
-        # the last one-sided (q[−1] − q[−2]) / dt (times has n + 2 ≥ 3 rows)
-        velocities = np.empty_like(angles[1:])
-        velocities[:-1] = (angles[2:] - angles[:-2]) / (2.0 * dt)
-        velocities[-1] = (angles[-1] - angles[-2]) / dt
+        velocities = _rates(angles, dt)
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
         self._rows = (list(angles[1:]), list(velocities), list(zip(*loads)))
         if self._arms is not None:
-            self._arm_rows = _rows_and_rates(self._arms.angles(frame), dt)
+            arms = self._arms.angles(frame)
+            self._arm_rows = (list(arms[1:]), list(_rates(arms, dt)))
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
         return table
@@ -462,12 +459,14 @@ def arm_swing(robot: Robot, params: GaitParams):
     return ArmSwing(robot, settings) if settings.gain > 0.0 else None
 
 
-def _rows_and_rates(angles: np.ndarray, dt: float) -> tuple[list, list]:
-    """Rows 1… of ``angles`` (n ≥ 3, one sample before now) and their rates, differenced as the legs' are."""
+def _rates(angles: np.ndarray, dt: float) -> np.ndarray:
+    """The rates of ``angles`` (n ≥ 3 rows, the first one sample before now) at rows 1…: np.gradient(angles, dt,
+    axis=0)'s rows from 1 on, its operations written out, (q[k+1] − q[k−1]) / 2dt, the last one-sided
+    (q[−1] − q[−2]) / dt."""
     rates = np.empty_like(angles[1:])
     rates[:-1] = (angles[2:] - angles[:-2]) / (2.0 * dt)
     rates[-1] = (angles[-1] - angles[-2]) / dt
-    return list(angles[1:]), list(rates)
+    return rates
 
 
 def _slice(frame: PatternFrame, start: int) -> PatternFrame:
