@@ -23,6 +23,7 @@ from gaitforge.engine import (
     modes,
     navigate,
     pattern,
+    preview_pattern,
     recovery,
     step_adjust,
     stopping,
@@ -188,6 +189,7 @@ def _declared() -> dict[str, set[str]]:
         "engine.cadence": _keys(cadence.KEYS),
         "engine.stopping": _keys(stopping.KEYS),
         "engine.pattern": _keys(pattern.KEYS),
+        "engine.preview_pattern": _keys(preview_pattern.KEYS),
         "engine.navigate": set(navigate.GAIT_SETTINGS),
         "engine.command": {f"limit_{f.name}" for f in dataclasses.fields(WalkLimits)},  # limits.py, with_overrides
         "engine.modes": {f"{mode}.{name}" for mode in modes.MODES for name in modes.MODE_PARAMETERS},

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitforge.engine import STOP, WalkCommand, WalkEngine
+from gaitforge.engine import STOP, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.footsteps import Pose2
 from gaitforge.engine.frame import PatternFrame
 from gaitforge.engine.offline import straight_walk, to_cartesian
@@ -159,3 +159,69 @@ def test_a_gait_whose_swing_the_engine_re_times_re_plans_at_step_boundaries_only
         peaks[in_flight] = float((np.abs(np.diff(angles, axis=0)) / DT)[200:].max())
     assert peaks[False] < 0.8 * peaks[True], peaks  # the swing's jump when re-planned in flight
     assert WalkEngine(robot, params, pattern="preview").pattern.follows_in_flight is True
+
+
+
+def _pushed_walk(robot, params, push: float, at: float = 2.05, seconds: float = 3.2):
+    """The preview pattern with the step stabiliser on a body that moves as planned plus ``push`` (m/s forward)
+    from ``at`` s: the engine, and for each step (support ankle x, the plan's reference x in the middle of the
+    step, its CoM states at the step's start and end, its CoM x in the middle)."""
+    engine = WalkEngine(robot, params, pattern="preview", step_adjust=True)
+    dt, last, plans, segment = 0.01, None, [], None
+    go = WalkCommand(2 * params.step_length / params.period, 0, 0)
+    for k in range(int(seconds / dt)):
+        velocity = (0.0, 0.0, 0.0)
+        if last is not None:
+            planned = (engine.frame.hip[0, :2] - last) / dt
+            velocity = (planned[0] + (push if k * dt >= at else 0.0), planned[1], 0.0)
+        if k:
+            last = engine.frame.hip[0, :2].copy()
+        engine.step(dt, go, Sensors(velocity=velocity))
+        if engine.pattern.segment is not segment and engine.step_log:
+            segment = engine.pattern.segment
+            step = engine.step_log[-1][1]
+            t_mid = (segment.t0 + segment.t1) / 2
+            middle = engine.pattern.zmp_reference(np.array([t_mid]))[0, 0]
+            plans.append((step.support.x, middle, segment.state(segment.t0), segment.state(segment.t1),
+                          segment.state(t_mid)[0][0]))
+    return engine, plans
+
+
+def test_a_landing_moved_in_flight_is_the_next_step_s_support_and_the_com_follows_it(nao):
+    """The step stabiliser moves a swing's landing in flight: in the next step the ZMP reference stands on the
+    sole where it landed (not where it was planned: before session 15 it stood where planned, a push's capture
+    step's length behind), and the planned CoM, C² at the join, is over that foot by the step's middle where an
+    unpushed walk's is over its own."""
+    robot, params = nao
+    plain, plain_plans = _pushed_walk(robot, params, 0.0)
+    engine, plans = _pushed_walk(robot, params, 0.5)
+    assert engine.report.steps_adjusted >= 1
+    ends, plain_ends = ([s.end.x for _, s in e.step_log] for e in (engine, plain))
+    moved = next(i for i, (a, b) in enumerate(zip(ends, plain_ends)) if abs(a - b) > 1e-6)
+    shift = ends[moved] - plain_ends[moved]
+    assert shift > 0.01  # the push moved the landing forward by more than 1 cm
+    k = next(i for i, p in enumerate(plans) if abs(p[0] - ends[moved]) < 1e-12)  # the step standing on it
+    support, middle, start, end, com_middle = plans[k]
+    plain_support, plain_middle, _, plain_end, plain_com_middle = plain_plans[k]
+    assert middle - support == pytest.approx(plain_middle - plain_support, abs=1e-3)  # on the sole as it landed
+    assert np.allclose(np.array(plans[k - 1][3][:2]), np.array(start[:2]), atol=1e-9)  # C² at the join
+    assert com_middle - support == pytest.approx(plain_com_middle - plain_support, abs=0.15 * shift)
+    assert end[0][0] - support == pytest.approx(plain_end[0][0] - plain_support, abs=0.15 * shift)
+
+
+def test_the_com_trim_holds_the_hip_back_by_it(nao):
+    robot, params = nao
+    trimmed = params.replace(extra={"preview_com_trim": 0.02})
+    base, trim = (WalkEngine(robot, p, pattern="preview") for p in (params, trimmed))
+    assert trim.pattern.com_offset[0] - base.pattern.com_offset[0] == pytest.approx(0.02, abs=1e-12)
+    go = WalkCommand(2 * params.step_length / params.period, 0, 0)
+    hips = []
+    for engine in (base, trim):
+        hips.append([engine.step(DT, go) and engine.frame.hip[0, :2].copy() for _ in range(300)])
+    difference = np.array(hips[1]) - np.array(hips[0])
+    # standing the same; walking, the hip held back by the trim (the plan's start, from the standing CoM, takes it
+    # there within a second)
+    assert np.abs(difference[0]).max() < 1e-12 and np.abs(difference[:, 1]).max() < 1e-9
+    assert difference[150:, 0] == pytest.approx(-0.02, abs=1e-3)
+    with pytest.raises(GaitforgeError, match=r"preview_com_trim must be .*<= 0.1, got 0.5"):
+        WalkEngine(robot, params.replace(extra={"preview_com_trim": 0.5}), pattern="preview")

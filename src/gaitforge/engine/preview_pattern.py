@@ -38,7 +38,11 @@ boundary t₀ (:meth:`PreviewPattern.plan_step`):
    its jerk jumps. With the jerk constant over each dt the CoM is an exact piecewise cubic.
 4. **The hip** is the CoM less the standing robot's CoM offset from the hip centre, turned with the
    trunk's heading ψ (the feet's bisector, C²): h = x_CoM − R(ψ)·o, o and z_c from the multibody
-   model of the standing robot (:func:`standing_com`). The stop blends the CoM's small remaining
+   model of the standing robot (:func:`standing_com`), o's forward part trimmed by the gait's
+   ``extra["preview_com_trim"]`` (m, default 0): the hip, and with it the body, is held that much further
+   back over the planned ZMP. The walking robot's CoM is not the standing model's (the legs swing, the
+   servos lag), and on ``nao`` in MuJoCo a 2 cm trim takes a 3 N·s push from behind 0 → 7 of 10
+   (docs/balance.md, session 15). The stop blends the CoM's small remaining
    motion into rest with a quintic q(s) = a₃s³ + a₄s⁴ + a₅s⁵ (zero with its first two derivatives
    where it starts, cancelling the CoM's position error, velocity and acceleration at the end), so the
    walk comes to stand C².
@@ -58,6 +62,7 @@ from scipy.interpolate import PPoly
 
 from gaitforge.engine.cartesian import to_cartesian
 from gaitforge.engine.command import STOP, WalkCommand
+from gaitforge.engine.extra_keys import Number
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, corner_list
 from gaitforge.engine.pattern import ZERO_TRACK, HipSegment, PatternFrame, PatternGenerator
 from gaitforge.plan.params import GaitParams
@@ -67,6 +72,9 @@ from gaitforge.robot.schema import Foot, Robot
 
 #: Fraction of a flat single support over which the reference moves to and from the sole's centre.
 SS_SHIFT = 0.3
+
+#: The gait file's key (``extra``): the trim of the CoM's offset ahead of the hip (module docstring, 4), |x| ≤ 0.1 m.
+KEYS = (Number("preview_com_trim", "com_trim", -0.1, high=0.1, what="the CoM's trim ahead of the hip (m)"),)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -247,6 +255,7 @@ class PreviewPattern(PatternGenerator):
     def __init__(self, robot: Robot, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = ORIGIN,
                  min_gap: float = 0.0, horizon: float = HORIZON, settle: float = SETTLE) -> None:  # fmt: skip
         self.com_offset, z_c = standing_com(robot, params, width)
+        self.com_offset[0] += KEYS[0].value(params.extra, "preview pattern: extra", 0.0)
         self.gains = preview_gains(z_c, params.dt, horizon)
         self.settle = max(float(settle), params.start_time * params.period)
         self.deepest = DeepestPoints()
@@ -310,7 +319,10 @@ class PreviewPattern(PatternGenerator):
                   recover: bool = False, upcoming: list[tuple[Footstep, bool]] | tuple = ()) -> HipSegment:  # fmt: skip
         """Plan the step that starts at ``t0``: its swing (the spline pattern's) and the CoM over it from the
         preview controller, for the reference of this step and the ``upcoming`` ones (:func:`upcoming_steps`);
-        ``recover`` is the spline hip's and has no use here (the reference follows the moved landing)."""
+        A landing the step stabiliser moved in flight is the reference's support sole from this step on (the
+        controller then takes the CoM over it within the step); ``recover`` is the spline hip's and has no use
+        here: moving the CoM's start with the foot as well (blended over the step, tried) puts it behind the
+        moved foot in mid-step, not ahead."""
         delay = self.rest_time if first else 0.0
         frame = step.support
         profile = self.profile(frame.relative(step.end).x - frame.relative(step.start).x,
@@ -318,11 +330,19 @@ class PreviewPattern(PatternGenerator):
         self.feet[step.foot].start_swing(self._clear_swing(step, t0 + delay, profile))
         duration = delay + self.half_period + (self.settle if last else 0.0)
         current = TimedStep(step.foot, step.start, step.end, t0 + delay)
+        self._landed(step)
         self._base = ([] if self._previous is None else [self._previous]) + [current]
         self._previous, self._last = current, last
         self.segment = self._plan_from(t0, duration, () if last else upcoming, lead=delay if first else 0.0)
         self.standing = False
         return self.segment
+
+    def _landed(self, step: Footstep) -> None:
+        """The last step remembered where it landed (``step``'s support), which the step stabiliser may have moved
+        in flight from where it was planned: the reference's support sole is then the real one."""
+        last = self._previous
+        if last is not None and last.foot != step.foot and last.end != step.support:
+            self._previous = dataclasses.replace(last, end=step.support)
 
     def replan(self, now: float, upcoming: list[tuple[Footstep, bool]]) -> bool:
         """Re-plan the rest of the current step from ``now`` for new ``upcoming`` footsteps (a command changed
