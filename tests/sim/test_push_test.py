@@ -161,3 +161,19 @@ def test_processes_give_the_same_trials():
     parallel = run_push_test(robot, params, jobs=2, **kw)
     assert serial.results == parallel.results
     assert serial.summary()["survived_impulse_ns"] == parallel.summary()["survived_impulse_ns"]
+
+
+@pytest.mark.slow
+def test_the_preview_push_gait_takes_sideways_pushes_the_spline_gait_falls_to():
+    """3 N·s to the left and right at four phases of the walk where ``nao-push.json`` (the splines) falls:
+    ``nao-push-preview.json`` (the preview pattern at T 0.36 s, the feet 0.12 m apart, the hip held back by
+    ``preview_com_trim``; docs/balance.md, session 15) stays up at each, with the same step stabiliser."""
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
+    from gaitforge.sim.push_test import TrialRunner  # noqa: PLC0415
+
+    robot = gf.load_robot("nao")
+    pushes = [(90.0, 2.70), (90.0, 2.78), (270.0, 3.02), (270.0, 3.10)]
+    for name, survives in (("nao-push.json", False), ("nao-push-preview.json", True)):
+        runner = TrialRunner(robot, resolve_params(robot, gait_path(name)), "engine", "step")
+        assert [runner.run(d, 3.0, 0, t).survived for d, t in pushes] == [survives] * 4, name
