@@ -79,6 +79,14 @@ def test_the_arm_swing_is_searched_in_the_gaits_extra(nao):
     assert apply_vector(gait, ("period",), [0.45]).extra["arm_swing"] == 8.0  # kept when not searched
 
 
+def test_the_preview_com_trim_is_searched_in_the_gaits_extra(nao):
+    robot, base = nao
+    assert vector_of(base, ("preview_com_trim",)).tolist() == [0.0]
+    gait = apply_vector(base, ("preview_com_trim",), [0.015])
+    assert gait.extra["preview_com_trim"] == 0.015 and vector_of(gait, ("preview_com_trim",)).tolist() == [0.015]
+    assert optional_bounds(robot)["preview_com_trim"] == (0.0, 0.04)
+
+
 def test_the_cadence_and_the_stop_ramp_are_searched_in_the_gaits_extra(nao):
     robot, base = nao
     assert vector_of(base, ("slow_period_ratio", "stop_ramp")).tolist() == [1.0, 2.0]  # none in the gait

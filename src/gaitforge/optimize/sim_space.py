@@ -53,10 +53,11 @@ PARAMETERS: dict[str, str] = {
     "slow_period_ratio": "the cadence's slow period over T (extra.slow_period = ratio·T; 1: one period)",
     "stop_ramp": "the stop: gait periods to bring the command down to 0 (extra.stop_ramp, engine/stopping.py)",
     "arm_swing": "the arms against the legs, rad per m of the feet's spread (extra.arm_swing, engine/arm_swing.py)",
+    "preview_com_trim": "the preview pattern's hip held back over its CoM plan, m (extra.preview_com_trim)",
 }
 
 #: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`).
-EXTRA_PARAMETERS = ("slow_period_ratio", "stop_ramp", "arm_swing")
+EXTRA_PARAMETERS = ("slow_period_ratio", "stop_ramp", "arm_swing", "preview_com_trim")
 
 #: Searched unless a bounds file says ``null``; the others only when a file gives their bounds.
 DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support",
@@ -86,8 +87,8 @@ def _value_of(params: GaitParams, name: str) -> float:
         return round(float(params.extra.get("slow_period", params.period)) / params.period, 9)
     if name == "stop_ramp":  # a gait that names none stops as the RoboCup agent does
         return float(params.extra.get("stop_ramp", AGENT_STOP[0]))
-    if name == "arm_swing":  # 0: still arms
-        return float(params.extra.get("arm_swing", 0.0))
+    if name in ("arm_swing", "preview_com_trim"):  # 0: still arms, the standing model's CoM offset
+        return float(params.extra.get(name, 0.0))
     return float(getattr(params, name))
 
 
@@ -132,7 +133,7 @@ def _extra_changes(base: GaitParams, values: dict[str, float], period: float) ->
         ratio = float(base.extra["slow_period"]) / base.period
     if ratio is not None:
         extra["slow_period"] = ratio * period
-    for name in ("stop_ramp", "arm_swing"):
+    for name in ("stop_ramp", "arm_swing", "preview_com_trim"):
         if name in values:
             extra[name] = values[name]
     extra.update({name: value for name, value in values.items() if "." in name})  # gait modes' parameters
@@ -173,7 +174,7 @@ def default_sim_bounds(robot: Robot, params: GaitParams, *,
     * optional (``include_optional``, or named in a bounds file): toe_off_pitch and
       heel_strike_pitch ∈ [0.005, 0.35] rad, step_width ∈ [0.5, 1.5]·W_hip, the cadence's
       slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the stop_ramp ∈ [0.5, 8] periods,
-      arm_swing ∈ [0, 15] rad/m;
+      arm_swing ∈ [0, 15] rad/m, preview_com_trim ∈ [0, 0.04] m;
     * feedback gains (optional): :func:`_feedback_bounds`.
     """
     geometry = robot.leg_geometry()
@@ -208,6 +209,7 @@ def optional_bounds(robot: Robot) -> dict[str, tuple[float, float]]:
         "slow_period_ratio": (1.0, 2.0),
         "stop_ramp": (0.5, 8.0),
         "arm_swing": (0.0, 15.0),
+        "preview_com_trim": (0.0, 0.04),
     }
     out.update(_feedback_bounds())
     return out
