@@ -161,7 +161,6 @@ def test_a_gait_whose_swing_the_engine_re_times_re_plans_at_step_boundaries_only
     assert WalkEngine(robot, params, pattern="preview").pattern.follows_in_flight is True
 
 
-
 def _pushed_walk(robot, params, push: float, at: float = 2.05, seconds: float = 3.2):
     """The preview pattern with the step stabiliser on a body that moves as planned plus ``push`` (m/s forward)
     from ``at`` s: the engine, and for each step (support ankle x, the plan's reference x in the middle of the
@@ -215,10 +214,12 @@ def test_the_com_trim_holds_the_hip_back_by_it(nao):
     base, trim = (WalkEngine(robot, p, pattern="preview") for p in (params, trimmed))
     assert trim.pattern.com_offset[0] - base.pattern.com_offset[0] == pytest.approx(0.02, abs=1e-12)
     go = WalkCommand(2 * params.step_length / params.period, 0, 0)
-    hips = []
-    for engine in (base, trim):
-        hips.append([engine.step(DT, go) and engine.frame.hip[0, :2].copy() for _ in range(300)])
-    difference = np.array(hips[1]) - np.array(hips[0])
+    hips = np.zeros((2, 300, 2))
+    for e, engine in enumerate((base, trim)):
+        for k in range(300):
+            engine.step(DT, go)
+            hips[e, k] = engine.frame.hip[0, :2]
+    difference = hips[1] - hips[0]
     # standing the same; walking, the hip held back by the trim (the plan's start, from the standing CoM, takes it
     # there within a second)
     assert np.abs(difference[0]).max() < 1e-12 and np.abs(difference[:, 1]).max() < 1e-9

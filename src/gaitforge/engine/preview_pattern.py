@@ -318,7 +318,7 @@ class PreviewPattern(PatternGenerator):
     def plan_step(self, t0: float, step: Footstep, *, first: bool = False, last: bool = False,
                   recover: bool = False, upcoming: list[tuple[Footstep, bool]] | tuple = ()) -> HipSegment:  # fmt: skip
         """Plan the step that starts at ``t0``: its swing (the spline pattern's) and the CoM over it from the
-        preview controller, for the reference of this step and the ``upcoming`` ones (:func:`upcoming_steps`);
+        preview controller, for the reference of this step and the ``upcoming`` ones (:func:`upcoming_steps`).
         A landing the step stabiliser moved in flight is the reference's support sole from this step on (the
         controller then takes the CoM over it within the step); ``recover`` is the spline hip's and has no use
         here: moving the CoM's start with the foot as well (blended over the step, tried) puts it behind the
