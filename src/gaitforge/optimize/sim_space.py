@@ -56,8 +56,12 @@ PARAMETERS: dict[str, str] = {
     "preview_com_trim": "the preview pattern's hip held back over its CoM plan, m (extra.preview_com_trim)",
 }
 
-#: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`).
-EXTRA_PARAMETERS = ("slow_period_ratio", "stop_ramp", "arm_swing", "preview_com_trim")
+#: Search parameters kept in the gait's ``extra`` under their own names, with the value a gait that names none has:
+#: the RoboCup agent's stop ramp, still arms, the standing model's CoM offset.
+EXTRA_DEFAULTS = {"stop_ramp": AGENT_STOP[0], "arm_swing": 0.0, "preview_com_trim": 0.0}
+
+#: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`); the slow period as its ratio of T.
+EXTRA_PARAMETERS = ("slow_period_ratio", *EXTRA_DEFAULTS)
 
 #: Searched unless a bounds file says ``null``; the others only when a file gives their bounds.
 DEFAULT_SEARCH = ("step_length", "period", "lift", "hip_height", "double_support",
@@ -85,10 +89,8 @@ def _value_of(params: GaitParams, name: str) -> float:
         return float(getattr(params.feedback, name.removeprefix(FEEDBACK_PREFIX)))
     if name == "slow_period_ratio":
         return round(float(params.extra.get("slow_period", params.period)) / params.period, 9)
-    if name == "stop_ramp":  # a gait that names none stops as the RoboCup agent does
-        return float(params.extra.get("stop_ramp", AGENT_STOP[0]))
-    if name in ("arm_swing", "preview_com_trim"):  # 0: still arms, the standing model's CoM offset
-        return float(params.extra.get(name, 0.0))
+    if name in EXTRA_DEFAULTS:
+        return float(params.extra.get(name, EXTRA_DEFAULTS[name]))
     return float(getattr(params, name))
 
 
@@ -133,7 +135,7 @@ def _extra_changes(base: GaitParams, values: dict[str, float], period: float) ->
         ratio = float(base.extra["slow_period"]) / base.period
     if ratio is not None:
         extra["slow_period"] = ratio * period
-    for name in ("stop_ramp", "arm_swing", "preview_com_trim"):
+    for name in EXTRA_DEFAULTS:
         if name in values:
             extra[name] = values[name]
     extra.update({name: value for name, value in values.items() if "." in name})  # gait modes' parameters
