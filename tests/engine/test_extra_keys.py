@@ -190,7 +190,7 @@ def _declared() -> dict[str, set[str]]:
         "engine.stopping": _keys(stopping.KEYS),
         "engine.pattern": _keys(pattern.KEYS),
         "engine.preview_pattern": _keys(preview_pattern.KEYS),
-        "engine.navigate": set(navigate.GAIT_SETTINGS),
+        "engine.navigate": _keys(navigate.KEYS),
         "engine.command": {f"limit_{f.name}" for f in dataclasses.fields(WalkLimits)},  # limits.py, with_overrides
         "engine.modes": {f"{mode}.{name}" for mode in modes.MODES for name in modes.MODE_PARAMETERS},
         "engine.step_adjust": _keys(step_adjust.KEYS),

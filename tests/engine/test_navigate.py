@@ -527,14 +527,16 @@ def test_navigator_settings_from_a_gait_files_extra():
 
 
 @pytest.mark.parametrize(("key", "value"), [("nav_steer_average", 2), ("nav_steer_average", 0.5),
-                                            ("nav_integral_m", 0.0), ("nav_max_speed", -0.1),
-                                            ("nav_still_s", math.nan), ("nav_stop_lead_m", -0.05)])  # fmt: skip
+                                            ("nav_steer_average", True), ("nav_integral_m", 0.0),
+                                            ("nav_max_speed", -0.1), ("nav_still_s", math.nan),
+                                            ("nav_stop_lead_m", -0.05)])  # fmt: skip
 def test_navigator_settings_errors_name_the_key_and_value(key, value):
     from gaitforge.engine.navigate import navigator_settings  # noqa: PLC0415
 
     with pytest.raises(GaitforgeError) as info:
         navigator_settings({key: value})
-    assert f"extra.{key}" in str(info.value) and repr(value) in str(info.value) and "\n" not in str(info.value)
+    message = str(info.value)
+    assert f"extra: {key} must be" in message and repr(value) in message and "\n" not in message
 
 
 def _swaying(t: float, x: float = 0.0) -> Pose2:

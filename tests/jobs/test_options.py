@@ -99,5 +99,5 @@ def test_waypoints_take_the_gait_files_own_navigator_settings():
                                                               "nav_stop_lead_m": 0.05}))
     assert plain.max_speed == pytest.approx(2 * params.step_length / params.period) and plain.stop_lead_m != 0.05
     assert tuned.max_speed == 0.05 and tuned.stop_lead_m == 0.05 and tuned.average_s == params.period
-    with pytest.raises(GaitforgeError, match="extra.nav_max_speed must be a speed > 0 m/s, got -1"):
+    with pytest.raises(GaitforgeError, match=r"nav_max_speed must be a speed \(m/s\), a finite number > 0, got -1"):
         command_source(args, robot, params.replace(extra={**params.extra, "nav_max_speed": -1.0}))

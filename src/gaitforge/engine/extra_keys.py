@@ -21,8 +21,8 @@ Which keys exist at all is one table, :data:`~gaitforge.plan.params.EXTRA_KEYS`,
 (:func:`~gaitforge.plan.params.check_extra_keys`: a key nothing reads is an error naming the file and the
 closest known keys). It lives in ``plan``, below the engine and the searches that read the keys, so that the
 loader needs no import from above its layer; tests/engine/test_extra_keys.py holds each of its entries equal
-to the reader's own declaration (the spec tables ``KEYS`` of the stages, the navigator's ``GAIT_SETTINGS``,
-the walk limits' fields, the modes' parameters), so neither can change without the other.
+to the reader's own declaration (the spec tables ``KEYS`` of the stages and of the navigator, the walk limits'
+fields, the modes' parameters), so neither can change without the other.
 """
 
 from __future__ import annotations

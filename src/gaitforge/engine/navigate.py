@@ -48,6 +48,7 @@ from typing import Protocol
 import numpy as np
 
 from gaitforge.engine.command import STOP, WalkCommand, WalkLimits
+from gaitforge.engine.extra_keys import Choice, Number
 from gaitforge.engine.footsteps import Pose2, wrap
 from gaitforge.errors import GaitforgeError
 
@@ -335,30 +336,25 @@ class WaypointNavigator:
             r.error_m, r.error_deg, r.time_s = math.hypot(ex, ey), abs(math.degrees(eyaw)), t
 
 
-#: The navigator's settings a gait file may give in its ``extra``: key → (field, kind).
-GAIT_SETTINGS = {"nav_steer_average": ("steer_average", "switch"), "nav_integral_m": ("integral_m", "length"),
-                 "nav_max_speed": ("max_speed", "speed"), "nav_still_s": ("still_s", "time"),
-                 "nav_stop_lead_m": ("stop_lead_m", "length")}
+#: The navigator's settings a gait file may give in its ``extra``, each key with the field it sets and its range.
+KEYS = (Choice("nav_steer_average", "steer_average"),
+        Number("nav_integral_m", "integral_m", 0.0, closed=False, what="a distance (m)"),
+        Number("nav_max_speed", "max_speed", 0.0, closed=False, what="a speed (m/s)"),
+        Number("nav_still_s", "still_s", 0.0, closed=False, what="a time (s)"),
+        Number("nav_stop_lead_m", "stop_lead_m", 0.0, closed=False, what="a distance (m)"))
 
 
 def navigator_settings(extra: Mapping[str, float]) -> dict[str, bool | float]:
-    """The :class:`WaypointNavigator` fields a gait file's ``extra`` sets (:data:`GAIT_SETTINGS`):
-    ``nav_steer_average`` 0 or 1, ``nav_integral_m`` a distance > 0 m, ``nav_max_speed`` a speed > 0 m/s (the
-    navigator's top speed, at most the limits'), ``nav_still_s`` a time > 0 s (read the standing error once the
-    body has stood still that long), ``nav_stop_lead_m`` a distance > 0 m (stop that far short of a waypoint);
-    a one-line error naming a bad one."""
+    """The :class:`WaypointNavigator` fields a gait file's ``extra`` sets (:data:`KEYS`, the typed reader of
+    :mod:`~gaitforge.engine.extra_keys`): ``nav_steer_average`` 0 or 1, ``nav_integral_m`` a distance > 0 m,
+    ``nav_max_speed`` a speed > 0 m/s (the navigator's top speed, at most the limits'), ``nav_still_s`` a time
+    > 0 s (read the standing error once the body has stood still that long), ``nav_stop_lead_m`` a distance
+    > 0 m (stop that far short of a waypoint); a one-line error naming a bad one and its value."""
     out: dict[str, bool | float] = {}
-    for key, (name, kind) in GAIT_SETTINGS.items():
-        if key not in extra:
-            continue
-        value = extra[key]
-        number = isinstance(value, (int, float)) and math.isfinite(value)
-        if kind == "switch" and not (number and value in (0, 1)):
-            raise GaitforgeError(f"extra.{key} must be 0 or 1, got {value!r}")
-        if kind != "switch" and not (number and value > 0):
-            what = {"length": "a distance > 0 m", "speed": "a speed > 0 m/s", "time": "a time > 0 s"}[kind]
-            raise GaitforgeError(f"extra.{key} must be {what}, got {value!r}")
-        out[name] = bool(value) if kind == "switch" else float(value)
+    for spec in KEYS:
+        value = spec.value(extra, "waypoint navigator: extra")
+        if value is not None:
+            out[spec.field] = value
     return out
 
 

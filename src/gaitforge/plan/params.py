@@ -138,7 +138,7 @@ EXTRA_CHOICES: dict[str, tuple[str, ...]] = {"pattern": ("spline", "preview")}
 #: Every key of ``extra`` the package reads, by the module that reads it (a name of the ``gaitforge``
 #: package). The readers live above this layer (the engine, the searches), so the names are listed here, where
 #: a gait file is loaded, and tests/engine/test_extra_keys.py holds each entry equal to its reader's own
-#: declaration (its spec table ``KEYS``, :data:`~gaitforge.engine.navigate.GAIT_SETTINGS`, the fields of
+#: declaration (its spec table ``KEYS``, :data:`~gaitforge.engine.navigate.KEYS`, the fields of
 #: :class:`~gaitforge.engine.command.WalkLimits`, the modes' parameters): a key added to a stage and not here,
 #: or left here after its reader went, fails there. The old ``fb_*`` gains are the feedback record's
 #: (:func:`~gaitforge.plan.feedback.split_legacy_extra`), checked by it.
