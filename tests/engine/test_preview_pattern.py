@@ -226,3 +226,21 @@ def test_the_com_trim_holds_the_hip_back_by_it(nao):
     assert difference[150:, 0] == pytest.approx(-0.02, abs=1e-3)
     with pytest.raises(GaitforgeError, match=r"preview_com_trim must be .*<= 0.1, got 0.5"):
         WalkEngine(robot, params.replace(extra={"preview_com_trim": 0.5}), pattern="preview")
+
+
+def test_the_preview_window_and_the_single_support_shift_are_the_gaits_to_set(nao):
+    robot, params = nao
+    go = WalkCommand(2 * params.step_length / params.period, 0, 0)
+    still = {}
+    for shift in (0.1, 0.3):
+        engine = WalkEngine(robot, params.replace(extra={"preview_ss_shift": shift}), pattern="preview")
+        _, _, refs, _ = _play(engine, lambda t: go, 4.0)
+        still[shift] = int((np.abs(np.diff(refs, axis=0)).max(axis=1) < 1e-9).sum())  # samples held at a centre
+    # a flat single support holds the reference at the sole's centre for 1 - 2·shift of it: 0.8 against 0.4
+    assert still[0.1] > 1.5 * still[0.3] > 0, still
+    short = WalkEngine(robot, params.replace(extra={"preview_horizon": 1.0}), pattern="preview")
+    assert short.pattern.gains.horizon == pytest.approx(1.0, abs=params.dt)
+    assert WalkEngine(robot, params, pattern="preview").pattern.gains.horizon == pytest.approx(1.6, abs=params.dt)
+    for key, bad in (("preview_horizon", 0.1), ("preview_ss_shift", 0.0), ("preview_ss_shift", 0.5)):
+        with pytest.raises(GaitforgeError, match=rf"preview pattern: extra: {key} must be .*, got {bad}"):
+            WalkEngine(robot, params.replace(extra={key: bad}), pattern="preview")

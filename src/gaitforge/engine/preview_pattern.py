@@ -32,10 +32,10 @@ boundary t₀ (:meth:`PreviewPattern.plan_step`):
        p = x − (z_c/g)·ẍ,   x_{k+1} = A x_k + b u_k,   p_k = c x_k,
        u_k = −G_i Σ_{i≤k} e_i − G_x x_k − Σ_{j=1..N} G_d(j) p^ref_{k+j}     (the preview control law)
 
-   at the gait's ``dt`` over a 1.6 s preview, gains once per (z_c, dt) (:func:`~gaitforge.plan.preview.preview_gains`,
-   cached by value). The controller runs on from its state at t₀ (CoM position, velocity and
-   acceleration, and the error sum), so the CoM is C² at every join whatever the command did; only
-   its jerk jumps. With the jerk constant over each dt the CoM is an exact piecewise cubic.
+   at the gait's ``dt`` over a 1.6 s preview (``extra["preview_horizon"]``), gains once per (z_c, dt)
+   (:func:`~gaitforge.plan.preview.preview_gains`, cached by value). The controller runs on from its state at
+   t₀ (CoM position, velocity and acceleration, and the error sum), so the CoM is C² at every join whatever
+   the command did; only its jerk jumps. With the jerk constant over each dt the CoM is an exact piecewise cubic.
 4. **The hip** is the CoM less the standing robot's CoM offset from the hip centre, turned with the
    trunk's heading ψ (the feet's bisector, C²): h = x_CoM − R(ψ)·o, o and z_c from the multibody
    model of the standing robot (:func:`standing_com`), o's forward part trimmed by the gait's
@@ -62,7 +62,7 @@ from scipy.interpolate import PPoly
 
 from gaitforge.engine.cartesian import to_cartesian
 from gaitforge.engine.command import STOP, WalkCommand
-from gaitforge.engine.extra_keys import Number
+from gaitforge.engine.extra_keys import Number, check_settings, read_settings
 from gaitforge.engine.footsteps import ORIGIN, Footstep, FootstepPlanner, Pose2, corner_list
 from gaitforge.engine.pattern import ZERO_TRACK, HipSegment, PatternFrame, PatternGenerator
 from gaitforge.plan.params import GaitParams
@@ -70,11 +70,32 @@ from gaitforge.plan.preview import HORIZON, preview_continue, preview_gains
 from gaitforge.plan.zmp_reference import SETTLE, DeepestPoints, ZmpReference, convex_hull, rest_consistent
 from gaitforge.robot.schema import Foot, Robot
 
+#: Where an error in the gait's settings of this stage says it is.
+WHERE = "preview pattern: extra"
+
 #: Fraction of a flat single support over which the reference moves to and from the sole's centre.
 SS_SHIFT = 0.3
 
-#: The gait file's key (``extra``): the trim of the CoM's offset ahead of the hip (module docstring, 4), |x| ≤ 0.1 m.
-KEYS = (Number("preview_com_trim", "com_trim", -0.1, high=0.1, what="the CoM's trim ahead of the hip (m)"),)
+
+@dataclasses.dataclass(frozen=True)
+class PreviewSettings:
+    """What a gait file may set of the preview pattern (its ``extra``, :data:`KEYS`)."""
+
+    com_trim: float = 0.0  # m, the CoM's offset ahead of the hip trimmed by it (module docstring, 4)
+    horizon: float = HORIZON  # s, the preview window of the controller (module docstring, 3)
+    ss_shift: float = SS_SHIFT  # share of a flat single support the reference takes to and from the sole's centre
+
+    def __post_init__(self) -> None:
+        check_settings(self, KEYS, WHERE)
+
+
+#: The gait file's keys (``extra``): the CoM trim |x| ≤ 0.1 m, the preview window 0.2–5 s (Kajita's gains fade
+#: within about 1 s at Nao's height; much shorter and the controller no longer sees the next foot), the single
+#: support's shift in (0, 0.45] (the two waypoints at the sole's centre stay apart, and apart from the key times).
+KEYS = (Number("preview_com_trim", "com_trim", -0.1, high=0.1, what="the CoM's trim ahead of the hip (m)"),
+        Number("preview_horizon", "horizon", 0.2, high=5.0, what="the preview window (s)"),
+        Number("preview_ss_shift", "ss_shift", 0.0, closed=False, high=0.45,
+               what="the share of a single support the reference takes to reach the sole's centre"))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,11 +184,12 @@ class ContactPlan:
 
 
 def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, start: np.ndarray,
-                  finish: np.ndarray | None, settle: float) -> tuple[list[float], list[np.ndarray]]:  # fmt: skip
+                  finish: np.ndarray | None, settle: float,
+                  ss_shift: float = SS_SHIFT) -> tuple[list[float], list[np.ndarray]]:  # fmt: skip
     """The reference's waypoints from ``t0`` (module docstring, 2): ``start`` at t₀ (the cart's ZMP now)
     unless a key time falls there, the deepest point of the regions before and after each key time,
-    the sole's centre in a flat single support (also the one under way at t₀, so a re-plan mid-step keeps
-    it); ``finish`` (the rest point) ``settle/2`` after the last key."""
+    the sole's centre in a flat single support from ``ss_shift`` of it to ``1 − ss_shift`` (also the one under
+    way at t₀, so a re-plan mid-step keeps it); ``finish`` (the rest point) ``settle/2`` after the last key."""
     every = contacts.events()
     events = every[max(0, sum(e <= t0 + 1e-9 for e in every) - 1):]  # from the key time at or before t0
     times, points = [], []
@@ -180,7 +202,7 @@ def zmp_waypoints(contacts: ContactPlan, deepest: DeepestPoints, t0: float, star
         points.append(deepest(left, region_before, region_after, key=(key_before, key_after)))
         if centre is not None and i + 1 < len(events):
             span = events[i + 1] - e
-            times += [e + SS_SHIFT * span, events[i + 1] - SS_SHIFT * span]
+            times += [e + ss_shift * span, events[i + 1] - ss_shift * span]
             points += [centre, centre]
     at_t0 = [p for t, p in zip(times, points) if abs(t - t0) <= 1e-9]
     ahead = [k for k, t in enumerate(times) if t > t0 + 1e-9]
@@ -253,10 +275,11 @@ class PreviewPattern(PatternGenerator):
     """The spline pattern's feet and timing with the hip from ZMP preview control (module docstring)."""
 
     def __init__(self, robot: Robot, params: GaitParams, foot: Foot, width: float, start_pose: Pose2 = ORIGIN,
-                 min_gap: float = 0.0, horizon: float = HORIZON, settle: float = SETTLE) -> None:  # fmt: skip
+                 min_gap: float = 0.0, horizon: float | None = None, settle: float = SETTLE) -> None:  # fmt: skip
+        self.settings = read_settings(PreviewSettings, params.extra, KEYS, WHERE)
         self.com_offset, z_c = standing_com(robot, params, width)
-        self.com_offset[0] += KEYS[0].value(params.extra, "preview pattern: extra", 0.0)
-        self.gains = preview_gains(z_c, params.dt, horizon)
+        self.com_offset[0] += self.settings.com_trim
+        self.gains = preview_gains(z_c, params.dt, self.settings.horizon if horizon is None else horizon)
         self.settle = max(float(settle), params.start_time * params.period)
         self.deepest = DeepestPoints()
         self.hulls: dict[tuple, tuple] = {}  # the support regions by their contacts (ContactPlan), over the walk
@@ -375,7 +398,7 @@ class PreviewPattern(PatternGenerator):
         contacts = ContactPlan(self.foot, self.timing, steps, rest, self.hulls)
         finish = self._rest_point(contacts) if stopping else None
         start = self.gains.c @ now  # the cart's ZMP now
-        times, points = zmp_waypoints(contacts, self.deepest, t0, start, finish, self.settle)
+        times, points = zmp_waypoints(contacts, self.deepest, t0, start, finish, self.settle, self.settings.ss_shift)
         reference = ZmpReference(np.array(times) - t0, np.array(points), np.full(len(times), np.nan))
         if lead <= 0.0:
             return reference

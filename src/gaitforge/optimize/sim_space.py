@@ -26,9 +26,11 @@ from typing import Any
 import numpy as np
 
 from gaitforge.engine.modes import MODE_PARAMETERS, MODES
+from gaitforge.engine.preview_pattern import SS_SHIFT
 from gaitforge.engine.stopping import AGENT_STOP
 from gaitforge.plan.feedback import GAIN_NAMES, PREFIX, BalanceGains
 from gaitforge.plan.params import GaitParams, key_times_for
+from gaitforge.plan.preview import HORIZON
 from gaitforge.robot.schema import Robot
 
 __all__ = ["DEFAULT_SEARCH", "FEEDBACK_PREFIX", "PARAMETERS", "apply_vector", "default_sim_bounds",
@@ -54,11 +56,14 @@ PARAMETERS: dict[str, str] = {
     "stop_ramp": "the stop: gait periods to bring the command down to 0 (extra.stop_ramp, engine/stopping.py)",
     "arm_swing": "the arms against the legs, rad per m of the feet's spread (extra.arm_swing, engine/arm_swing.py)",
     "preview_com_trim": "the preview pattern's hip held back over its CoM plan, m (extra.preview_com_trim)",
+    "preview_horizon": "the preview pattern's window, s (extra.preview_horizon)",
+    "preview_ss_shift": "single support share the preview reference takes to the sole centre (extra.preview_ss_shift)",
 }
 
 #: Search parameters kept in the gait's ``extra`` under their own names, with the value a gait that names none has:
-#: the RoboCup agent's stop ramp, still arms, the standing model's CoM offset.
-EXTRA_DEFAULTS = {"stop_ramp": AGENT_STOP[0], "arm_swing": 0.0, "preview_com_trim": 0.0}
+#: the RoboCup agent's stop ramp, still arms, the preview pattern's own settings (engine/preview_pattern.py).
+EXTRA_DEFAULTS = {"stop_ramp": AGENT_STOP[0], "arm_swing": 0.0, "preview_com_trim": 0.0, "preview_horizon": HORIZON,
+                  "preview_ss_shift": SS_SHIFT}  # fmt: skip
 
 #: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`); the slow period as its ratio of T.
 EXTRA_PARAMETERS = ("slow_period_ratio", *EXTRA_DEFAULTS)
@@ -176,7 +181,8 @@ def default_sim_bounds(robot: Robot, params: GaitParams, *,
     * optional (``include_optional``, or named in a bounds file): toe_off_pitch and
       heel_strike_pitch ∈ [0.005, 0.35] rad, step_width ∈ [0.5, 1.5]·W_hip, the cadence's
       slow_period_ratio ∈ [1, 2] (:mod:`gaitforge.engine.cadence`), the stop_ramp ∈ [0.5, 8] periods,
-      arm_swing ∈ [0, 15] rad/m, preview_com_trim ∈ [0, 0.04] m;
+      arm_swing ∈ [0, 15] rad/m, preview_com_trim ∈ [0, 0.04] m, preview_horizon ∈ [0.8, 2.5] s,
+      preview_ss_shift ∈ [0.1, 0.45];
     * feedback gains (optional): :func:`_feedback_bounds`.
     """
     geometry = robot.leg_geometry()
@@ -212,6 +218,8 @@ def optional_bounds(robot: Robot) -> dict[str, tuple[float, float]]:
         "stop_ramp": (0.5, 8.0),
         "arm_swing": (0.0, 15.0),
         "preview_com_trim": (0.0, 0.04),
+        "preview_horizon": (0.8, 2.5),
+        "preview_ss_shift": (0.1, 0.45),
     }
     out.update(_feedback_bounds())
     return out

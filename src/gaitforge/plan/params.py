@@ -148,7 +148,7 @@ EXTRA_KEYS: dict[str, tuple[str, ...]] = {
     "engine.cadence": ("slow_period",),
     "engine.stopping": ("stop_ramp", "stop_on_the_spot"),
     "engine.pattern": ("lift_slow", "side_drift", "turn_flat"),
-    "engine.preview_pattern": ("preview_com_trim",),
+    "engine.preview_pattern": ("preview_com_trim", "preview_horizon", "preview_ss_shift"),
     "engine.navigate": ("nav_steer_average", "nav_integral_m", "nav_max_speed", "nav_still_s", "nav_stop_lead_m"),
     "engine.command": tuple(f"limit_{name}" for name in (
         "max_vx", "max_vx_back", "max_vy", "max_vyaw", "max_step_change_x", "max_step_change_y",
