@@ -85,7 +85,10 @@ def test_the_preview_com_trim_is_searched_in_the_gaits_extra(nao):
     gait = apply_vector(base, ("preview_com_trim",), [0.015])
     assert gait.extra["preview_com_trim"] == 0.015 and vector_of(gait, ("preview_com_trim",)).tolist() == [0.015]
     assert optional_bounds(robot)["preview_com_trim"] == (0.0, 0.04)
-    assert vector_of(base, ("preview_horizon", "preview_ss_shift")).tolist() == [1.6, 0.3]  # the pattern's defaults
+    from gaitforge.engine.preview_pattern import SS_SHIFT  # noqa: PLC0415
+    from gaitforge.plan.preview import HORIZON  # noqa: PLC0415
+
+    assert vector_of(base, ("preview_horizon", "preview_ss_shift")).tolist() == [HORIZON, SS_SHIFT]  # the pattern's
     gait = apply_vector(base, ("preview_horizon", "preview_ss_shift"), [1.2, 0.2])
     assert (gait.extra["preview_horizon"], gait.extra["preview_ss_shift"]) == (1.2, 0.2)
     assert optional_bounds(robot)["preview_ss_shift"] == (0.1, 0.45)

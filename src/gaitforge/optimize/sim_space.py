@@ -26,11 +26,9 @@ from typing import Any
 import numpy as np
 
 from gaitforge.engine.modes import MODE_PARAMETERS, MODES
-from gaitforge.engine.preview_pattern import SS_SHIFT
 from gaitforge.engine.stopping import AGENT_STOP
 from gaitforge.plan.feedback import GAIN_NAMES, PREFIX, BalanceGains
 from gaitforge.plan.params import GaitParams, key_times_for
-from gaitforge.plan.preview import HORIZON
 from gaitforge.robot.schema import Robot
 
 __all__ = ["DEFAULT_SEARCH", "FEEDBACK_PREFIX", "PARAMETERS", "apply_vector", "default_sim_bounds",
@@ -61,9 +59,10 @@ PARAMETERS: dict[str, str] = {
 }
 
 #: Search parameters kept in the gait's ``extra`` under their own names, with the value a gait that names none has:
-#: the RoboCup agent's stop ramp, still arms, the preview pattern's own settings (engine/preview_pattern.py).
-EXTRA_DEFAULTS = {"stop_ramp": AGENT_STOP[0], "arm_swing": 0.0, "preview_com_trim": 0.0, "preview_horizon": HORIZON,
-                  "preview_ss_shift": SS_SHIFT}  # fmt: skip
+#: the RoboCup agent's stop ramp, still arms, the preview pattern's own settings (its HORIZON and SS_SHIFT, written
+#: out so that ``optimize --help`` loads no scipy; tests/optimize/test_sim_space.py holds them equal).
+EXTRA_DEFAULTS = {"stop_ramp": AGENT_STOP[0], "arm_swing": 0.0, "preview_com_trim": 0.0, "preview_horizon": 1.6,
+                  "preview_ss_shift": 0.3}  # fmt: skip
 
 #: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`); the slow period as its ratio of T.
 EXTRA_PARAMETERS = ("slow_period_ratio", *EXTRA_DEFAULTS)
