@@ -16,6 +16,7 @@ import pytest
 
 from gaitforge.cli import main
 from gaitforge.engine import (
+    arm_catch,
     arm_swing,
     cadence,
     capture_stepping,
@@ -197,6 +198,7 @@ def _declared() -> dict[str, set[str]]:
         "engine.recovery": _keys(recovery.KEYS),
         "engine.hip_strategy": _keys(hip_strategy.KEYS),
         "engine.arm_swing": _keys(arm_swing.KEYS),
+        "engine.arm_catch": _keys(arm_catch.KEYS),
     }
 
 

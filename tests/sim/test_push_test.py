@@ -177,3 +177,21 @@ def test_the_preview_push_gait_takes_sideways_pushes_the_spline_gait_falls_to():
     for name, survives in (("nao-push.json", False), ("nao-push-preview.json", True)):
         runner = TrialRunner(robot, resolve_params(robot, gait_path(name)), "engine", "step")
         assert [runner.run(d, 3.0, 0, t).survived for d, t in pushes] == [survives] * 4, name
+
+
+@pytest.mark.slow
+def test_the_arm_catch_holds_pushes_from_the_front_the_same_gait_falls_to_without_it():
+    """3 N·s from the front (180°) at two phases where ``nao-push-preview.json`` without its arm catch falls (the
+    push tips Nao back over its heels): with both arms thrown forward on the push's detection it stays up
+    (engine/arm_catch.py; docs/balance.md, session 16)."""
+    from gaitforge.gaits import gait_path  # noqa: PLC0415
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
+    from gaitforge.sim.push_test import TrialRunner  # noqa: PLC0415
+
+    robot = gf.load_robot("nao")
+    shipped = resolve_params(robot, gait_path("nao-push-preview.json"))
+    assert shipped.extra["arm_catch"] == 1.0
+    without = shipped.replace(extra={**shipped.extra, "arm_catch": 0.0})
+    for params, survives in ((without, False), (shipped, True)):
+        runner = TrialRunner(robot, params, "engine", "step")
+        assert [runner.run(180.0, 3.0, 0, t).survived for t in (2.2, 2.4)] == [survives] * 2, survives

@@ -112,6 +112,9 @@ class CaptureStepping:
             self._hip.update(self.time, stepper.detector.pushes, pushed, stepper.level, stepper.heading_error,
                              stepper.crossing(step.foot), self.time - t0, len(self.step_log))  # fmt: skip
         self.report.pushes_detected = stepper.detector.pushes
+        if self._catch is not None:  # the arms thrown against a push (engine/arm_catch.py)
+            self._catch.update(self.time, pushed, stepper.heading_error)
+            self.report.arm_catches = self._catch.catches
         crouched = self._crouch is not None and self._crouch.update(self.time, pushed)
         return self._move_swing(stepper, pushed, frame) or crouched
 

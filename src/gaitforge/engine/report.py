@@ -21,9 +21,12 @@ class EngineReport:
     ik_pulled_in: int = 0
     ik_failures: int = 0
     mode_steps: dict[str, int] = field(default_factory=dict)  # steps planned in each gait mode (engine/modes.py)
+    arm_catches: int | None = None  # arms thrown by the arm catch (engine/arm_catch.py); None: no catch
 
     def to_dict(self) -> dict:
         modes = {"mode_steps": dict(self.mode_steps)} if self.mode_steps else {}  # only for gaits with modes
+        if self.arm_catches is not None:  # only for gaits with an arm catch
+            modes["arm_catches"] = self.arm_catches
         return {
             "steps_planned": self.steps,
             "clamped_commands": self.clamped_commands,

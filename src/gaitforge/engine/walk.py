@@ -137,8 +137,10 @@ class WalkEngine(CaptureStepping):
         self._hip = self._hip_strategy()  # the hip strategy (engine/hip_strategy.py), None unless the gait asks
         self.leg_names = tuple(robot.leg_joint_names)
         self._arms = arm_swing(robot, params)  # the shoulders against the legs (engine/arm_swing.py), or None
-        self.names = self.leg_names + (self._arms.names if self._arms else ())  # what step() drives
-        self.report = EngineReport()
+        self._catch = arm_catch(robot, params.extra) if self._stepper is not None else None  # engine/arm_catch.py
+        arms = self._arms or self._catch
+        self.names = self.leg_names + (arms.names if arms else ())  # what step() drives
+        self.report = EngineReport(arm_catches=0 if self._catch is not None else None)
         self._holds_seen = -1  # the guard's hold count the report last copied
         self._frame: PatternFrame | None = None  # the last cycle's row of the table, once made (frame)
         self._frame_at: tuple[PatternFrame, int] | None = None
@@ -176,6 +178,8 @@ class WalkEngine(CaptureStepping):
             self._crouch.reset()
         if self._hip is not None:
             self._hip.reset()
+        if self._catch is not None:
+            self._catch.reset()
         self._last_angles: np.ndarray | None = None
 
     @property
@@ -186,7 +190,18 @@ class WalkEngine(CaptureStepping):
         """The angles of the standing pose (the pose a walk starts from), by :attr:`names`."""
         frame = self.pattern.evaluate(np.array([self.time]))
         legs = self.ik.solve(frame)[0]
-        return legs if self._arms is None else np.concatenate((legs, self._arms.angles(frame)[0]))
+        arms = self._arm_angles(frame)
+        return legs if arms is None else np.concatenate((legs, arms[0]))
+
+    def _arm_angles(self, frame: PatternFrame) -> np.ndarray | None:
+        """(n, 2) shoulder pitch angles at the frame's instants: the arm swing's, the rest pose's where only the arm
+        catch drives the shoulders, None where neither does."""
+        if self._arms is not None:
+            return self._arms.angles(frame)
+        if self._catch is None:
+            return None
+        rest = self.robot.rest_pose
+        return np.tile([float(rest.get(n, 0.0)) for n in self._catch.names], (len(frame.t), 1))
 
     # -- the cycle -----------------------------------------------------------------------
     def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
@@ -225,10 +240,11 @@ class WalkEngine(CaptureStepping):
             angles = angles + self._level_swing(sensors, load)
             if self._hip is not None:
                 angles = angles + self._hip_lean(sensors, load)
-        self.time += dt
-        if self._arms is not None:
+        if self._arms is not None or self._catch is not None:
             arm_angles, arm_speeds = self._arm_rows
-            angles, velocities = np.concatenate((angles, arm_angles[i])), np.concatenate((velocities, arm_speeds[i]))
+            arms = arm_angles[i] if self._catch is None else self._catch.apply(self.time, arm_angles[i])
+            angles, velocities = np.concatenate((angles, arms)), np.concatenate((velocities, arm_speeds[i]))
+        self.time += dt
         return JointTargets.of(self.names, angles, velocities)
 
     @property
@@ -431,8 +447,8 @@ class WalkEngine(CaptureStepping):
         rows = _slice(frame, 1)
         loads = [np.not_equal(codes, "S").astype(float).tolist() for codes in (rows.lcontact, rows.rcontact)]
         self._rows = (list(angles[1:]), list(velocities), list(zip(*loads)))
-        if self._arms is not None:
-            arms = self._arms.angles(frame)
+        arms = self._arm_angles(frame)
+        if arms is not None:
             self._arm_rows = (list(arms[1:]), list(_rates(arms, dt)))
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
@@ -457,6 +473,13 @@ def arm_swing(robot: Robot, params: GaitParams):
 
     settings = ArmSwingSettings.from_extra(params.extra)
     return ArmSwing(robot, settings) if settings.gain > 0.0 else None
+
+
+def arm_catch(robot: Robot, extra):
+    """The arm catch stage where the gait's ``extra["arm_catch"]`` (or ``arm_catch_back``) is > 0, else None."""
+    from gaitforge.engine.arm_catch import arm_catch as make  # noqa: PLC0415
+
+    return make(robot, extra)
 
 
 def _rates(angles: np.ndarray, dt: float) -> np.ndarray:
