@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitforge.engine import Sensors, WalkCommand, WalkEngine
+from gaitforge.engine import STOP, Sensors, WalkCommand, WalkEngine
 from gaitforge.engine.arm_catch import ArmCatch, ArmCatchSettings, arm_catch
 from gaitforge.errors import GaitforgeError
 from gaitforge.plan.params import resolve_params
@@ -100,3 +100,15 @@ def test_the_engine_throws_the_arms_on_the_step_stabilisers_push_detection(nao):
     assert _pushed(WalkEngine(robot, gait, step_adjust=False), gait, 0.5)[-1] is None
     plain = WalkEngine(robot, params, step_adjust=True)
     assert _pushed(plain, params, 0.5)[-1] is None and "arm_catches" not in plain.report.to_dict()
+
+
+def test_the_arms_come_down_once_the_walk_has_stopped_mid_push(nao):
+    robot, params = nao
+    gait = params.replace(extra={**params.extra, "arm_catch": 1.0})
+    engine = WalkEngine(robot, gait, step_adjust=True)
+    assert np.array(_pushed(engine, gait, 0.5))[-1] == pytest.approx(np.pi / 2 - 1.0)
+    assert engine._catch.active  # the push is still on as the walk is asked to stop
+    for _ in range(400):  # stop, then stand 4 s: the stepper no longer observes, the catch ends and lowers
+        targets = engine.step(DT, STOP)
+    names = list(targets.names)
+    assert not engine.walking and targets.angles[names.index("LShoulderPitch")] == pytest.approx(np.pi / 2)

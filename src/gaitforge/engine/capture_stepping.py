@@ -96,6 +96,8 @@ class CaptureStepping:
         last, self._last_hip = self._last_hip, hip
         stepper = self._stepper
         if last is None or not self.walking or stepper is None:
+            if self._catch is not None:  # standing (a walk stopped mid-push): the catch ends, the arms come down
+                self._catch.update(self.time, False, stepper.heading_error)
             return False
         learned = stepper.usual  # not in a walk's first step, which waits at its start
         key = None
