@@ -90,3 +90,19 @@ def test_on_the_arms_swing_in_antiphase_with_rates_that_match_their_angles():
     np.testing.assert_allclose(offset[:, 1], -offset[:, 0], atol=1e-12)
     inner = slice(60, 140)  # away from the start, where a step's table begins
     np.testing.assert_allclose(rates[inner, 0], np.gradient(arms[:, 0], 0.02)[inner], atol=0.5)
+
+
+def test_a_gaits_joint_speed_limit_re_times_the_arms_as_it_does_the_swing_leg():
+    _, free = _walk({"arm_swing": 8.0}, seconds=5.0)
+    _, capped = _walk({"arm_swing": 8.0, "max_joint_speed": 1.5}, seconds=5.0)
+    _, legs_alone = _walk({"max_joint_speed": 1.5}, seconds=5.0)
+
+    def arm_rates(out):
+        arms = np.array([t.angles[-2:] for t in out])[50:]  # past the start
+        return np.abs(np.diff(arms, axis=0)).max() / 0.02, np.abs(arms - np.pi / 2).max()
+
+    (fast, swing), (slow, kept) = arm_rates(free), arm_rates(capped)
+    assert fast > 2.0 and slow <= 1.5 + 1e-9  # 2.47 rad/s unlimited
+    assert kept == pytest.approx(swing, rel=0.01)  # the same swing, played within the limit
+    n = len(legs_alone[0].angles)
+    assert all(np.array_equal(a.angles, b.angles[:n]) for a, b in zip(legs_alone, capped))  # the legs as before

@@ -391,6 +391,16 @@ class WalkEngine(CaptureStepping):
         codes = frame.lcontact if foot == "L" else frame.rcontact
         return retime_swing(angles, codes, columns, self.max_joint_speed, dt)
 
+    def _arms_speed_limited(self, arms: np.ndarray, dt: float) -> np.ndarray:
+        """The arm swing's path over the step re-timed within ``extra["max_joint_speed"]`` as the swing leg's is
+        (:func:`~gaitforge.engine.retime.retime_span` over the step's table), for a table made at the step's
+        start only; the arms keep their place in the step at its start and end."""
+        if not self.walking or not self.step_log or self.time - self.pattern.segment.t0 >= dt - EPS:
+            return arms
+        from gaitforge.engine.retime import retime_span  # noqa: PLC0415
+
+        return retime_span(arms, [0, 1], 0, len(arms) - 1, self.max_joint_speed, dt)
+
     def _stop_from(self) -> tuple[float, float, float]:
         """The largest advance a stop step may come from: the stop may come from the gait's own step at once
         (the thesis' stop mirrors its start); a faster walk slows within the limits first."""
@@ -449,6 +459,8 @@ class WalkEngine(CaptureStepping):
         self._rows = (list(angles[1:]), list(velocities), list(zip(*loads)))
         arms = self._arm_angles(frame)
         if arms is not None:
+            if self.max_joint_speed is not None and self._arms is not None:
+                arms = self._arms_speed_limited(arms, dt)
             self._arm_rows = (list(arms[1:]), list(_rates(arms, dt)))
         table = (self.time, dt, rows, angles[1:], velocities)
         self._table = table
