@@ -9,8 +9,10 @@ Writes ``DIR/summary.json`` (``survived_impulse_ns`` per direction in degrees �
 forwards, 90 = to the left — the largest impulse survived in ≥ 90 % of the trials; ``trials``,
 ``pattern``, ``stabiliser``, the unpushed walk's ``speed_mps`` and ``energy_j``, the planned
 walk's minimum ZMP margin, the survival counts, every trial, and the early stop),
-``DIR/push.png`` (a polar plot of ``survived_impulse_ns``) and ``DIR/gait.json``. The method is
-in :mod:`gaitforge.sim.push_test`. A tqdm bar at a terminal, quiet otherwise.
+``DIR/push.png`` (a polar plot of ``survived_impulse_ns``) and ``DIR/gait.json``; with ``--render FILE`` a video
+of one trial played again (``--render-push DEG,NS,T``'s, else the first that fell; listed in the summary's
+files when it lies in DIR), which ``summary.json``'s ``render`` describes. The method is in :mod:`gaitforge.sim.push_test`. A tqdm bar
+at a terminal, quiet otherwise.
 """
 
 from __future__ import annotations
@@ -40,6 +42,15 @@ def _window(text: str) -> tuple[float, float]:
     return lo, hi
 
 
+def _push(text: str) -> tuple[float, float, float]:
+    try:
+        direction, impulse, t = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected DEG,NS,T (direction °, impulse N·s, push time s), got {text!r}") \
+            from None
+    return direction, impulse, t
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from gaitforge.sim.push_test import PATTERNS, STABILISERS  # noqa: PLC0415
 
@@ -65,6 +76,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="survival: no fall until S s after the push (default 3)")
     parser.add_argument("--jobs", type=int, default=1, metavar="J", help="processes (default 1; same results)")
     parser.add_argument("--no-plots", action="store_true", help="skip push.png")
+    parser.add_argument("--render", metavar="FILE",
+                        help="also write a video (.gif, or .mp4 with imageio-ffmpeg) of one trial played again: "
+                             "--render-push's, else the first trial that fell, else the last one run")
+    parser.add_argument("--render-push", type=_push, metavar="DEG,NS,T",
+                        help="the trial --render shows: pushed from DEG° with NS N·s at T s")
+    parser.add_argument("--fps", type=float, default=25.0, metavar="HZ", help="video frame rate (default 25)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
 
 
@@ -97,6 +114,10 @@ def run(args: argparse.Namespace) -> int:
     from gaitforge.sim.push_test import plot_push, run_push_test  # noqa: PLC0415
 
     robot, params = plan_inputs(args)
+    if args.render is not None and Path(args.render).suffix.lower() not in (".gif", ".mp4"):
+        raise GaitforgeError(f"--render {args.render!r}: the video must end in .gif or .mp4")
+    if args.render_push is not None and args.render is None:
+        raise GaitforgeError("--render-push needs --render FILE (the video to write)")
     out = prepare_out_dir(args.out)
     bar = _Bar()
     try:
@@ -112,7 +133,17 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_plots:
         plot_push(result, Path(out, "push.png"))
         files.append("push.png")
-    summary = write_summary(out, "push-test", robot.name, files, **result.summary())
+    extra = {}
+    if args.render is not None:
+        from gaitforge.sim.push_test import render_trial, trial_to_render  # noqa: PLC0415
+
+        video = Path(args.render)
+        extra["render"] = render_trial(
+            robot, params, args.pattern, args.stabiliser, trial_to_render(result, args.render_push), video,
+            fps=args.fps, window=tuple(args.push_window), survive=args.survive, handover=args.handover)
+        if video.resolve().parent == Path(out).resolve():
+            files.append(video.name)
+    summary = write_summary(out, "push-test", robot.name, files, **result.summary(), **extra)
     print(f"push-test {robot.name}: pattern {args.pattern}, stabiliser {args.stabiliser}, {args.trials} trials")
     print("  largest impulse survived (N·s) by direction (deg): "
           + ", ".join(f"{d}: {j:g}" for d, j in summary["survived_impulse_ns"].items()))

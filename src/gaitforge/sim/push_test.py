@@ -95,6 +95,18 @@ class FallWatch:
         self.last = now
 
 
+class FrameRecorder:
+    """An ``on_tick`` hook that keeps a copy of the state (qpos) every ``every`` ticks: one trial's video."""
+
+    def __init__(self, every: int) -> None:
+        self.every = max(1, int(every))
+        self.frames: list[np.ndarray] = []
+
+    def __call__(self, tick: int, data: Any) -> None:
+        if tick % self.every == 0:
+            self.frames.append(np.array(data.qpos, dtype=float))
+
+
 @dataclass(frozen=True)
 class Trial:
     """One pushed walk: ``direction_deg``, ``impulse_ns``, ``trial``, ``push_t`` (s), ``survived``,
@@ -157,8 +169,9 @@ class TrialRunner:
             return driver.program(), driver
         return self.walk.program, (BalanceController(self.sim, self.gains) if self.gains is not None else None)
 
-    def run(self, direction_deg: float, impulse_ns: float, trial: int, push_t: float) -> Trial:
-        """Simulate one trial (deterministic)."""
+    def run(self, direction_deg: float, impulse_ns: float, trial: int, push_t: float,
+            recorder: FrameRecorder | None = None) -> Trial:  # fmt: skip
+        """Simulate one trial (deterministic); ``recorder`` keeps its frames for a video."""
         from gaitforge.sim.balance import chain  # noqa: PLC0415
 
         sim = self.sim
@@ -171,7 +184,7 @@ class TrialRunner:
         duration = push_t + self.push_duration + self.survive
         program, controller = self._program_and_controller()
         try:
-            sim.run(program, duration, control=chain(controller, push), on_tick=watch)
+            sim.run(program, duration, control=chain(controller, push), on_tick=chain(recorder, watch))
         except RobotFell:
             t = (watch.tick + 1) * cdt if watch.tick is not None else None
             return Trial(direction_deg, impulse_ns, trial, push_t, False, t)
@@ -433,3 +446,39 @@ def plot_push(result: PushTestResult, path: Any) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def trial_to_render(result: PushTestResult, asked: tuple[float, float, float] | None) -> tuple[float, float, float]:
+    """(direction °, impulse N·s, push time s) of the trial a video shows: ``asked``, else the first trial that
+    fell (in the order run), else the last one run."""
+    if asked is not None:
+        return tuple(float(v) for v in asked)  # type: ignore[return-value]
+    if not result.results:
+        raise GaitforgeError("push-test --render: no trial was run")
+    pick = next((r for r in result.results if not r.survived), result.results[-1])
+    return pick.direction_deg, pick.impulse_ns, pick.push_t
+
+
+def render_trial(robot: Any, params: Any, pattern: str, stabiliser: str, push: tuple[float, float, float],
+                 path: Any, *, fps: float = 25.0, window: tuple[float, float] = WINDOW, survive: float = SURVIVE,
+                 push_duration: float = PUSH_DURATION, handover: str = "deepest") -> dict[str, Any]:  # fmt: skip
+    """One trial (``push``: direction °, impulse N·s, push time s) played again and written as a video to ``path``
+    (.gif, or .mp4 with the video extra; :func:`~gaitforge.sim.render.render_video`), from the start to its
+    fall or its end; what it showed: the push, ``survived``, ``fall_t`` and the OpenGL back end."""
+    from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
+    from gaitforge.sim.render import render_video  # noqa: PLC0415
+
+    direction, impulse, push_t = push
+    if not (math.isfinite(impulse) and impulse > 0 and window[0] <= push_t <= window[1] and math.isfinite(direction)):
+        raise GaitforgeError(f"push-test --render-push: need DEG,NS,T with NS > 0 and T within the push window "
+                             f"{window[0]:g}-{window[1]:g} s, got {direction:g},{impulse:g},{push_t:g}")
+    if not (math.isfinite(fps) and fps > 0):
+        raise GaitforgeError(f"push-test: the video's frame rate must be > 0, got {fps}")
+    runner = TrialRunner(robot, params, pattern, stabiliser, window=window, survive=survive,
+                         push_duration=push_duration, handover=handover)
+    every = max(1, int(round(1.0 / (fps * runner.sim.control_dt))))
+    recorder = FrameRecorder(every)
+    trial = runner.run(direction, impulse, -1, push_t, recorder=recorder)
+    gl = render_video(build_mjcf(robot), recorder.frames, every * runner.sim.control_dt, path)
+    return {"file": str(path), "direction_deg": direction, "impulse_ns": impulse, "push_t": push_t,
+            "survived": trial.survived, "fall_t": trial.fall_t, "gl": gl}
