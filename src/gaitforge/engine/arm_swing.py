@@ -95,3 +95,9 @@ class ArmSwing:
         offset = np.clip(0.5 * self.settings.gain * spread, -top, top)
         out = self.rest + self.back * np.column_stack((offset, -offset))
         return np.clip(out, self.low, self.high)
+
+
+def arm_swing(robot: Robot, params) -> ArmSwing | None:
+    """The arm swing stage where the gait's ``extra["arm_swing"]`` is > 0, else None."""
+    settings = ArmSwingSettings.from_extra(params.extra)
+    return ArmSwing(robot, settings) if settings.gain > 0.0 else None

@@ -32,6 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitforge.engine.arm_catch import arm_catch
+from gaitforge.engine.arm_swing import arm_swing
 from gaitforge.engine.cadence import Cadence
 from gaitforge.engine.capture_stepping import CaptureStepping
 from gaitforge.engine.command import STOP, CommandClamp, WalkCommand, WalkLimits
@@ -477,21 +479,6 @@ def pattern_choice(pattern: str | None, params: GaitParams) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool) and float(value) in (0.0, 1.0):
         return PATTERNS[int(value)]
     raise UnknownChoiceError("pattern", value, PATTERNS)
-
-
-def arm_swing(robot: Robot, params: GaitParams):
-    """The arm swing stage where the gait's ``extra["arm_swing"]`` is > 0, else None."""
-    from gaitforge.engine.arm_swing import ArmSwing, ArmSwingSettings  # noqa: PLC0415
-
-    settings = ArmSwingSettings.from_extra(params.extra)
-    return ArmSwing(robot, settings) if settings.gain > 0.0 else None
-
-
-def arm_catch(robot: Robot, extra):
-    """The arm catch stage where the gait's ``extra["arm_catch"]`` (or ``arm_catch_back``) is > 0, else None."""
-    from gaitforge.engine.arm_catch import arm_catch as make  # noqa: PLC0415
-
-    return make(robot, extra)
 
 
 def _rates(angles: np.ndarray, dt: float) -> np.ndarray:

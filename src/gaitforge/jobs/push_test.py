@@ -11,8 +11,8 @@ forwards, 90 = to the left — the largest impulse survived in ≥ 90 % of the t
 walk's minimum ZMP margin, the survival counts, every trial, and the early stop),
 ``DIR/push.png`` (a polar plot of ``survived_impulse_ns``) and ``DIR/gait.json``; with ``--render FILE`` a video
 of one trial played again (``--render-push DEG,NS,T``'s, else the first that fell; listed in the summary's
-files when it lies in DIR), which ``summary.json``'s ``render`` describes. The method is in :mod:`gaitforge.sim.push_test`. A tqdm bar
-at a terminal, quiet otherwise.
+files when it lies in DIR), which ``summary.json``'s ``render`` describes. The method is in
+:mod:`gaitforge.sim.push_test`. A tqdm bar at a terminal, quiet otherwise.
 """
 
 from __future__ import annotations
