@@ -23,6 +23,7 @@ def test_the_robot_defaults_to_the_mujoco_nao_and_lists_parse():
     (["--render-push", "180,3"], "expected DEG,NS,T (direction °, impulse N·s, push time s), got '180,3'"),
     (["--render-push", "180,3,2.2"], "--render-push needs --render FILE"),
     (["--render", "v.gif", "--render-push", "180,3,9"], "T within the push window 2-4 s, got 180,3,9"),
+    (["--render", "v.gif", "--fps", "0"], "the video's frame rate must be > 0, got 0.0"),
 ])
 def test_bad_values_are_one_line_errors(tmp_path, capsys, argv, message):
     try:

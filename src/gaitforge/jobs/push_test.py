@@ -118,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
         raise GaitforgeError(f"--render {args.render!r}: the video must end in .gif or .mp4")
     if args.render_push is not None and args.render is None:
         raise GaitforgeError("--render-push needs --render FILE (the video to write)")
+    if args.render is not None:
+        from gaitforge.sim.push_test import check_render  # noqa: PLC0415
+
+        check_render(args.render_push, tuple(args.push_window), args.fps)
     out = prepare_out_dir(args.out)
     bar = _Bar()
     try:

@@ -459,6 +459,19 @@ def trial_to_render(result: PushTestResult, asked: tuple[float, float, float] | 
     return pick.direction_deg, pick.impulse_ns, pick.push_t
 
 
+def check_render(push: tuple[float, float, float] | None, window: tuple[float, float], fps: float) -> None:
+    """A one-line error for a video that cannot be made: a push (DEG,NS,T) with NS ≤ 0 or T outside the push
+    window, or a frame rate ≤ 0 (checked before the test runs, not after)."""
+    if push is not None:
+        direction, impulse, push_t = push
+        if not (math.isfinite(impulse) and impulse > 0 and window[0] <= push_t <= window[1]
+                and math.isfinite(direction)):  # fmt: skip
+            raise GaitforgeError(f"push-test --render-push: need DEG,NS,T with NS > 0 and T within the push window "
+                                 f"{window[0]:g}-{window[1]:g} s, got {direction:g},{impulse:g},{push_t:g}")
+    if not (math.isfinite(fps) and fps > 0):
+        raise GaitforgeError(f"push-test: the video's frame rate must be > 0, got {fps}")
+
+
 def render_trial(robot: Any, params: Any, pattern: str, stabiliser: str, push: tuple[float, float, float],
                  path: Any, *, fps: float = 25.0, window: tuple[float, float] = WINDOW, survive: float = SURVIVE,
                  push_duration: float = PUSH_DURATION, handover: str = "deepest") -> dict[str, Any]:  # fmt: skip
@@ -468,12 +481,8 @@ def render_trial(robot: Any, params: Any, pattern: str, stabiliser: str, push: t
     from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
     from gaitforge.sim.render import render_video  # noqa: PLC0415
 
+    check_render(push, window, fps)
     direction, impulse, push_t = push
-    if not (math.isfinite(impulse) and impulse > 0 and window[0] <= push_t <= window[1] and math.isfinite(direction)):
-        raise GaitforgeError(f"push-test --render-push: need DEG,NS,T with NS > 0 and T within the push window "
-                             f"{window[0]:g}-{window[1]:g} s, got {direction:g},{impulse:g},{push_t:g}")
-    if not (math.isfinite(fps) and fps > 0):
-        raise GaitforgeError(f"push-test: the video's frame rate must be > 0, got {fps}")
     runner = TrialRunner(robot, params, pattern, stabiliser, window=window, survive=survive,
                          push_duration=push_duration, handover=handover)
     every = max(1, int(round(1.0 / (fps * runner.sim.control_dt))))
