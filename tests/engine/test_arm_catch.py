@@ -64,6 +64,8 @@ def test_settings_are_read_from_the_gaits_extra_and_checked(nao):
     for key, bad in (("arm_catch", -0.5), ("arm_catch", 3.0), ("arm_catch_back", "1"), ("arm_catch_lower", 0.0)):
         with pytest.raises(GaitforgeError, match=rf"arm catch: extra: {key} must be .*, got {bad!r}"):
             arm_catch(robot, {key: bad})
+    with pytest.raises(GaitforgeError, match=r"arm_catch needs one shoulder pitch joint a side in robot 'nao-thesis'"):
+        arm_catch(load_robot("nao-thesis"), {"arm_catch": 1.0})
 
 
 def _pushed(engine: WalkEngine, params, push: float, at: float = 2.05, seconds: float = 2.6):

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitforge.engine.arm_swing import shoulder_pitch_joints
+from gaitforge.engine.arm_swing import Shoulders
 from gaitforge.engine.extra_keys import Number, check_settings, read_settings
 from gaitforge.robot.schema import Robot
 
@@ -78,12 +78,8 @@ class ArmCatch:
 
     def __init__(self, robot: Robot, settings: ArmCatchSettings) -> None:
         self.settings = settings
-        self.names = shoulder_pitch_joints(robot)
-        joints = {j.name: j for j in robot.joints}
-        # +1 where a positive angle moves a hanging arm back (an axis along +y), −1 along −y
-        self.back_sign = np.array([math.copysign(1.0, float(joints[n].axis[1]) or 1.0) for n in self.names])
-        self.low = np.array([float(joints[n].range[0]) for n in self.names])
-        self.high = np.array([float(joints[n].range[1]) for n in self.names])
+        self.joints = Shoulders.of(robot, "arm_catch")
+        self.names = self.joints.names
         self.reset()
 
     def reset(self) -> None:
@@ -121,7 +117,7 @@ class ArmCatch:
         offset = self.offset(t)
         if offset == 0.0:
             return angles
-        return np.clip(angles + self.back_sign * offset, self.low, self.high)
+        return self.joints.moved(angles, offset)
 
 
 def arm_catch(robot: Robot, extra) -> ArmCatch | None:

@@ -55,10 +55,10 @@ class ArmSwingSettings:
         return read_settings(cls, extra, KEYS, WHERE)
 
 
-def shoulder_pitch_joints(robot: Robot) -> tuple[str, str]:
+def shoulder_pitch_joints(robot: Robot, stage: str = "arm_swing") -> tuple[str, str]:
     """The (left, right) shoulder pitch joints: a joint named ``*shoulder*pitch*`` per side (``left``/``right`` in
     its name, else its first letter ``L``/``R``: Nao's ``LShoulderPitch``, K1's ``ALeft_Shoulder_Pitch``);
-    an error naming the robot and its joints where there is not exactly one a side."""
+    an error naming the ``stage`` that needs them, the robot and its joints where there is not exactly one a side."""
     found: dict[str, list[str]] = {"L": [], "R": []}
     for joint in robot.joints:
         name = joint.name.lower().replace("_", "")
@@ -68,9 +68,37 @@ def shoulder_pitch_joints(robot: Robot) -> tuple[str, str]:
                 found[side].append(joint.name)
     if len(found["L"]) != 1 or len(found["R"]) != 1:
         names = ", ".join(j.name for j in robot.joints)
-        raise GaitParamsError(f"{WHERE}: arm_swing needs one shoulder pitch joint a side in robot "
+        raise GaitParamsError(f"{stage} needs one shoulder pitch joint a side in robot "
                               f"{robot.name!r}, found {found['L']} and {found['R']} (joints: {names})")  # fmt: skip
     return found["L"][0], found["R"][0]
+
+
+@dataclass(frozen=True)
+class Shoulders:
+    """A robot's (left, right) shoulder pitch joints as the arm stages drive them: their ``names``, ``rest``
+    angles, ``back`` (+1 where a positive angle moves a hanging arm back, an axis along +y; −1 along −y) and
+    ranges (``low``, ``high``)."""
+
+    names: tuple[str, str]
+    rest: np.ndarray
+    back: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+
+    @classmethod
+    def of(cls, robot: Robot, stage: str = "arm_swing") -> Shoulders:
+        """The robot's shoulders (:func:`shoulder_pitch_joints`; an error naming ``stage`` where it has none)."""
+        names = shoulder_pitch_joints(robot, stage)
+        joints = {j.name: j for j in robot.joints}
+        return cls(names, np.array([float(robot.rest_pose.get(n, 0.0)) for n in names]),
+                   np.array([math.copysign(1.0, float(joints[n].axis[1]) or 1.0) for n in names]),
+                   np.array([float(joints[n].range[0]) for n in names]),
+                   np.array([float(joints[n].range[1]) for n in names]))  # fmt: skip
+
+    def moved(self, angles: np.ndarray, back: np.ndarray | float) -> np.ndarray:
+        """``angles`` (…, 2) with each arm moved ``back`` rad toward the back (negative: forward), each joint in its
+        own sense and within its range."""
+        return np.clip(angles + self.back * back, self.low, self.high)
 
 
 class ArmSwing:
@@ -78,13 +106,8 @@ class ArmSwing:
 
     def __init__(self, robot: Robot, settings: ArmSwingSettings) -> None:
         self.settings = settings
-        self.names = shoulder_pitch_joints(robot)
-        joints = {j.name: j for j in robot.joints}
-        self.rest = np.array([float(robot.rest_pose.get(n, 0.0)) for n in self.names])
-        # +1 where a positive angle moves a hanging arm back (an axis along +y), −1 along −y
-        self.back = np.array([math.copysign(1.0, float(joints[n].axis[1]) or 1.0) for n in self.names])
-        self.low = np.array([float(joints[n].range[0]) for n in self.names])
-        self.high = np.array([float(joints[n].range[1]) for n in self.names])
+        self.joints = Shoulders.of(robot)
+        self.names = self.joints.names
 
     def angles(self, frame: PatternFrame) -> np.ndarray:
         """(n, 2) left and right shoulder pitch at the frame's instants: rest ± k·Δ/2, each offset bounded."""
@@ -93,8 +116,7 @@ class ArmSwing:
         spread = c * d[:, 0] + s * d[:, 1]  # Δ along the hip's heading
         top = self.settings.max_offset
         offset = np.clip(0.5 * self.settings.gain * spread, -top, top)
-        out = self.rest + self.back * np.column_stack((offset, -offset))
-        return np.clip(out, self.low, self.high)
+        return self.joints.moved(self.joints.rest, np.column_stack((offset, -offset)))
 
 
 def arm_swing(robot: Robot, params) -> ArmSwing | None:

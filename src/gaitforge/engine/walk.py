@@ -202,8 +202,7 @@ class WalkEngine(CaptureStepping):
             return self._arms.angles(frame)
         if self._catch is None:
             return None
-        rest = self.robot.rest_pose
-        return np.tile([float(rest.get(n, 0.0)) for n in self._catch.names], (len(frame.t), 1))
+        return np.tile(self._catch.joints.rest, (len(frame.t), 1))
 
     # -- the cycle -----------------------------------------------------------------------
     def step(self, dt: float, command: WalkCommand | None = None, sensors: Sensors = NO_SENSORS) -> JointTargets:
