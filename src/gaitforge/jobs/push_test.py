@@ -114,14 +114,12 @@ def run(args: argparse.Namespace) -> int:
     from gaitforge.sim.push_test import plot_push, run_push_test  # noqa: PLC0415
 
     robot, params = plan_inputs(args)
-    if args.render is not None and Path(args.render).suffix.lower() not in (".gif", ".mp4"):
-        raise GaitforgeError(f"--render {args.render!r}: the video must end in .gif or .mp4")
     if args.render_push is not None and args.render is None:
         raise GaitforgeError("--render-push needs --render FILE (the video to write)")
     if args.render is not None:
         from gaitforge.sim.push_test import check_render  # noqa: PLC0415
 
-        check_render(args.render_push, tuple(args.push_window), args.fps)
+        check_render(args.render, args.render_push, tuple(args.push_window), args.fps)
     out = prepare_out_dir(args.out)
     bar = _Bar()
     try:

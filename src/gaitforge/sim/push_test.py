@@ -39,6 +39,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -459,9 +460,18 @@ def trial_to_render(result: PushTestResult, asked: tuple[float, float, float] | 
     return pick.direction_deg, pick.impulse_ns, pick.push_t
 
 
-def check_render(push: tuple[float, float, float] | None, window: tuple[float, float], fps: float) -> None:
-    """A one-line error for a video that cannot be made: a push (DEG,NS,T) with NS ≤ 0 or T outside the push
-    window, or a frame rate ≤ 0 (checked before the test runs, not after)."""
+def check_render(path: Any, push: tuple[float, float, float] | None, window: tuple[float, float],
+                 fps: float) -> None:  # fmt: skip
+    """A one-line error for a video that cannot be made (checked before the test runs, not after): a file that is
+    no .gif or .mp4, an .mp4 without the video extra, a push (DEG,NS,T) with NS ≤ 0 or T outside the push window,
+    a frame rate ≤ 0."""
+    from gaitforge.sim.render import FORMATS, check_video_extra  # noqa: PLC0415
+
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise GaitforgeError(f"--render {str(path)!r}: the video must end in .gif or .mp4")
+    if suffix == ".mp4":
+        check_video_extra()
     if push is not None:
         direction, impulse, push_t = push
         if not (math.isfinite(impulse) and impulse > 0 and window[0] <= push_t <= window[1]
@@ -481,7 +491,7 @@ def render_trial(robot: Any, params: Any, pattern: str, stabiliser: str, push: t
     from gaitforge.sim.model import build_mjcf  # noqa: PLC0415
     from gaitforge.sim.render import render_video  # noqa: PLC0415
 
-    check_render(push, window, fps)
+    check_render(path, push, window, fps)
     direction, impulse, push_t = push
     runner = TrialRunner(robot, params, pattern, stabiliser, window=window, survive=survive,
                          push_duration=push_duration, handover=handover)

@@ -24,7 +24,7 @@ BACKENDS = ("egl", "osmesa")
 FORMATS = (".gif", ".mp4")
 
 
-def _check_video_extra() -> None:
+def check_video_extra() -> None:
     """An .mp4 needs the video extra; say so before rendering, not from the child process."""
     try:
         import imageio.v2  # noqa: F401, PLC0415 - the optional video extra, only for an .mp4
@@ -53,7 +53,7 @@ def render_video(
     if len(frames) == 0:
         raise GaitforgeError("render: no frames to render")
     if path.suffix.lower() == ".mp4":
-        _check_video_extra()
+        check_video_extra()
     if path.parent and not path.parent.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
     tried = []
