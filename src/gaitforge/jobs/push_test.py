@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
     if args.render_push is not None and args.render is None:
         raise GaitforgeError("--render-push needs --render FILE (the video to write)")
     if args.render is not None:
-        from gaitforge.sim.push_test import check_render  # noqa: PLC0415
+        from gaitforge.sim.push_video import check_render  # noqa: PLC0415
 
         check_render(args.render, args.render_push, tuple(args.push_window), args.fps)
     out = prepare_out_dir(args.out)
@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         files.append("push.png")
     extra = {}
     if args.render is not None:
-        from gaitforge.sim.push_test import render_trial, trial_to_render  # noqa: PLC0415
+        from gaitforge.sim.push_video import render_trial, trial_to_render  # noqa: PLC0415
 
         video = Path(args.render)
         extra["render"] = render_trial(
