@@ -13,11 +13,12 @@ from gaitforge.engine.command import CommandClamp, WalkCommand, WalkLimits
 from gaitforge.engine.fastspline import Cubic, c2_spline
 from gaitforge.engine.footsteps import Footstep, Pose2, corner_list, sole_corners, sole_gap
 from gaitforge.engine.hip_track import HipSegment, periodic_end_state
-from gaitforge.engine.leg_ik import _NewtonChain, _targets
+from gaitforge.engine.leg_ik import _NewtonLegs, _targets
 from gaitforge.engine.navigate import RandomCommands
 from gaitforge.engine.pattern import PatternGenerator
 from gaitforge.engine.swing import FastSwingProfile, FootSwing
 from gaitforge.engine.walk import WalkEngine
+from gaitforge.errors import GaitParamsError
 from gaitforge.kinematics.ik_newton import newton_leg_ik
 from gaitforge.plan.swing import SwingProfile, SwingTiming
 
@@ -101,16 +102,33 @@ def test_a_repeated_command_is_clamped_and_counted_every_time_but_reported_once(
     assert clamp(WalkCommand(0.01, 0.0, 0.0)) == WalkCommand(0.01, 0.0, 0.0) and clamp.clamped == 3
 
 
-def test_the_engine_s_newton_chain_is_kinematics_newton_to_the_bit():
+def test_the_engine_s_two_leg_newton_batch_is_kinematics_newton_leg_by_leg():
+    """Both legs in one batch iterate until both converge, so a leg may take one step more than alone: the
+    same angles to well within Newton's tolerance, not to the bit."""
     robot = gf.load_robot("K1")
     engine = WalkEngine(robot, gf.default_params(robot))
     frame = engine.pattern.evaluate(np.linspace(0.0, 0.3, 7))
-    root, root_rot, lankle, lrot, _, _ = _targets(robot, frame, engine.ik)
-    chain = _NewtonChain(robot, "left")
-    for initial in (None, np.full((7, 6), 0.05)):
-        got = chain.solve(lankle, lrot, root, root_rot, frame.t, initial)
-        want = newton_leg_ik(robot, "left", lankle, lrot, root, root_rot, times=frame.t, initial=initial)
-        np.testing.assert_array_equal(got, want)
+    root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, engine.ik)
+    legs = _NewtonLegs(robot)
+    for initial in (None, [np.full((7, 6), 0.05)] * 2):
+        got = legs.solve(np.stack([lankle, rankle]), np.stack([lrot, rrot]), root, root_rot, frame.t, initial)
+        for k, (side, ankle, rot) in enumerate((("left", lankle, lrot), ("right", rankle, rrot))):
+            start = None if initial is None else initial[k]
+            want = newton_leg_ik(robot, side, ankle, rot, root, root_rot, times=frame.t, initial=start)
+            np.testing.assert_allclose(got[k], want, rtol=0, atol=1e-11)
+
+
+def test_the_two_leg_newton_batch_names_the_leg_and_time_it_fails_at():
+    robot = gf.load_robot("K1")
+    legs = _NewtonLegs(robot)
+    n = 3
+    ankles = np.zeros((2, n, 3))
+    ankles[1, 2] = [0.0, -0.1, -1.0]  # a metre below the hip
+    rots = np.tile(np.eye(3), (2, n, 1, 1))
+    ankles[0, :] = ankles[1, 0] = [0.0, 0.1, -0.45]
+    ankles[1, 1] = [0.0, -0.1, -0.45]
+    with pytest.raises(GaitParamsError, match=r"right leg's IK did not converge at t = 0\.400 s"):
+        legs.solve(ankles, rots, np.zeros((n, 3)), np.tile(np.eye(3), (n, 1, 1)), np.array([0.0, 0.2, 0.4]), None)
 
 
 def test_the_linear_periodic_end_state_is_the_spline_s():

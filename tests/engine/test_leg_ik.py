@@ -286,3 +286,15 @@ def test_solvers_of_one_robot_share_what_they_derive_from_it_but_not_their_count
     assert first.clipped == 3 and second.clipped == 0 and (wide == first.high).all()
     other = NaoLegIK(load_robot("nao-simspark"))
     assert other.paired is not first.paired and not np.array_equal(other.low, first.low)
+
+
+def test_the_warm_start_interpolation_is_np_interp_column_by_column():
+    from gaitforge.engine.leg_ik import _interpolated  # noqa: PLC0415
+
+    rng = np.random.default_rng(5)
+    xs = np.sort(rng.uniform(0.0, 1.0, 9))
+    rows = rng.normal(size=(9, 12))
+    x = np.linspace(-0.2, 1.2, 40)  # beyond both ends too: held there
+    want = np.column_stack([np.interp(x, xs, rows[:, j]) for j in range(12)])
+    np.testing.assert_allclose(_interpolated(x, xs, rows), want, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(_interpolated(x[:3], xs[:1], rows[:1]), np.repeat(rows[:1], 3, axis=0))

@@ -7,7 +7,8 @@ from gaitforge.errors import GaitParamsError
 from gaitforge.kinematics.fk import forward_kinematics
 from gaitforge.kinematics.ik import ankle_poses
 from gaitforge.kinematics.ik_closed_form import closed_leg_ik
-from gaitforge.kinematics.ik_newton import NEWTON_TOL, newton_leg_ik
+from gaitforge.kinematics.ik_newton import NEWTON_TOL, LegChain, chain_base, newton_leg_ik
+from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.kinematics.rotations import foot_rotation, rotation_angle_between
 from gaitforge.robot import load_robot
 
@@ -49,3 +50,27 @@ def test_a_target_out_of_reach_does_not_converge_and_says_where():
     ankle = np.array([[0.0, 0.05, -1.0]])  # a metre below the hip: no leg reaches it
     with pytest.raises(GaitParamsError, match=r"right leg's IK did not converge at t = 2\.000 s"):
         newton_leg_ik(robot, "right", ankle, foot_rotation(np.zeros(1)), np.zeros((1, 3)), times=np.array([2.0]))
+
+
+@pytest.mark.parametrize("name", ["K1", "nao"])
+def test_the_leg_chains_fk_is_the_whole_robot_fk_for_both_legs_at_once(name):
+    robot = load_robot(name)
+    rng = np.random.default_rng(11)
+    n = 9
+    models = [leg_model(robot, side) for side in ("left", "right")]
+    q = rng.uniform(-0.4, 0.4, size=(2 * n, 6))
+    root = np.tile([0.0, 0.0, 0.3], (n, 1))
+    bases = [chain_base(robot, model) for model in models]
+    base_p = np.concatenate([root + rel_p for rel_p, _ in bases])
+    base_r = np.concatenate([np.tile(rel_r, (n, 1, 1)) for _, rel_r in bases])
+    point, rot, anchors, axes = LegChain(models).fk(base_p, base_r, q)
+    assert point.shape == (2 * n, 3) and rot.shape == (2 * n, 3, 3) and anchors.shape == axes.shape == (2 * n, 6, 3)
+    for k, side in enumerate(("left", "right")):
+        rows = slice(k * n, (k + 1) * n)
+        poses = forward_kinematics(robot, dict(zip(robot.legs[side], q[rows].T)), root)
+        want_ankle, want_rot = ankle_poses(robot, poses)[side]
+        np.testing.assert_allclose(point[rows], want_ankle, atol=1e-12)
+        np.testing.assert_allclose(rot[rows], want_rot, atol=1e-12)
+        first = robot.joint(robot.legs[side][0])
+        np.testing.assert_allclose(anchors[rows, 0], poses.position[first.parent] + np.einsum(
+            "nij,j->ni", poses.rotation[first.parent], first.origin), atol=1e-12)  # fmt: skip

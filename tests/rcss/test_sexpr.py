@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from gaitforge.errors import GaitforgeError
 from gaitforge.rcss import sexpr
 from gaitforge.rcss.errors import ProtocolError
-from gaitforge.rcss.sexpr import MAX_DEPTH, dumps, is_atom, number, parse
+from gaitforge.rcss.sexpr import MAX_DEPTH, dumps, is_atom, number, number_atoms, parse
 
 
 def test_parses_nested_lists_of_string_atoms() -> None:
@@ -117,3 +118,13 @@ def test_numbers_are_compact_and_deterministic(value: float, text: str) -> None:
 def test_number_rejects_non_finite_and_non_numbers(bad: object) -> None:
     with pytest.raises(ProtocolError):
         number(bad)  # type: ignore[arg-type]
+
+
+def test_number_atoms_are_number_s_atoms_and_refuse_what_it_refuses():
+    rng = np.random.default_rng(2)
+    values = np.concatenate([rng.normal(scale=60.0, size=500), [0.0, -0.0, 1e-7, -1e-7, -0.00004, -0.00005, 1e6]])
+    assert number_atoms(values) == [number(v) for v in values]
+    assert number_atoms([1, 2.5]) == ["1", "2.5"] and number_atoms([]) == []
+    for bad in (float("nan"), float("-inf")):
+        with pytest.raises(ProtocolError, match="not a finite number"):
+            number_atoms(np.array([1.0, bad]))

@@ -190,59 +190,49 @@ class NaoLegIK(_Ranges):
         return self.clip(np.hstack([left, right]))
 
 
-class _NewtonChain:
-    """One leg for Newton: :func:`~gaitforge.kinematics.ik_newton.newton_leg_ik`'s iteration with its set-up
-    done once — the chain's base pose (a whole-robot FK per call there) and each joint axis' cross-product
-    matrices K and K² (Rodrigues, :func:`~gaitforge.kinematics.fk.axis_rotation`: I + sin q·K + (1 − cos q)·K²)
-    — the same operations in the same order, so the same angles to the last bit from the same start."""
+class _NewtonLegs:
+    """Both legs for Newton in one batch: :func:`~gaitforge.kinematics.ik_newton.newton_leg_ik`'s iteration over
+    the left leg's samples and then the right's (:class:`~gaitforge.kinematics.ik_newton.LegChain` of the two),
+    with the chains' base poses (a whole-robot FK per call there) found once. One batch of 2n samples costs
+    about what one leg's n did: numpy's per-call cost dominates at a step's size."""
 
-    def __init__(self, robot: Robot, side: str) -> None:
-        from gaitforge.kinematics.ik_newton import chain_base  # noqa: PLC0415
+    def __init__(self, robot: Robot) -> None:
+        from gaitforge.kinematics.ik_newton import LegChain, chain_base  # noqa: PLC0415
 
-        self.robot, self.side = robot, side
-        self.model = leg_model(robot, side)
-        self.rel_p, self.rel_r = chain_base(robot, self.model)
-        self.eye = np.eye(3)
-        self.k = []
-        for axis in self.model.axes:
-            x, y, z = axis
-            k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-            self.k.append((k, k @ k))
+        self.robot = robot
+        self.models = [leg_model(robot, side) for side in SIDES]
+        bases = [chain_base(robot, model) for model in self.models]
+        self.bases = bases
+        self.chain = LegChain(self.models)
 
-    def _fk(self, base_p: np.ndarray, base_r: np.ndarray, q: np.ndarray):
-        model, p, r = self.model, base_p, base_r
-        anchors, axes = [], []
-        for i in range(6):
-            p = p + np.einsum("nij,j->ni", r, model.origins[i])
-            anchors.append(p)
-            axes.append(np.einsum("nij,j->ni", r, model.axes[i]))
-            k, k2 = self.k[i]
-            angle = q[:, i]
-            r = r @ (self.eye + np.sin(angle)[:, None, None] * k + (1.0 - np.cos(angle)[:, None, None]) * k2)
-        point = p + np.einsum("nij,j->ni", r, model.ankle_point)
-        return point, r, np.stack(anchors, axis=1), np.stack(axes, axis=1)
-
-    def solve(self, ankle, foot_rot, root_position, root_rotation, times, initial) -> np.ndarray:
+    def solve(self, ankles, foot_rots, root, root_rot, times, initial) -> tuple[np.ndarray, np.ndarray]:
+        """The left and right legs' angles (n, 6) each for ankle targets ``ankles`` (2, n, 3), foot rotations
+        (2, n, 3, 3), the trunk's pose ``root`` (n, 3), ``root_rot`` (n, 3, 3), from ``initial`` (2, n, 6) or a
+        crouch; a :class:`~gaitforge.errors.GaitParamsError` naming the leg and time where it fails."""
         from gaitforge.errors import GaitParamsError  # noqa: PLC0415
         from gaitforge.kinematics.ik_newton import initial_guess, newton_iterate  # noqa: PLC0415
         from gaitforge.kinematics.rotations import wrap_angle  # noqa: PLC0415
 
-        n = ankle.shape[0]
-        base_p = root_position + np.einsum("nij,j->ni", root_rotation, self.rel_p)
-        base_r = root_rotation @ self.rel_r
-        q = initial_guess(self.model, n) if initial is None else np.array(initial, dtype=float)
-        q, worst = newton_iterate(lambda q: self._fk(base_p, base_r, q), ankle, foot_rot, q)
+        n = ankles.shape[1]
+        base_p = np.concatenate([root + np.einsum("nij,j->ni", root_rot, rel_p) for rel_p, _ in self.bases])
+        base_r = np.concatenate([root_rot @ rel_r for _, rel_r in self.bases])
+        if initial is None:
+            initial = [initial_guess(model, n) for model in self.models]
+        q = np.concatenate(initial).astype(float)
+        q, worst = newton_iterate(lambda q: self.chain.fk(base_p, base_r, q), ankles.reshape(2 * n, 3),
+                                  foot_rots.reshape(2 * n, 3, 3), q)  # fmt: skip
         if worst is not None:
             i = int(np.argmax(worst))
             raise GaitParamsError(
-                f"{self.robot.name}: the {self.side} leg's IK did not converge at t = {times[i]:.3f} s "
+                f"{self.robot.name}: the {SIDES[i // n]} leg's IK did not converge at t = {times[i % n]:.3f} s "
                 f"(error {worst[i]:.2e}): the foot target is probably out of reach"
             )
-        return wrap_angle(q)
+        q = wrap_angle(q)
+        return q[:n], q[n:]
 
 
 class NewtonLegIK(_Ranges):
-    """Newton IK for any six-joint legs (:class:`_NewtonChain`), warm-started sample by sample from the
+    """Newton IK for any six-joint legs (:class:`_NewtonLegs`), warm-started sample by sample from the
     last table solved at the same phase of a step (the same feet's contacts; two steps ago, the same
     swing foot), interpolated to this table's times since its step began (``start``, when the engine gives
     it), else from the last solution. A walk repeats its steps, so the same phase's angles are close to
@@ -254,26 +244,23 @@ class NewtonLegIK(_Ranges):
 
     def __init__(self, robot: Robot) -> None:
         super().__init__(robot)
-        self._chains = {side: _NewtonChain(robot, side) for side in SIDES}
+        self._legs = _NewtonLegs(robot)
         self._last: dict[str, np.ndarray] = {}
         self._phases: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def solve(self, frame: PatternFrame, start: float | None = None) -> np.ndarray:
-        robot = self.robot
-        root, root_rot, lankle, lrot, rankle, rrot = _targets(robot, frame, self)
+        root, root_rot, lankle, lrot, rankle, rrot = _targets(self.robot, frame, self)
         n = len(frame)
         guesses = self._guesses(frame, start)
-        out = []
-        for k, (side, ankle, rot) in enumerate((("left", lankle, lrot), ("right", rankle, rrot))):
-            last = self._last.get(side)
-            initial = guesses[k] if guesses is not None else (None if last is None else np.tile(last, (n, 1)))
-            root_b = np.broadcast_to(root, (n, 3))
-            q = self._chains[side].solve(np.atleast_2d(ankle), rot.reshape(n, 3, 3), root_b,
-                                         np.broadcast_to(root_rot, (n, 3, 3)), frame.t, initial)  # fmt: skip
-            self._last[side] = q[-1]
-            out.append(q)
+        if guesses is None and self._last:
+            guesses = [np.tile(self._last[side], (n, 1)) for side in SIDES]
+        ankles = np.stack([np.atleast_2d(lankle), np.atleast_2d(rankle)])
+        rots = np.stack([lrot.reshape(n, 3, 3), rrot.reshape(n, 3, 3)])
+        out = self._legs.solve(ankles, rots, np.broadcast_to(root, (n, 3)), np.broadcast_to(root_rot, (n, 3, 3)),
+                               frame.t, guesses)  # fmt: skip
+        self._last = {side: q[-1] for side, q in zip(SIDES, out)}
         if start is not None:
-            self._remember(frame, start, out)
+            self._remember(frame, start, list(out))
         return self.clip(np.hstack(out))
 
     @staticmethod
@@ -290,14 +277,23 @@ class NewtonLegIK(_Ranges):
         if same is None:
             return None
         tau, left, right = same
-        now = frame.t - start
-        return [np.column_stack([np.interp(now, tau, q[:, j]) for j in range(q.shape[1])]) for q in (left, right)]
+        return list(np.split(_interpolated(frame.t - start, tau, np.hstack([left, right])), 2, axis=1))
 
     def _remember(self, frame: PatternFrame, start: float, out: list[np.ndarray]) -> None:
         phase = self._phase(frame)
         if len(self._phases) >= self.PHASES and phase not in self._phases:
             self._phases.pop(next(iter(self._phases)))
         self._phases[phase] = (frame.t - start, out[0], out[1])
+
+
+def _interpolated(x: np.ndarray, xs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``rows`` (m, k), sampled at the increasing ``xs`` (m,), linearly interpolated at ``x`` (n,), held at
+    the ends: np.interp for every column in one pass."""
+    if len(xs) < 2:
+        return np.repeat(rows[:1], len(x), axis=0)
+    i = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, len(xs) - 2)
+    w = np.clip((x - xs[i]) / (xs[i + 1] - xs[i]), 0.0, 1.0)[:, None]
+    return rows[i] + w * (rows[i + 1] - rows[i])
 
 
 def leg_ik_for(robot: Robot) -> LegIK:

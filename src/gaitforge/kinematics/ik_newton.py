@@ -13,12 +13,12 @@ than 0.5 rad.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from gaitforge.errors import GaitParamsError
-from gaitforge.kinematics.fk import axis_rotation, forward_kinematics
+from gaitforge.kinematics.fk import forward_kinematics
 from gaitforge.kinematics.leg_model import LegModel, leg_model
 from gaitforge.kinematics.rotations import rotation_vector_between, transposed, wrap_angle
 from gaitforge.robot.schema import Robot
@@ -35,17 +35,49 @@ def chain_base(robot: Robot, model: LegModel) -> tuple[np.ndarray, np.ndarray]:
     return poses.position[parent][0], poses.rotation[parent][0]
 
 
-def _chain_fk(model: LegModel, base_p: np.ndarray, base_r: np.ndarray, q: np.ndarray):
-    """Ankle point (n, 3), foot rotation (n, 3, 3), joint anchors and world axes (n, 6, 3) of one leg."""
-    p, r = base_p, base_r
-    anchors, axes = [], []
-    for i in range(6):
-        p = p + np.einsum("nij,j->ni", r, model.origins[i])
-        anchors.append(p)
-        axes.append(np.einsum("nij,j->ni", r, model.axes[i]))
-        r = r @ axis_rotation(model.axes[i], q[:, i])
-    point = p + np.einsum("nij,j->ni", r, model.ankle_point)
-    return point, r, np.stack(anchors, axis=1), np.stack(axes, axis=1)
+class LegChain:
+    """Leg chains' forward kinematics for Newton, vectorised over the legs, their samples *and* their joints.
+
+    With each joint's cross-product matrices Kᵢ, Kᵢ² (Rodrigues: Rᵢ = I + sin qᵢ·Kᵢ + (1 − cos qᵢ)·Kᵢ²) all six
+    rotations of every sample of every leg are built in one pass; the chain's rotations are the running products
+    r₀ = base, rᵢ₊₁ = rᵢ·Rᵢ (six batched matrix products) and its anchors the running sums
+    oᵢ = base_p + Σ_{k≤i} r_k·originₖ. Some twenty array operations per evaluation for both legs, where a
+    joint-by-joint loop pays a dozen per joint and leg: at a step's ~15 samples numpy's per-call cost, not the
+    arithmetic, is what an agent's 20 ms cycle pays for.
+
+    The samples of leg ``l`` of ``models`` are rows ``l·n … (l+1)·n − 1`` of every array (n samples a leg).
+    """
+
+    def __init__(self, models: Sequence[LegModel]) -> None:
+        self.models = tuple(models)
+        axes = np.stack([m.axes for m in self.models])  # (L, 6, 3)
+        k = np.zeros(axes.shape[:2] + (3, 3))
+        x, y, z = axes[..., 0], axes[..., 1], axes[..., 2]
+        k[..., 0, 1], k[..., 0, 2], k[..., 1, 0], k[..., 1, 2], k[..., 2, 0], k[..., 2, 1] = -z, y, z, -x, -y, x
+        self.k, self.k2 = k[:, None], (k @ k)[:, None]  # (L, 1, 6, 3, 3): one per leg, broadcast over samples
+        self.axes = axes
+        self.origins = np.stack([m.origins for m in self.models])
+        self.ankle_points = np.stack([m.ankle_point for m in self.models])
+        self.eye = np.eye(3)
+
+    def fk(self, base_p: np.ndarray, base_r: np.ndarray, q: np.ndarray):
+        """Ankle points (L·n, 3), foot rotations (L·n, 3, 3), joint anchors and world axes (L·n, 6, 3) at ``q``
+        (L·n, 6) from the chains' base poses ``base_p`` (L·n, 3), ``base_r`` (L·n, 3, 3)."""
+        legs = len(self.models)
+        q = q.reshape(legs, -1, 6)
+        rot = self.eye + np.sin(q)[..., None, None] * self.k + (1.0 - np.cos(q))[..., None, None] * self.k2
+        frames = [base_r.reshape(legs, -1, 3, 3)]
+        for i in range(6):
+            frames.append(frames[-1] @ rot[:, :, i])
+        chain = np.stack(frames[:6], axis=2)  # (L, n, 6, 3, 3)
+        offsets = np.einsum("lnkij,lkj->lnki", chain, self.origins)
+        start = base_p.reshape(legs, -1, 1, 3)
+        anchors = np.cumsum(np.concatenate([start, offsets], axis=2), axis=2)[:, :, 1:]
+        axes = np.einsum("lnkij,lkj->lnki", chain, self.axes)
+        point = anchors[:, :, 5] + np.einsum("lnij,lj->lni", frames[6], self.ankle_points)
+        total = q.shape[0] * q.shape[1]
+        return (point.reshape(total, 3), frames[6].reshape(total, 3, 3), anchors.reshape(total, 6, 3),
+                axes.reshape(total, 6, 3))  # fmt: skip
 
 
 def initial_guess(model: LegModel, n: int) -> np.ndarray:
@@ -73,12 +105,16 @@ def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_ro
     damping = 1e-12 * np.eye(6)
     for _ in range(NEWTON_MAX_ITER):
         point, rot, anchors, axes = fk(q)
-        error = np.hstack([ankle - point, rotation_vector_between(foot_rot, rot)])
+        error = np.empty((n, 6))
+        error[:, :3] = ankle - point
+        error[:, 3:] = rotation_vector_between(foot_rot, rot)
         worst = np.abs(error).max(axis=1)
         if worst.max() < NEWTON_TOL:
             return q, None
         jac = np.empty((n, 6, 6))
-        jac[:, :3, :] = np.swapaxes(np.cross(axes, point[:, None, :] - anchors), 1, 2)
+        lever = point[:, None, :] - anchors  # (n, 6, 3): each joint's anchor to the ankle point
+        for row, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):  # (a × d)_row = a_i d_j − a_j d_i
+            jac[:, row, :] = axes[..., i] * lever[..., j] - axes[..., j] * lever[..., i]
         jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
         jt = transposed(jac)
         step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
@@ -118,7 +154,8 @@ def newton_leg_ik(
     base_p = root_position + np.einsum("nij,j->ni", root_rotation, rel_p)
     base_r = root_rotation @ rel_r
     q = initial_guess(model, n) if initial is None else np.array(initial, dtype=float)
-    q, worst = newton_iterate(lambda q: _chain_fk(model, base_p, base_r, q), ankle, foot_rot, q)
+    chain = LegChain([model])
+    q, worst = newton_iterate(lambda q: chain.fk(base_p, base_r, q), ankle, foot_rot, q)
     if worst is not None:
         i = int(np.argmax(worst))
         when = f" at t = {times[i]:.3f} s" if times is not None else f" at sample {i}"

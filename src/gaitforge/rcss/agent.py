@@ -97,7 +97,7 @@ from gaitforge.rcss.program import CycleProgram
 from gaitforge.rcss.result import AgentResult
 from gaitforge.rcss.servermap import RCSSSERVERMJ, JointMap
 from gaitforge.rcss.servo import gains_for, spark_speeds
-from gaitforge.rcss.sexpr import number
+from gaitforge.rcss.sexpr import number, number_atoms
 from gaitforge.rcss.steps import StepCounter
 
 log = logging.getLogger("gaitforge.rcss.agent")
@@ -463,12 +463,10 @@ class Agent:
             velocity *= self.map.sign
         if self.mj:
             deg = self._deg
-            return "".join(
-                f"{pre}{number(q * deg)} {number(v * deg)}{suf}"
-                for pre, q, v, suf in zip(self._prefix, target, velocity, self._suffix)
-            )
+            angles, speeds = number_atoms(target * deg), number_atoms(velocity * deg)
+            return "".join(f"{pre}{q} {v}{suf}" for pre, q, v, suf in zip(self._prefix, angles, speeds, self._suffix))
         speed = spark_speeds(self._gain, target, self.map.to_server(self._angles), velocity)
-        return "".join(f"{pre}{number(s)})" for pre, s in zip(self._prefix, speed))
+        return "".join(f"{pre}{s})" for pre, s in zip(self._prefix, number_atoms(speed)))
 
     def _finish(self, complete: bool, reason: str) -> None:
         self.done = True

@@ -175,3 +175,15 @@ def number(value: float) -> str:
         raise ProtocolError(f"not a finite number: {real!r}")
     text = f"{real:.4f}".rstrip("0").rstrip(".")
     return "0" if text in ("-0", "") else text
+
+
+def number_atoms(values) -> list[str]:
+    """:func:`number` of each of ``values`` (a float array or sequence), checked in one pass: the agent's 22 or
+    44 joint numbers a cycle, where one call each (its type checks and all) cost a tenth of the cycle. Raises
+    :class:`ProtocolError` naming the first NaN or infinity."""
+    row = [float(value) for value in values] if not hasattr(values, "tolist") else values.tolist()
+    if not all(map(math.isfinite, row)):
+        bad = next(value for value in row if not math.isfinite(value))
+        raise ProtocolError(f"not a finite number: {bad!r}")
+    out = [f"{value:.4f}".rstrip("0").rstrip(".") for value in row]
+    return ["0" if text in ("-0", "") else text for text in out]
