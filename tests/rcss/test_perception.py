@@ -206,3 +206,35 @@ def test_messages_written_by_rcssservermj_itself() -> None:
     assert set(p.extra) == {"MIC"}
     compact = parse_perception(joints.to_sexp2())
     assert compact.joints == p.joints
+
+
+@pytest.mark.parametrize("capture", ["rcssserver3d-nao-perceptions.txt", "rcssservermj-k1-perceptions.txt"])
+def test_the_hinge_joints_read_at_once_are_the_tree_s_reading(capture, monkeypatch):
+    import gaitforge.rcss.perception as perception  # noqa: PLC0415
+
+    messages = read_capture(_samples_dir() / capture)
+    fast = [parse_perception(m) for m in messages]
+    monkeypatch.setattr(perception, "_hinge_joints_at_once", lambda text, builder: text)
+    slow = [parse_perception(m) for m in messages]
+    assert fast == slow and all(len(p.joints) == 22 for p in fast)
+
+
+@pytest.mark.parametrize(
+    "odd",
+    ["(HJ (n hj2) (ax nan))", "(HJ (n hj2) (ax 1.0) (vx inf))", "(HJ (n hj2) (ax one))", "(HJ (n hj2)  (ax 2.0))",
+     "(HJ (ax 2.0) (n hj2))", "(HJ (n hj2))"],
+)  # fmt: skip
+def test_a_hinge_joint_out_of_the_servers_spelling_is_read_or_reported_as_before(odd):
+    text = "(time (now 1.5))(HJ (n hj1) (ax 10.0))" + odd
+    got = parse_perception(text)
+    assert got.time == 1.5 and got.joints["hj1"] == JointState(math.radians(10.0))
+    if "2.0" in odd and "vx" not in odd:
+        assert got.joints["hj2"] == JointState(math.radians(2.0)) and not got.malformed
+    else:
+        assert "hj2" not in got.joints and len(got.malformed) == 1
+
+
+def test_a_message_of_hinge_joints_alone_is_a_perception_and_a_broken_one_names_its_offset():
+    assert parse_perception("(HJ (n hj1) (ax 1.0))").joints == {"hj1": JointState(math.radians(1.0))}
+    with pytest.raises(ProtocolError, match="unbalanced '\\)' at offset 21"):
+        parse_perception("(HJ (n hj1) (ax 1.0)))(time (now 1))")

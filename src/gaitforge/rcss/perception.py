@@ -31,6 +31,8 @@ S-expression at all, or holds no expression, raises
 from __future__ import annotations
 
 import logging
+import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -40,6 +42,7 @@ from gaitforge.rcss.sexpr import SExpr, parse
 from gaitforge.rcss.vision import Vision, read_see
 
 log = logging.getLogger("gaitforge.rcss")
+_finite = math.isfinite
 
 @dataclass(frozen=True, slots=True)
 class JointState:
@@ -154,9 +157,13 @@ def parse_perception(text: str) -> Perception:
     S-expression message or holds no parenthesised expression; every other
     defect is skipped and recorded (see the module docstring).
     """
-    tree = parse(text)
     builder = _Builder()
-    seen_list = False
+    rest = _hinge_joints_at_once(text, builder)
+    try:
+        tree = parse(rest) if rest.strip() else []
+    except ProtocolError:
+        tree = parse(text)  # raises, with the offsets of the message as it came
+    seen_list = bool(builder.joints)
     for node in tree:
         if type(node) is not list:
             builder.skip("top-level atom", repr(node)[:40])
@@ -177,6 +184,35 @@ def parse_perception(text: str) -> Perception:
     if not seen_list:
         raise ProtocolError(f"not a perception: no (...) expression in {text[:40]!r}")
     return builder.build()
+
+
+# The servers' own spelling of a hinge joint, (HJ (n hj1) (ax -0.00)) or (HJ (n q_hj1)(ax -0.0)(vx -0.0)).
+_HJ = re.compile(r"\(HJ \(n ([^\s()]+)\) ?\(ax ([^\s()]+)\)(?: ?\(vx ([^\s()]+)\))?\)")
+
+
+def _hinge_joints_at_once(text: str, b: _Builder) -> str:
+    """The message without its hinge joints, which are read into ``b`` by one regular expression: they are most
+    of a perception (22 of its ~30 perceptors), and reading them as a tree cost two thirds of the parse. Only when
+    every ``HJ`` is in the servers' own spelling and every value a finite number; else ``text`` as it is, for
+    :func:`_hinge_joint` to read (and report) them one by one as before."""
+    if "(HJ " not in text:
+        return text
+    found = _HJ.findall(text)
+    joints = {}
+    try:
+        for name, angle, velocity in found:
+            a = float(angle)
+            v = float(velocity) if velocity else None
+            if not (_finite(a) and (v is None or _finite(v))):
+                return text
+            joints[name] = JointState(a * DEG, None if v is None else v * DEG)
+    except ValueError:
+        return text
+    rest = _HJ.sub("", text)
+    if "(HJ" in rest:
+        return text
+    b.joints.update(joints)
+    return rest
 
 
 # --- perceptor handlers ------------------------------------------------------------------------
