@@ -167,7 +167,8 @@ def test_agent_command_writes_partial_results_when_the_server_dies(tmp_path, cap
 
 def test_every_shipped_gait_file_loads_for_its_robot_and_states_its_measurements() -> None:
     files = sorted(p.name for p in resources.files("gaitforge.gaits").iterdir() if p.name.endswith(".json"))
-    assert "nao-simspark-rcssserver3d-faster.json" in files and len(files) >= 5
+    assert {"nao-simspark-rcssserver3d-faster.json", "nao-simspark-rcssserver3d-sprint.json"} <= set(files)
+    assert len(files) >= 5
     for name in files:
         robot_name, data = load_gait(gait_path(name))
         params = params_from_dict(data, name)
