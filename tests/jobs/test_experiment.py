@@ -146,6 +146,7 @@ def test_robustness_runs_every_variant_with_pushes_mass_and_friction_over_seeds(
     (["--duration", "-5"], "duration must be positive, got -5.0"),
     (["--seeds", "0", "--robustness"], "seeds must be a positive whole number, got 0"),
     (["--push-force", "5"], "--push-force needs --pushes or --robustness"),
+    (["--field-end", "beam"], "field end 'beam' is a RoboCup 3D server's re-beam: name the server"),
 ])
 def test_experiment_bad_input_is_a_one_line_error(tmp_path, capsys, argv, message):
     assert main(["experiment", "--robot", "nao", "--out", str(tmp_path / "x"), *argv]) == 2

@@ -46,3 +46,11 @@ def test_a_trial_on_a_launched_rcssserver3d_writes_its_summary(nao, tmp_path: Pa
     assert on_disk["player"] == "engine" and "engine" in on_disk and (tmp_path / "gait.json").is_file()
     assert summary["distance_source"] == "ground truth (mypos, myorien)"
     assert "heading_drift_deg" in on_disk and on_disk["beam_jitter"]["xy_m"] == 0.05  # as `agent` reports
+
+
+@pytest.mark.slow
+def test_a_trial_beamed_at_the_field_end_says_so(nao, tmp_path: Path) -> None:
+    robot, params = nao
+    server_trial("rcssserver3d", robot, params, 1.0, tmp_path, field_end="beam")
+    on_disk = json.loads((tmp_path / "summary.json").read_text())
+    assert on_disk["field_end"] == "beam" and on_disk["complete"] is True

@@ -30,6 +30,14 @@ BEST_SERVER_GAITS = {
 }
 
 
+#: (server, robot) → the best walk there when the field end is beamed without a stop (``agent --field-end beam``,
+#: ``experiment --field-end beam``: the issue's "300 s straight with re-beams at the field end"), where it is another
+#: file than :data:`BEST_SERVER_GAITS`' (whose gaits walk with their stops).
+BEST_BEAMED_SERVER_GAITS = {
+    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-sprint.json",  # 0.743-0.752 m/s, 0 falls in 9 runs
+}
+
+
 def gait_path(name: str) -> Path:
     """Path of the shipped gait file ``name``."""
     return Path(str(resources.files("gaitforge.gaits").joinpath(name)))

@@ -19,6 +19,7 @@ from gaitforge.jobs.options import add_plan_options, plan_inputs
 from gaitforge.jobs.simulate import add_physics_options
 from gaitforge.optimize.experiment import VARIANTS, ExperimentConfig
 from gaitforge.optimize.experiment.config import THESIS_SECONDS
+from gaitforge.rcss.config import FIELD_ENDS
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
 
@@ -45,6 +46,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--server", choices=("rcssserver3d", "rcssservermj"),
                         help="run Table 5-2 in this RoboCup 3D server (launched privately, ground truth) with the "
                         "agent, instead of MuJoCo: e.g. --server rcssserver3d --robot nao-simspark")
+    parser.add_argument("--field-end", choices=FIELD_ENDS, default="stop",
+                        help="with --server, at the field end: stop (default) walks to a stand before the beam, as "
+                        "the agent does; beam beams at once (agent --field-end), and the best row walks the best "
+                        "gait for that (gaitforge.gaits.BEST_BEAMED_SERVER_GAITS)")
 
 
 def config_from_args(args: argparse.Namespace) -> ExperimentConfig:
@@ -66,6 +71,7 @@ def config_from_args(args: argparse.Namespace) -> ExperimentConfig:
         pso_budget=args.pso_budget,
         jobs=args.jobs,
         server=args.server,
+        field_end=args.field_end,
     )
 
 

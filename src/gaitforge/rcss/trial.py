@@ -50,7 +50,8 @@ def linear_program(robot: Robot, params: GaitParams, duration: float) -> CyclePr
 
 
 def server_trial(server: str, robot: Robot, params: GaitParams, duration: float, out: str | Path, *,
-                 planner: str = "spline", label: str = "", seed: int = 0) -> dict[str, Any]:  # fmt: skip
+                 planner: str = "spline", label: str = "", seed: int = 0,
+                 field_end: str = "stop") -> dict[str, Any]:  # fmt: skip
     """Walk one gait in a freshly launched ``server`` for ``duration`` s; write and return ``summary.json``.
 
     The server's own beam noise is off and the agent draws the same spread from ``seed``
@@ -67,14 +68,16 @@ def server_trial(server: str, robot: Robot, params: GaitParams, duration: float,
     with launch(server, ground_truth=True, referee=False, beam_noise=False) as running:
         config = AgentConfig.for_server(server, port=running.agent_port, duration_s=duration,
                                         robot_type=smap.robot_type or robot.name,
-                                        beam_jitter=LAUNCHED_BEAM_JITTER[server], beam_seed=seed)  # fmt: skip
+                                        beam_jitter=LAUNCHED_BEAM_JITTER[server], beam_seed=seed,
+                                        field_end=field_end)  # fmt: skip
         result = run_agent(config, motion, joint_map)
     fields = result.summary()
     fields.pop("robot", None)
     engine = getattr(motion, "engine", None)
     extra: dict[str, Any] = {"player": "engine" if engine else "program", "label": label or motion.label,
                              **beam_fields(config),
-                             "closed_loop": bool(engine and engine.stabiliser.gains.active)}  # fmt: skip
+                             "closed_loop": bool(engine and engine.stabiliser.gains.active),
+                             "field_end": config.field_end}  # fmt: skip
     if engine is not None:
         extra["engine"] = engine.report.to_dict()
         extra.update(motion.tracking())  # heading and lateral drift, command tracking: as `agent` reports them

@@ -6,7 +6,7 @@ import pytest
 
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError
-from gaitforge.gaits import BEST_SERVER_GAITS
+from gaitforge.gaits import BEST_BEAMED_SERVER_GAITS, BEST_SERVER_GAITS
 from gaitforge.optimize.experiment.config import (
     MUJOCO_VARIANTS,
     SERVER_VARIANTS,
@@ -51,6 +51,8 @@ def test_a_variants_gait_takes_the_pso_hip_and_the_feedback_gains_as_it_names():
     ({"robustness_duration": 0.0}, "robustness_duration must be positive, got 0.0"),
     ({"jobs": True}, "jobs must be a positive whole number, got True"),
     ({"pso_budget": 20}, "pso_budget 20 is smaller than one swarm of 40 particles"),
+    ({"server": "rcssserver3d", "field_end": "walk"}, "unknown field end 'walk' (choose from stop, beam)"),
+    ({"field_end": "beam"}, "field end 'beam' is a RoboCup 3D server's re-beam: name the server"),
 ])
 def test_bad_settings_are_one_line_errors_naming_the_field(changes, message):
     with pytest.raises(GaitforgeError) as info:
@@ -84,3 +86,11 @@ def test_the_engine_variants_switch_the_capture_point_stepping_and_keep_the_feed
     assert step.extra["step_adjust"] == 1 and feedback.extra["step_adjust"] == 0
     assert step.feedback.active and feedback.feedback.active
     assert VARIANTS["engine+step"].planner == "engine" and VARIANTS["engine+step"].thesis is None
+
+
+def test_the_best_row_with_the_field_end_beamed_is_the_beamed_best_gait_where_one_is_named():
+    ExperimentConfig(server="rcssserver3d", field_end="beam").check()
+    sprint = best_server_gait("rcssserver3d", "nao-simspark", "beam")
+    assert BEST_BEAMED_SERVER_GAITS["rcssserver3d", "nao-simspark"] == "nao-simspark-rcssserver3d-sprint.json"
+    assert sprint.period < 0.37 and sprint != best_server_gait("rcssserver3d", "nao-simspark")
+    assert best_server_gait("rcssservermj", "K1", "beam") == best_server_gait("rcssservermj", "K1")  # none named

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.params import GaitParams
+from gaitforge.rcss.config import FIELD_ENDS
 from gaitforge.sim.playback import DEFAULT_PUSH_FORCE
 
 __all__ = ["MUJOCO_VARIANTS", "SERVER_VARIANTS", "THESIS_SECONDS", "VARIANTS", "ExperimentConfig", "Variant",
@@ -80,6 +81,7 @@ class ExperimentConfig:
     pso_budget: int = 2000
     jobs: int = 1
     server: str | None = None  # run the variants in this RoboCup 3D server (launched privately) instead of MuJoCo
+    field_end: str = "stop"  # a server's walk at the field end: stop, then beam; or beam at once (agent --field-end)
     gif: str | None = None  # write a GIF of this variant's walk (the first of gif_variant that runs)
     gif_variant: str | None = None
     gif_seconds: float = 10.0
@@ -106,6 +108,11 @@ class ExperimentConfig:
         if shipped and not self.server:
             raise GaitforgeError(f"variant {shipped[0]} is the best shipped gait of a RoboCup 3D server: "
                                  "name the server (--server rcssserver3d|rcssservermj)")
+        if self.field_end not in FIELD_ENDS:
+            raise UnknownChoiceError("field end", self.field_end, FIELD_ENDS)
+        if self.field_end != "stop" and not self.server:
+            raise GaitforgeError(f"field end {self.field_end!r} is a RoboCup 3D server's re-beam: "
+                                 "name the server (rcssserver3d or rcssservermj)")
         for name in ("push_force", "mass_scale", "friction_scale"):
             value = getattr(self, name)
             if not math.isfinite(value) or value < 0 or (value == 0 and name != "push_force"):

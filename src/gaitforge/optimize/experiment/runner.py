@@ -8,7 +8,7 @@ from typing import Any
 
 from gaitforge.engine.stabiliser import DEFAULT_GAINS
 from gaitforge.errors import GaitforgeError
-from gaitforge.gaits import BEST_SERVER_GAITS, gait_path
+from gaitforge.gaits import BEST_BEAMED_SERVER_GAITS, BEST_SERVER_GAITS, gait_path
 from gaitforge.optimize.experiment.config import THESIS_SECONDS, VARIANTS, ExperimentConfig, variant_params
 from gaitforge.optimize.experiment.gif import write_gif
 from gaitforge.optimize.experiment.hip_pso import optimise_hip
@@ -39,9 +39,12 @@ from gaitforge.robot.schema import Robot
 __all__ = ["run_experiment"]
 
 
-def best_server_gait(server: str | None, robot_name: str) -> GaitParams:
-    """The ``best`` variant's gait: the shipped file of :data:`~gaitforge.gaits.BEST_SERVER_GAITS` for the pair."""
+def best_server_gait(server: str | None, robot_name: str, field_end: str = "stop") -> GaitParams:
+    """The ``best`` variant's gait: the shipped file of :data:`~gaitforge.gaits.BEST_SERVER_GAITS` for the pair,
+    or of :data:`~gaitforge.gaits.BEST_BEAMED_SERVER_GAITS` where the field end is beamed and it names one."""
     name = BEST_SERVER_GAITS.get((str(server), robot_name))
+    if field_end == "beam":
+        name = BEST_BEAMED_SERVER_GAITS.get((str(server), robot_name), name)
     if name is None:
         pairs = ", ".join(f"{r} on {s}" for s, r in BEST_SERVER_GAITS)
         raise GaitforgeError(f"variant best: no shipped gait for {robot_name} on {server} (there are: {pairs})")
@@ -58,7 +61,8 @@ def run_experiment(robot_name: str, params: GaitParams, out: str | Path, config:
     pso = None
     if any(VARIANTS[v].pso for v in config.variants):
         pso = optimise_hip(robot, params, config.seed, config.pso_budget, out / "pso")
-    shipped = best_server_gait(config.server, robot.name) if any(VARIANTS[v].shipped for v in config.variants) else None
+    shipped = (best_server_gait(config.server, robot.name, config.field_end)
+               if any(VARIANTS[v].shipped for v in config.variants) else None)
     gaits = {v: variant_params(v, params, pso["params"] if pso else None, shipped) for v in config.variants}
     runs = main_jobs(robot_name, gaits, out, config)
     robust_jobs = robustness_jobs(robot_name, gaits, out, config) if config.robustness else []
@@ -101,7 +105,7 @@ def play(robot: Robot, runs: list[Job], robust_jobs: list[Job],
                 done[0] = now
 
             if config.server:
-                summary, result = execute_in_server(job, config.server), None
+                summary, result = execute_in_server(job, config.server, config.field_end), None
             else:
                 summary, result = execute_job(job, tick)
             bar.advance(job.duration - done[0])
@@ -145,6 +149,7 @@ def write_experiment_summary(out: Path, robot_name: str, config: ExperimentConfi
         pushes={"on": config.pushes, "force_n": push_force, "duration_s": 0.1, "interval_s": [5.0, 10.0]},
         mass_scale=config.mass_scale,
         friction_scale=config.friction_scale,
+        **({"server": config.server, "field_end": config.field_end} if config.server else {}),
         wall_s=wall_s,
         **extra,
     )

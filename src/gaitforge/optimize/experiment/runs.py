@@ -79,14 +79,15 @@ def execute_job(job: Job, progress: Callable[[float], None] | None = None) -> tu
     return summary, result
 
 
-def execute_in_server(job: Job, server: str) -> dict[str, Any]:
-    """One variant walked by the agent in a launched RoboCup 3D server (:func:`gaitforge.rcss.trial.server_trial`)."""
+def execute_in_server(job: Job, server: str, field_end: str = "stop") -> dict[str, Any]:
+    """One variant walked by the agent in a launched RoboCup 3D server (:func:`gaitforge.rcss.trial.server_trial`),
+    stopping before each beam at the field end or beamed there at once (``field_end``, as ``agent --field-end``)."""
     from gaitforge.rcss.trial import server_trial  # noqa: PLC0415
 
     robot = load_robot(job.robot)
     params = params_from_dict(job.params)
     return server_trial(server, robot, params, job.duration, job.out, planner=job.planner, label=job.variant,
-                        seed=job.seed)
+                        seed=job.seed, field_end=field_end)
 
 
 def job_summary(job: Job) -> dict[str, Any]:

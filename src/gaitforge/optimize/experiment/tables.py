@@ -96,7 +96,8 @@ def write_csv(path: Path, columns: Sequence[str], rows: list[dict[str, Any]]) ->
 def results_markdown(robot: str, config: ExperimentConfig, rows: list[dict[str, Any]], pso: dict | None) -> str:
     """Table 5-2 measured beside the thesis' numbers (Markdown)."""
     lines = [
-        f"# Table 5-2 in {config.server or 'MuJoCo'}: {robot}, {config.duration:g} s per variant, seed {config.seed}",
+        f"# Table 5-2 in {config.server or 'MuJoCo'}: {robot}, {config.duration:g} s per variant, seed {config.seed}"
+        + (", the field end beamed without a stop" if config.server and config.field_end == "beam" else ""),
         "",
         "| variant | steps | falls | distance (m) | speed (m/s) | path (m) | heading drift (rad) |"
         " torso pitch / roll RMS (rad) | planned torque peak / limit | thesis row | thesis steps (300 s) |"
