@@ -31,7 +31,6 @@ S-expression at all, or holds no expression, raises
 from __future__ import annotations
 
 import logging
-import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -42,7 +41,6 @@ from gaitforge.rcss.sexpr import SExpr, parse
 from gaitforge.rcss.vision import Vision, read_see
 
 log = logging.getLogger("gaitforge.rcss")
-_finite = math.isfinite
 
 @dataclass(frozen=True, slots=True)
 class JointState:
@@ -197,16 +195,11 @@ def _hinge_joints_at_once(text: str, b: _Builder) -> str:
     :func:`_hinge_joint` to read (and report) them one by one as before."""
     if "(HJ " not in text:
         return text
-    found = _HJ.findall(text)
     joints = {}
     try:
-        for name, angle, velocity in found:
-            a = float(angle)
-            v = float(velocity) if velocity else None
-            if not (_finite(a) and (v is None or _finite(v))):
-                return text
-            joints[name] = JointState(a * DEG, None if v is None else v * DEG)
-    except ValueError:
+        for name, angle, velocity in _HJ.findall(text):
+            joints[name] = JointState(num(angle) * DEG, num(velocity) * DEG if velocity else None)
+    except Malformed:
         return text
     rest = _HJ.sub("", text)
     if "(HJ" in rest:
