@@ -103,8 +103,8 @@ def test_a_repeated_command_is_clamped_and_counted_every_time_but_reported_once(
 
 
 def test_the_engine_s_two_leg_newton_batch_is_kinematics_newton_leg_by_leg():
-    """Both legs in one batch iterate until both converge, so a leg may take one step more than alone: the
-    same angles to well within Newton's tolerance, not to the bit."""
+    """Both legs in one batch iterate until both converge, so a leg may take one step more than alone, and the
+    engine's last step is unchecked (``LAST_STEP_BELOW``): the same angles to within 1e-8 rad, not to the bit."""
     robot = gf.load_robot("K1")
     engine = WalkEngine(robot, gf.default_params(robot))
     frame = engine.pattern.evaluate(np.linspace(0.0, 0.3, 7))
@@ -115,7 +115,7 @@ def test_the_engine_s_two_leg_newton_batch_is_kinematics_newton_leg_by_leg():
         for k, (side, ankle, rot) in enumerate((("left", lankle, lrot), ("right", rankle, rrot))):
             start = None if initial is None else initial[k]
             want = newton_leg_ik(robot, side, ankle, rot, root, root_rot, times=frame.t, initial=start)
-            np.testing.assert_allclose(got[k], want, rtol=0, atol=1e-11)
+            np.testing.assert_allclose(got[k], want, rtol=0, atol=1e-8)
 
 
 def test_the_two_leg_newton_batch_names_the_leg_and_time_it_fails_at():

@@ -74,3 +74,32 @@ def test_the_leg_chains_fk_is_the_whole_robot_fk_for_both_legs_at_once(name):
         first = robot.joint(robot.legs[side][0])
         np.testing.assert_allclose(anchors[rows, 0], poses.position[first.parent] + np.einsum(
             "nij,j->ni", poses.rotation[first.parent], first.origin), atol=1e-12)  # fmt: skip
+
+
+def test_an_unchecked_last_step_lands_within_1e_9_for_one_chain_evaluation_less():
+    """``last_step_below``: from a start 0.01 rad off (a walk's warm start), the iteration stops one step after
+    every error is below 1e-5, without evaluating the chain again; the answer is still within 1e-9 (m, rad)."""
+    from gaitforge.kinematics.ik_newton import newton_iterate  # noqa: PLC0415
+
+    robot = load_robot("K1")
+    model = leg_model(robot, "left")
+    chain = LegChain([model])
+    rel_p, rel_r = chain_base(robot, model)
+    angles, root, ankle, rot = _targets(robot, "left", 30, seed=5)
+    base_p = root + rel_p
+    base_r = np.broadcast_to(rel_r, (30, 3, 3))
+    start = angles + np.random.default_rng(6).uniform(-0.01, 0.01, angles.shape)
+    counts = {}
+    for below in (None, 1e-5):
+        calls = []
+
+        def fk(q, calls=calls):
+            calls.append(1)
+            return chain.fk(base_p, base_r, q)
+
+        q, worst = newton_iterate(fk, ankle, rot, start.copy(), last_step_below=below)
+        assert worst is None
+        point, got, _, _ = chain.fk(base_p, base_r, q)
+        assert np.abs(point - ankle).max() < 1e-9 and rotation_angle_between(got, rot).max() < 1e-9
+        counts[below] = len(calls)
+    assert counts[1e-5] < counts[None], counts

@@ -52,6 +52,9 @@ class LegIK(Protocol):
     def solve(self, frame: PatternFrame) -> np.ndarray: ...
 
 
+#: Newton's last step is taken unchecked once every error is below this (m, rad): it lands within ~1e-9
+#: (:func:`~gaitforge.kinematics.ik_newton.newton_iterate`), and the engine's cycle saves a chain evaluation.
+LAST_STEP_BELOW = 1e-5
 REACH = 0.998  # of the leg's longest hip-to-ankle distance: a target beyond it is pulled in
 
 
@@ -220,7 +223,7 @@ class _NewtonLegs:
             initial = [initial_guess(model, n) for model in self.models]
         q = np.concatenate(initial).astype(float)
         q, worst = newton_iterate(lambda q: self.chain.fk(base_p, base_r, q), ankles.reshape(2 * n, 3),
-                                  foot_rots.reshape(2 * n, 3, 3), q)  # fmt: skip
+                                  foot_rots.reshape(2 * n, 3, 3), q, last_step_below=LAST_STEP_BELOW)  # fmt: skip
         if worst is not None:
             i = int(np.argmax(worst))
             raise GaitParamsError(

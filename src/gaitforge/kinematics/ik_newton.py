@@ -96,11 +96,16 @@ def initial_guess(model: LegModel, n: int) -> np.ndarray:
     return guess
 
 
-def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_rot: np.ndarray,
-                   q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
+def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_rot: np.ndarray, q: np.ndarray, *,
+                   last_step_below: float | None = None) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
     """The Newton steps of the module docstring from ``q`` (n, 6), ``fk(q)`` giving the ankle point,
     foot rotation, joint anchors and world axes: (q, None) once every sample is within
-    :data:`NEWTON_TOL`, else (q, each sample's worst error) after :data:`NEWTON_MAX_ITER` steps."""
+    :data:`NEWTON_TOL`, else (q, each sample's worst error) after :data:`NEWTON_MAX_ITER` steps.
+
+    ``last_step_below`` (m and rad) ends the iteration one step after every sample's error is below it, without
+    evaluating the chain again to check: Newton's error then falls quadratically, e ↦ ≈ C·e² with C ≈ 2 on these
+    legs (measured on K1: 3.6e-4 → 2.7e-7 → 1.9e-13), so from 1e-5 the step lands within ~1e-9 — far inside what a
+    servo resolves (rcssservermj reads angles to 0.01°, 1.7e-4 rad) — for one chain evaluation less per solve."""
     n = ankle.shape[0]
     damping = 1e-12 * np.eye(6)
     for _ in range(NEWTON_MAX_ITER):
@@ -109,8 +114,10 @@ def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_ro
         error[:, :3] = ankle - point
         error[:, 3:] = rotation_vector_between(foot_rot, rot)
         worst = np.abs(error).max(axis=1)
-        if worst.max() < NEWTON_TOL:
+        largest = worst.max()
+        if largest < NEWTON_TOL:
             return q, None
+        final = last_step_below is not None and largest < last_step_below
         jac = np.empty((n, 6, 6))
         lever = point[:, None, :] - anchors  # (n, 6, 3): each joint's anchor to the ankle point
         for row, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):  # (a × d)_row = a_i d_j − a_j d_i
@@ -118,8 +125,10 @@ def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_ro
         jac[:, 3:, :] = np.swapaxes(axes, 1, 2)
         jt = transposed(jac)
         step = np.linalg.solve(jt @ jac + damping, np.einsum("nij,nj->ni", jt, error)[..., None])[..., 0]
-        largest = np.abs(step).max(axis=1, keepdims=True)
-        q = q + step * np.minimum(1.0, 0.5 / np.maximum(largest, 1e-300))
+        biggest = np.abs(step).max(axis=1, keepdims=True)
+        q = q + step * np.minimum(1.0, 0.5 / np.maximum(biggest, 1e-300))
+        if final:
+            return q, None
     return q, worst
 
 
