@@ -123,11 +123,12 @@ def test_rcssservermj_beams_stands_and_walks_with_pd_targets() -> None:
 
 def test_each_kind_of_malformed_part_is_warned_once_and_all_are_counted(caplog) -> None:
     agent = Agent(config(), program(), mj_map())
-    bad = "(See (L (pol nan 1 2)))"  # rcssserver3d's nan in a seen foot, every few cycles
+    bad = "(FRP (n lf) (c nan 0 0) (f 0 0 1))"  # like rcssserver3d's nan in a seen foot, every few cycles
+    unread = "(See (L (pol nan 1 2)))"  # the rcssservermj agent reads no vision (its truth is torso_pos)
     with caplog.at_level("WARNING", logger="gaitforge.rcss"):
-        drive(agent, [mj_msg(100.0 + 0.02 * k) + bad for k in range(20)])
+        drive(agent, [mj_msg(100.0 + 0.02 * k) + bad + unread for k in range(20)])
     warned = [r.getMessage() for r in caplog.records if "skipped malformed" in r.getMessage()]
-    assert len(warned) == 1 and "See" in warned[0]
+    assert len(warned) == 1 and "FRP" in warned[0]
     assert agent.result.malformed_parts == 20
 
 

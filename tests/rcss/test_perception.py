@@ -238,3 +238,23 @@ def test_a_message_of_hinge_joints_alone_is_a_perception_and_a_broken_one_names_
     assert parse_perception("(HJ (n hj1) (ax 1.0))").joints == {"hj1": JointState(math.radians(1.0))}
     with pytest.raises(ProtocolError, match="unbalanced '\\)' at offset 21"):
         parse_perception("(HJ (n hj1) (ax 1.0)))(time (now 1))")
+
+
+@pytest.mark.parametrize("capture", ["rcssserver3d-nao-perceptions.txt", "rcssservermj-k1-perceptions.txt"])
+def test_a_perception_read_without_vision_is_the_same_but_its_see_kept_as_text(capture):
+    messages = read_capture(_samples_dir() / capture)
+    assert any("(See" in m for m in messages)
+    for message in messages:
+        full, blind = parse_perception(message), parse_perception(message, vision=False)
+        assert blind.see is None and (full.see is None) == ("(See" not in message)
+        assert dataclasses.replace(blind, see=full.see, extra=full.extra) == full
+        seen = blind.extra.pop("See", [])
+        assert blind.extra == full.extra
+        assert [parse_perception(text).see for text in seen] == ([full.see] if full.see else [])
+
+
+def test_an_unclosed_see_without_vision_is_the_tree_s_error():
+    with pytest.raises(ProtocolError):
+        parse_perception("(time (now 1.0))(See (B (pol 1 2 3))", vision=False)
+    assert parse_perception("(time (now 1.0))(See (B (pol 1 2 3)))(GYR (n torso) (rt 1 2 3))",
+                            vision=False).gyro is not None  # fmt: skip

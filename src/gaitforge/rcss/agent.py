@@ -193,7 +193,7 @@ class Agent:
     def on_message(self, text: str) -> str | None:
         """This cycle's reply to the server message ``text``; None once the run is over."""
         try:
-            perception = parse_perception(text)
+            perception = parse_perception(text, vision=not self.mj)  # rcssservermj's truth is torso_pos
         except ProtocolError as exc:
             return self.skipped(str(exc))
         return self.on_perception(perception)

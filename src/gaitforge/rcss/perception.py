@@ -148,14 +148,21 @@ class _Builder:
         )  # fmt: skip
 
 
-def parse_perception(text: str) -> Perception:
+def parse_perception(text: str, *, vision: bool = True) -> Perception:
     """The perception in one server message (either server).
 
     Raises :class:`ProtocolError` only when ``text`` is not a well-formed
     S-expression message or holds no parenthesised expression; every other
     defect is skipped and recorded (see the module docstring).
+
+    ``vision=False`` is for a reader that looks at no ``See`` (the rcssservermj agent, whose ground truth is
+    ``torso_pos``): the ``See`` perceptor is cut out unread and kept as its text, ``extra["See"] == [text]``,
+    so ``see`` is None and nothing in it is checked. rcssservermj sends one every other cycle, and reading it
+    was a third of the message's parse.
     """
     builder = _Builder()
+    if not vision:
+        text = _without_vision(text, builder)
     rest = _hinge_joints_at_once(text, builder)
     try:
         tree = parse(rest) if rest.strip() else []
@@ -183,6 +190,27 @@ def parse_perception(text: str) -> Perception:
         raise ProtocolError(f"not a perception: no (...) expression in {text[:40]!r}")
     return builder.build()
 
+
+def _without_vision(text: str, b: _Builder) -> str:
+    """``text`` without its ``(See ...)`` subtrees, each kept as text in ``b.extra["See"]``; ``text`` as it is
+    where one does not close (the tree parse then reports it)."""
+    start = text.find("(See")
+    while start >= 0:
+        depth, end = 0, -1
+        for match in _PAREN.finditer(text, start):
+            depth += 1 if match.group() == "(" else -1
+            if depth == 0:
+                end = match.end()
+                break
+        if end < 0:
+            return text
+        b.extra.setdefault("See", []).append(text[start:end])
+        text = text[:start] + text[end:]
+        start = text.find("(See", start)
+    return text
+
+
+_PAREN = re.compile(r"[()]")
 
 # The servers' own spelling of a hinge joint, (HJ (n hj1) (ax -0.00)) or (HJ (n q_hj1)(ax -0.0)(vx -0.0)).
 _HJ = re.compile(r"\(HJ \(n ([^\s()]+)\) ?\(ax ([^\s()]+)\)(?: ?\(vx ([^\s()]+)\))?\)")
