@@ -28,6 +28,7 @@ from gaitforge.engine import (
     recovery,
     step_adjust,
     stopping,
+    trunk,
     walk,
 )
 from gaitforge.engine.command import WalkLimits
@@ -200,6 +201,7 @@ def _declared() -> dict[str, set[str]]:
         "engine.hip_strategy": _keys(hip_strategy.KEYS),
         "engine.arm_swing": _keys(arm_swing.KEYS),
         "engine.arm_catch": _keys(arm_catch.KEYS),
+        "engine.trunk": _keys(trunk.KEYS),
         "rcss.servo": _keys(servo.KEYS),
     }
 

@@ -131,8 +131,10 @@ class Stabiliser:
     """Attitude and heading estimates from :class:`Sensors`, and the feedback they give."""
 
     def __init__(self, robot: Robot, gains: BalanceGains, *, heading_gain: float = HEADING_GAIN,
-                 max_correction: float = MAX_CORRECTION, heading_ki: float = 0.0) -> None:  # fmt: skip
+                 max_correction: float = MAX_CORRECTION, heading_ki: float = 0.0,
+                 pitch_target: float = 0.0) -> None:  # fmt: skip
         self.gains = gains
+        self.pitch_target = float(pitch_target)  # the torso pitch held (rad, forward +): a trunk lean, engine/trunk.py
         self.heading_gain = float(heading_gain)
         self.heading_ki = float(heading_ki)
         if not (math.isfinite(self.heading_ki) and self.heading_ki >= 0.0):
@@ -267,7 +269,7 @@ class Stabiliser:
         gyro = sensors.gyro
         wx, wy = (gyro[0], gyro[1]) if gyro is not None else (0.0, 0.0)
         limit = self.max_correction
-        pitch, roll = self.pitch, self.roll
+        pitch, roll = self.pitch - self.pitch_target, self.roll
         wl, wr = weights
         fast = self._offsets is not None and isinstance(angles, np.ndarray)
         out = self._offsets if fast else (angles.tolist() if isinstance(angles, np.ndarray) else list(angles))

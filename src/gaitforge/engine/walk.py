@@ -47,6 +47,7 @@ from gaitforge.engine.report import EngineReport
 from gaitforge.engine.sensors import NO_SENSORS, SensorGuard, Sensors
 from gaitforge.engine.stabiliser import Stabiliser
 from gaitforge.engine.stopping import StopRamp, stop_settings
+from gaitforge.engine.trunk import trunk_offsets, trunk_pitch
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.plan.feedback import BalanceGains
 from gaitforge.plan.params import EXTRA_CHOICES, GaitParams, validate
@@ -129,7 +130,9 @@ class WalkEngine(CaptureStepping):
         gains = gains if gains is not None else params.feedback
         heading = heading_gain if heading_gain is not None else _SPEC["heading_kp"].value(extra, WHERE, 1.0)
         ki = _SPEC["heading_ki"].value(extra, WHERE, 0.0)
-        self.stabiliser = Stabiliser(robot, gains, heading_gain=heading, heading_ki=ki)
+        lean = trunk_pitch(extra)  # engine/trunk.py: the trunk pitched forward, the stabiliser holding it there
+        self.stabiliser = Stabiliser(robot, gains, heading_gain=heading, heading_ki=ki, pitch_target=lean)
+        self._lean = trunk_offsets(robot, lean)
         self.heading_cap = _SPEC["heading_cap"].value(extra, WHERE, HEADING_CAP)
         self.guard = SensorGuard()
         # The capture-point step adjustment (--stabiliser step): on where the gait file says so.
@@ -237,6 +240,8 @@ class WalkEngine(CaptureStepping):
             table, i, angles, velocities, load = self._sample(dt)
             self._frame, self._frame_at = None, (table, i)
         angles = self.stabiliser.corrected(angles, sensors, load)
+        if self._lean is not None:
+            angles = angles + self._lean
         if self._stepper is not None:
             angles = angles + self._level_swing(sensors, load)
             if self._hip is not None:

@@ -56,6 +56,7 @@ PARAMETERS: dict[str, str] = {
     "preview_com_trim": "the preview pattern's hip held back over its CoM plan, m (extra.preview_com_trim)",
     "preview_horizon": "the preview pattern's window, s (extra.preview_horizon)",
     "preview_ss_shift": "single support share the preview reference takes to the sole centre (extra.preview_ss_shift)",
+    "trunk_pitch": "the trunk's forward lean about the hips, rad (extra.trunk_pitch, engine/trunk.py)",
     "spark_servo_gain_pitch": "rcssserver3d: the agent's servo gain on hip pitch, knee, ankle pitch, 1/s (rcss/servo)",
     "spark_servo_gain_roll": "rcssserver3d: the agent's servo gain on hip yaw-pitch, hip and ankle roll, 1/s",
 }
@@ -65,7 +66,8 @@ PARAMETERS: dict[str, str] = {
 #: out so that ``optimize --help`` loads no scipy; tests/optimize/test_sim_space.py holds them equal), the
 #: rcssserver3d agent's servo gain (rcss/servo.py's DEFAULT_GAIN, held equal there too).
 EXTRA_DEFAULTS = {"stop_ramp": AGENT_STOP[0], "arm_swing": 0.0, "preview_com_trim": 0.0, "preview_horizon": 1.6,
-                  "preview_ss_shift": 0.3, "spark_servo_gain_pitch": 25.0, "spark_servo_gain_roll": 25.0}  # fmt: skip
+                  "preview_ss_shift": 0.3, "spark_servo_gain_pitch": 25.0, "spark_servo_gain_roll": 25.0,
+                  "trunk_pitch": 0.0}  # fmt: skip
 
 #: Search parameters kept in the gait's ``extra`` (:func:`_extra_changes`); the slow period as its ratio of T.
 EXTRA_PARAMETERS = ("slow_period_ratio", *EXTRA_DEFAULTS)
@@ -225,6 +227,7 @@ def optional_bounds(robot: Robot) -> dict[str, tuple[float, float]]:
         "preview_ss_shift": (0.1, 0.45),
         "spark_servo_gain_pitch": (10.0, 50.0),
         "spark_servo_gain_roll": (10.0, 50.0),
+        "trunk_pitch": (0.0, 0.2),
     }
     out.update(_feedback_bounds())
     return out

@@ -168,6 +168,7 @@ EXTRA_KEYS: dict[str, tuple[str, ...]] = {
         "step_two_max_speedup", "step_detect_learn"),
     "engine.arm_swing": ("arm_swing", "arm_swing_max"),
     "engine.arm_catch": ("arm_catch", "arm_catch_back", "arm_catch_hold", "arm_catch_lower"),
+    "engine.trunk": ("trunk_pitch",),
     "rcss.servo": ("spark_servo_gain_pitch", "spark_servo_gain_roll"),
     "engine.hip_strategy": (
         "hip_strategy", "hip_strategy_only", "hip_strategy_gain", "hip_strategy_max", "hip_strategy_time",

@@ -156,9 +156,9 @@ def parse_perception(text: str, *, vision: bool = True) -> Perception:
     defect is skipped and recorded (see the module docstring).
 
     ``vision=False`` is for a reader that looks at no ``See`` (the rcssservermj agent, whose ground truth is
-    ``torso_pos``): the ``See`` perceptor is cut out unread and kept as its text, ``extra["See"] == [text]``,
-    so ``see`` is None and nothing in it is checked. rcssservermj sends one every other cycle, and reading it
-    was a third of the message's parse.
+    ``torso_pos``): the ``See`` perceptor is cut out unread and kept as its text (``extra`` maps "See" to
+    ``[text]``), so ``see`` is None and nothing in it is checked. rcssservermj sends one every other cycle,
+    and reading it was a third of the message's parse.
     """
     builder = _Builder()
     if not vision:
@@ -192,7 +192,7 @@ def parse_perception(text: str, *, vision: bool = True) -> Perception:
 
 
 def _without_vision(text: str, b: _Builder) -> str:
-    """``text`` without its ``(See ...)`` subtrees, each kept as text in ``b.extra["See"]``; ``text`` as it is
+    """``text`` without its ``(See ...)`` subtrees, each kept as text in ``b.extra`` under "See"; ``text`` as it is
     where one does not close (the tree parse then reports it)."""
     start = text.find("(See")
     while start >= 0:
