@@ -258,3 +258,6 @@ def test_an_unclosed_see_without_vision_is_the_tree_s_error():
         parse_perception("(time (now 1.0))(See (B (pol 1 2 3))", vision=False)
     assert parse_perception("(time (now 1.0))(See (B (pol 1 2 3)))(GYR (n torso) (rt 1 2 3))",
                             vision=False).gyro is not None  # fmt: skip
+    deep = "(See (P (a (b (c (d 1))))))"  # deeper than the servers nest it: counted out, not read
+    got = parse_perception("(time (now 1.0))" + deep + "(GYR (n torso) (rt 1 2 3))", vision=False)
+    assert got.extra == {"See": [deep]} and got.gyro is not None

@@ -193,23 +193,35 @@ def parse_perception(text: str, *, vision: bool = True) -> Perception:
 
 def _without_vision(text: str, b: _Builder) -> str:
     """``text`` without its ``(See ...)`` subtrees, each kept as text in ``b.extra`` under "See"; ``text`` as it is
-    where one does not close (the tree parse then reports it)."""
-    start = text.find("(See")
-    while start >= 0:
+    where one does not close (the tree parse then reports it). The servers' See nests four deep at most, so one
+    regular expression finds it; a deeper one is matched by counting its parentheses."""
+    if "(See" not in text:
+        return text
+    seen = b.extra.setdefault("See", [])
+    kept, last = [], 0
+    for match in _SEE.finditer(text):
+        kept.append(text[last:match.start()])
+        seen.append(match.group())
+        last = match.end()
+    rest = "".join(kept) + text[last:]
+    start = rest.find("(See")
+    while start >= 0:  # deeper than _SEE reads
         depth, end = 0, -1
-        for match in _PAREN.finditer(text, start):
-            depth += 1 if match.group() == "(" else -1
+        for paren in _PAREN.finditer(rest, start):
+            depth += 1 if paren.group() == "(" else -1
             if depth == 0:
-                end = match.end()
+                end = paren.end()
                 break
         if end < 0:
+            del b.extra["See"]
             return text
-        b.extra.setdefault("See", []).append(text[start:end])
-        text = text[:start] + text[end:]
-        start = text.find("(See", start)
-    return text
+        seen.append(rest[start:end])
+        rest = rest[:start] + rest[end:]
+        start = rest.find("(See", start)
+    return rest
 
 
+_SEE = re.compile(r"\(See(?:[^()]++|\((?:[^()]++|\((?:[^()]++|\([^()]*+\))*+\))*+\))*+\)")  # possessive
 _PAREN = re.compile(r"[()]")
 
 # The servers' own spelling of a hinge joint, (HJ (n hj1) (ax -0.00)) or (HJ (n q_hj1)(ax -0.0)(vx -0.0)).
