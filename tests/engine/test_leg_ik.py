@@ -298,3 +298,32 @@ def test_the_warm_start_interpolation_is_np_interp_column_by_column():
     want = np.column_stack([np.interp(x, xs, rows[:, j]) for j in range(12)])
     np.testing.assert_allclose(_interpolated(x, xs, rows), want, rtol=0, atol=1e-14)
     np.testing.assert_array_equal(_interpolated(x[:3], xs[:1], rows[:1]), np.repeat(rows[:1], 3, axis=0))
+
+
+def test_newton_from_the_same_phase_takes_one_step_and_still_meets_the_feet(monkeypatch):
+    """Walking on, each step's table is solved warm from the last one at its phase and takes one unchecked Newton
+    step (``WARM_LAST_STEP_BELOW``) where the first, cold, takes several; the feet still within 1e-5 m and rad."""
+    import gaitforge.kinematics.ik_newton as ik_newton  # noqa: PLC0415
+
+    robot = load_robot("K1")
+    params = default_params(robot).replace(period=0.5)
+    evaluations = []
+    original = ik_newton.newton_iterate
+
+    def counted(fk, *args, **kwargs):
+        evaluations.append(0)
+        return original(lambda q: (evaluations.__setitem__(-1, evaluations[-1] + 1), fk(q))[1], *args, **kwargs)
+
+    monkeypatch.setattr(ik_newton, "newton_iterate", counted)
+    engine = WalkEngine(robot, params)
+    command = WalkCommand(params.step_length / params.period, 0.0, 0.0)
+    for _ in range(200):
+        engine.step(0.02, command)
+    assert evaluations[0] > 1 and len(evaluations) > 10 and set(evaluations[-6:]) == {1}, evaluations
+    _, _, frame, angles, _ = engine._table
+    got = _fk(robot, frame, angles)
+    for side, ankle, pitch, yaw in (("left", frame.lankle, frame.lpitch, frame.lyaw),
+                                    ("right", frame.rankle, frame.rpitch, frame.ryaw)):  # fmt: skip
+        position, rotation = got[side]
+        assert np.abs(position - ankle).max() < 1e-5
+        assert rotation_angle_between(rotation, foot_rotation(pitch, 0.0, yaw)).max() < 1e-5

@@ -35,8 +35,8 @@ WALKS = {
 EVERY = 10
 ANGLE_TOL = 1e-12  # rad
 VELOCITY_TOL = 1e-9  # rad/s: finite differences over the control period of angles equal to ANGLE_TOL
-#: Newton's legs (K1): the engine's last Newton step is unchecked (engine.leg_ik.LAST_STEP_BELOW), within ~1e-9 rad
-NEWTON_TOLS = (1e-8, 1e-6)
+#: Newton's legs (K1): the last Newton step is unchecked (engine.leg_ik.*LAST_STEP_BELOW), within 5e-5 rad
+NEWTON_TOLS = (1e-4, 1e-3)
 
 
 def _commands(robot, params, kind: str):

@@ -55,6 +55,12 @@ class LegIK(Protocol):
 #: Newton's last step is taken unchecked once every error is below this (m, rad): it lands within ~1e-9
 #: (:func:`~gaitforge.kinematics.ik_newton.newton_iterate`), and the engine's cycle saves a chain evaluation.
 LAST_STEP_BELOW = 1e-5
+#: The same from a warm start at the same phase of a step (NewtonLegIK), whose first error is ~4e-4 m under a
+#: constant command: one Newton step then lands within ≈ C·e² (C ≤ 5 measured on K1), 8e-7 m and 2e-6 rad at the
+#: feet over the agent bench's replay, the angles within 5e-5 rad (0.003°) of the exact solution over
+#: tests/engine/test_replay_reference.py's schedule of turns, side steps and stops — servos track to degrees —
+#: for one chain evaluation a step table instead of two (K1's step boundary 1.26 -> 0.94 ms).
+WARM_LAST_STEP_BELOW = 1e-3
 REACH = 0.998  # of the leg's longest hip-to-ankle distance: a target beyond it is pulled in
 
 
@@ -208,7 +214,8 @@ class _NewtonLegs:
         self.bases = bases
         self.chain = LegChain(self.models)
 
-    def solve(self, ankles, foot_rots, root, root_rot, times, initial) -> tuple[np.ndarray, np.ndarray]:
+    def solve(self, ankles, foot_rots, root, root_rot, times, initial,
+              last_step_below: float = LAST_STEP_BELOW) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
         """The left and right legs' angles (n, 6) each for ankle targets ``ankles`` (2, n, 3), foot rotations
         (2, n, 3, 3), the trunk's pose ``root`` (n, 3), ``root_rot`` (n, 3, 3), from ``initial`` (2, n, 6) or a
         crouch; a :class:`~gaitforge.errors.GaitParamsError` naming the leg and time where it fails."""
@@ -223,7 +230,7 @@ class _NewtonLegs:
             initial = [initial_guess(model, n) for model in self.models]
         q = np.concatenate(initial).astype(float)
         q, worst = newton_iterate(lambda q: self.chain.fk(base_p, base_r, q), ankles.reshape(2 * n, 3),
-                                  foot_rots.reshape(2 * n, 3, 3), q, last_step_below=LAST_STEP_BELOW)  # fmt: skip
+                                  foot_rots.reshape(2 * n, 3, 3), q, last_step_below=last_step_below)  # fmt: skip
         if worst is not None:
             i = int(np.argmax(worst))
             raise GaitParamsError(
@@ -255,12 +262,13 @@ class NewtonLegIK(_Ranges):
         root, root_rot, lankle, lrot, rankle, rrot = _targets(self.robot, frame, self)
         n = len(frame)
         guesses = self._guesses(frame, start)
+        below = LAST_STEP_BELOW if guesses is None else WARM_LAST_STEP_BELOW
         if guesses is None and self._last:
             guesses = [np.tile(self._last[side], (n, 1)) for side in SIDES]
         ankles = np.stack([np.atleast_2d(lankle), np.atleast_2d(rankle)])
         rots = np.stack([lrot.reshape(n, 3, 3), rrot.reshape(n, 3, 3)])
         out = self._legs.solve(ankles, rots, np.broadcast_to(root, (n, 3)), np.broadcast_to(root_rot, (n, 3, 3)),
-                               frame.t, guesses)  # fmt: skip
+                               frame.t, guesses, below)  # fmt: skip
         self._last = {side: q[-1] for side, q in zip(SIDES, out)}
         if start is not None:
             self._remember(frame, start, list(out))

@@ -213,7 +213,7 @@ def _without_vision(text: str, b: _Builder) -> str:
                 end = paren.end()
                 break
         if end < 0:
-            del b.extra["See"]
+            b.extra.pop("See")
             return text
         seen.append(rest[start:end])
         rest = rest[:start] + rest[end:]
