@@ -304,9 +304,11 @@ def test_newton_from_the_same_phase_takes_one_step_and_still_meets_the_feet(monk
     """Walking on, each step's table is solved warm from the last one at its phase and takes one unchecked Newton
     step (``WARM_LAST_STEP_BELOW``) where the first, cold, takes several; the feet still within 1e-5 m and rad."""
     import gaitforge.kinematics.ik_newton as ik_newton  # noqa: PLC0415
+    from gaitforge.gaits import SERVER_GAITS, gait_path  # noqa: PLC0415
+    from gaitforge.plan.params import resolve_params  # noqa: PLC0415
 
     robot = load_robot("K1")
-    params = default_params(robot).replace(period=0.5)
+    params = resolve_params(robot, str(gait_path(SERVER_GAITS["rcssservermj", "K1"])))  # steps between the cycles
     evaluations = []
     original = ik_newton.newton_iterate
 
