@@ -248,17 +248,23 @@ def test_at_the_end_of_the_field_the_walk_stops_and_stands_before_the_beam() -> 
 
 def test_field_end_beam_beams_at_once_folds_and_beams_again_upright() -> None:
     """``field_end="beam"``: the walk ends where it crosses the field end (ground truth), the agent beams at once
-    (SimSpark zeroes the body's velocity), folds the joints for ``fold_s`` and beams again; no stop is asked."""
+    (SimSpark zeroes the body's velocity), folds the joints for ``field_end_fold_s`` and beams again; no stop is
+    asked; the joints already in the stand pose, the next walk starts after the settling alone."""
     motion = StoppingMotion(stop_cycles=10)
-    agent = Agent(config("rcssserver3d", duration_s=3.0, rebeam_x=-13.5, field_end="beam"), motion, spark_map())
+    agent = Agent(config("rcssserver3d", duration_s=3.0, rebeam_x=-13.5, field_end="beam", settle_s=0.1), motion,
+                  spark_map())  # fmt: skip
     x = lambda k: -14.0 + 0.02 * max(0, k - 15) if k < 45 else -14.0  # noqa: E731 - 1 m/s after the stand; beamed
     see = "(See (mypos {:.3f} 4.00 0.35) (myorien 0.00))"
     replies = drive(agent, [spark_msg(0.02 * k) + see.format(x(k)) for k in range(120)])
     beams = [i for i, reply in enumerate(replies) if reply.startswith("(beam")]
     r = agent.result
     assert motion.asked == 0 and r.rebeams == 1 and r.falls == 0 and r.walks[0]["ended"] == "field end"
-    assert beams[2] - beams[1] == 50  # fold_s 1 s between the beam at the field end and the upright one
+    assert beams[2] - beams[1] == 15  # field_end_fold_s 0.3 s between the beam at the field end and the upright one
     assert r.walks[0]["distance_m"] == pytest.approx(0.5, abs=0.03)
+    # the first walk began after the stand (5 cycles here) and the settling (5), the second after the settling
+    # alone (each gap counted from the beam's own cycle)
+    gaps = (r.walks[0]["start_cycle"] - beams[0], agent._walk_cycle0 - beams[2])
+    assert gaps == (9, 4), beams
     with pytest.raises(GaitforgeError, match="field end"):
         config("rcssserver3d", field_end="walk on")
 

@@ -38,3 +38,15 @@ def test_changes_win_over_the_server_defaults() -> None:
 def test_bad_settings_are_one_line_errors(changes: dict, message: str) -> None:
     with pytest.raises(GaitforgeError, match=message):
         AgentConfig(**changes)
+
+
+@pytest.mark.parametrize("name", ["fold_s", "field_end_fold_s"])
+@pytest.mark.parametrize("value", [-0.1, math.inf, math.nan])
+def test_a_bad_fold_time_is_an_error_naming_it(name, value):
+    with pytest.raises(GaitforgeError, match=f"{name}: a fold time must be"):
+        AgentConfig.for_server("rcssserver3d", **{name: value})
+
+
+def test_rcssserver3d_folds_a_second_after_a_fall_and_briefly_at_a_field_end_beam():
+    config = AgentConfig.for_server("rcssserver3d")
+    assert (config.fold_s, config.field_end_fold_s) == (1.0, 0.3)

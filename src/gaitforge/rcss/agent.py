@@ -51,8 +51,9 @@ each): a free-running SimSpark's ``now`` can be anywhere (and is a coarse
   0.40–0.44 m/s. A fixed program cannot stop: it is beamed at once. With
   ``field_end`` ``"beam"`` the walk ends where it crosses the field end and the
   agent beams at once (the beam zeroes every body's velocity), folds the joints
-  into the stand pose over ``fold_s`` and beams again, upright: the straight
-  walk measured without its stops (which ``bench/rcss_stops.py`` measures).
+  into the stand pose over ``field_end_fold_s`` (0.3 s) and beams again,
+  upright, to settle ``settle_s`` and walk on: the straight walk measured
+  without its stops (which ``bench/rcss_stops.py`` measures).
 
 Measures: time, steps, falls, distance and speed as :mod:`gaitforge.rcss.result` defines them.
 
@@ -147,6 +148,7 @@ class Agent:
         self._stand_cycles = max(1, int(round(config.stand_s / CYCLE_S)))
         self._settle_cycles = max(0, int(round(config.settle_s / CYCLE_S)))
         self._fold_cycles = max(0, int(round(config.fold_s / CYCLE_S)))
+        self._field_end_fold_cycles = max(0, int(round(config.field_end_fold_s / CYCLE_S)))
         # command pieces: "(lle4 " ... " 160 4 0)"
         self._prefix = [f"({e} " for e in joint_map.effectors]
         if self.mj:
@@ -256,13 +258,14 @@ class Agent:
         return self.result
 
     # -- states ------------------------------------------------------------------------------
-    def _beam(self) -> str:
-        """Beam to the start and begin standing (the stand starts from the joints' angles)."""
+    def _beam(self, folded: bool = False) -> str:
+        """Beam to the start and begin standing (the stand starts from the joints' angles; after a fold they are in
+        the stand pose already, so only the settling is left)."""
         self._pending_beam = False
         self._stopping_cycles = None
         x, y, theta = self._beam_pose()
         self.state = _STAND
-        self._k = 0
+        self._k = self._stand_cycles if folded else 0
         self._falls.beamed()
         # rcssservermj resets every joint to 0 on a beam; SimSpark leaves them where they are.
         current = self._zeros if self.mj else np.where(np.isfinite(self._angles), self._angles, self._hold)
@@ -287,9 +290,9 @@ class Agent:
         """One cycle of the stand or the walk, with the fall and field-end checks, or of the fold after a fall."""
         if self.state == _FOLD:
             self._k += 1
-            self._target = self._from + (self._pose0 - self._from) * _smoothstep(self._k / self._fold_cycles)
-            if self._k >= self._fold_cycles:
-                parts.append(self._beam())
+            self._target = self._from + (self._pose0 - self._from) * _smoothstep(self._k / self._folding)
+            if self._k >= self._folding:
+                parts.append(self._beam(folded=True))
             return
         if self.state == _STAND:
             self._k += 1
@@ -317,7 +320,7 @@ class Agent:
             self._stopping_cycles = 0
             if self.config.field_end == "beam":
                 self._rebeam_at_field_end(p, parts)
-                self._fold()  # then beamed again, upright in the stand pose
+                self._fold(self._field_end_fold_cycles)  # then beamed again, upright in the stand pose
                 return
             if not self.program.stop():
                 self._rebeam_at_field_end(p, parts)
@@ -409,15 +412,16 @@ class Agent:
             self._finish(True, "fell")
             return
         log.info("fall %d after %d cycles: re-beaming to the start", self.result.falls, self.result.cycles)
-        if not self._fold():
+        if not self._fold(self._fold_cycles):
             parts.append(self._beam())
 
-    def _fold(self) -> bool:
-        """``fold_s`` moving the joints from where they are to the stand pose, then a beam (:meth:`_advance`);
-        False where there is nothing to fold (``fold_s`` 0, or rcssservermj)."""
-        if not self._fold_cycles or self.mj:
+    def _fold(self, cycles: int) -> bool:
+        """``cycles`` (``fold_s`` after a fall, ``field_end_fold_s`` at a field-end beam) moving the joints from where
+        they are to the stand pose, then a beam (:meth:`_advance`); False where there is nothing to fold (0 cycles,
+        or rcssservermj)."""
+        if not cycles or self.mj:
             return False
-        self.state, self._k = _FOLD, 0
+        self.state, self._k, self._folding = _FOLD, 0, cycles
         self._from = np.where(np.isfinite(self._angles), self._angles, self._hold)
         return True
 

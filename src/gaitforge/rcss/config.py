@@ -58,6 +58,10 @@ class AgentConfig:
     #: (rcssserver3d: a beam turns the whole body upright as it lies, joints included, and drops it; from the
     #: fall's pose it fell again in the stand); 0: beam at once (rcssservermj sets every joint to 0 on a beam).
     fold_s: float = 0.0
+    #: At a field-end beam (``field_end="beam"``), seconds of the same fold: the robot stands upright there, the
+    #: beam having zeroed its velocity, so the joints need only reach the stand pose (the servos turn 1.8 rad in
+    #: 0.3 s); the stand after the upright beam is then its settling alone (session 20: 2.5 → 0.8 s a re-beam).
+    field_end_fold_s: float = 0.3
     #: At the field end: ``"stop"`` walks to a stand, then beams (a walk proves its stop too); ``"beam"`` ends the
     #: walk where it crosses the field end and beams at once (the beam zeroes every body's velocity), folds as
     #: after a fall and beams again: the straight walk measured without its stops.
@@ -81,8 +85,10 @@ class AgentConfig:
             raise GaitforgeError(f"duration must be a positive number of seconds, got {self.duration_s}")
         if self.field_end not in FIELD_ENDS:
             raise UnknownChoiceError("field end", self.field_end, FIELD_ENDS)
-        if not (self.fold_s >= 0 and math.isfinite(self.fold_s)):
-            raise GaitforgeError(f"fold time must be a finite number of seconds >= 0, got {self.fold_s}")
+        for name in ("fold_s", "field_end_fold_s"):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)):
+                raise GaitforgeError(f"{name}: a fold time must be a finite number of seconds >= 0, got {value}")
         if not self.timeout > 0:
             raise GaitforgeError(f"timeout must be positive, got {self.timeout}")
         if len(self.beam_jitter) != 2 or not all(math.isfinite(v) and v >= 0 for v in self.beam_jitter):
