@@ -259,7 +259,7 @@ def test_field_end_beam_beams_at_once_folds_and_beams_again_upright() -> None:
     beams = [i for i, reply in enumerate(replies) if reply.startswith("(beam")]
     r = agent.result
     assert motion.asked == 0 and r.rebeams == 1 and r.falls == 0 and r.walks[0]["ended"] == "field end"
-    assert beams[2] - beams[1] == 15  # field_end_fold_s 0.3 s between the beam at the field end and the upright one
+    assert beams[2] - beams[1] == 50  # field_end_fold_s 1 s between the beam at the field end and the upright one
     assert r.walks[0]["distance_m"] == pytest.approx(0.5, abs=0.03)
     # the first walk began after the stand (5 cycles here) and the settling (5), the second after the settling
     # alone (each gap counted from the beam's own cycle)

@@ -47,6 +47,6 @@ def test_a_bad_fold_time_is_an_error_naming_it(name, value):
         AgentConfig.for_server("rcssserver3d", **{name: value})
 
 
-def test_rcssserver3d_folds_a_second_after_a_fall_and_briefly_at_a_field_end_beam():
+def test_rcssserver3d_folds_a_second_after_a_fall_and_at_a_field_end_beam():
     config = AgentConfig.for_server("rcssserver3d")
-    assert (config.fold_s, config.field_end_fold_s) == (1.0, 0.3)
+    assert (config.fold_s, config.field_end_fold_s) == (1.0, 1.0)

@@ -51,7 +51,7 @@ each): a free-running SimSpark's ``now`` can be anywhere (and is a coarse
   0.40–0.44 m/s. A fixed program cannot stop: it is beamed at once. With
   ``field_end`` ``"beam"`` the walk ends where it crosses the field end and the
   agent beams at once (the beam zeroes every body's velocity), folds the joints
-  into the stand pose over ``field_end_fold_s`` (0.3 s) and beams again,
+  into the stand pose over ``field_end_fold_s`` (1 s) and beams again,
   upright, to settle ``settle_s`` and walk on: the straight walk measured
   without its stops (which ``bench/rcss_stops.py`` measures).
 
