@@ -395,6 +395,7 @@ def test_after_a_fall_on_rcssserver3d_the_joints_fold_into_the_stand_pose_before
     replies += drive(agent, [spark_msg(0.02 * (len(replies) + k)) for k in range(60)])
     assert agent.result.falls == 1 and sum(r.startswith("(beam") for r in replies) == 2
     assert beams[1] - seen == 50  # fold_s: 1 s of 20 ms cycles
+    assert agent._walk_cycle0 - beams[1] == 4  # the whole stand again (5 cycles here, no settling), not settling alone
     measured = math.radians(-10.0)  # every joint reads -10 degrees
     first = -prog.angles[0, 0]  # server sign -1: the first pose's angle in the server's frame
     speed = lambda reply: float(re.search(r"\(lle1 (\S+)\)", reply).group(1))  # noqa: E731

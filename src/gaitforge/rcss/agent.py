@@ -259,8 +259,7 @@ class Agent:
 
     # -- states ------------------------------------------------------------------------------
     def _beam(self, folded: bool = False) -> str:
-        """Beam to the start and begin standing (the stand starts from the joints' angles; after a fold they are in
-        the stand pose already, so only the settling is left)."""
+        """Beam to the start and begin standing from the joints' angles (``folded``: in the stand pose, to settle)."""
         self._pending_beam = False
         self._stopping_cycles = None
         x, y, theta = self._beam_pose()
@@ -292,7 +291,7 @@ class Agent:
             self._k += 1
             self._target = self._from + (self._pose0 - self._from) * _smoothstep(self._k / self._folding)
             if self._k >= self._folding:
-                parts.append(self._beam(folded=True))
+                parts.append(self._beam(folded=self._walk_on))
             return
         if self.state == _STAND:
             self._k += 1
@@ -320,7 +319,7 @@ class Agent:
             self._stopping_cycles = 0
             if self.config.field_end == "beam":
                 self._rebeam_at_field_end(p, parts)
-                self._fold(self._field_end_fold_cycles)  # then beamed again, upright in the stand pose
+                self._fold(self._field_end_fold_cycles, walk_on=True)  # then beamed upright, to settle and walk on
                 return
             if not self.program.stop():
                 self._rebeam_at_field_end(p, parts)
@@ -415,13 +414,12 @@ class Agent:
         if not self._fold(self._fold_cycles):
             parts.append(self._beam())
 
-    def _fold(self, cycles: int) -> bool:
-        """``cycles`` (``fold_s`` after a fall, ``field_end_fold_s`` at a field-end beam) moving the joints from where
-        they are to the stand pose, then a beam (:meth:`_advance`); False where there is nothing to fold (0 cycles,
-        or rcssservermj)."""
+    def _fold(self, cycles: int, walk_on: bool = False) -> bool:
+        """``cycles`` moving the joints to the stand pose, then a beam (:meth:`_advance`), the stand then its settling
+        alone where ``walk_on`` (a field end; after a fall the whole stand); False for 0 cycles or rcssservermj."""
         if not cycles or self.mj:
             return False
-        self.state, self._k, self._folding = _FOLD, 0, cycles
+        self.state, self._k, self._folding, self._walk_on = _FOLD, 0, cycles, walk_on
         self._from = np.where(np.isfinite(self._angles), self._angles, self._hold)
         return True
 
