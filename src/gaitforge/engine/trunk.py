@@ -12,6 +12,9 @@ on the Nao's default walk at θ = 0.1 rad, tests/engine/test_trunk.py), far insi
 
 The torso's pitch the stabiliser holds is then θ, not upright (:attr:`~gaitforge.engine.stabiliser.
 Stabiliser.pitch_target`), so the attitude feedback does not pull the lean out again.
+
+It acts on the joint targets, after the pattern: the simulators and both agents, which play those, lean; the
+offline judges (``plan``'s ZMP, read from the pattern's Cartesian hip and feet with an upright trunk) do not see it.
 """
 
 from __future__ import annotations
