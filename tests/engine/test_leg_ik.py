@@ -48,6 +48,16 @@ def _fk(robot, frame: PatternFrame, angles: np.ndarray):
     return ankle_poses(robot, poses)
 
 
+def _assert_feet_met(robot, frame: PatternFrame, angles: np.ndarray, tol: float) -> None:
+    """FK of ``angles`` puts each ankle point and foot rotation where ``frame`` asks, within ``tol`` (m, rad)."""
+    got = _fk(robot, frame, angles)
+    for side, ankle, pitch, yaw in (("left", frame.lankle, frame.lpitch, frame.lyaw),
+                                    ("right", frame.rankle, frame.rpitch, frame.ryaw)):  # fmt: skip
+        position, rotation = got[side]
+        assert np.abs(position - ankle).max() < tol
+        assert rotation_angle_between(rotation, foot_rotation(pitch, 0.0, yaw)).max() < tol
+
+
 def _ranges(robot):
     names = robot.leg_joint_names
     return np.array([robot.joint(n).range[0] for n in names]), np.array([robot.joint(n).range[1] for n in names])
@@ -133,12 +143,7 @@ def test_newton_meets_the_full_foot_rotation_where_reachable():
     ik = NewtonLegIK(robot)
     angles = ik.solve(low)
     assert ik.pulled_in == 0 and ik.clipped == 0
-    got = _fk(robot, low, angles)
-    for side, ankle, pitch, yaw in (("left", low.lankle, low.lpitch, low.lyaw),
-                                    ("right", low.rankle, low.rpitch, low.ryaw)):  # fmt: skip
-        position, rotation = got[side]
-        assert np.abs(position - ankle).max() < 1e-9
-        assert rotation_angle_between(rotation, foot_rotation(pitch, 0.0, yaw)).max() < 1e-9
+    _assert_feet_met(robot, low, angles, 1e-9)
 
 
 @pytest.mark.parametrize("name", ["nao", "nao-simspark", "K1"])
@@ -323,9 +328,4 @@ def test_newton_from_the_same_phase_takes_one_step_and_still_meets_the_feet(monk
         engine.step(0.02, command)
     assert evaluations[0] > 1 and len(evaluations) > 10 and set(evaluations[-6:]) == {1}, evaluations
     _, _, frame, angles, _ = engine._table
-    got = _fk(robot, frame, angles)
-    for side, ankle, pitch, yaw in (("left", frame.lankle, frame.lpitch, frame.lyaw),
-                                    ("right", frame.rankle, frame.rpitch, frame.ryaw)):  # fmt: skip
-        position, rotation = got[side]
-        assert np.abs(position - ankle).max() < 1e-5
-        assert rotation_angle_between(rotation, foot_rotation(pitch, 0.0, yaw)).max() < 1e-5
+    _assert_feet_met(robot, frame, angles, 1e-5)
