@@ -4,7 +4,8 @@ Two loops, both on sensor values only (no simulator types), so the same
 code stabilises the walk in MuJoCo and in both RoboCup servers:
 
 * **Attitude** (PD on the torso's pitch θ and roll φ against upright, since
-  the pattern keeps the trunk upright) onto four servo targets of each leg:
+  the pattern keeps the trunk upright; θ against ``pitch_target`` where a gait
+  leans the trunk, engine/trunk.py) onto four servo targets of each leg:
 
   ======================  ================================  =======================
   target                  correction (rad)                  gains (params.feedback)

@@ -105,7 +105,7 @@ def newton_iterate(fk: Callable[[np.ndarray], tuple], ankle: np.ndarray, foot_ro
     ``last_step_below`` (m and rad) ends the iteration one step after every sample's error is below it, without
     evaluating the chain again to check: Newton's error then falls quadratically, e ↦ ≈ C·e² with C ≈ 2 on these
     legs (measured on K1: 3.6e-4 → 2.7e-7 → 1.9e-13), so from 1e-5 the step lands within ~1e-9 — far inside what a
-    servo resolves (rcssservermj reads angles to 0.01°, 1.7e-4 rad) — for one chain evaluation less per solve."""
+    servo tracks, and below the 1e-4° (1.7e-6 rad) the agents write — for one chain evaluation less per solve."""
     n = ankle.shape[0]
     damping = 1e-12 * np.eye(6)
     for _ in range(NEWTON_MAX_ITER):
