@@ -64,8 +64,8 @@ class AgentConfig:
     #: sprint gait against 2), so the default stays 1 s.
     field_end_fold_s: float = 1.0
     #: At the field end: ``"stop"`` walks to a stand, then beams (a walk proves its stop too); ``"beam"`` ends the
-    #: walk where it crosses the field end and beams at once (the beam zeroes every body's velocity), folds as
-    #: after a fall and beams again: the straight walk measured without its stops.
+    #: walk where it crosses the field end and beams at once (the beam zeroes every body's velocity), folds
+    #: (``field_end_fold_s``) and beams again: the straight walk measured without its stops.
     field_end: str = "stop"
     spark_gain: float = DEFAULT_GAIN  # rcssserver3d's servo gain, 1/s (rcss/servo.py); a gait may set the legs' own
     connect_timeout: float = 5.0
