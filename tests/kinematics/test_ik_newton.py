@@ -7,7 +7,7 @@ from gaitforge.errors import GaitParamsError
 from gaitforge.kinematics.fk import forward_kinematics
 from gaitforge.kinematics.ik import ankle_poses
 from gaitforge.kinematics.ik_closed_form import closed_leg_ik
-from gaitforge.kinematics.ik_newton import NEWTON_TOL, LegChain, chain_base, newton_leg_ik
+from gaitforge.kinematics.ik_newton import NEWTON_TOL, LegChain, chain_base, newton_iterate, newton_leg_ik
 from gaitforge.kinematics.leg_model import leg_model
 from gaitforge.kinematics.rotations import foot_rotation, rotation_angle_between
 from gaitforge.robot import load_robot
@@ -79,8 +79,6 @@ def test_the_leg_chains_fk_is_the_whole_robot_fk_for_both_legs_at_once(name):
 def test_an_unchecked_last_step_lands_within_1e_9_for_one_chain_evaluation_less():
     """``last_step_below``: from a start 0.01 rad off (a walk's warm start), the iteration stops one step after
     every error is below 1e-5, without evaluating the chain again; the answer is still within 1e-9 (m, rad)."""
-    from gaitforge.kinematics.ik_newton import newton_iterate  # noqa: PLC0415
-
     robot = load_robot("K1")
     model = leg_model(robot, "left")
     chain = LegChain([model])

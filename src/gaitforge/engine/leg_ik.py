@@ -59,7 +59,7 @@ LAST_STEP_BELOW = 1e-5
 #: constant command: one Newton step then lands within ≈ C·e² (C ≤ 5 measured on K1), 8e-7 m and 2e-6 rad at the
 #: feet over the agent bench's replay, the angles within 5e-5 rad (0.003°) of the exact solution over
 #: tests/engine/test_replay_reference.py's schedule of turns, side steps and stops — servos track to degrees —
-#: for one chain evaluation a step table instead of two (K1's step boundary 1.26 -> 0.94 ms).
+#: for one chain evaluation a step table instead of two (K1's step boundary 1.26 -> 0.93 ms, docs/benchmarks.md).
 WARM_LAST_STEP_BELOW = 1e-3
 REACH = 0.998  # of the leg's longest hip-to-ankle distance: a target beyond it is pulled in
 

@@ -45,8 +45,9 @@ def trunk_offsets(robot: Robot, pitch: float) -> np.ndarray | None:
         return None
     names = list(robot.leg_joint_names)
     offsets = np.zeros(len(names))
+    joints = feedback_joints(robot)
     for side in SIDES:
-        name, sign = feedback_joints(robot)[side]["hip_pitch"]
+        name, sign = joints[side]["hip_pitch"]
         offsets[names.index(name)] = -sign * pitch
     offsets.flags.writeable = False
     return offsets

@@ -158,7 +158,7 @@ def parse_perception(text: str, *, vision: bool = True) -> Perception:
     ``vision=False`` is for a reader that looks at no ``See`` (the rcssservermj agent, whose ground truth is
     ``torso_pos``): the ``See`` perceptor is cut out unread and kept as its text (``extra`` maps "See" to
     ``[text]``), so ``see`` is None and nothing in it is checked. rcssservermj sends one every other cycle,
-    and reading it was a third of the message's parse.
+    and reading it was over two fifths of such a message's parse (156 → 88 µs, docs/benchmarks.md).
     """
     builder = _Builder()
     if not vision:
