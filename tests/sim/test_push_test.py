@@ -145,6 +145,9 @@ def test_push_test_command_end_to_end(tmp_path):
     assert len(falls) == 2 and all(t["impulse_ns"] == 12.0 and t["fall_t"] > t["push_t"] for t in falls)
     assert {"push.png", "gait.json", "summary.json"} <= set(summary["files"])
     assert (out / "push.png").stat().st_size > 1000
+    bound = summary["capture_bound"]  # the pendulum's figures beside the measured ones
+    assert set(bound["stepping_ns"]) == {"0", "180"} and bound["step_time_s"] > 0
+    assert all(bound["stepping_ns"][d]["inf"] >= bound["planned_steps_ns"][d]["inf"] > 0 for d in ("0", "180"))
     # deterministic: the library gives the same trials
     again = run_push_test(gf.load_robot("nao"), gf.default_params(gf.load_robot("nao")), directions=2,
                           impulses=[0.5, 12], trials=1, seed=1, window=(2.0, 2.5), survive=1.5)

@@ -30,6 +30,11 @@ the gait file's ``extra["pattern"]`` may name preview control). The ``stabiliser
 capture-point stepping (``WalkEngine(step_adjust=True)``, :mod:`gaitforge.engine.step_adjust`; the
 unpushed ``baseline`` has the engine's report), moves footsteps online, so it always walks the engine:
 with ``pattern`` "spline" or "preview" the engine plans that pattern (:func:`engine_params`).
+
+Beside what was measured, the summary's ``capture_bound`` gives what the linear inverted pendulum of the same
+robot and gait could capture (:mod:`gaitforge.stability.capturability`): per direction, with the steps moved
+as far as the capture stepper's limits allow, and with them where the walk planned them; ``push.png`` draws the
+one of the stabiliser run (moved for ``step``) as a dashed line.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ import numpy as np
 
 from gaitforge.errors import GaitforgeError, UnknownChoiceError
 from gaitforge.sim.push_walk import PATTERNS, engine_params, planned_walk_figures, walk_for
+from gaitforge.stability.capturability import capture_bound
 
 STABILISERS = ("none", "feedback", "step")
 SURVIVAL_FRACTION = 0.9
@@ -251,6 +257,7 @@ class PushTestResult:
     results: list[Trial] = field(default_factory=list)
     baseline: dict[str, Any] = field(default_factory=dict)
     plan: dict[str, Any] = field(default_factory=dict)
+    bound: dict[str, Any] = field(default_factory=dict)
     wall_s: float = 0.0
 
     def survival(self) -> dict[float, dict[float, tuple[int, int]]]:
@@ -293,6 +300,7 @@ class PushTestResult:
             "baseline": self.baseline,
             "planned_min_margin_m": self.plan.get("min_margin_m"),
             "plan": self.plan,
+            "capture_bound": self.bound,
             "survival": {
                 f"{d:g}": {f"{j:g}": {"survived": s, "trials": n} for j, (s, n) in cells.items()}
                 for d, cells in survival.items()
@@ -409,6 +417,7 @@ def run_push_test(
                          float(survive), float(push_duration))
     res.plan = planned_walk_figures(robot, params, pattern, runner)
     res.baseline = runner.baseline()
+    res.bound = capture_bound(robot, params, push_duration=push_duration).summary(angles)
     pool = None
     if jobs > 1:
         pool = ProcessPoolExecutor(jobs, initializer=_init_worker,
@@ -437,7 +446,14 @@ def plot_push(result: PushTestResult, path: Any) -> None:
     closed = np.append(angles, angles[:1]), np.append(values, values[:1])
     ax.plot(*closed, "o-", color="tab:blue")
     ax.fill(*closed, color="tab:blue", alpha=0.2)
-    ax.set_rmax(max(result.impulses_ns))
+    if result.bound:
+        key = "stepping_ns" if result.stabiliser == "step" else "planned_steps_ns"
+        bound = np.array([result.bound[key][f"{d:g}"]["inf"] for d in survived])
+        ax.plot(np.append(angles, angles[:1]), np.append(bound, bound[:1]), "--", color="tab:gray",
+                label="capture bound (pendulum, " + ("steps moved" if key == "stepping_ns" else "steps as planned")
+                + ")")
+        ax.legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.15, -0.16))
+    ax.set_rmax(max(result.impulses_ns) if not result.bound else max(*result.impulses_ns, float(bound.max())))
     ax.set_rticks(result.impulses_ns)
     ax.set_theta_zero_location("E")  # 0 deg = pushed forwards (+x) to the right of the plot, 90 deg = left (+y) up
     ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser}"
