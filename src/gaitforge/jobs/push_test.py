@@ -8,7 +8,8 @@
 Writes ``DIR/summary.json`` (``survived_impulse_ns`` per direction in degrees — 0 = pushed
 forwards, 90 = to the left — the largest impulse survived in ≥ 90 % of the trials; ``trials``,
 ``pattern``, ``stabiliser``, the unpushed walk's ``speed_mps`` and ``energy_j``, the planned
-walk's minimum ZMP margin, the survival counts, every trial, and the early stop),
+walk's minimum ZMP margin, the survival counts, every trial, the early stop, and ``capture_bound``: what the
+pendulum of the same robot and gait could capture, :mod:`gaitforge.stability.capturability`),
 ``DIR/push.png`` (a polar plot of ``survived_impulse_ns``) and ``DIR/gait.json``; with ``--render FILE`` a video
 of one trial played again (``--render-push DEG,NS,T``'s, else the first that fell; listed in the summary's
 files when it lies in DIR), which ``summary.json``'s ``render`` describes. The method is in

@@ -1,4 +1,5 @@
-"""Judging a gait: the ZMP from the link masses, the support margin, and the thesis' objective J.
+"""Judging a gait: the ZMP from the link masses, the support margin, the thesis' objective J, and the
+pendulum's capture bound.
 
 The names below are imported from their home modules on first use, so a command that needs one
 constant (``zmp --help``: the acceleration modes) does not load SciPy and shapely.
@@ -10,6 +11,8 @@ from gaitforge.lazy import lazy_exports
 
 #: Public name → the module it lives in (imported on first use).
 _HOMES = {
+    "CaptureBound": "gaitforge.stability.capturability",
+    "capture_bound": "gaitforge.stability.capturability",
     "cycle_score": "gaitforge.stability.cycle",
     "cycle_times": "gaitforge.stability.cycle",
     "CycleEvaluator": "gaitforge.stability.cycle_evaluator",
