@@ -453,8 +453,10 @@ def plot_push(result: PushTestResult, path: Any) -> None:
                 label="capture bound (pendulum, " + ("steps moved" if key == "stepping_ns" else "steps as planned")
                 + ")")
         ax.legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.15, -0.16))
-    ax.set_rmax(max(result.impulses_ns) if not result.bound else max(*result.impulses_ns, float(bound.max())))
-    ax.set_rticks(result.impulses_ns)
+    top = max(result.impulses_ns) if not result.bound else max(*result.impulses_ns, float(bound.max()))
+    ax.set_rmax(top)
+    ax.set_rticks(np.arange(1, math.floor(top) + 1) if top >= 2 else result.impulses_ns)
+    ax.set_rlabel_position(22.5)  # between the spokes of 0° and 45°
     ax.set_theta_zero_location("E")  # 0 deg = pushed forwards (+x) to the right of the plot, 90 deg = left (+y) up
     ax.set_title(f"{result.robot}: {result.pattern}, stabiliser {result.stabiliser}"
                  " (0° pushed forwards, 90° to the left)\n"
