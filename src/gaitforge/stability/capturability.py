@@ -10,7 +10,7 @@ Along one direction u, the CoP can go at most r (the sole's support function) fr
 and the next ankle lands at most l from it (the step limits' support function), Δt after the last
 step. The state is **N-step capturable** when the capture point lies within d_N of the stance ankle:
 
-    d_0 = r,   d_N = r + (d_{N−1} + l − r)·e^{−ωΔt}                                    (Koolen 2012, §V)
+    d_0 = r,   d_N = r + (d_{N−1} + l − r)·e^{−ωΔt}      (Koolen et al. 2012: the finite-sized foot)
 
 since during Δt with p held at r, ξ − r grows by e^{ωΔt}, and the step then takes l off. With feet that
 alternate, r and l change with the stance foot (a push to the left while the left foot stands: the right
@@ -115,7 +115,6 @@ class BipedReach:
         x0, x1, y0, y1 = self.step_box
         box = [(x, -mirror * y) for x in (x0, x1) for y in (y0, y1)]  # the swing foot is on the other side
         return Stage(support(sole, direction), support(box, direction), self.step_time if dt is None else dt)
-
 
 
 def _mirror(stance: str) -> float:
