@@ -34,7 +34,7 @@ BEST_SERVER_GAITS = {
 #: ``experiment --field-end beam``: the issue's "300 s straight with re-beams at the field end"), where it is another
 #: file than :data:`BEST_SERVER_GAITS`' (whose gaits walk with their stops).
 BEST_BEAMED_SERVER_GAITS = {
-    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-sprint.json",  # 0.852-0.864 m/s, 0 falls in 22 of 24 runs
+    ("rcssserver3d", "nao-simspark"): "nao-simspark-rcssserver3d-sprint.json",  # 0.852-0.864 m/s; 22 of 24 no fall
 }
 
 
