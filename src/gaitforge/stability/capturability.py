@@ -43,9 +43,9 @@ import numpy as np
 from gaitforge.errors import GaitforgeError
 
 G = 9.81
-#: Stages after which an "infinite" step sequence counts as converged (e^{−ωΔt} < 1, so the series' tail
-#: after 200 steps is below 1e-9 m for any ωΔt > 0.1).
-MAX_STEPS = 200
+#: Stages after which an "infinite" step sequence counts as converged: the series' tail after 60 steps, of order
+#: l·x⁶⁰/(1 − x) with x = e^{−ωΔt}, is below 1e-7 m for any ωΔt > 0.3 (a step every 0.05 s at ω = 6 /s).
+MAX_STEPS = 60
 
 Point = tuple[float, float]
 
