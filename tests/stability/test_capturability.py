@@ -16,10 +16,10 @@ from gaitforge.stability.capturability import (
     capture_bound,
     capture_radius,
     impulse_for_offset,
-    nominal_dcm,
     push_offset,
     support,
 )
+from gaitforge.stability.capture import dcm_offset
 
 W = math.sqrt(9.81 / 0.25)
 SOLE = ((-0.05, -0.04), (-0.05, 0.05), (0.10, -0.04), (0.10, 0.05))  # the left sole about its ankle
@@ -81,7 +81,7 @@ def test_support_and_the_steady_walk_capture_point():
     assert support(SOLE, (1.0, 0.0)) == 0.10 and support(SOLE, (0.0, -1.0)) == 0.04
     assert support(SOLE, (math.sqrt(0.5), math.sqrt(0.5))) == pytest.approx(0.15 * math.sqrt(0.5))
     step, width, T = 0.05, 0.1, 0.2
-    x0, y0 = nominal_dcm(W, step, width, T)
+    x0, y0 = dcm_offset(step, width, T, W, "L")  # the bound's walk: ξ at a left stance's start
     grow = math.exp(W * T)
     # a step later, ξ lies as far from the next (right) ankle, mirrored: the walk repeats
     assert x0 * grow - step == pytest.approx(x0)

@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 
 from gaitforge.errors import GaitforgeError
+from gaitforge.stability.capture import StepLimits, dcm_offset, lipm_omega
 
-G = 9.81
 #: Stages after which an "infinite" step sequence counts as converged: the series' tail after 60 steps, of order
 #: l·x⁶⁰/(1 − x) with x = e^{−ωΔt}, is below 1e-7 m for any ωΔt > 0.3 (a step every 0.05 s at ω = 6 /s).
 MAX_STEPS = 60
@@ -132,16 +132,6 @@ def _unit(direction_deg: float) -> Point:
     return math.cos(a), math.sin(a)
 
 
-def nominal_dcm(omega: float, step: float, width: float, step_time: float) -> Point:
-    """The steady walk's capture point at the start of a left stance, about the left ankle (m): with the CoP
-    on each ankle and a step (``step`` forward, ``width`` across) every ``step_time``, ξ runs as ξ₀·e^{ωt} and
-    lands the step later at the same offset from the next ankle (Englsberger et al. 2015):
-
-        ξ₀ = (L / (e^{ωT} − 1), −W / (e^{ωT} + 1))      (y < 0: toward the midline)."""
-    grow = math.exp(omega * step_time)
-    return step / (grow - 1.0), -width / (grow + 1.0)
-
-
 @dataclass(frozen=True)
 class CaptureBound:
     """The pendulum's bound for one robot and gait (module docstring): ``z_c`` (m) the standing CoM height,
@@ -159,12 +149,13 @@ class CaptureBound:
 
     @property
     def omega(self) -> float:
-        return math.sqrt(G / self.z_c)
+        return lipm_omega(self.z_c)
 
     def stages(self, direction_deg: float, stance: str, phase: float, steps: float = math.inf,
                adjust: bool = True) -> tuple[list[Stage], float]:
         """The stances that follow a push at ``phase`` ∈ [0, 1) of a ``stance`` foot's step, and the walk's own
-        capture point along the push then (ξ₀·e^{ω·phase·T}, m from the ankle). The swing lands (1 − phase)·T
+        capture point along the push then (ξ₀·e^{ω·phase·T}, m from the ankle, ξ₀ = (L/(e^{ωT} − 1), −W/(e^{ωT} + 1))
+        the steady walk's offset, :func:`~gaitforge.stability.capture.dcm_offset`). The swing lands (1 − phase)·T
         later, then one step every T; each step as far along the push as the limits allow (``adjust``) — the
         first only if it is at least ``react_s`` away, else where it was planned — or every one where the walk
         planned it (``adjust`` False: feedback alone)."""
@@ -173,7 +164,7 @@ class CaptureBound:
         if not (0.0 <= phase < 1.0):
             raise GaitforgeError(f"capture bound: phase must be in [0, 1), got {phase}")
         T, u = self.reach.step_time, _unit(direction_deg)
-        x0, y0 = nominal_dcm(self.omega, self.step, self.width, T)
+        x0, y0 = dcm_offset(self.step, self.width, T, self.omega, "L")  # ξ at a left stance's start, about its ankle
         walk = (u[0] * x0 + u[1] * _mirror(stance) * y0) * math.exp(self.omega * phase * T)
         count = MAX_STEPS if math.isinf(steps) else int(steps)
         out, foot = [], stance
@@ -234,7 +225,6 @@ def capture_bound(robot: Any, params: Any, *, push_duration: float = 0.1, step_t
     (:meth:`~gaitforge.stability.capture.StepLimits.for_robot`), a step every half period (the gait's
     cadence) unless ``step_time`` is given, and the gait's step length and width."""
     from gaitforge.plan.walk import plan_walk  # noqa: PLC0415 - the planner and the link models, on use
-    from gaitforge.stability.capture import StepLimits  # noqa: PLC0415
     from gaitforge.stability.zmp import plan_zmp  # noqa: PLC0415
 
     geometry = robot.leg_geometry()
