@@ -113,6 +113,8 @@ def test_bad_inputs_name_the_value():
         bound.impulse_at(0, "X", 0.5)
     with pytest.raises(GaitforgeError, match="quantile must be in"):
         bound.impulse(0, quantile=1.0)
+    with pytest.raises(GaitforgeError, match="phases must be a whole number >= 1, got 0"):
+        bound.impulse(0, phases=0)
     with pytest.raises(GaitforgeError, match="omega must be a positive"):
         capture_radius([Stage(0.1, 0.1, 0.1)], -1.0)
     with pytest.raises(GaitforgeError, match="each step time must be > 0 s, got 0.0"):
@@ -120,6 +122,8 @@ def test_bad_inputs_name_the_value():
     robot = gf.load_robot("nao")
     with pytest.raises(GaitforgeError, match="step_time must be a positive number of s, got -0.1"):
         capture_bound(robot, gf.default_params(robot), step_time=-0.1)
+    with pytest.raises(GaitforgeError, match="push_duration must be a number of s >= 0, got -1"):
+        capture_bound(robot, gf.default_params(robot), push_duration=-1)
 
 
 def test_the_bound_of_a_robot_and_gait_comes_from_its_model():

@@ -191,6 +191,8 @@ class CaptureBound:
         phase of either foot's step (``phases`` even phases a foot): the push test's ≥ 90 % rule."""
         if not (0.0 <= quantile < 1.0):
             raise GaitforgeError(f"capture bound: quantile must be in [0, 1), got {quantile}")
+        if not (isinstance(phases, int) and phases >= 1):
+            raise GaitforgeError(f"capture bound: phases must be a whole number >= 1, got {phases!r}")
         values = sorted(self.impulse_at(direction_deg, s, (k + 0.5) / phases, steps, adjust)
                         for s in ("L", "R") for k in range(phases))
         return values[int(math.floor(quantile * len(values)))]
@@ -233,9 +235,11 @@ def capture_bound(robot: Any, params: Any, *, push_duration: float = 0.1, step_t
     limits = StepLimits.for_robot(robot, params, reach_fraction=reach_fraction)
     box = (-limits.backward, limits.forward, limits.min_width, limits.max_width)
     dt = 0.5 * params.period if step_time is None else float(step_time)
-    for name, value in (("step_time", dt), ("push_duration", push_duration), ("react_s", react_s)):
-        if not (math.isfinite(value) and value >= 0 and (value > 0 or name != "step_time")):
-            raise GaitforgeError(f"capture bound: {name} must be a positive number of s, got {value}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise GaitforgeError(f"capture bound: step_time must be a positive number of s, got {dt}")
+    for name, value in (("push_duration", push_duration), ("react_s", react_s)):
+        if not (math.isfinite(value) and value >= 0):
+            raise GaitforgeError(f"capture bound: {name} must be a number of s >= 0, got {value}")
     width = params.step_width or geometry.hip_width
     z_c = float(plan_zmp(plan_walk(robot, params), np.zeros(1)).com[0][2])
     return CaptureBound(z_c, float(robot.total_mass), BipedReach(sole, box, dt), float(push_duration),
