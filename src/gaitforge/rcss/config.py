@@ -60,8 +60,8 @@ class AgentConfig:
     fold_s: float = 0.0
     #: At a field-end beam (``field_end="beam"``), seconds of the same fold before the upright beam. The stand after
     #: it is its settling alone (the joints are in the stand pose already): 2.5 → 1.5 s a re-beam (session 20). A
-    #: 0.3 s fold (0.8 s a re-beam) walked 2 % further but fell three times as often (6 falls in 24 runs of the
-    #: sprint gait against 2), so the default stays 1 s.
+    #: 0.3 s fold (0.8 s a re-beam) walked 2 % further but fell three times as often (6 falls in 24 runs of session
+    #: 18's sprint gait against 2), so the default stays 1 s.
     field_end_fold_s: float = 1.0
     #: At the field end: ``"stop"`` walks to a stand, then beams (a walk proves its stop too); ``"beam"`` ends the
     #: walk where it crosses the field end and beams at once (the beam zeroes every body's velocity), folds
